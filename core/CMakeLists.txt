@@ -1,0 +1,11 @@
+# rassl::core: the inverse method of the paper and the value types that cross
+# the boundary (observations, poses, estimates). OctoMap is linked PRIVATE and
+# included by core/octomap_io.cpp only.
+file(GLOB RASSL_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_library(rassl_core STATIC ${RASSL_CORE_SOURCES})
+add_library(rassl::core ALIAS rassl_core)
+target_include_directories(rassl_core PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(rassl_core
+  PUBLIC Eigen3::Eigen rassl::warnings
+  PRIVATE octomap octomath nlohmann_json::nlohmann_json fmt::fmt)
+target_include_directories(rassl_core SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})

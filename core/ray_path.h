@@ -1,0 +1,25 @@
+// The result of inverse acoustic ray tracing for one signal (the paper's ray
+// path R_n = [r_n^0, r_n^1, ...], Sec. IV-A): straight segments from the array
+// outward, each with the energy the inverse model assigns at its start.
+#pragma once
+
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace rassl {
+
+struct RaySegment {
+  Eigen::Vector3d origin;     // world; the first segment starts at the array centre
+  Eigen::Vector3d direction;  // unit, world
+  double length = 0.0;        // m; the segment is origin + l * direction, 0 <= l <= length
+  double energy = 0.0;        // i_n^k, the energy at the segment's start (paper Eq. 3)
+  int order = 0;              // k: reflections before this segment
+};
+
+struct RayPath {
+  int signal = 0;  // index of the signal in its observation
+  std::vector<RaySegment> segments;
+};
+
+}  // namespace rassl

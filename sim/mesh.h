@@ -1,0 +1,27 @@
+// A room as triangles: the forward world's geometry, in metres, world frame
+// (z up). Each triangle names its surface (material name, else object name),
+// whose absorption the scenario gives.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+namespace rassl::sim {
+
+struct TriangleMesh {
+  std::vector<Eigen::Vector3d> vertices;
+  std::vector<Eigen::Vector3i> triangles;  // indices into vertices
+  std::vector<int> triangle_surfaces;      // one per triangle, index into surface_names
+  std::vector<std::string> surface_names;
+
+  Eigen::AlignedBox3d Bounds() const {
+    Eigen::AlignedBox3d box;
+    for (const Eigen::Vector3d& v : vertices) box.extend(v);
+    return box;
+  }
+};
+
+}  // namespace rassl::sim

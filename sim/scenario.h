@@ -1,0 +1,116 @@
+// A scenario: everything `rassl simulate` needs to render a synthetic
+// experiment (room, materials, air, sources, array motion, front end, map
+// model, seed). Read from TOML by LoadScenario (sim/scenario.cpp); every key,
+// its unit and default is documented in scenes/README.md.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "core/air.h"
+#include "core/pose.h"
+
+namespace rassl::sim {
+
+// The highest reflection order a scenario may ask for; the number of image
+// sources grows as faces^order, so beyond this a frame takes minutes.
+inline constexpr int kMaxReflectionOrder = 8;
+
+// Octave bands 125 Hz .. 8 kHz, the centres of MaterialSpec::absorption.
+inline constexpr std::array<double, 7> kOctaveBandsHz = {125, 250, 500, 1000, 2000, 4000, 8000};
+
+struct MaterialSpec {
+  std::string surface;                 // a surface name of the mesh
+  std::array<double, 7> absorption{};  // energy absorption per octave band, each in [0, 1]
+};
+
+struct Waypoint {
+  double time = 0.0;  // s
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  // world, m
+};
+
+struct PoseWaypoint {
+  double time = 0.0;  // s
+  Pose pose;          // world_T_array
+};
+
+struct SignalSchedule {
+  enum class Kind { kContinuous, kPeriodic, kIntervals };
+  Kind kind = Kind::kContinuous;
+  double on_duration = 0.0;   // kPeriodic: s sounding ...
+  double off_duration = 0.0;  // ... then s silent, repeating
+  double start = 0.0;         // kPeriodic: s, time of the first onset
+  std::vector<std::pair<double, double>> intervals;  // kIntervals: [begin, end) in s
+};
+
+struct SourceSpec {
+  std::string name;
+  std::vector<Waypoint> trajectory;  // times increasing; held before the first and after the last
+  SignalSchedule schedule;
+  double frequency = 3150.0;  // representative frequency, Hz
+  double power = 1.0;         // relative source energy per frame
+};
+
+struct AirSpec {
+  AirConditions conditions;
+  std::optional<double> speed_of_sound;  // m/s; overrides the value from temperature
+  bool absorption = true;                // ISO 9613-1 attenuation on or off
+};
+
+struct FrontEndSpec {
+  std::string preset = "paper";       // "ideal", "paper", or "custom"
+  double detection_floor_db = 30.0;   // drop arrivals this far below the strongest; <= 0: none
+  double merge_angle_deg = 0.0;       // merge arrivals closer than this; 0: no merging
+  int max_directions = 0;             // at most this many per frame; 0: no cap
+  double angular_noise_deg = 0.0;     // std. deviation of the angular error (von Mises-Fisher)
+  double energy_noise_db = 0.0;       // std. deviation of the energy error
+  double miss_probability = 0.0;      // chance each reported arrival is missed
+  double clutter_rate = 0.0;          // mean number of spurious directions per frame (Poisson)
+};
+
+struct MapModelSpec {
+  double resolution = 0.1;           // voxel edge, m
+  double jitter = 0.0;               // chance a surface voxel is moved to a random neighbour
+  double hole_rate = 0.0;            // chance a surface voxel is dropped
+  double outlier_rate = 0.0;         // spurious voxels, as a fraction of the surface voxels
+  double pose_error_position = 0.0;  // std. deviation of the map's global offset, m
+  double pose_error_angle_deg = 0.0; // std. deviation of the map's global rotation, degrees
+};
+
+// A named time span scored on its own by `rassl evaluate` (the paper splits
+// its moving-source run into the parts left and right of the robot).
+struct TimeWindow {
+  std::string name;
+  double begin = 0.0;  // s
+  double end = 0.0;    // s
+};
+
+struct Scenario {
+  std::filesystem::path file;  // the scenario file itself
+  std::string name;
+  std::filesystem::path mesh;  // resolved relative to the scenario file's folder
+  std::vector<MaterialSpec> materials;
+  AirSpec air;
+  std::vector<SourceSpec> sources;
+  std::vector<PoseWaypoint> array;  // the array's pose over time
+  double frame_rate = 10.0;  // frames per second
+  double duration = 10.0;    // s
+  int max_order = 4;         // maximum reflection order of the rendered paths
+  FrontEndSpec front_end;
+  MapModelSpec map;
+  uint64_t seed = 1;
+  std::vector<TimeWindow> windows;
+};
+
+// Reads and checks a scenario; throws rassl::Error naming the file, line and
+// key for an unknown key, a missing key, a wrong type or an impossible value.
+Scenario LoadScenario(const std::filesystem::path& path);
+
+}  // namespace rassl::sim
