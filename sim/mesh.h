@@ -17,11 +17,8 @@ struct TriangleMesh {
   std::vector<int> triangle_surfaces;      // one per triangle, index into surface_names
   std::vector<std::string> surface_names;
 
-  Eigen::AlignedBox3d Bounds() const {
-    Eigen::AlignedBox3d box;
-    for (const Eigen::Vector3d& v : vertices) box.extend(v);
-    return box;
-  }
+  // The axis-aligned box of all vertices.
+  Eigen::AlignedBox3d Bounds() const;
 };
 
 }  // namespace rassl::sim

@@ -14,8 +14,13 @@ add_library(rassl_test_support INTERFACE)
 target_compile_definitions(rassl_test_support INTERFACE
   RASSL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(rassl_test_support INTERFACE
-  rassl::tools rassl::sim rassl::core GTest::gtest GTest::gtest_main GTest::gmock
+  rassl::sim rassl::core GTest::gtest GTest::gtest_main GTest::gmock
   nlohmann_json::nlohmann_json fmt::fmt)
+# Tests may call a library directly to cross-check a wrapper (for example
+# OctoMap's castRay against rassl's traversal); the one-wrapper rule is for
+# the libraries, not for their tests.
+target_link_libraries(rassl_test_support INTERFACE octomap octomath)
+target_include_directories(rassl_test_support SYSTEM INTERFACE ${OCTOMAP_INCLUDE_DIRS})
 
 function(rassl_test source)
   get_filename_component(name ${source} NAME_WE)
@@ -24,6 +29,9 @@ function(rassl_test source)
   set(target ${module}_${name})
   add_executable(${target} ${source})
   target_link_libraries(${target} PRIVATE rassl_test_support rassl::warnings)
+  if(module STREQUAL "tools")
+    target_link_libraries(${target} PRIVATE rassl::tools)
+  endif()
   set(labels unit)
   if(name MATCHES "_property_test$")
     set(labels property)
