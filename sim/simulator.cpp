@@ -1,0 +1,226 @@
+// The forward simulation of a scenario (issue 2, "Outputs"): trajectories,
+// image-source paths and their energies, the front-end model and the map
+// model, composed frame by frame. The geometry lives in sim/image_sources;
+// this file only assembles it and keeps the physics of a path's energy:
+//   E = power * prod_reflections (1 - alpha_s(f)) * exp(-m(f) L) / (4 pi L^2)
+// (spherical spreading of a point source, ISO 9613-1 air attenuation).
+#include "sim/simulator.h"
+
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <random>
+#include <string>
+
+#include <tbb/parallel_for.h>
+
+#include "core/check.h"
+#include "core/error.h"
+#include "sim/front_end_model.h"
+#include "sim/image_sources.h"
+#include "sim/map_model.h"
+#include "sim/mesh_checks.h"
+#include "sim/mesh_loader.h"
+#include "sim/trajectory.h"
+#include "sim/voxelizer.h"
+
+namespace rassl::sim {
+namespace {
+
+// A source or the array nearer than this to a surface counts as on it.
+constexpr double kSurfaceClearance = 0.01;  // m
+
+// RNG streams: frames use their index; the map uses this one.
+constexpr uint64_t kMapStream = 0xFFFFFFFFull;
+
+std::mt19937_64 StreamRng(uint64_t seed, uint64_t stream) {
+  std::seed_seq sequence{static_cast<uint32_t>(seed), static_cast<uint32_t>(seed >> 32),
+                         static_cast<uint32_t>(stream), static_cast<uint32_t>(stream >> 32)};
+  return std::mt19937_64(sequence);
+}
+
+// Energy absorption at frequency f: linear in log2(f) between the octave
+// band centres, held constant outside 125 Hz .. 8 kHz.
+double AbsorptionAt(const MaterialSpec& material, double frequency) {
+  const double octave = std::log2(frequency / kOctaveBandsHz.front());
+  if (octave <= 0.0) return material.absorption.front();
+  const double last = static_cast<double>(kOctaveBandsHz.size() - 1);
+  if (octave >= last) return material.absorption.back();
+  const size_t band = static_cast<size_t>(std::floor(octave));
+  const double fraction = octave - static_cast<double>(band);
+  return (1.0 - fraction) * material.absorption[band] + fraction * material.absorption[band + 1];
+}
+
+}  // namespace
+
+struct Simulator::Impl {
+  Scenario scenario;
+  TriangleMesh mesh;  // oriented toward the air
+  std::vector<const MaterialSpec*> surface_materials;  // per mesh surface
+  std::unique_ptr<ImageSourceSolver> solver;
+  double speed_of_sound = 343.0;
+  int64_t frame_count = 0;
+
+  // Every mesh surface needs a material: by name, else the "default" entry.
+  void AssignMaterials() {
+    const MaterialSpec* fallback = nullptr;
+    std::map<std::string, const MaterialSpec*> by_name;
+    for (const MaterialSpec& material : scenario.materials) {
+      by_name[material.surface] = &material;
+      if (material.surface == "default") fallback = &material;
+    }
+    for (const std::string& surface : mesh.surface_names) {
+      auto it = by_name.find(surface);
+      if (it == by_name.end() && fallback == nullptr) {
+        throw Error(scenario.file.string(), 0,
+                    "materials: no absorption for surface \"" + surface + "\" of " +
+                        scenario.mesh.string() + " (and no \"default\")");
+      }
+      surface_materials.push_back(it == by_name.end() ? fallback : it->second);
+    }
+  }
+
+  // The array and every source must be strictly in the air at every frame.
+  void CheckPositions() const {
+    auto check = [&](const Eigen::Vector3d& p, const std::string& what, double t) {
+      if (!IsInAir(mesh, p, kSurfaceClearance)) {
+        throw Error(scenario.file.string(), 0,
+                    what + " at t = " + std::to_string(t) + " s is at (" + std::to_string(p.x()) +
+                        ", " + std::to_string(p.y()) + ", " + std::to_string(p.z()) +
+                        "), not strictly inside the room's air (outside it, inside an occluder, "
+                        "or within " + std::to_string(kSurfaceClearance) + " m of a surface)");
+      }
+    };
+    for (int64_t i = 0; i < frame_count; ++i) {
+      const double t = static_cast<double>(i) / scenario.frame_rate;
+      check(PoseAt(scenario.array, t).position, "the array", t);
+      for (const SourceSpec& source : scenario.sources) {
+        check(PositionAt(source.trajectory, t), "source \"" + source.name + "\"", t);
+      }
+    }
+  }
+
+  // One path's truth record: geometry from the solver, physics from here.
+  PathTruth MakePathTruth(int source_index, const SourceSpec& source, const SpecularPath& path,
+                          const Pose& world_T_array) const {
+    PathTruth truth;
+    truth.source = source_index;
+    truth.order = path.order;
+    truth.length = path.length;
+    truth.points = path.points;
+    truth.delay = path.length / speed_of_sound;
+    truth.frequency = source.frequency;
+    RASSL_CHECK_GE(path.points.size(), size_t{2});
+    const Eigen::Vector3d d_world = (path.points[1] - path.points[0]).normalized();
+    truth.direction_array = world_T_array.DirectionToArray(d_world);
+
+    // Energy: reflections, air, spreading.
+    double energy = source.power;
+    for (int surface : path.surfaces) {
+      truth.surfaces.push_back(mesh.surface_names[surface]);
+      energy *= 1.0 - AbsorptionAt(*surface_materials[surface], source.frequency);
+    }
+    if (scenario.air.absorption) {
+      energy *= std::exp(-AirAttenuation(source.frequency, scenario.air.conditions) * path.length);
+    }
+    energy /= 4.0 * M_PI * path.length * path.length;
+    truth.energy = energy;
+    return truth;
+  }
+
+  SimulatedFrame RenderFrame(int64_t index, uint64_t seed, int64_t* candidates) const {
+    SimulatedFrame frame;
+    const double t = static_cast<double>(index) / scenario.frame_rate;
+    const Pose world_T_array = PoseAt(scenario.array, t);
+    frame.truth.frame = index;
+    frame.truth.time = t;
+    frame.truth.world_T_array = world_T_array;
+
+    // Every specular path from every active source.
+    for (size_t s = 0; s < scenario.sources.size(); ++s) {
+      const SourceSpec& source = scenario.sources[s];
+      const bool active = IsActive(source.schedule, t);
+      const Eigen::Vector3d p_world = PositionAt(source.trajectory, t);
+      frame.truth.sources.push_back({static_cast<int>(s), p_world, active});
+      if (!active) continue;
+      ImageSourceStats stats;
+      const std::vector<SpecularPath> paths =
+          solver->FindPaths(p_world, world_T_array.position, scenario.max_order, &stats);
+      *candidates += stats.candidates;
+      for (const SpecularPath& path : paths) {
+        frame.truth.paths.push_back(MakePathTruth(static_cast<int>(s), source, path,
+                                                  world_T_array));
+      }
+    }
+
+    // What the front end makes of them.
+    std::mt19937_64 rng = StreamRng(seed, static_cast<uint64_t>(index));
+    frame.observation.frame = index;
+    frame.observation.time = t;
+    frame.observation.world_T_array = world_T_array;
+    frame.observation.signals = ApplyFrontEndModel(frame.truth.paths, scenario.front_end, rng);
+    return frame;
+  }
+};
+
+Simulator::Simulator(const Scenario& scenario) : impl_(std::make_unique<Impl>()) {
+  impl_->scenario = scenario;
+  impl_->mesh = LoadMesh(scenario.mesh);
+  CheckClosed(impl_->mesh, scenario.mesh.string());
+  OrientTowardAir(impl_->mesh);
+  impl_->AssignMaterials();
+  impl_->speed_of_sound = scenario.air.speed_of_sound.value_or(SpeedOfSound(scenario.air.conditions));
+  impl_->frame_count = static_cast<int64_t>(std::floor(scenario.duration * scenario.frame_rate + 1e-9));
+  if (impl_->frame_count < 1) impl_->frame_count = 1;
+  impl_->CheckPositions();
+  impl_->solver = std::make_unique<ImageSourceSolver>(impl_->mesh);
+}
+
+Simulator::~Simulator() = default;
+
+const Scenario& Simulator::scenario() const { return impl_->scenario; }
+int64_t Simulator::FrameCount() const { return impl_->frame_count; }
+double Simulator::FrameTime(int64_t frame) const {
+  return static_cast<double>(frame) / impl_->scenario.frame_rate;
+}
+
+std::vector<SimulatedFrame> Simulator::Run(uint64_t seed, SimulationSummary* summary) const {
+  const auto start = std::chrono::steady_clock::now();
+  const int64_t n = impl_->frame_count;
+  std::vector<SimulatedFrame> frames(static_cast<size_t>(n));
+  std::vector<int64_t> candidates(static_cast<size_t>(n), 0);
+
+  // Frames are independent: each has its own RNG stream, so the parallel
+  // order cannot change a bit of the result.
+  tbb::parallel_for(int64_t{0}, n, [&](int64_t i) {
+    frames[static_cast<size_t>(i)] = impl_->RenderFrame(i, seed, &candidates[static_cast<size_t>(i)]);
+  });
+
+  // Summary.
+  if (summary != nullptr) {
+    *summary = SimulationSummary{};
+    summary->frames = n;
+    summary->paths_by_order.assign(static_cast<size_t>(impl_->scenario.max_order) + 1, 0);
+    for (size_t i = 0; i < frames.size(); ++i) {
+      const SimulatedFrame& frame = frames[i];
+      summary->candidates += candidates[i];
+      summary->signals += static_cast<int64_t>(frame.observation.signals.size());
+      if (frame.observation.signals.empty()) ++summary->silent_frames;
+      for (const PathTruth& path : frame.truth.paths) {
+        ++summary->paths;
+        ++summary->paths_by_order[static_cast<size_t>(path.order)];
+      }
+    }
+    summary->seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  }
+  return frames;
+}
+
+VoxelMap Simulator::RenderMap(uint64_t seed) const {
+  const MapModelSpec& spec = impl_->scenario.map;
+  std::mt19937_64 rng = StreamRng(seed, kMapStream);
+  return ApplyMapModel(Voxelize(impl_->mesh, spec.resolution), spec, rng);
+}
+
+}  // namespace rassl::sim

@@ -1,0 +1,97 @@
+// rassl simulate SCENARIO --out DIR [--seed N]: renders a scenario and
+// writes observations.jsonl, truth.jsonl, map.bt and a copy of the scenario.
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <optional>
+#include <sstream>
+#include <string>
+
+#include <fmt/format.h>
+
+#include "core/atomic_file.h"
+#include "core/error.h"
+#include "core/observation_io.h"
+#include "core/octomap_io.h"
+#include "core/truth_io.h"
+#include "sim/scenario.h"
+#include "sim/simulator.h"
+#include "tools/command.h"
+
+namespace rassl::tools {
+namespace {
+
+struct SimulateOptions {
+  std::string scenario;
+  std::string out;
+  std::optional<uint64_t> seed;
+};
+
+void PrintSummary(const sim::Scenario& scenario, const sim::SimulationSummary& summary,
+                  const VoxelMap& map, uint64_t seed, const std::filesystem::path& out) {
+  std::string by_order;
+  for (size_t k = 0; k < summary.paths_by_order.size(); ++k) {
+    by_order += fmt::format("{}{}: {}", k == 0 ? "" : ", ", k, summary.paths_by_order[k]);
+  }
+  const double frames = static_cast<double>(summary.frames);
+  fmt::print("rassl simulate: {} (seed {})\n", scenario.file.string(), seed);
+  fmt::print("  frames          {} ({} silent), {:.2f} s at {:g} fps\n", summary.frames,
+             summary.silent_frames, scenario.duration, scenario.frame_rate);
+  fmt::print("  paths           {} ({:.1f} per frame), by order {{{}}}\n", summary.paths,
+             summary.paths / frames, by_order);
+  fmt::print("  image sources   {} candidates tried ({:.0f} per frame)\n", summary.candidates,
+             summary.candidates / frames);
+  fmt::print("  front end       {} directions reported ({:.1f} per frame), preset \"{}\"\n",
+             summary.signals, summary.signals / frames, scenario.front_end.preset);
+  fmt::print("  map             {} occupied voxels at {:g} m\n", map.size(), map.resolution());
+  fmt::print("  time            {:.3f} s ({:.2f} ms per frame)\n", summary.seconds,
+             1e3 * summary.seconds / frames);
+  fmt::print("  wrote           {}/{{observations.jsonl, truth.jsonl, map.bt, {}}}\n",
+             out.string(), scenario.file.filename().string());
+}
+
+int RunSimulate(const SimulateOptions& options) {
+  // Render everything in memory first: a failure writes nothing.
+  const sim::Scenario scenario = sim::LoadScenario(options.scenario);
+  const uint64_t seed = options.seed.value_or(scenario.seed);
+  const sim::Simulator simulator(scenario);
+  sim::SimulationSummary summary;
+  const std::vector<sim::SimulatedFrame> frames = simulator.Run(seed, &summary);
+  const VoxelMap map = simulator.RenderMap(seed);
+
+  // Write each output atomically.
+  const std::filesystem::path out(options.out);
+  std::error_code error;
+  std::filesystem::create_directories(out, error);
+  if (error) throw Error(out.string(), 0, "cannot create the output folder: " + error.message());
+  WriteFileAtomically(out / "observations.jsonl", [&](std::ostream& stream) {
+    for (const auto& frame : frames) WriteObservationLine(stream, frame.observation);
+  });
+  WriteFileAtomically(out / "truth.jsonl", [&](std::ostream& stream) {
+    for (const auto& frame : frames) WriteTruthLine(stream, frame.truth);
+  });
+  WriteOccupancyMap(map, out / "map.bt");
+  WriteFileAtomically(out / scenario.file.filename(), [&](std::ostream& stream) {
+    std::ifstream in(scenario.file, std::ios::binary);
+    stream << in.rdbuf();
+  });
+  PrintSummary(scenario, summary, map, seed, out);
+  return 0;
+}
+
+}  // namespace
+
+Command AddSimulateCommand(CLI::App& parent) {
+  auto options = std::make_shared<SimulateOptions>();
+  CLI::App* app = parent.add_subcommand(
+      "simulate", "Render a scenario: observations.jsonl, truth.jsonl, map.bt in --out");
+  app->add_option("scenario", options->scenario, "Scenario file (TOML, see scenes/README.md)")
+      ->required();
+  app->add_option("--out", options->out, "Output folder (created if missing)")->required();
+  app->add_option("--seed", options->seed,
+                  "Seed of every random choice (default: the scenario's seed)");
+  return {app, [options] { return RunSimulate(*options); }};
+}
+
+}  // namespace rassl::tools
