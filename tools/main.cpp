@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
       rassl::tools::AddSimulateCommand(app),
       rassl::tools::AddVoxelizeCommand(app),
       rassl::tools::AddLocalizeCommand(app),
+      rassl::tools::AddEvaluateCommand(app),
   };
 
   // Command-line usage: help is success, anything else is status 2.

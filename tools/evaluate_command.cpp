@@ -1,0 +1,83 @@
+// rassl evaluate SCENARIO... --out DIR [--seeds N] [--orders 0,1,2,3,4]:
+// simulates, localizes and scores every scenario x seed x order, writes
+// metrics.json, metrics.csv, frames.csv and SVG pictures, prints a table.
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "core/error.h"
+#include "tools/command.h"
+#include "tools/evaluation.h"
+#include "tools/evaluation_report.h"
+
+namespace rassl::tools {
+namespace {
+
+struct EvaluateOptions {
+  std::vector<std::string> scenarios;
+  std::string out;
+  int seeds = 3;
+  std::vector<int> orders = {0, 1, 2, 3, 4};
+};
+
+// A progress bar on a terminal; nothing when stderr is a file or a pipe.
+void ShowProgress(int done, int total) {
+  if (!isatty(fileno(stderr))) return;
+  constexpr int kWidth = 40;
+  const int filled = total > 0 ? done * kWidth / total : kWidth;
+  std::fprintf(stderr, "\r[%s%s] %d/%d runs", std::string(filled, '#').c_str(),
+               std::string(kWidth - filled, ' ').c_str(), done, total);
+  if (done == total) std::fprintf(stderr, "\n");
+  std::fflush(stderr);
+}
+
+int RunEvaluate(const EvaluateOptions& options) {
+  EvaluationOptions evaluation;
+  for (const auto& s : options.scenarios) evaluation.scenarios.emplace_back(s);
+  evaluation.seeds = options.seeds;
+  evaluation.orders = options.orders;
+  const EvaluationResult result = RunEvaluation(evaluation, ShowProgress);
+
+  // Outputs.
+  const std::filesystem::path out(options.out);
+  std::error_code error;
+  std::filesystem::create_directories(out, error);
+  if (error) throw Error(out.string(), 0, "cannot create the output folder: " + error.message());
+  WriteMetricsJson(result, out / "metrics.json");
+  WriteMetricsCsv(result, out / "metrics.csv");
+  WriteFramesCsv(result, out / "frames.csv");
+  const auto pictures = WritePictures(result, evaluation.localizer.tracer, out);
+
+  fmt::print("{}", FormatTable(result));
+  fmt::print("wrote {}/{{metrics.json, metrics.csv, frames.csv}} and {} pictures\n", out.string(),
+             pictures.size());
+  return 0;
+}
+
+}  // namespace
+
+Command AddEvaluateCommand(CLI::App& parent) {
+  auto options = std::make_shared<EvaluateOptions>();
+  CLI::App* app = parent.add_subcommand(
+      "evaluate", "Simulate, localize and score scenarios; write metrics and pictures to --out");
+  app->add_option("scenarios", options->scenarios, "Scenario files (TOML)")->required();
+  app->add_option("--out", options->out, "Output folder (created if missing)")->required();
+  app->add_option("--seeds", options->seeds,
+                  "Seeds per scenario: the scenario's seed, seed + 1, ...")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000));
+  app->add_option("--orders", options->orders,
+                  "Maximum reflection orders to localize with (comma-separated; 0: direct only)")
+      ->delimiter(',')
+      ->capture_default_str()
+      ->check(CLI::Range(0, 8));
+  return {app, [options] { return RunEvaluate(*options); }};
+}
+
+}  // namespace rassl::tools
