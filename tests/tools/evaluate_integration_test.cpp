@@ -1,0 +1,61 @@
+// `rassl evaluate` on the tiny scenario: every output is written and parses.
+#include <algorithm>
+#include <filesystem>
+#include <sstream>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "cli_test_support.h"
+
+namespace rassl {
+namespace {
+
+using testing::MakeTempDir;
+using testing::ReadAll;
+using testing::RunRassl;
+
+TEST(Evaluate, TinyScenarioWritesEveryOutput) {
+  const auto dir = MakeTempDir("evaluate");
+  const std::string tiny = std::string(RASSL_SOURCE_DIR) + "/scenes/classroom/tiny.toml";
+  const auto result = RunRassl("evaluate '" + tiny + "' --seeds 2 --orders 0,2 --out '" +
+                                   (dir / "out").string() + "'", dir);
+  ASSERT_EQ(result.status, 0) << result.err;
+
+  // metrics.json: one row per window x order, with finite numbers.
+  const auto metrics = nlohmann::json::parse(ReadAll(dir / "out" / "metrics.json"));
+  EXPECT_EQ(metrics.at("schema"), "rassl.metrics/1");
+  ASSERT_EQ(metrics.at("rows").size(), 2u);  // window "all" x orders {0, 2}
+  for (const auto& row : metrics.at("rows")) {
+    EXPECT_EQ(row.at("scenario"), "tiny");
+    EXPECT_EQ(row.at("frames").get<int>(), 2 * 3);  // 2 seeds x 3 frames
+    EXPECT_GE(row.at("error_mean").get<double>(), 0.0);
+  }
+
+  // metrics.csv and frames.csv: a header and rows with the header's width.
+  for (const auto& [name, rows] : {std::pair{"metrics.csv", 2}, std::pair{"frames.csv", 12}}) {
+    std::istringstream csv(ReadAll(dir / "out" / name));
+    std::string header, line;
+    ASSERT_TRUE(std::getline(csv, header)) << name;
+    const auto columns = std::count(header.begin(), header.end(), ',');
+    int count = 0;
+    while (std::getline(csv, line)) {
+      EXPECT_EQ(std::count(line.begin(), line.end(), ','), columns) << name << ": " << line;
+      ++count;
+    }
+    EXPECT_EQ(count, rows) << name;
+  }
+
+  // Pictures: well-formed SVG documents.
+  for (const char* name : {"error_time_tiny.svg", "top_view_tiny.svg", "error_vs_order_tiny.svg"}) {
+    const std::string svg = ReadAll(dir / "out" / name);
+    EXPECT_EQ(svg.rfind("<svg", 0), 0u) << name;
+    EXPECT_NE(svg.find("</svg>"), std::string::npos) << name;
+  }
+  // The table is printed.
+  EXPECT_NE(result.out.find("scenario"), std::string::npos) << result.out;
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace rassl
