@@ -4,15 +4,15 @@
 // its unit and default is documented in scenes/README.md.
 #pragma once
 
+#include <Eigen/Core>
 #include <array>
 #include <cstdint>
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "core/air.h"
 #include "core/pose.h"
@@ -32,7 +32,7 @@ struct MaterialSpec {
 };
 
 struct Waypoint {
-  double time = 0.0;  // s
+  double time = 0.0;                                   // s
   Eigen::Vector3d position = Eigen::Vector3d::Zero();  // world, m
 };
 
@@ -44,9 +44,9 @@ struct PoseWaypoint {
 struct SignalSchedule {
   enum class Kind { kContinuous, kPeriodic, kIntervals };
   Kind kind = Kind::kContinuous;
-  double on_duration = 0.0;   // kPeriodic: s sounding ...
-  double off_duration = 0.0;  // ... then s silent, repeating
-  double start = 0.0;         // kPeriodic: s, time of the first onset
+  double on_duration = 0.0;                          // kPeriodic: s sounding ...
+  double off_duration = 0.0;                         // ... then s silent, repeating
+  double start = 0.0;                                // kPeriodic: s, time of the first onset
   std::vector<std::pair<double, double>> intervals;  // kIntervals: [begin, end) in s
 };
 
@@ -65,23 +65,29 @@ struct AirSpec {
 };
 
 struct FrontEndSpec {
-  std::string preset = "paper";       // "ideal", "paper", or "custom"
-  double detection_floor_db = 30.0;   // drop arrivals this far below the strongest; <= 0: none
-  double merge_angle_deg = 0.0;       // merge arrivals closer than this; 0: no merging
-  int max_directions = 0;             // at most this many per frame; 0: no cap
-  double angular_noise_deg = 0.0;     // std. deviation of the angular error (von Mises-Fisher)
-  double energy_noise_db = 0.0;       // std. deviation of the energy error
-  double miss_probability = 0.0;      // chance each reported arrival is missed
-  double clutter_rate = 0.0;          // mean number of spurious directions per frame (Poisson)
+  // The named preset the values start from ("ideal" or "paper"; "custom" for
+  // a spec built in code). Overriding a field in a scenario keeps the name
+  // and lists the field in `overrides`.
+  std::string preset = "paper";
+  double detection_floor_db = 30.0;    // drop arrivals this far below the strongest; <= 0: none
+  double merge_angle_deg = 0.0;        // merge arrivals closer than this; 0: no merging
+  int max_directions = 0;              // at most this many per frame; 0: no cap
+  double angular_noise_deg = 0.0;      // std. deviation of the angular error (von Mises-Fisher)
+  double energy_noise_db = 0.0;        // std. deviation of the energy error
+  double miss_probability = 0.0;       // chance each reported arrival is missed
+  double clutter_rate = 0.0;           // mean number of spurious directions per frame (Poisson)
+  std::vector<std::string> overrides;  // scenario keys that replaced the preset's value
 };
 
 struct MapModelSpec {
-  double resolution = 0.1;           // voxel edge, m
-  double jitter = 0.0;               // chance a surface voxel is moved to a random neighbour
-  double hole_rate = 0.0;            // chance a surface voxel is dropped
-  double outlier_rate = 0.0;         // spurious voxels, as a fraction of the surface voxels
-  double pose_error_position = 0.0;  // std. deviation of the map's global offset, m
-  double pose_error_angle_deg = 0.0; // std. deviation of the map's global rotation, degrees
+  double resolution = 0.1;             // voxel edge, m
+  double jitter = 0.0;                 // chance a surface voxel is moved to a random neighbour
+  double hole_rate = 0.0;              // chance a surface voxel is dropped
+  double outlier_rate = 0.0;           // spurious voxels, as a fraction of the surface voxels
+  double pose_error_position = 0.0;    // std. deviation of the map's global offset, m
+  double pose_error_angle_deg = 0.0;   // std. deviation of the map's global rotation, degrees
+  std::string preset;                  // the named preset the values start from, if any
+  std::vector<std::string> overrides;  // scenario keys that replaced the preset's value
 };
 
 // A named time span scored on its own by `rassl evaluate` (the paper splits
@@ -95,14 +101,17 @@ struct TimeWindow {
 struct Scenario {
   std::filesystem::path file;  // the scenario file itself
   std::string name;
-  std::filesystem::path mesh;  // resolved relative to the scenario file's folder
-  std::vector<MaterialSpec> materials;
+  std::filesystem::path mesh;           // resolved relative to the scenario file's folder
+  std::vector<MaterialSpec> materials;  // in file order, surface names unique
+  // Absorption of every mesh surface not named in `materials` ([materials]
+  // key `default`); without it such a surface is an error at simulation.
+  std::optional<std::array<double, 7>> default_absorption;
   AirSpec air;
   std::vector<SourceSpec> sources;
   std::vector<PoseWaypoint> array;  // the array's pose over time
-  double frame_rate = 10.0;  // frames per second
-  double duration = 10.0;    // s
-  int max_order = 4;         // maximum reflection order of the rendered paths
+  double frame_rate = 10.0;         // frames per second
+  double duration = 10.0;           // s
+  int max_order = 4;                // maximum reflection order of the rendered paths
   FrontEndSpec front_end;
   MapModelSpec map;
   uint64_t seed = 1;
@@ -111,6 +120,22 @@ struct Scenario {
 
 // Reads and checks a scenario; throws rassl::Error naming the file, line and
 // key for an unknown key, a missing key, a wrong type or an impossible value.
+// Also refuses a mesh file that does not exist.
 Scenario LoadScenario(const std::filesystem::path& path);
+
+// The same from text already in memory; `file` names it in errors and
+// anchors the relative mesh path. With check_files false the mesh file need
+// not exist (for the fuzzer and for tests that build scenarios in code).
+Scenario ParseScenario(std::string_view text, const std::filesystem::path& file,
+                       bool check_files = true);
+
+// The octave-band absorption of a mesh surface: its [materials] entry, else
+// the default, else nullopt.
+std::optional<std::array<double, 7>> FindAbsorption(const Scenario& scenario,
+                                                    std::string_view surface);
+
+// The absorption at a frequency (Hz, > 0): the value of the octave band
+// nearest on a log-frequency scale (clamped to the 125 Hz and 8 kHz bands).
+double AbsorptionAt(const std::array<double, 7>& bands, double frequency);
 
 }  // namespace rassl::sim

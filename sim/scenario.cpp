@@ -1,0 +1,664 @@
+// Scenario files: strict TOML reading (issue 2 section 2, bad-input.md row
+// "scenario file"). Every table is read through a KeyReader that records the
+// keys it consumed, so any key left over is refused as unknown, and every
+// value is checked for type, finiteness and range where it is read, with the
+// line and column toml++ recorded for it. The format is documented, key by
+// key, in scenes/README.md. toml++ is included here only (it is slow to
+// compile and nobody else needs it).
+#include "sim/scenario.h"
+
+#include <toml++/toml.h>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <initializer_list>
+#include <iterator>
+#include <limits>
+#include <set>
+#include <sstream>
+
+#include "core/check.h"
+#include "core/error.h"
+#include "sim/presets.h"
+
+namespace rassl::sim {
+namespace {
+
+// A quaternion shorter than this cannot be normalised meaningfully.
+constexpr double kMinQuaternionNorm = 1e-6;
+
+// The file name used in every error of one parse.
+struct Context {
+  std::string file;
+};
+
+// A short rendering of a value for error messages.
+std::string ValueText(const toml::node& node) {
+  std::ostringstream out;
+  if (const auto* v = node.as_floating_point()) {
+    out << v->get();
+  } else if (const auto* i = node.as_integer()) {
+    out << i->get();
+  } else if (const auto* b = node.as_boolean()) {
+    out << (b->get() ? "true" : "false");
+  } else if (const auto* s = node.as_string()) {
+    out << '"' << s->get() << '"';
+  } else {
+    out << "a " << node.type();
+  }
+  return out.str();
+}
+
+// toml++'s name of a node's type ("string", "integer", "table", ...).
+std::string TypeName(const toml::node& node) {
+  std::ostringstream out;
+  out << node.type();
+  return out.str();
+}
+
+[[noreturn]] void FailAt(const Context& ctx, const toml::source_region& where,
+                         const std::string& message) {
+  throw Error(ctx.file, static_cast<long>(where.begin.line), message,
+              static_cast<long>(where.begin.column));
+}
+
+// "path: what (value)".
+[[noreturn]] void Fail(const Context& ctx, const toml::node& node, const std::string& path,
+                       const std::string& what) {
+  FailAt(ctx, node.source(), path + ": " + what + " (" + ValueText(node) + ")");
+}
+
+// ---- Typed conversions: each refuses a wrong type or a non-finite number.
+
+double ToDouble(const Context& ctx, const toml::node& node, const std::string& path) {
+  double value = 0.0;
+  if (const auto* f = node.as_floating_point()) {
+    value = f->get();
+  } else if (const auto* i = node.as_integer()) {
+    value = static_cast<double>(i->get());
+  } else {
+    Fail(ctx, node, path, "expected a number, got a " + TypeName(node));
+  }
+  if (!std::isfinite(value)) Fail(ctx, node, path, "must be finite");
+  return value;
+}
+
+int64_t ToInteger(const Context& ctx, const toml::node& node, const std::string& path) {
+  const auto* i = node.as_integer();
+  if (i == nullptr) {
+    Fail(ctx, node, path, "expected an integer, got a " + TypeName(node));
+  }
+  return i->get();
+}
+
+bool ToBool(const Context& ctx, const toml::node& node, const std::string& path) {
+  const auto* b = node.as_boolean();
+  if (b == nullptr) {
+    Fail(ctx, node, path, "expected true or false, got a " + TypeName(node));
+  }
+  return b->get();
+}
+
+std::string ToText(const Context& ctx, const toml::node& node, const std::string& path) {
+  const auto* s = node.as_string();
+  if (s == nullptr) {
+    Fail(ctx, node, path, "expected a string, got a " + TypeName(node));
+  }
+  return s->get();
+}
+
+const toml::table& ToTable(const Context& ctx, const toml::node& node, const std::string& path) {
+  const auto* t = node.as_table();
+  if (t == nullptr) {
+    Fail(ctx, node, path, "expected a table, got a " + TypeName(node));
+  }
+  return *t;
+}
+
+const toml::array& ToArray(const Context& ctx, const toml::node& node, const std::string& path,
+                           std::optional<size_t> size = std::nullopt) {
+  const auto* a = node.as_array();
+  if (a == nullptr) {
+    Fail(ctx, node, path, "expected an array, got a " + TypeName(node));
+  }
+  if (size && a->size() != *size) {
+    Fail(ctx, node, path,
+         "expected " + std::to_string(*size) + " elements, got " + std::to_string(a->size()));
+  }
+  return *a;
+}
+
+std::string Index(const std::string& path, size_t i) {
+  return path + "[" + std::to_string(i) + "]";
+}
+
+Eigen::Vector3d ToVector3(const Context& ctx, const toml::node& node, const std::string& path) {
+  const toml::array& a = ToArray(ctx, node, path, 3);
+  Eigen::Vector3d v;
+  for (size_t i = 0; i < 3; ++i) v[static_cast<int>(i)] = ToDouble(ctx, a[i], Index(path, i));
+  return v;
+}
+
+// [qw, qx, qy, qz], non-zero, normalised.
+Eigen::Quaterniond ToQuaternion(const Context& ctx, const toml::node& node,
+                                const std::string& path) {
+  const toml::array& a = ToArray(ctx, node, path, 4);
+  double q[4];
+  for (size_t i = 0; i < 4; ++i) q[i] = ToDouble(ctx, a[i], Index(path, i));
+  Eigen::Quaterniond quaternion(q[0], q[1], q[2], q[3]);
+  if (!(quaternion.norm() >= kMinQuaternionNorm)) {
+    Fail(ctx, node, path, "quaternion [qw, qx, qy, qz] must not be zero");
+  }
+  return quaternion.normalized();
+}
+
+// ---- Range checks on a value already read from `node`.
+
+void CheckPositive(const Context& ctx, const toml::node& node, const std::string& path,
+                   double value) {
+  if (!(value > 0.0)) Fail(ctx, node, path, "must be > 0");
+}
+
+void CheckNonNegative(const Context& ctx, const toml::node& node, const std::string& path,
+                      double value) {
+  if (!(value >= 0.0)) Fail(ctx, node, path, "must be >= 0");
+}
+
+void CheckClosedRange(const Context& ctx, const toml::node& node, const std::string& path,
+                      double value, double lo, double hi) {
+  if (!(value >= lo && value <= hi)) {
+    std::ostringstream what;
+    what << "must be in [" << lo << ", " << hi << "]";
+    Fail(ctx, node, path, what.str());
+  }
+}
+
+// The keys of one table. The allowed keys are given up front and anything
+// else is refused at once, so a misspelt key is reported as unknown rather
+// than as the required key it was meant to be.
+class KeyReader {
+ public:
+  KeyReader(const Context& ctx, const toml::table& table, std::string path,
+            std::initializer_list<std::string_view> allowed)
+      : ctx_(ctx), table_(table), path_(std::move(path)), allowed_(allowed) {
+    for (const auto& [key, node] : table_) {
+      if (std::find(allowed_.begin(), allowed_.end(), key.str()) == allowed_.end()) {
+        const toml::source_region& where =
+            key.source().begin.line > 0 ? key.source() : node.source();
+        FailAt(ctx_, where, Path(key.str()) + ": unknown key");
+      }
+    }
+  }
+
+  const Context& ctx() const { return ctx_; }
+
+  // "path.key" (or "key" at the top level).
+  std::string Path(std::string_view key) const {
+    return path_.empty() ? std::string(key) : path_ + "." + std::string(key);
+  }
+
+  // The value of `key`, or nullptr when absent.
+  const toml::node* Get(std::string_view key) const {
+    RASSL_CHECK_MSG(std::find(allowed_.begin(), allowed_.end(), key) != allowed_.end(),
+                    "key " << key << " not in the allowed list of " << path_);
+    return table_.get(key);
+  }
+
+  // The value of `key`; absent is an error at the table's own line.
+  const toml::node& Require(std::string_view key, const std::string& hint = {}) const {
+    const toml::node* node = Get(key);
+    if (node == nullptr) {
+      // At the line of the table that lacks it; the top level has no line.
+      const std::string what =
+          Path(key) + ": missing required key" + (hint.empty() ? "" : " (" + hint + ")");
+      if (path_.empty()) throw Error(ctx_.file, 0, what);
+      FailAt(ctx_, table_.source(), what);
+    }
+    return *node;
+  }
+
+ private:
+  const Context& ctx_;
+  const toml::table& table_;
+  std::string path_;
+  std::vector<std::string_view> allowed_;
+};
+
+// A number read from an optional key with a range check, written to `out`.
+template <typename Check>
+bool ReadDouble(const KeyReader& reader, std::string_view key, double& out, Check check) {
+  const toml::node* node = reader.Get(key);
+  if (node == nullptr) return false;
+  const double value = ToDouble(reader.ctx(), *node, reader.Path(key));
+  check(reader.ctx(), *node, reader.Path(key), value);
+  out = value;
+  return true;
+}
+
+auto Positive() { return CheckPositive; }
+auto NonNegative() { return CheckNonNegative; }
+auto InRange(double lo, double hi) {
+  return [lo, hi](const Context& ctx, const toml::node& node, const std::string& path,
+                  double value) { CheckClosedRange(ctx, node, path, value, lo, hi); };
+}
+auto AnyFinite() {
+  return [](const Context&, const toml::node&, const std::string&, double) {};
+}
+
+// ---- Sections.
+
+// One absorption entry: a number for every band, or an array of 7.
+std::array<double, 7> ReadAbsorption(const Context& ctx, const toml::node& node,
+                                     const std::string& path) {
+  std::array<double, 7> bands{};
+  if (node.is_array()) {
+    const toml::array& a = ToArray(ctx, node, path, bands.size());
+    for (size_t i = 0; i < bands.size(); ++i) {
+      bands[i] = ToDouble(ctx, a[i], Index(path, i));
+      CheckClosedRange(ctx, a[i], Index(path, i), bands[i], 0.0, 1.0);
+    }
+    return bands;
+  }
+  if (!node.is_number()) {
+    Fail(ctx, node, path,
+         "expected a number or an array of 7 numbers (125 Hz .. 8 kHz), got a " + TypeName(node));
+  }
+  const double value = ToDouble(ctx, node, path);
+  CheckClosedRange(ctx, node, path, value, 0.0, 1.0);
+  bands.fill(value);
+  return bands;
+}
+
+void ReadMaterials(const Context& ctx, const toml::node& node, Scenario& scenario) {
+  const toml::table& table = ToTable(ctx, node, "materials");
+  for (const auto& [key, value] : table) {
+    const std::string name(key.str());
+    const std::string path = "materials." + name;
+    if (name.empty()) FailAt(ctx, key.source(), "materials: empty surface name");
+    const std::array<double, 7> bands = ReadAbsorption(ctx, value, path);
+    if (name == "default") {
+      scenario.default_absorption = bands;
+    } else {
+      scenario.materials.push_back({name, bands});
+    }
+  }
+}
+
+void ReadAir(const Context& ctx, const toml::node& node, AirSpec& air) {
+  KeyReader r(
+      ctx, ToTable(ctx, node, "air"), "air",
+      {"temperature_c", "relative_humidity", "pressure_kpa", "speed_of_sound", "absorption"});
+  // ISO 9613-1's formulae are stated for about -20 .. 50 degrees C; a little
+  // beyond is still physics, much beyond is a typo.
+  ReadDouble(r, "temperature_c", air.conditions.temperature_c, InRange(-50.0, 60.0));
+  ReadDouble(r, "relative_humidity", air.conditions.relative_humidity, InRange(0.0, 100.0));
+  ReadDouble(r, "pressure_kpa", air.conditions.pressure_kpa, Positive());
+  double c = 0.0;
+  if (ReadDouble(r, "speed_of_sound", c, Positive())) air.speed_of_sound = c;
+  if (const toml::node* n = r.Get("absorption"))
+    air.absorption = ToBool(ctx, *n, r.Path("absorption"));
+}
+
+// Waypoint times must be strictly increasing.
+void CheckIncreasing(const Context& ctx, const toml::node& node, const std::string& path,
+                     double previous, double time, size_t index) {
+  if (index > 0 && !(time > previous)) {
+    std::ostringstream what;
+    what << "times must increase strictly (previous waypoint at " << previous << " s)";
+    Fail(ctx, node, path, what.str());
+  }
+}
+
+// At least one waypoint in [0, duration]: a trajectory wholly outside the run
+// is never sampled, most likely a unit mistake.
+template <typename W>
+void CheckSampled(const Context& ctx, const toml::node& node, const std::string& path,
+                  const std::vector<W>& trajectory, double duration) {
+  const bool sampled = std::any_of(trajectory.begin(), trajectory.end(),
+                                   [&](const W& w) { return w.time >= 0.0 && w.time <= duration; });
+  if (!sampled) {
+    std::ostringstream what;
+    what << "no waypoint time in [0, duration = " << duration << " s]";
+    FailAt(ctx, node.source(), path + ": " + what.str());
+  }
+}
+
+std::vector<Waypoint> ReadTrajectory(const Context& ctx, const toml::node& node,
+                                     const std::string& path) {
+  const toml::array& a = ToArray(ctx, node, path);
+  if (a.empty()) FailAt(ctx, node.source(), path + ": needs at least one waypoint");
+  std::vector<Waypoint> trajectory;
+  for (size_t i = 0; i < a.size(); ++i) {
+    KeyReader w(ctx, ToTable(ctx, a[i], Index(path, i)), Index(path, i), {"time", "position"});
+    Waypoint waypoint;
+    const toml::node& time = w.Require("time");
+    waypoint.time = ToDouble(ctx, time, w.Path("time"));
+    CheckIncreasing(ctx, time, w.Path("time"), i > 0 ? trajectory.back().time : 0.0, waypoint.time,
+                    i);
+    waypoint.position = ToVector3(ctx, w.Require("position"), w.Path("position"));
+    trajectory.push_back(waypoint);
+  }
+  return trajectory;
+}
+
+std::vector<PoseWaypoint> ReadPoseTrajectory(const Context& ctx, const toml::node& node,
+                                             const std::string& path) {
+  const toml::array& a = ToArray(ctx, node, path);
+  if (a.empty()) FailAt(ctx, node.source(), path + ": needs at least one waypoint");
+  std::vector<PoseWaypoint> trajectory;
+  for (size_t i = 0; i < a.size(); ++i) {
+    KeyReader w(ctx, ToTable(ctx, a[i], Index(path, i)), Index(path, i),
+                {"time", "position", "orientation"});
+    PoseWaypoint waypoint;
+    const toml::node& time = w.Require("time");
+    waypoint.time = ToDouble(ctx, time, w.Path("time"));
+    CheckIncreasing(ctx, time, w.Path("time"), i > 0 ? trajectory.back().time : 0.0, waypoint.time,
+                    i);
+    waypoint.pose.position = ToVector3(ctx, w.Require("position"), w.Path("position"));
+    if (const toml::node* q = w.Get("orientation")) {
+      waypoint.pose.orientation = ToQuaternion(ctx, *q, w.Path("orientation"));
+    }
+    trajectory.push_back(waypoint);
+  }
+  return trajectory;
+}
+
+SignalSchedule ReadSchedule(const Context& ctx, const toml::node& node, const std::string& path) {
+  SignalSchedule schedule;
+  // "continuous" is the only string form.
+  if (node.is_string()) {
+    if (ToText(ctx, node, path) != "continuous") {
+      Fail(ctx, node, path, "expected \"continuous\" or a table with period or intervals");
+    }
+    return schedule;
+  }
+  KeyReader r(ctx, ToTable(ctx, node, path), path, {"period", "intervals"});
+  const toml::node* period = r.Get("period");
+  const toml::node* intervals = r.Get("intervals");
+  if ((period == nullptr) == (intervals == nullptr)) {
+    FailAt(ctx, node.source(), path + ": give exactly one of period or intervals");
+  }
+  // Periodic: on for `on` s, off for `off` s, from `start`.
+  if (period != nullptr) {
+    KeyReader p(ctx, ToTable(ctx, *period, r.Path("period")), r.Path("period"),
+                {"on", "off", "start"});
+    schedule.kind = SignalSchedule::Kind::kPeriodic;
+    const toml::node& on = p.Require("on");
+    schedule.on_duration = ToDouble(ctx, on, p.Path("on"));
+    CheckPositive(ctx, on, p.Path("on"), schedule.on_duration);
+    const toml::node& off = p.Require("off");
+    schedule.off_duration = ToDouble(ctx, off, p.Path("off"));
+    CheckNonNegative(ctx, off, p.Path("off"), schedule.off_duration);
+    ReadDouble(p, "start", schedule.start, AnyFinite());
+    return schedule;
+  }
+  // Intervals: [[begin, end], ...], each begin < end, in increasing order.
+  schedule.kind = SignalSchedule::Kind::kIntervals;
+  const std::string ipath = r.Path("intervals");
+  const toml::array& a = ToArray(ctx, *intervals, ipath);
+  for (size_t i = 0; i < a.size(); ++i) {
+    const toml::array& span = ToArray(ctx, a[i], Index(ipath, i), 2);
+    const double begin = ToDouble(ctx, span[0], Index(Index(ipath, i), 0));
+    const double end = ToDouble(ctx, span[1], Index(Index(ipath, i), 1));
+    if (!(begin < end)) Fail(ctx, span[1], Index(Index(ipath, i), 1), "end must be > begin");
+    if (!schedule.intervals.empty() && begin < schedule.intervals.back().second) {
+      Fail(ctx, span[0], Index(Index(ipath, i), 0),
+           "intervals must be in increasing order and must not overlap");
+    }
+    schedule.intervals.emplace_back(begin, end);
+  }
+  return schedule;
+}
+
+SourceSpec ReadSource(const Context& ctx, const toml::node& node, const std::string& path,
+                      size_t index, double duration) {
+  KeyReader r(ctx, ToTable(ctx, node, path), path,
+              {"name", "frequency", "power", "position", "trajectory", "schedule"});
+  SourceSpec source;
+  source.name = "source" + std::to_string(index);
+  if (const toml::node* n = r.Get("name")) source.name = ToText(ctx, *n, r.Path("name"));
+  ReadDouble(r, "frequency", source.frequency, Positive());
+  ReadDouble(r, "power", source.power, Positive());
+  // Either a fixed position or a trajectory.
+  const toml::node* position = r.Get("position");
+  const toml::node* trajectory = r.Get("trajectory");
+  if ((position == nullptr) == (trajectory == nullptr)) {
+    FailAt(ctx, node.source(), path + ": give exactly one of position or trajectory");
+  }
+  if (position != nullptr) {
+    source.trajectory = {{0.0, ToVector3(ctx, *position, r.Path("position"))}};
+  } else {
+    source.trajectory = ReadTrajectory(ctx, *trajectory, r.Path("trajectory"));
+    CheckSampled(ctx, *trajectory, r.Path("trajectory"), source.trajectory, duration);
+  }
+  if (const toml::node* s = r.Get("schedule")) {
+    source.schedule = ReadSchedule(ctx, *s, r.Path("schedule"));
+  }
+  return source;
+}
+
+std::vector<PoseWaypoint> ReadArray(const Context& ctx, const toml::node& node, double duration) {
+  KeyReader r(ctx, ToTable(ctx, node, "array"), "array", {"position", "orientation", "trajectory"});
+  const toml::node* position = r.Get("position");
+  const toml::node* orientation = r.Get("orientation");
+  const toml::node* trajectory = r.Get("trajectory");
+  if ((position == nullptr) == (trajectory == nullptr)) {
+    FailAt(ctx, node.source(), "array: give exactly one of position or trajectory");
+  }
+  // A fixed pose.
+  if (position != nullptr) {
+    PoseWaypoint waypoint;
+    waypoint.pose.position = ToVector3(ctx, *position, "array.position");
+    if (orientation != nullptr) {
+      waypoint.pose.orientation = ToQuaternion(ctx, *orientation, "array.orientation");
+    }
+    return {waypoint};
+  }
+  if (orientation != nullptr) {
+    Fail(ctx, *orientation, "array.orientation",
+         "with a trajectory, give orientation in each waypoint");
+  }
+  std::vector<PoseWaypoint> poses = ReadPoseTrajectory(ctx, *trajectory, "array.trajectory");
+  CheckSampled(ctx, *trajectory, "array.trajectory", poses, duration);
+  return poses;
+}
+
+// The preset named by `preset` (default "paper"), then the overrides.
+FrontEndSpec ReadFrontEnd(const Context& ctx, const toml::node* node) {
+  if (node == nullptr) return *FrontEndPreset("paper");
+  KeyReader r(ctx, ToTable(ctx, *node, "front_end"), "front_end",
+              {"preset", "detection_floor_db", "merge_angle_deg", "max_directions",
+               "angular_noise_deg", "energy_noise_db", "miss_probability", "clutter_rate"});
+  std::string name = "paper";
+  const toml::node* preset = r.Get("preset");
+  if (preset != nullptr) name = ToText(ctx, *preset, "front_end.preset");
+  std::optional<FrontEndSpec> spec = FrontEndPreset(name);
+  if (!spec) Fail(ctx, *preset, "front_end.preset", "expected \"ideal\" or \"paper\"");
+  // Overrides of single fields, each recorded.
+  auto note = [&](bool set, const char* key) {
+    if (set) spec->overrides.emplace_back(key);
+  };
+  note(ReadDouble(r, "detection_floor_db", spec->detection_floor_db, AnyFinite()),
+       "detection_floor_db");
+  note(ReadDouble(r, "merge_angle_deg", spec->merge_angle_deg, InRange(0.0, 180.0)),
+       "merge_angle_deg");
+  if (const toml::node* n = r.Get("max_directions")) {
+    const int64_t value = ToInteger(ctx, *n, "front_end.max_directions");
+    if (value < 0 || value > 1000) {
+      Fail(ctx, *n, "front_end.max_directions", "must be in [0, 1000] (0: no cap)");
+    }
+    spec->max_directions = static_cast<int>(value);
+    note(true, "max_directions");
+  }
+  note(ReadDouble(r, "angular_noise_deg", spec->angular_noise_deg, InRange(0.0, 180.0)),
+       "angular_noise_deg");
+  note(ReadDouble(r, "energy_noise_db", spec->energy_noise_db, NonNegative()), "energy_noise_db");
+  note(ReadDouble(r, "miss_probability", spec->miss_probability, InRange(0.0, 1.0)),
+       "miss_probability");
+  note(ReadDouble(r, "clutter_rate", spec->clutter_rate, NonNegative()), "clutter_rate");
+  return *spec;
+}
+
+MapModelSpec ReadMap(const Context& ctx, const toml::node* node) {
+  std::string name = "slam";
+  if (node == nullptr) {
+    MapModelSpec spec = *MapModelPreset(name);
+    spec.preset = name;
+    return spec;
+  }
+  KeyReader r(ctx, ToTable(ctx, *node, "map"), "map",
+              {"preset", "resolution", "jitter", "hole_rate", "outlier_rate", "pose_error_position",
+               "pose_error_angle_deg"});
+  const toml::node* preset = r.Get("preset");
+  if (preset != nullptr) name = ToText(ctx, *preset, "map.preset");
+  std::optional<MapModelSpec> spec = MapModelPreset(name);
+  if (!spec) Fail(ctx, *preset, "map.preset", "expected \"ideal\" or \"slam\"");
+  spec->preset = name;
+  // Overrides of single fields, each recorded.
+  auto note = [&](bool set, const char* key) {
+    if (set) spec->overrides.emplace_back(key);
+  };
+  note(ReadDouble(r, "resolution", spec->resolution, InRange(1e-3, 10.0)), "resolution");
+  note(ReadDouble(r, "jitter", spec->jitter, InRange(0.0, 1.0)), "jitter");
+  note(ReadDouble(r, "hole_rate", spec->hole_rate, InRange(0.0, 1.0)), "hole_rate");
+  note(ReadDouble(r, "outlier_rate", spec->outlier_rate, InRange(0.0, 1.0)), "outlier_rate");
+  note(ReadDouble(r, "pose_error_position", spec->pose_error_position, NonNegative()),
+       "pose_error_position");
+  note(ReadDouble(r, "pose_error_angle_deg", spec->pose_error_angle_deg, InRange(0.0, 180.0)),
+       "pose_error_angle_deg");
+  return *spec;
+}
+
+std::vector<TimeWindow> ReadWindows(const Context& ctx, const toml::node& node, double duration) {
+  const toml::array& a = ToArray(ctx, node, "windows");
+  std::vector<TimeWindow> windows;
+  std::set<std::string> names;
+  for (size_t i = 0; i < a.size(); ++i) {
+    const std::string path = Index("windows", i);
+    KeyReader r(ctx, ToTable(ctx, a[i], path), path, {"name", "begin", "end"});
+    TimeWindow window;
+    const toml::node& name = r.Require("name");
+    window.name = ToText(ctx, name, r.Path("name"));
+    if (window.name.empty() || !names.insert(window.name).second) {
+      Fail(ctx, name, r.Path("name"), "window names must be non-empty and unique");
+    }
+    const toml::node& begin = r.Require("begin");
+    window.begin = ToDouble(ctx, begin, r.Path("begin"));
+    CheckClosedRange(ctx, begin, r.Path("begin"), window.begin, 0.0, duration);
+    const toml::node& end = r.Require("end");
+    window.end = ToDouble(ctx, end, r.Path("end"));
+    CheckClosedRange(ctx, end, r.Path("end"), window.end, 0.0, duration);
+    if (!(window.begin < window.end)) Fail(ctx, end, r.Path("end"), "end must be > begin");
+    windows.push_back(window);
+  }
+  return windows;
+}
+
+Scenario ReadScenario(const Context& ctx, const toml::table& root,
+                      const std::filesystem::path& file, bool check_files) {
+  KeyReader r(ctx, root, "",
+              {"name", "mesh", "duration", "frame_rate", "max_order", "seed", "materials", "air",
+               "sources", "array", "front_end", "map", "windows"});
+  Scenario scenario;
+  scenario.file = file;
+  scenario.name = file.stem().string();
+  if (const toml::node* n = r.Get("name")) scenario.name = ToText(ctx, *n, "name");
+
+  // The run's length and rate come first: other checks refer to them.
+  const toml::node& duration = r.Require("duration");
+  scenario.duration = ToDouble(ctx, duration, "duration");
+  CheckPositive(ctx, duration, "duration", scenario.duration);
+  ReadDouble(r, "frame_rate", scenario.frame_rate, Positive());
+  if (const toml::node* n = r.Get("max_order")) {
+    const int64_t order = ToInteger(ctx, *n, "max_order");
+    if (order < 0 || order > kMaxReflectionOrder) {
+      Fail(ctx, *n, "max_order", "must be in [0, " + std::to_string(kMaxReflectionOrder) + "]");
+    }
+    scenario.max_order = static_cast<int>(order);
+  }
+  if (const toml::node* n = r.Get("seed")) {
+    const int64_t seed = ToInteger(ctx, *n, "seed");
+    if (seed < 0) Fail(ctx, *n, "seed", "must be >= 0");
+    scenario.seed = static_cast<uint64_t>(seed);
+  }
+
+  // The mesh, relative to the scenario's folder.
+  const toml::node& mesh = r.Require("mesh");
+  const std::string mesh_text = ToText(ctx, mesh, "mesh");
+  if (mesh_text.empty()) Fail(ctx, mesh, "mesh", "must name a mesh file");
+  scenario.mesh = std::filesystem::path(mesh_text);
+  if (scenario.mesh.is_relative()) scenario.mesh = file.parent_path() / scenario.mesh;
+  if (check_files && !std::filesystem::is_regular_file(scenario.mesh)) {
+    Fail(ctx, mesh, "mesh", "no such file: " + scenario.mesh.string());
+  }
+
+  if (const toml::node* n = r.Get("materials")) ReadMaterials(ctx, *n, scenario);
+  if (const toml::node* n = r.Get("air")) ReadAir(ctx, *n, scenario.air);
+
+  // Sources: at least one, names unique.
+  const toml::node& sources = r.Require("sources", "at least one [[sources]] table");
+  const toml::array& list = ToArray(ctx, sources, "sources");
+  if (list.empty()) FailAt(ctx, sources.source(), "sources: needs at least one source");
+  std::set<std::string> names;
+  for (size_t i = 0; i < list.size(); ++i) {
+    scenario.sources.push_back(ReadSource(ctx, list[i], Index("sources", i), i, scenario.duration));
+    if (!names.insert(scenario.sources.back().name).second) {
+      FailAt(ctx, list[i].source(),
+             Index("sources", i) + ".name: duplicate source name (\"" +
+                 scenario.sources.back().name + "\")");
+    }
+  }
+
+  scenario.array = ReadArray(ctx, r.Require("array", "an [array] table"), scenario.duration);
+  scenario.front_end = ReadFrontEnd(ctx, r.Get("front_end"));
+  scenario.map = ReadMap(ctx, r.Get("map"));
+  if (const toml::node* n = r.Get("windows")) {
+    scenario.windows = ReadWindows(ctx, *n, scenario.duration);
+  }
+  return scenario;
+}
+
+}  // namespace
+
+Scenario ParseScenario(std::string_view text, const std::filesystem::path& file, bool check_files) {
+  const Context ctx{file.string()};
+  // toml++ reports syntax errors (and duplicate keys) with their place.
+  toml::table root;
+  try {
+    root = toml::parse(text, ctx.file);
+  } catch (const toml::parse_error& e) {
+    throw Error(ctx.file, static_cast<long>(e.source().begin.line),
+                "TOML syntax: " + std::string(e.description()),
+                static_cast<long>(e.source().begin.column));
+  }
+  return ReadScenario(ctx, root, file, check_files);
+}
+
+Scenario LoadScenario(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(path.string(), 0, "cannot open scenario file");
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (in.bad()) throw Error(path.string(), 0, "cannot read scenario file");
+  return ParseScenario(text, path);
+}
+
+std::optional<std::array<double, 7>> FindAbsorption(const Scenario& scenario,
+                                                    std::string_view surface) {
+  for (const MaterialSpec& material : scenario.materials) {
+    if (material.surface == surface) return material.absorption;
+  }
+  return scenario.default_absorption;
+}
+
+double AbsorptionAt(const std::array<double, 7>& bands, double frequency) {
+  RASSL_CHECK_MSG(std::isfinite(frequency) && frequency > 0.0, "frequency = " << frequency);
+  // Octave bands are equally spaced in log2(f): round to the nearest one.
+  const double octaves = std::log2(frequency / kOctaveBandsHz[0]);
+  const double index = std::clamp(std::round(octaves), 0.0, static_cast<double>(bands.size() - 1));
+  return bands[static_cast<size_t>(index)];
+}
+
+}  // namespace rassl::sim

@@ -1,0 +1,119 @@
+// Piecewise-linear trajectories, slerped orientations and signal schedules
+// (the scenario's timing, issue 2 section 2).
+#include "sim/trajectory.h"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+
+#include "core/check.h"
+
+namespace rassl::sim {
+namespace {
+
+// The index i of the segment [i, i + 1] that holds t, and the fraction of
+// the way along it, for a sequence of n >= 2 increasing times.
+template <typename TimeOf>
+std::pair<size_t, double> Locate(size_t n, const TimeOf& time_of, double t) {
+  size_t hi = 1;
+  while (hi + 1 < n && time_of(hi) < t) ++hi;
+  const double t0 = time_of(hi - 1);
+  const double t1 = time_of(hi);
+  RASSL_CHECK_MSG(t1 > t0, "waypoint times not increasing: " << t0 << ", " << t1);
+  return {hi - 1, std::clamp((t - t0) / (t1 - t0), 0.0, 1.0)};
+}
+
+}  // namespace
+
+Eigen::Vector3d PositionAt(const std::vector<Waypoint>& trajectory, double t) {
+  RASSL_CHECK(!trajectory.empty());
+  RASSL_CHECK_MSG(std::isfinite(t), "t = " << t);
+  // Held constant outside the waypoints' time span.
+  if (trajectory.size() == 1 || t <= trajectory.front().time) return trajectory.front().position;
+  if (t >= trajectory.back().time) return trajectory.back().position;
+  const auto [i, s] = Locate(
+      trajectory.size(), [&](size_t k) { return trajectory[k].time; }, t);
+  return (1.0 - s) * trajectory[i].position + s * trajectory[i + 1].position;
+}
+
+Pose PoseAt(const std::vector<PoseWaypoint>& trajectory, double t) {
+  RASSL_CHECK(!trajectory.empty());
+  RASSL_CHECK_MSG(std::isfinite(t), "t = " << t);
+  // Held constant outside the waypoints' time span.
+  if (trajectory.size() == 1 || t <= trajectory.front().time) return trajectory.front().pose;
+  if (t >= trajectory.back().time) return trajectory.back().pose;
+  const auto [i, s] = Locate(
+      trajectory.size(), [&](size_t k) { return trajectory[k].time; }, t);
+  const Pose& a = trajectory[i].pose;
+  const Pose& b = trajectory[i + 1].pose;
+  // Eigen's slerp takes the shorter arc (it flips the sign of b when the
+  // dot product is negative); renormalise against rounding.
+  Pose pose;
+  pose.position = (1.0 - s) * a.position + s * b.position;
+  pose.orientation = a.orientation.slerp(s, b.orientation).normalized();
+  return pose;
+}
+
+bool IsActive(const SignalSchedule& schedule, double t) {
+  switch (schedule.kind) {
+    case SignalSchedule::Kind::kContinuous:
+      return true;
+    case SignalSchedule::Kind::kPeriodic: {
+      RASSL_CHECK_GT(schedule.on_duration, 0.0);
+      RASSL_CHECK_GE(schedule.off_duration, 0.0);
+      if (t < schedule.start) return false;
+      // Phase within the current on/off cycle.
+      const double period = schedule.on_duration + schedule.off_duration;
+      const double phase = std::fmod(t - schedule.start, period);
+      return phase < schedule.on_duration;
+    }
+    case SignalSchedule::Kind::kIntervals:
+      return std::any_of(schedule.intervals.begin(), schedule.intervals.end(),
+                         [t](const auto& span) { return t >= span.first && t < span.second; });
+  }
+  return false;
+}
+
+std::vector<std::pair<double, double>> ActiveIntervals(const SignalSchedule& schedule,
+                                                       double duration) {
+  RASSL_CHECK_MSG(std::isfinite(duration) && duration > 0.0, "duration = " << duration);
+  // The raw sounding spans, unclipped.
+  std::vector<std::pair<double, double>> spans;
+  switch (schedule.kind) {
+    case SignalSchedule::Kind::kContinuous:
+      spans.emplace_back(0.0, duration);
+      break;
+    case SignalSchedule::Kind::kPeriodic: {
+      RASSL_CHECK_GT(schedule.on_duration, 0.0);
+      RASSL_CHECK_GE(schedule.off_duration, 0.0);
+      const double period = schedule.on_duration + schedule.off_duration;
+      // Start from the last cycle that begins at or before 0, so a cycle
+      // already under way at t = 0 is included.
+      long k = schedule.start < 0.0 ? static_cast<long>(std::floor(-schedule.start / period)) : 0;
+      for (double begin = schedule.start + static_cast<double>(k) * period; begin < duration;
+           begin = schedule.start + static_cast<double>(++k) * period) {
+        spans.emplace_back(begin, begin + schedule.on_duration);
+      }
+      break;
+    }
+    case SignalSchedule::Kind::kIntervals:
+      spans = schedule.intervals;
+      std::sort(spans.begin(), spans.end());
+      break;
+  }
+  // Clip to [0, duration) and merge spans that touch or overlap.
+  std::vector<std::pair<double, double>> merged;
+  for (auto [begin, end] : spans) {
+    begin = std::max(begin, 0.0);
+    end = std::min(end, duration);
+    if (end <= begin) continue;
+    if (!merged.empty() && begin <= merged.back().second) {
+      merged.back().second = std::max(merged.back().second, end);
+    } else {
+      merged.emplace_back(begin, end);
+    }
+  }
+  return merged;
+}
+
+}  // namespace rassl::sim
