@@ -35,6 +35,14 @@ struct Context {
   std::string file;
 };
 
+// toml++'s name of a node's type with its article ("a string", "an integer").
+std::string TypeName(const toml::node& node) {
+  std::ostringstream out;
+  out << node.type();
+  const std::string name = out.str();
+  return (name.find_first_of("aeiou") == 0 ? "an " : "a ") + name;
+}
+
 // A short rendering of a value for error messages.
 std::string ValueText(const toml::node& node) {
   std::ostringstream out;
@@ -47,15 +55,8 @@ std::string ValueText(const toml::node& node) {
   } else if (const auto* s = node.as_string()) {
     out << '"' << s->get() << '"';
   } else {
-    out << "a " << node.type();
+    out << TypeName(node);
   }
-  return out.str();
-}
-
-// toml++'s name of a node's type ("string", "integer", "table", ...).
-std::string TypeName(const toml::node& node) {
-  std::ostringstream out;
-  out << node.type();
   return out.str();
 }
 
@@ -80,7 +81,7 @@ double ToDouble(const Context& ctx, const toml::node& node, const std::string& p
   } else if (const auto* i = node.as_integer()) {
     value = static_cast<double>(i->get());
   } else {
-    Fail(ctx, node, path, "expected a number, got a " + TypeName(node));
+    Fail(ctx, node, path, "expected a number, got " + TypeName(node));
   }
   if (!std::isfinite(value)) Fail(ctx, node, path, "must be finite");
   return value;
@@ -89,7 +90,7 @@ double ToDouble(const Context& ctx, const toml::node& node, const std::string& p
 int64_t ToInteger(const Context& ctx, const toml::node& node, const std::string& path) {
   const auto* i = node.as_integer();
   if (i == nullptr) {
-    Fail(ctx, node, path, "expected an integer, got a " + TypeName(node));
+    Fail(ctx, node, path, "expected an integer, got " + TypeName(node));
   }
   return i->get();
 }
@@ -97,7 +98,7 @@ int64_t ToInteger(const Context& ctx, const toml::node& node, const std::string&
 bool ToBool(const Context& ctx, const toml::node& node, const std::string& path) {
   const auto* b = node.as_boolean();
   if (b == nullptr) {
-    Fail(ctx, node, path, "expected true or false, got a " + TypeName(node));
+    Fail(ctx, node, path, "expected true or false, got " + TypeName(node));
   }
   return b->get();
 }
@@ -105,7 +106,7 @@ bool ToBool(const Context& ctx, const toml::node& node, const std::string& path)
 std::string ToText(const Context& ctx, const toml::node& node, const std::string& path) {
   const auto* s = node.as_string();
   if (s == nullptr) {
-    Fail(ctx, node, path, "expected a string, got a " + TypeName(node));
+    Fail(ctx, node, path, "expected a string, got " + TypeName(node));
   }
   return s->get();
 }
@@ -113,7 +114,7 @@ std::string ToText(const Context& ctx, const toml::node& node, const std::string
 const toml::table& ToTable(const Context& ctx, const toml::node& node, const std::string& path) {
   const auto* t = node.as_table();
   if (t == nullptr) {
-    Fail(ctx, node, path, "expected a table, got a " + TypeName(node));
+    Fail(ctx, node, path, "expected a table, got " + TypeName(node));
   }
   return *t;
 }
@@ -122,7 +123,7 @@ const toml::array& ToArray(const Context& ctx, const toml::node& node, const std
                            std::optional<size_t> size = std::nullopt) {
   const auto* a = node.as_array();
   if (a == nullptr) {
-    Fail(ctx, node, path, "expected an array, got a " + TypeName(node));
+    Fail(ctx, node, path, "expected an array, got " + TypeName(node));
   }
   if (size && a->size() != *size) {
     Fail(ctx, node, path,
@@ -264,7 +265,7 @@ std::array<double, 7> ReadAbsorption(const Context& ctx, const toml::node& node,
   }
   if (!node.is_number()) {
     Fail(ctx, node, path,
-         "expected a number or an array of 7 numbers (125 Hz .. 8 kHz), got a " + TypeName(node));
+         "expected a number or an array of 7 numbers (125 Hz .. 8 kHz), got " + TypeName(node));
   }
   const double value = ToDouble(ctx, node, path);
   CheckClosedRange(ctx, node, path, value, 0.0, 1.0);

@@ -143,6 +143,19 @@ TEST(Scenario, ShippedBenchmarksHaveTheirGeometryAndTiming) {
   EXPECT_EQ(tiny.max_order, 2);
 }
 
+TEST(Scenario, FuzzCorpusSeedsNamedValidParse) {
+  // The fuzzer's seeds named valid_* must parse, or the corpus does not
+  // exercise the accepting paths.
+  int seen = 0;
+  for (const auto& entry :
+       std::filesystem::directory_iterator(kSourceDir / "tests/fuzz/corpus/scenario")) {
+    if (entry.path().filename().string().rfind("valid_", 0) != 0) continue;
+    ++seen;
+    EXPECT_NO_THROW(ParseScenario(ReadText(entry.path()), entry.path(), false)) << entry.path();
+  }
+  EXPECT_GE(seen, 3);
+}
+
 TEST(Scenario, DefaultsAreApplied) {
   const Scenario s = ParseScenario(kMinimal, kFile, false);
   EXPECT_EQ(s.name, "bad");
