@@ -16,14 +16,18 @@
 // visibility only, and path lengths come from image positions.
 //
 // Limits. The DFS visits up to F (F - 1)^(K - 1) images at order K for F
-// faces (in a box about 5 children survive the air-side test per image, so
-// 1 + 6 + 30 + 150 + 750 images up to order 4; the 7 x 7 x 3 m classroom with
-// two box occluders has 18 faces and about 10^4 images at order 4). The count
-// is reported in ImageSourceStats::candidates. Meshes with thousands of
-// faces at order > 2 are out of reach of this method without guided
-// candidate discovery; ImageSourceOptions::max_path_length prunes exactly (a path
-// through an image is at least as long as the image's distance to the
-// receiver) and bounds the search for a finite impulse-response length.
+// faces; the air-side test prunes most of them (in a box, 625 images in all
+// up to order 4 for 129 valid paths; in the 7 x 7 x 3 m classroom with its
+// lectern and obstacle, 18 faces, 9376 images up to order 4 for 70 paths,
+// about 0.5 ms on one core). The count is reported in
+// ImageSourceStats::candidates and grows about tenfold per order there.
+// Meshes with thousands of faces at order > 2 are out of reach of this method
+// without guided candidate discovery (not implemented);
+// ImageSourceOptions::max_path_length prunes exactly (a path through an image
+// is at least as long as the image's distance to the receiver) and bounds the
+// search for a finite impulse-response length. Paths whose reflection point
+// falls within about relative_ray_epsilon of a face's edge may be rejected
+// (Embree's float answer there is ambiguous): a set of measure zero.
 #include "sim/image_sources.h"
 
 #include <cmath>

@@ -6,10 +6,14 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <limits>
 #include <random>
+#include <thread>
+#include <utility>
 #include <vector>
 
 #include "sim/mesh_builders.h"
+#include "sim/mesh_checks.h"
 
 namespace rassl::sim {
 namespace {
@@ -200,6 +204,53 @@ TEST(ImageSources, MaxPathLengthDropsExactlyTheLongerPaths) {
   EXPECT_EQ(static_cast<int>(short_paths.size()), expected);
   for (const SpecularPath& path : short_paths) EXPECT_LE(path.length, options.max_path_length);
   EXPECT_LT(pruned_stats.candidates, full_stats.candidates);
+}
+
+TEST(ImageSources, ConcurrentQueriesMatchSerialOnes) {
+  // FindPaths is const and shares one Embree scene: threads must see what a
+  // serial run sees, bit for bit.
+  TriangleMesh room =
+      MakeBox(Eigen::Vector3d::Zero(), Eigen::Vector3d(7, 6, 3), kRoomSideNames, Facing::kInward);
+  AppendMesh(room, MakeBox({2, 2, 0.5}, {3, 3.5, 1.8}, "occluder", Facing::kOutward));
+  const ImageSourceSolver solver(room);
+  constexpr int kThreads = 4;
+  constexpr int kQueriesPerThread = 6;
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> queries;
+  while (queries.size() < kThreads * kQueriesPerThread) {
+    const Eigen::Vector3d a(0.3 + 6.4 * unit(rng), 0.3 + 5.4 * unit(rng), 0.3 + 2.4 * unit(rng));
+    const Eigen::Vector3d b(0.3 + 6.4 * unit(rng), 0.3 + 5.4 * unit(rng), 0.3 + 2.4 * unit(rng));
+    if (IsInAir(room, a, 0.2) && IsInAir(room, b, 0.2)) queries.emplace_back(a, b);
+  }
+  std::vector<std::vector<SpecularPath>> serial, parallel(queries.size());
+  for (const auto& [a, b] : queries) serial.push_back(solver.FindPaths(a, b, 3));
+  std::vector<std::thread> threads;
+  for (int t = 0; t < kThreads; ++t) {
+    threads.emplace_back([&, t] {
+      for (int i = t; i < static_cast<int>(queries.size()); i += kThreads) {
+        parallel[i] = solver.FindPaths(queries[i].first, queries[i].second, 3);
+      }
+    });
+  }
+  for (std::thread& thread : threads) thread.join();
+  for (size_t i = 0; i < queries.size(); ++i) {
+    ASSERT_EQ(parallel[i].size(), serial[i].size()) << "query " << i;
+    for (size_t j = 0; j < serial[i].size(); ++j) {
+      EXPECT_EQ(parallel[i][j].length, serial[i][j].length) << "query " << i << " path " << j;
+      EXPECT_EQ(parallel[i][j].faces, serial[i][j].faces) << "query " << i << " path " << j;
+    }
+  }
+}
+
+TEST(ImageSourcesDeathTest, NonFiniteEndpointsAbort) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");
+  const ImageSourceSolver solver(
+      MakeBox(Eigen::Vector3d::Zero(), Eigen::Vector3d(5, 4, 3), kRoomSideNames, Facing::kInward));
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_DEATH(solver.FindPaths({nan, 1, 1}, {2, 2, 2}, 2), "source");
+  EXPECT_DEATH(solver.FindPaths({1, 1, 1}, {2, nan, 2}, 2), "receiver");
+  EXPECT_DEATH(solver.FindPaths({1, 1, 1}, {2, 2, 2}, -1), "max_order");
 }
 
 }  // namespace
