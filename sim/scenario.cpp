@@ -29,6 +29,14 @@ namespace {
 
 // A quaternion shorter than this cannot be normalised meaningfully.
 constexpr double kMinQuaternionNorm = 1e-6;
+// Limits that keep a run finite and meaningful: a periodic schedule faster
+// than 100 Hz is far below any front end's frame; front ends run at up to
+// some hundred frames per second; a day of simulated time is more than any
+// experiment here needs.
+constexpr double kMinPeriod = 0.01;       // s
+constexpr double kMaxFrameRate = 1000.0;  // frames/s
+constexpr double kMaxDuration = 86400.0;  // s
+constexpr double kMaxFrames = 1e7;        // duration x frame_rate
 
 // The file name used in every error of one parse.
 struct Context {
@@ -393,6 +401,11 @@ SignalSchedule ReadSchedule(const Context& ctx, const toml::node& node, const st
     const toml::node& off = p.Require("off");
     schedule.off_duration = ToDouble(ctx, off, p.Path("off"));
     CheckNonNegative(ctx, off, p.Path("off"), schedule.off_duration);
+    if (!(schedule.on_duration + schedule.off_duration >= kMinPeriod)) {
+      std::ostringstream what;
+      what << "on + off must be >= " << kMinPeriod << " s";
+      Fail(ctx, off, p.Path("off"), what.str());
+    }
     ReadDouble(p, "start", schedule.start, AnyFinite());
     return schedule;
   }
@@ -572,7 +585,16 @@ Scenario ReadScenario(const Context& ctx, const toml::table& root,
   const toml::node& duration = r.Require("duration");
   scenario.duration = ToDouble(ctx, duration, "duration");
   CheckPositive(ctx, duration, "duration", scenario.duration);
-  ReadDouble(r, "frame_rate", scenario.frame_rate, Positive());
+  CheckClosedRange(ctx, duration, "duration", scenario.duration, 0.0, kMaxDuration);
+  if (ReadDouble(r, "frame_rate", scenario.frame_rate, Positive())) {
+    const toml::node& rate = *r.Get("frame_rate");
+    CheckClosedRange(ctx, rate, "frame_rate", scenario.frame_rate, 0.0, kMaxFrameRate);
+    if (!(scenario.duration * scenario.frame_rate <= kMaxFrames)) {
+      std::ostringstream what;
+      what << "duration x frame_rate must be <= " << kMaxFrames << " frames";
+      Fail(ctx, rate, "frame_rate", what.str());
+    }
+  }
   if (const toml::node* n = r.Get("max_order")) {
     const int64_t order = ToInteger(ctx, *n, "max_order");
     if (order < 0 || order > kMaxReflectionOrder) {

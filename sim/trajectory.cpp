@@ -87,11 +87,14 @@ std::vector<std::pair<double, double>> ActiveIntervals(const SignalSchedule& sch
       RASSL_CHECK_GT(schedule.on_duration, 0.0);
       RASSL_CHECK_GE(schedule.off_duration, 0.0);
       const double period = schedule.on_duration + schedule.off_duration;
-      // Start from the last cycle that begins at or before 0, so a cycle
-      // already under way at t = 0 is included.
-      long k = schedule.start < 0.0 ? static_cast<long>(std::floor(-schedule.start / period)) : 0;
-      for (double begin = schedule.start + static_cast<double>(k) * period; begin < duration;
-           begin = schedule.start + static_cast<double>(++k) * period) {
+      // The first onset to look at: START itself, or for a start before 0 the
+      // last onset at or before 0 (fmod is exact, so even a start far in the
+      // past lands on the right phase), so a cycle under way at 0 counts.
+      const double first =
+          schedule.start >= 0.0 ? schedule.start : -std::fmod(-schedule.start, period);
+      for (double k = 0.0;; k += 1.0) {
+        const double begin = first + k * period;
+        if (begin >= duration) break;
         spans.emplace_back(begin, begin + schedule.on_duration);
       }
       break;

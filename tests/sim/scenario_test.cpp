@@ -249,6 +249,8 @@ TEST(Scenario, ScheduleFormsAreRead) {
                 {"sources[0].schedule.intervals[1][0]", "overlap"});
   ExpectRefused(base + "schedule = { period = { on = 0.0, off = 1.0 } }\n", 7,
                 {"sources[0].schedule.period.on", "must be > 0"});
+  ExpectRefused(base + "schedule = { period = { on = 0.001, off = 0.001 } }\n", 7,
+                {"sources[0].schedule.period.off", "on + off must be >= 0.01 s"});
   ExpectRefused(base + "schedule = { period = { on = 1.0 } }\n", 7,
                 {"sources[0].schedule.period.off", "missing required key"});
 }
@@ -379,6 +381,11 @@ TEST(ScenarioBadInput, ImpossibleValuesAreRefused) {
                 {"duration: must be > 0"});
   ExpectRefused("frame_rate = -4\n" + text, 1, {"frame_rate: must be > 0", "(-4)"});
   ExpectRefused("seed = -1\n" + text, 1, {"seed: must be >= 0"});
+  ExpectRefused("frame_rate = 5000\n" + text, 1, {"frame_rate: must be in [0, 1000]"});
+  ExpectRefused(std::string(text).replace(text.find("2.0\n"), 3, "1e9"), 2,
+                {"duration: must be in [0, 86400]"});
+  ExpectRefused("frame_rate = 500\n" + std::string(text).replace(text.find("2.0\n"), 3, "80000"), 1,
+                {"frame_rate: duration x frame_rate must be <= 1e+07 frames"});
   ExpectRefused(text + "orientation = [0.0, 0.0, 0.0, 0.0]\n", 9,
                 {"array.orientation: quaternion", "must not be zero"});
   ExpectRefused(text + "[front_end]\nmiss_probability = 1.5\n", 10,

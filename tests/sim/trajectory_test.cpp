@@ -138,6 +138,15 @@ TEST(Schedule, PeriodicWithOffsetStartIsSilentBeforeIt) {
   ASSERT_EQ(early.size(), 2u);
   EXPECT_EQ(early[0], std::pair(0.0, 0.5));
   EXPECT_EQ(early[1], std::pair(2.5, 3.0));
+  // A start far in the past keeps its phase: -3e9 s is a whole number of
+  // 3 s cycles before 0, so onsets fall at 0 and 3.
+  schedule.start = -3e9;
+  const auto ancient = ActiveIntervals(schedule, 4.0);
+  ASSERT_EQ(ancient.size(), 2u);
+  EXPECT_EQ(ancient[0], std::pair(0.0, 1.0));
+  EXPECT_EQ(ancient[1], std::pair(3.0, 4.0));
+  EXPECT_TRUE(IsActive(schedule, 0.5));
+  EXPECT_FALSE(IsActive(schedule, 1.5));
 }
 
 TEST(Schedule, ActiveIntervalsAgreeWithIsActive) {
