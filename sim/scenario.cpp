@@ -668,6 +668,10 @@ Scenario LoadScenario(const std::filesystem::path& path) {
   return ParseScenario(text, path);
 }
 
+double SpeedOfSound(const AirSpec& air) {
+  return air.speed_of_sound ? *air.speed_of_sound : rassl::SpeedOfSound(air.conditions);
+}
+
 std::optional<std::array<double, 7>> FindAbsorption(const Scenario& scenario,
                                                     std::string_view surface) {
   for (const MaterialSpec& material : scenario.materials) {

@@ -129,6 +129,10 @@ Scenario LoadScenario(const std::filesystem::path& path);
 Scenario ParseScenario(std::string_view text, const std::filesystem::path& file,
                        bool check_files = true);
 
+// The scenario's speed of sound in m/s: `speed_of_sound` if given, else
+// rassl::SpeedOfSound of the air's temperature.
+double SpeedOfSound(const AirSpec& air);
+
 // The octave-band absorption of a mesh surface: its [materials] entry, else
 // the default, else nullopt.
 std::optional<std::array<double, 7>> FindAbsorption(const Scenario& scenario,

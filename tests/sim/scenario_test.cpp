@@ -168,6 +168,10 @@ TEST(Scenario, DefaultsAreApplied) {
   EXPECT_EQ(s.air.conditions.relative_humidity, 50.0);
   EXPECT_EQ(s.air.conditions.pressure_kpa, 101.325);
   EXPECT_FALSE(s.air.speed_of_sound.has_value());
+  EXPECT_EQ(SpeedOfSound(s.air), rassl::SpeedOfSound(s.air.conditions));
+  const Scenario fixed_c =
+      ParseScenario(std::string(kMinimal) + "[air]\nspeed_of_sound = 340.0\n", kFile, false);
+  EXPECT_EQ(SpeedOfSound(fixed_c.air), 340.0);
   EXPECT_TRUE(s.air.absorption);
   EXPECT_TRUE(s.materials.empty());
   EXPECT_FALSE(s.default_absorption.has_value());
