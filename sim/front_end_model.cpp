@@ -151,8 +151,8 @@ Eigen::Vector3d SampleVonMisesFisher(const Eigen::Vector3d& mean, double kappa,
   return d.normalized();
 }
 
-FrontEndResult ApplyFrontEndModel(const std::vector<PathTruth>& paths, const FrontEndSpec& spec,
-                                  std::mt19937_64& rng) {
+FrontEndResult ApplyFrontEndModelWithSummary(const std::vector<PathTruth>& paths,
+                                             const FrontEndSpec& spec, std::mt19937_64& rng) {
   CheckSpec(spec);
   FrontEndResult result;
   FrontEndSummary& summary = result.summary;
@@ -214,6 +214,11 @@ FrontEndResult ApplyFrontEndModel(const std::vector<PathTruth>& paths, const Fro
   }
   summary.reported = static_cast<int>(signals.size());
   return result;
+}
+
+std::vector<Signal> ApplyFrontEndModel(const std::vector<PathTruth>& paths,
+                                       const FrontEndSpec& spec, std::mt19937_64& rng) {
+  return ApplyFrontEndModelWithSummary(paths, spec, rng).signals;
 }
 
 }  // namespace rassl::sim

@@ -33,11 +33,17 @@ struct FrontEndResult {
 };
 
 // Applies the front-end model to the paths of one frame (uses each path's
-// direction_array, energy and frequency). The spec's values must be valid
+// direction_array, energy and frequency) and returns the reported signals,
+// strongest first (empty: a silent frame). The spec's values must be valid
 // (checked: probabilities in [0, 1], angles in [0, 180], noise >= 0, all
 // finite); the scenario loader and the command line refuse bad ones first.
-FrontEndResult ApplyFrontEndModel(const std::vector<PathTruth>& paths, const FrontEndSpec& spec,
-                                  std::mt19937_64& rng);
+std::vector<Signal> ApplyFrontEndModel(const std::vector<PathTruth>& paths,
+                                       const FrontEndSpec& spec, std::mt19937_64& rng);
+
+// The same, with the summary of what each step did. Both draw the same
+// random numbers, so they agree for the same RNG state.
+FrontEndResult ApplyFrontEndModelWithSummary(const std::vector<PathTruth>& paths,
+                                             const FrontEndSpec& spec, std::mt19937_64& rng);
 
 // The von Mises-Fisher concentration whose angular error has the given
 // standard deviation: for small angles E[theta^2] = 2 / kappa, so

@@ -68,7 +68,7 @@ TEST(FrontEndModel, RmsAngularErrorMatchesConfiguredDeviation) {
     double sum_squares = 0.0;
     for (int i = 0; i < kSamples; ++i) {
       const Eigen::Vector3d truth = RandomDirection(rng);
-      const FrontEndResult out = ApplyFrontEndModel({MakePath(truth, 1.0)}, spec, rng);
+      const FrontEndResult out = ApplyFrontEndModelWithSummary({MakePath(truth, 1.0)}, spec, rng);
       ASSERT_EQ(out.signals.size(), 1u);
       EXPECT_NEAR(out.signals[0].direction_array.norm(), 1.0, 1e-12);
       sum_squares += std::pow(AngleBetween(truth, out.signals[0].direction_array), 2);
@@ -126,7 +126,7 @@ TEST(FrontEndModel, ArrivalsCloserThanResolutionMergeEnergyWeighted) {
     const double e_strong = 1.0 + energy(rng), e_weak = energy(rng);
     for (double separation_deg : {10.0, 30.0}) {
       const Eigen::Vector3d b = Eigen::AngleAxisd(DegToRad(separation_deg), axis) * a;
-      const FrontEndResult out = ApplyFrontEndModel(
+      const FrontEndResult out = ApplyFrontEndModelWithSummary(
           {MakePath(b, e_weak, 500.0), MakePath(a, e_strong, 3150.0)}, spec, rng);
       if (separation_deg < spec.merge_angle_deg) {
         ASSERT_EQ(out.signals.size(), 1u) << "separation " << separation_deg;
@@ -159,7 +159,7 @@ TEST(FrontEndModel, DetectionFloorDropsArrivalsFarBelowTheStrongest) {
                                         MakePath(d[5], 0.001)};
   FrontEndSpec spec = Ideal();
   spec.detection_floor_db = 20.0;
-  const FrontEndResult out = ApplyFrontEndModel(paths, spec, rng);
+  const FrontEndResult out = ApplyFrontEndModelWithSummary(paths, spec, rng);
   ASSERT_EQ(out.signals.size(), 4u);
   EXPECT_EQ(out.signals[0].energy, 1.0);
   EXPECT_EQ(out.signals[1].energy, 0.1);
@@ -169,7 +169,7 @@ TEST(FrontEndModel, DetectionFloorDropsArrivalsFarBelowTheStrongest) {
 
   // A floor <= 0 drops nothing.
   spec.detection_floor_db = 0.0;
-  EXPECT_EQ(ApplyFrontEndModel(paths, spec, rng).signals.size(), paths.size());
+  EXPECT_EQ(ApplyFrontEndModelWithSummary(paths, spec, rng).signals.size(), paths.size());
 }
 
 TEST(FrontEndModel, CapKeepsTheStrongestInOrder) {
@@ -185,7 +185,7 @@ TEST(FrontEndModel, CapKeepsTheStrongestInOrder) {
       energies.push_back(paths.back().energy);
     }
     std::sort(energies.rbegin(), energies.rend());
-    const FrontEndResult out = ApplyFrontEndModel(paths, spec, rng);
+    const FrontEndResult out = ApplyFrontEndModelWithSummary(paths, spec, rng);
     ASSERT_EQ(out.signals.size(), 4u);
     for (int i = 0; i < 4; ++i) EXPECT_EQ(out.signals[i].energy, energies[i]) << "rank " << i;
     EXPECT_EQ(out.summary.capped, 2);
@@ -204,7 +204,7 @@ TEST(FrontEndModel, MeasuredMissRateMatchesConfigured) {
   for (int frame = 0; frame < kFrames; ++frame) {
     std::vector<PathTruth> paths;
     for (const Eigen::Vector3d& d : SpreadDirections(rng)) paths.push_back(MakePath(d, 1.0));
-    const FrontEndResult out = ApplyFrontEndModel(paths, spec, rng);
+    const FrontEndResult out = ApplyFrontEndModelWithSummary(paths, spec, rng);
     arrivals += static_cast<int>(paths.size());
     reported += static_cast<int>(out.signals.size());
     EXPECT_EQ(out.summary.missed + out.summary.reported, 6);
@@ -226,7 +226,7 @@ TEST(FrontEndModel, MeasuredClutterMeanMatchesRateAndSitsBelowTheWeakest) {
   double sum = 0.0, sum_squares = 0.0;
   for (int frame = 0; frame < kFrames; ++frame) {
     const FrontEndResult out =
-        ApplyFrontEndModel({MakePath(RandomDirection(rng), 0.5, 2000.0)}, spec, rng);
+        ApplyFrontEndModelWithSummary({MakePath(RandomDirection(rng), 0.5, 2000.0)}, spec, rng);
     const double clutter = static_cast<double>(out.signals.size()) - 1.0;
     EXPECT_EQ(clutter, out.summary.clutter);
     sum += clutter;
@@ -255,7 +255,8 @@ TEST(FrontEndModel, MeasuredEnergyErrorMatchesConfiguredDeviation) {
   spec.energy_noise_db = 3.0;
   double sum = 0.0, sum_squares = 0.0;
   for (int i = 0; i < kSamples; ++i) {
-    const FrontEndResult out = ApplyFrontEndModel({MakePath(RandomDirection(rng), 0.2)}, spec, rng);
+    const FrontEndResult out =
+        ApplyFrontEndModelWithSummary({MakePath(RandomDirection(rng), 0.2)}, spec, rng);
     ASSERT_EQ(out.signals.size(), 1u);
     const double error_db = 10.0 * std::log10(out.signals[0].energy / 0.2);
     sum += error_db;
@@ -278,7 +279,7 @@ TEST(FrontEndModel, IdealPresetReportsEveryArrivalUnchanged) {
     std::vector<PathTruth> sorted = paths;
     std::stable_sort(sorted.begin(), sorted.end(),
                      [](const PathTruth& a, const PathTruth& b) { return a.energy > b.energy; });
-    const FrontEndResult out = ApplyFrontEndModel(paths, spec, rng);
+    const FrontEndResult out = ApplyFrontEndModelWithSummary(paths, spec, rng);
     ASSERT_EQ(out.signals.size(), paths.size()) << "trial " << trial;
     for (size_t i = 0; i < sorted.size(); ++i) {
       EXPECT_EQ(out.signals[i].energy, sorted[i].energy);
@@ -292,12 +293,12 @@ TEST(FrontEndModel, SilentFrameGivesNoSignalsEvenWithClutter) {
   std::mt19937_64 rng(29);
   FrontEndSpec spec = *FrontEndPreset("paper");
   spec.clutter_rate = 5.0;  // clutter would appear in any frame with sound
-  EXPECT_TRUE(ApplyFrontEndModel({}, spec, rng).signals.empty());
+  EXPECT_TRUE(ApplyFrontEndModelWithSummary({}, spec, rng).signals.empty());
   // A path that brings no energy (a fully absorbing wall) is not heard.
-  EXPECT_TRUE(
-      ApplyFrontEndModel({MakePath(Eigen::Vector3d::UnitX(), 0.0)}, spec, rng).signals.empty());
-  EXPECT_FALSE(
-      ApplyFrontEndModel({MakePath(Eigen::Vector3d::UnitX(), 1.0)}, spec, rng).signals.empty());
+  EXPECT_TRUE(ApplyFrontEndModelWithSummary({MakePath(Eigen::Vector3d::UnitX(), 0.0)}, spec, rng)
+                  .signals.empty());
+  EXPECT_FALSE(ApplyFrontEndModelWithSummary({MakePath(Eigen::Vector3d::UnitX(), 1.0)}, spec, rng)
+                   .signals.empty());
 }
 
 TEST(FrontEndModel, PaperPresetIsDeterministicAndAccountsForEveryArrival) {
@@ -311,9 +312,9 @@ TEST(FrontEndModel, PaperPresetIsDeterministicAndAccountsForEveryArrival) {
   std::mt19937_64 rng_a(99), rng_b(99), rng_c(100);
   bool any_difference = false;
   for (const auto& paths : frames) {
-    const FrontEndResult a = ApplyFrontEndModel(paths, spec, rng_a);
-    const FrontEndResult b = ApplyFrontEndModel(paths, spec, rng_b);
-    const FrontEndResult c = ApplyFrontEndModel(paths, spec, rng_c);
+    const FrontEndResult a = ApplyFrontEndModelWithSummary(paths, spec, rng_a);
+    const FrontEndResult b = ApplyFrontEndModelWithSummary(paths, spec, rng_b);
+    const FrontEndResult c = ApplyFrontEndModelWithSummary(paths, spec, rng_c);
     ASSERT_EQ(a.signals.size(), b.signals.size());
     for (size_t i = 0; i < a.signals.size(); ++i) {
       EXPECT_EQ(a.signals[i].direction_array, b.signals[i].direction_array);

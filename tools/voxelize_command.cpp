@@ -1,0 +1,149 @@
+// `rassl voxelize MESH --resolution R --out MAP.bt [--seed N]` plus the map
+// model's options: the mesh surfaces as occupied voxels, optionally degraded
+// like a SLAM-built map, written as an OctoMap .bt file.
+#include <cinttypes>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <random>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "core/error.h"
+#include "core/octomap_io.h"
+#include "sim/map_model.h"
+#include "sim/mesh_loader.h"
+#include "sim/presets.h"
+#include "sim/voxelizer.h"
+#include "tools/command.h"
+
+namespace rassl::tools {
+namespace {
+
+// Refuses NaN (CLI11's ranges let it through, since every comparison with
+// NaN is false) and infinities.
+const CLI::Validator kFinite(
+    [](std::string& input) -> std::string {
+      double value = 0.0;
+      if (!CLI::detail::lexical_cast(input, value) || !std::isfinite(value)) {
+        return "Value " + input + " is not a finite number";
+      }
+      return {};
+    },
+    "FINITE", "FINITE");
+
+struct VoxelizeOptions {
+  std::filesystem::path mesh;
+  std::filesystem::path out;
+  double resolution = 0.0;
+  uint64_t seed = 1;
+  std::string preset = "ideal";
+  sim::MapModelSpec model;  // the explicit options; each overrides the preset
+  CLI::Option* jitter = nullptr;
+  CLI::Option* hole_rate = nullptr;
+  CLI::Option* outlier_rate = nullptr;
+  CLI::Option* pose_error_position = nullptr;
+  CLI::Option* pose_error_angle_deg = nullptr;
+};
+
+// The map model: the preset, with each option given on the command line
+// taking its place.
+sim::MapModelSpec ModelSpec(const VoxelizeOptions& o) {
+  sim::MapModelSpec spec = *sim::MapModelPreset(o.preset);
+  spec.resolution = o.resolution;
+  if (o.jitter->count() > 0) spec.jitter = o.model.jitter;
+  if (o.hole_rate->count() > 0) spec.hole_rate = o.model.hole_rate;
+  if (o.outlier_rate->count() > 0) spec.outlier_rate = o.model.outlier_rate;
+  if (o.pose_error_position->count() > 0) spec.pose_error_position = o.model.pose_error_position;
+  if (o.pose_error_angle_deg->count() > 0) spec.pose_error_angle_deg = o.model.pose_error_angle_deg;
+  return spec;
+}
+
+int RunVoxelize(const VoxelizeOptions& o) {
+  // Load, voxelize exactly, then degrade with the map model.
+  const sim::TriangleMesh mesh = sim::LoadMesh(o.mesh);
+  const VoxelMap exact = sim::Voxelize(mesh, o.resolution);
+  std::mt19937_64 rng(o.seed);
+  const VoxelMap map = sim::ApplyMapModel(exact, ModelSpec(o), rng);
+  if (map.empty()) {
+    throw Error(o.mesh.string(), 0,
+                "the map model left no occupied voxel (hole rate 1?); nothing to write");
+  }
+  WriteOccupancyMap(map, o.out);
+
+  // One line: what was written.
+  const Eigen::AlignedBox3d bounds = map.Bounds();
+  std::printf(
+      "voxelize: wrote %zu voxels of %g m to %s, bounds [%.3f, %.3f, %.3f] .. [%.3f, %.3f, %.3f] "
+      "m\n",
+      map.size(), map.resolution(), o.out.string().c_str(), bounds.min().x(), bounds.min().y(),
+      bounds.min().z(), bounds.max().x(), bounds.max().y(), bounds.max().z());
+  return 0;
+}
+
+}  // namespace
+
+Command AddVoxelizeCommand(CLI::App& parent) {
+  auto options = std::make_shared<VoxelizeOptions>();
+  VoxelizeOptions& o = *options;
+  CLI::App* app = parent.add_subcommand(
+      "voxelize",
+      "Turn a room mesh into an OctoMap occupancy map of its surfaces (every voxel a triangle "
+      "overlaps is occupied), optionally degraded like a SLAM-built map.");
+
+  // Input, output, grid and seed.
+  app->add_option("MESH", o.mesh, "room mesh, any format assimp reads, in metres")->required();
+  app->add_option("--out", o.out, "output map, OctoMap binary (.bt)")->required();
+  app->add_option("--resolution", o.resolution, "voxel edge length, m (> 0)")
+      ->required()
+      ->check(kFinite)
+      ->check(CLI::PositiveNumber);
+  app->add_option("--seed", o.seed, "seed of the map model's random numbers")
+      ->capture_default_str();
+
+  // The map model: a preset, and options that override it.
+  app->add_option("--preset", o.preset,
+                  "map model preset: ideal (the exact surfaces) or slam (RTAB-Map-like: jitter "
+                  "0.05, hole rate 0.02, outlier rate 0.005, pose error 0.03 m and 0.5 deg); "
+                  "the options below override it")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"ideal", "slam"}));
+  o.jitter = app->add_option("--jitter", o.model.jitter,
+                             "probability that a surface voxel moves to a random one of its 26 "
+                             "neighbours, in [0, 1]")
+                 ->capture_default_str()
+                 ->check(kFinite)
+                 ->check(CLI::Range(0.0, 1.0));
+  o.hole_rate =
+      app->add_option("--hole-rate", o.model.hole_rate,
+                      "probability that a surface voxel is dropped, in [0, 1]")
+          ->capture_default_str()
+          ->check(kFinite)
+          ->check(CLI::Range(0.0, 1.0));
+  o.outlier_rate =
+      app->add_option("--outlier-rate", o.model.outlier_rate,
+                      "probability that a surface voxel spawns a stray voxel within 3 voxels of "
+                      "it, in [0, 1]")
+          ->capture_default_str()
+          ->check(kFinite)
+          ->check(CLI::Range(0.0, 1.0));
+  o.pose_error_position =
+      app->add_option("--pose-error-position", o.model.pose_error_position,
+                      "standard deviation of the map's global offset per axis, m (>= 0)")
+          ->capture_default_str()
+          ->check(kFinite)
+          ->check(CLI::NonNegativeNumber);
+  o.pose_error_angle_deg =
+      app->add_option("--pose-error-angle-deg", o.model.pose_error_angle_deg,
+                      "standard deviation of the map's global rotation about a random axis "
+                      "through its centre, degrees (>= 0)")
+          ->capture_default_str()
+          ->check(kFinite)
+          ->check(CLI::NonNegativeNumber);
+
+  return {app, [options] { return RunVoxelize(*options); }};
+}
+
+}  // namespace rassl::tools
