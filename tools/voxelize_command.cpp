@@ -1,15 +1,15 @@
 // `rassl voxelize MESH --resolution R --out MAP.bt [--seed N]` plus the map
 // model's options: the mesh surfaces as occupied voxels, optionally degraded
 // like a SLAM-built map, written as an OctoMap .bt file.
+#include <CLI/CLI.hpp>
 #include <cinttypes>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <memory>
 #include <random>
 #include <string>
-
-#include <CLI/CLI.hpp>
 
 #include "core/error.h"
 #include "core/octomap_io.h"
@@ -22,17 +22,27 @@
 namespace rassl::tools {
 namespace {
 
-// Refuses NaN (CLI11's ranges let it through, since every comparison with
-// NaN is false) and infinities.
-const CLI::Validator kFinite(
-    [](std::string& input) -> std::string {
-      double value = 0.0;
-      if (!CLI::detail::lexical_cast(input, value) || !std::isfinite(value)) {
-        return "Value " + input + " is not a finite number";
-      }
-      return {};
-    },
-    "FINITE", "FINITE");
+// A finite number in [lo, hi] (or (lo, hi] if lo is open), as a CLI11
+// validator, so a bad value is a usage error (status 2). CLI11's own ranges
+// let NaN through, since every comparison with NaN is false.
+CLI::Validator FiniteIn(double lo, double hi, bool lo_open, const std::string& name,
+                        const std::string& what) {
+  return CLI::Validator(
+      [=](std::string& input) -> std::string {
+        double value = 0.0;
+        const bool ok = CLI::detail::lexical_cast(input, value) && std::isfinite(value) &&
+                        (lo_open ? value > lo : value >= lo) && value <= hi;
+        return ok ? std::string() : "Value " + input + " is not " + what;
+      },
+      name, name);
+}
+
+const CLI::Validator kPositive =
+    FiniteIn(0.0, std::numeric_limits<double>::max(), true, "POSITIVE", "a finite number > 0");
+const CLI::Validator kNonNegative =
+    FiniteIn(0.0, std::numeric_limits<double>::max(), false, "NONNEGATIVE", "a finite number >= 0");
+const CLI::Validator kProbability =
+    FiniteIn(0.0, 1.0, false, "PROBABILITY", "a probability in [0, 1]");
 
 struct VoxelizeOptions {
   std::filesystem::path mesh;
@@ -98,8 +108,7 @@ Command AddVoxelizeCommand(CLI::App& parent) {
   app->add_option("--out", o.out, "output map, OctoMap binary (.bt)")->required();
   app->add_option("--resolution", o.resolution, "voxel edge length, m (> 0)")
       ->required()
-      ->check(kFinite)
-      ->check(CLI::PositiveNumber);
+      ->check(kPositive);
   app->add_option("--seed", o.seed, "seed of the map model's random numbers")
       ->capture_default_str();
 
@@ -114,34 +123,28 @@ Command AddVoxelizeCommand(CLI::App& parent) {
                              "probability that a surface voxel moves to a random one of its 26 "
                              "neighbours, in [0, 1]")
                  ->capture_default_str()
-                 ->check(kFinite)
-                 ->check(CLI::Range(0.0, 1.0));
-  o.hole_rate =
-      app->add_option("--hole-rate", o.model.hole_rate,
-                      "probability that a surface voxel is dropped, in [0, 1]")
-          ->capture_default_str()
-          ->check(kFinite)
-          ->check(CLI::Range(0.0, 1.0));
+                 ->check(kProbability);
+  o.hole_rate = app->add_option("--hole-rate", o.model.hole_rate,
+                                "probability that a surface voxel is dropped, in [0, 1]")
+                    ->capture_default_str()
+                    ->check(kProbability);
   o.outlier_rate =
       app->add_option("--outlier-rate", o.model.outlier_rate,
                       "probability that a surface voxel spawns a stray voxel within 3 voxels of "
                       "it, in [0, 1]")
           ->capture_default_str()
-          ->check(kFinite)
-          ->check(CLI::Range(0.0, 1.0));
+          ->check(kProbability);
   o.pose_error_position =
       app->add_option("--pose-error-position", o.model.pose_error_position,
                       "standard deviation of the map's global offset per axis, m (>= 0)")
           ->capture_default_str()
-          ->check(kFinite)
-          ->check(CLI::NonNegativeNumber);
+          ->check(kNonNegative);
   o.pose_error_angle_deg =
       app->add_option("--pose-error-angle-deg", o.model.pose_error_angle_deg,
                       "standard deviation of the map's global rotation about a random axis "
                       "through its centre, degrees (>= 0)")
           ->capture_default_str()
-          ->check(kFinite)
-          ->check(CLI::NonNegativeNumber);
+          ->check(kNonNegative);
 
   return {app, [options] { return RunVoxelize(*options); }};
 }
