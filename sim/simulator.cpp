@@ -158,7 +158,7 @@ struct Simulator::Impl {
     frame.observation.frame = index;
     frame.observation.time = t;
     frame.observation.world_T_array = world_T_array;
-    frame.observation.signals = ApplyFrontEndModel(frame.truth.paths, scenario.front_end, rng).signals;
+    frame.observation.signals = ApplyFrontEndModel(frame.truth.paths, scenario.front_end, rng);
     return frame;
   }
 };
