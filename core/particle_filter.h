@@ -15,6 +15,7 @@
 #include <string_view>
 #include <vector>
 
+#include "core/metrics.h"  // kChiSquare3Dof95
 #include "core/ray_path.h"
 
 namespace rassl {
@@ -91,8 +92,6 @@ struct Ellipsoid {
   Eigen::Matrix3d axes = Eigen::Matrix3d::Identity();
   Eigen::Vector3d radii = Eigen::Vector3d::Zero();
 };
-
-inline constexpr double kChiSquare3Dof95 = 7.815;
 
 Ellipsoid ConfidenceEllipsoid(const Eigen::Vector3d& mean, const Eigen::Matrix3d& covariance);
 

@@ -6,9 +6,9 @@
 // (spherical spreading of a point source, ISO 9613-1 air attenuation).
 #include "sim/simulator.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <map>
 #include <random>
 #include <string>
 
@@ -39,44 +39,26 @@ std::mt19937_64 StreamRng(uint64_t seed, uint64_t stream) {
   return std::mt19937_64(sequence);
 }
 
-// Energy absorption at frequency f: linear in log2(f) between the octave
-// band centres, held constant outside 125 Hz .. 8 kHz.
-double AbsorptionAt(const MaterialSpec& material, double frequency) {
-  const double octave = std::log2(frequency / kOctaveBandsHz.front());
-  if (octave <= 0.0) return material.absorption.front();
-  const double last = static_cast<double>(kOctaveBandsHz.size() - 1);
-  if (octave >= last) return material.absorption.back();
-  const size_t band = static_cast<size_t>(std::floor(octave));
-  const double fraction = octave - static_cast<double>(band);
-  return (1.0 - fraction) * material.absorption[band] + fraction * material.absorption[band + 1];
-}
-
 }  // namespace
 
 struct Simulator::Impl {
   Scenario scenario;
   TriangleMesh mesh;  // oriented toward the air
-  std::vector<const MaterialSpec*> surface_materials;  // per mesh surface
+  std::vector<std::array<double, 7>> surface_absorption;  // octave bands, per mesh surface
   std::unique_ptr<ImageSourceSolver> solver;
   double speed_of_sound = 343.0;
   int64_t frame_count = 0;
 
-  // Every mesh surface needs a material: by name, else the "default" entry.
+  // Every mesh surface needs an absorption: by name, else the default.
   void AssignMaterials() {
-    const MaterialSpec* fallback = nullptr;
-    std::map<std::string, const MaterialSpec*> by_name;
-    for (const MaterialSpec& material : scenario.materials) {
-      by_name[material.surface] = &material;
-      if (material.surface == "default") fallback = &material;
-    }
     for (const std::string& surface : mesh.surface_names) {
-      auto it = by_name.find(surface);
-      if (it == by_name.end() && fallback == nullptr) {
+      const auto bands = FindAbsorption(scenario, surface);
+      if (!bands) {
         throw Error(scenario.file.string(), 0,
                     "materials: no absorption for surface \"" + surface + "\" of " +
-                        scenario.mesh.string() + " (and no \"default\")");
+                        scenario.mesh.string() + " (and no materials.default)");
       }
-      surface_materials.push_back(it == by_name.end() ? fallback : it->second);
+      surface_absorption.push_back(*bands);
     }
   }
 
@@ -118,7 +100,7 @@ struct Simulator::Impl {
     double energy = source.power;
     for (int surface : path.surfaces) {
       truth.surfaces.push_back(mesh.surface_names[surface]);
-      energy *= 1.0 - AbsorptionAt(*surface_materials[surface], source.frequency);
+      energy *= 1.0 - AbsorptionAt(surface_absorption[surface], source.frequency);
     }
     if (scenario.air.absorption) {
       energy *= std::exp(-AirAttenuation(source.frequency, scenario.air.conditions) * path.length);
@@ -169,9 +151,10 @@ Simulator::Simulator(const Scenario& scenario) : impl_(std::make_unique<Impl>())
   CheckClosed(impl_->mesh, scenario.mesh.string());
   OrientTowardAir(impl_->mesh);
   impl_->AssignMaterials();
-  impl_->speed_of_sound = scenario.air.speed_of_sound.value_or(SpeedOfSound(scenario.air.conditions));
-  impl_->frame_count = static_cast<int64_t>(std::floor(scenario.duration * scenario.frame_rate + 1e-9));
-  if (impl_->frame_count < 1) impl_->frame_count = 1;
+  impl_->speed_of_sound = SpeedOfSound(scenario.air);
+  // Frames at t = k / frame_rate for every such t < duration.
+  impl_->frame_count =
+      std::max<int64_t>(1, static_cast<int64_t>(std::ceil(scenario.duration * scenario.frame_rate - 1e-9)));
   impl_->CheckPositions();
   impl_->solver = std::make_unique<ImageSourceSolver>(impl_->mesh);
 }
