@@ -14,6 +14,15 @@ namespace rassl::sim {
 // dropped. Throws rassl::Error naming the file (and the element and value)
 // if the file is missing, empty, not a mesh, has no triangles, a non-finite
 // vertex, a face index out of range, or an absurd size.
+//
+// Details: node transforms are applied; identical positions are joined across
+// meshes (so CheckClosed works on files that repeat vertices per face);
+// polygons are triangulated; points and lines are ignored. A triangle is
+// degenerate when |cross(b - a, c - a)| < 1e-10 * (longest edge)^2. The size
+// is absurd when the bounding-box diagonal is outside [0.05, 1000] m. The
+// surface name is the material name unless it is empty or assimp's
+// "DefaultMaterial", else the node's name, else the mesh's, else the file's
+// stem. assimp stores coordinates as float: expect ~1e-7 relative rounding.
 TriangleMesh LoadMesh(const std::filesystem::path& path);
 
 }  // namespace rassl::sim

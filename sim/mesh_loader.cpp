@@ -1,0 +1,670 @@
+// Room meshes through assimp, checked at rassl's boundary (shared/spec/bad-input.md,
+// "mesh file"). The only file that includes assimp.
+//
+// Order matters, because assimp hides bad data: measured with assimp 5.2.5,
+// aiProcess_JoinIdenticalVertices silently merges NaN vertices away (OFF, STL,
+// PLY) and reads out-of-range PLY indices past the vertex array, and the OFF
+// reader clamps out-of-range indices on its own. So:
+//   1. the raw text of OBJ, OFF and ASCII PLY files is scanned for non-finite
+//      coordinates and out-of-range face indices (naming line and element);
+//   2. assimp reads the file with no post-processing at all;
+//   3. every aiMesh is checked (finite vertices, indices in range) before any
+//      post-processing step touches it, which covers binary formats;
+//   4. only then aiProcess_Triangulate runs (ear clipping of polygons);
+//   5. rassl joins identical vertices itself (exact positions, across meshes,
+//      after node transforms), instead of aiProcess_JoinIdenticalVertices,
+//      which also compares normals and texture coordinates and so would not
+//      join the per-face vertices of OBJ exports;
+//   6. degenerate triangles are dropped by a test relative to their own size,
+//      and the size of the whole is checked.
+// No aiProcess_GlobalScale, no aiProcess_MakeLeftHanded or axis conversion:
+// coordinates are metres as written. Collada's up-axis rotation is switched
+// off; assimp 5.2 has no switch for Collada's <unit> scale, which it applies.
+#include "sim/mesh_loader.h"
+
+#include <assimp/config.h>
+#include <assimp/material.h>
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+
+#include <algorithm>
+#include <array>
+#include <assimp/Importer.hpp>
+#include <cctype>
+#include <charconv>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <iterator>
+#include <map>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "core/error.h"
+
+namespace rassl::sim {
+namespace {
+
+// A triangle is degenerate when twice its area over its longest edge squared
+// (its height over its longest edge, up to a factor) is below this: a needle
+// 1e-10 times as thick as it is long. Relative, so small models keep their
+// small triangles.
+constexpr double kDegenerateRatio = 1e-10;
+// Plausible room sizes: the diagonal of the bounding box, in metres. Below
+// 5 cm it is a model in millimetres read as metres (a 7 mm room); above 1 km,
+// a model in millimetres or a city (a 7 km room).
+constexpr double kMinDiagonal = 0.05;
+constexpr double kMaxDiagonal = 1000.0;
+
+std::string Lower(std::string_view s) {
+  std::string out(s);
+  std::transform(out.begin(), out.end(), out.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return out;
+}
+
+// Text from a file made safe for a one-line message: at most 80 characters,
+// anything but printable ASCII shown as '?'.
+std::string Printable(std::string_view text) {
+  std::string out(text.substr(0, 80));
+  for (char& c : out) {
+    if (c < 0x20 || c > 0x7e) c = '?';
+  }
+  return out;
+}
+
+std::string FormatVector(double x, double y, double z) {
+  std::ostringstream out;
+  out.precision(17);
+  out << "(" << x << ", " << y << ", " << z << ")";
+  return out.str();
+}
+
+// A text file split into lines, each into whitespace-separated tokens, with
+// '#' comments removed; `line` is 1-based.
+struct TokenLine {
+  long line = 0;
+  std::vector<std::string_view> tokens;
+};
+
+std::vector<TokenLine> Tokenize(std::string_view text, bool hash_comments) {
+  std::vector<TokenLine> lines;
+  long number = 0;
+  size_t start = 0;
+  while (start <= text.size()) {
+    size_t end = text.find('\n', start);
+    if (end == std::string_view::npos) end = text.size();
+    std::string_view line = text.substr(start, end - start);
+    ++number;
+    if (hash_comments) line = line.substr(0, std::min(line.size(), line.find('#')));
+    TokenLine tokens{number, {}};
+    size_t i = 0;
+    while (i < line.size()) {
+      while (i < line.size() && std::isspace(static_cast<unsigned char>(line[i]))) ++i;
+      size_t j = i;
+      while (j < line.size() && !std::isspace(static_cast<unsigned char>(line[j]))) ++j;
+      if (j > i) tokens.tokens.push_back(line.substr(i, j - i));
+      i = j;
+    }
+    if (!tokens.tokens.empty()) lines.push_back(std::move(tokens));
+    start = end + 1;
+  }
+  return lines;
+}
+
+// The number a token spells, as strtod reads it (so "nan", "inf", "1e999"
+// come out non-finite, as a permissive reader would take them).
+double ParseReal(std::string_view token) {
+  const std::string s(token);
+  return std::strtod(s.c_str(), nullptr);
+}
+
+// The leading integer of a token ("12/3/4" -> 12), or nullopt.
+std::optional<long> ParseIndex(std::string_view token) {
+  long value = 0;
+  const auto result = std::from_chars(token.data(), token.data() + token.size(), value);
+  if (result.ec != std::errc() || result.ptr == token.data()) return std::nullopt;
+  return value;
+}
+
+// Refuses a vertex with a non-finite coordinate among its first three tokens.
+void CheckFiniteTokens(const std::string& file, const TokenLine& line, size_t first,
+                       const std::string& element) {
+  for (size_t k = first; k < first + 3 && k < line.tokens.size(); ++k) {
+    const double value = ParseReal(line.tokens[k]);
+    if (!std::isfinite(value)) {
+      throw Error(file, line.line,
+                  element + " has a non-finite coordinate '" + Printable(line.tokens[k]) + "'");
+    }
+  }
+}
+
+// OBJ: "v x y z" and "f i[/t[/n]] ..." with 1-based or negative (relative) indices.
+void ScanObj(const std::string& file, std::string_view text) {
+  const std::vector<TokenLine> lines = Tokenize(text, true);
+  long total_vertices = 0;
+  for (const TokenLine& line : lines) total_vertices += line.tokens[0] == "v";
+  long vertices = 0;
+  long faces = 0;
+  for (const TokenLine& line : lines) {
+    if (line.tokens[0] == "v") {
+      ++vertices;
+      CheckFiniteTokens(file, line, 1, "vertex " + std::to_string(vertices));
+    } else if (line.tokens[0] == "f") {
+      ++faces;
+      for (size_t k = 1; k < line.tokens.size(); ++k) {
+        const std::optional<long> index = ParseIndex(line.tokens[k]);
+        if (!index) continue;  // assimp judges malformed syntax
+        const long resolved = *index < 0 ? vertices + 1 + *index : *index;
+        if (*index == 0 || resolved < 1 || resolved > total_vertices) {
+          throw Error(file, line.line,
+                      "face " + std::to_string(faces) + ": vertex index " + std::to_string(*index) +
+                          " is out of range (the file has " + std::to_string(total_vertices) +
+                          " vertices)");
+        }
+      }
+    }
+  }
+}
+
+// OFF: "OFF", then "nv nf ne", nv vertex lines, nf lines "n i0 .. in-1" (0-based).
+void ScanOff(const std::string& file, std::string_view text) {
+  const std::vector<TokenLine> lines = Tokenize(text, true);
+  if (lines.empty()) return;
+  // The counts follow the keyword, on its line or the next.
+  size_t row = 0;
+  std::vector<std::string_view> counts(lines[0].tokens.begin() + 1, lines[0].tokens.end());
+  if (counts.empty()) {
+    if (lines.size() < 2) return;
+    counts = lines[1].tokens;
+    row = 1;
+  }
+  if (counts.size() < 2) return;
+  const std::optional<long> num_vertices = ParseIndex(counts[0]);
+  const std::optional<long> num_faces = ParseIndex(counts[1]);
+  if (!num_vertices || !num_faces) return;
+  for (long v = 0; v < *num_vertices && row + 1 + v < lines.size(); ++v) {
+    CheckFiniteTokens(file, lines[row + 1 + v], 0, "vertex " + std::to_string(v));
+  }
+  for (long f = 0; f < *num_faces; ++f) {
+    const size_t at = row + 1 + static_cast<size_t>(*num_vertices) + static_cast<size_t>(f);
+    if (at >= lines.size()) break;
+    const TokenLine& line = lines[at];
+    for (size_t k = 1; k < line.tokens.size(); ++k) {
+      const std::optional<long> index = ParseIndex(line.tokens[k]);
+      if (index && (*index < 0 || *index >= *num_vertices)) {
+        throw Error(file, line.line,
+                    "face " + std::to_string(f) + ": vertex index " + std::to_string(*index) +
+                        " is out of range (the file has " + std::to_string(*num_vertices) +
+                        " vertices)");
+      }
+    }
+  }
+}
+
+// The byte size of a PLY scalar type, or 0 if the name is not one.
+int PlyTypeSize(std::string_view type) {
+  if (type == "char" || type == "uchar" || type == "int8" || type == "uint8") return 1;
+  if (type == "short" || type == "ushort" || type == "int16" || type == "uint16") return 2;
+  if (type == "int" || type == "uint" || type == "int32" || type == "uint32") return 4;
+  if (type == "float" || type == "float32") return 4;
+  if (type == "double" || type == "float64") return 8;
+  return 0;
+}
+
+// PLY, strictly, because assimp 5.2's PLY reader loops forever on an unknown
+// header line or on binary data shorter than the header promises (measured).
+// The header must be well formed; the data must hold every element the header
+// declares; ASCII coordinates x/y/z must be finite and face vertex_indices
+// (or vertex_index) in range. Binary coordinates are checked after assimp.
+class PlyScanner {
+ public:
+  PlyScanner(const std::string& file, std::string_view bytes) : file_(file), bytes_(bytes) {}
+
+  void Scan() {
+    ReadHeader();
+    if (format_ == "ascii") {
+      ScanAscii();
+    } else {
+      ScanBinary();
+    }
+  }
+
+ private:
+  struct Property {
+    std::string name;
+    int size = 0;        // scalar, or a list's item
+    int count_size = 0;  // > 0 for a list
+  };
+  struct Element {
+    std::string name;
+    unsigned long long count = 0;
+    std::vector<Property> properties;
+  };
+
+  [[noreturn]] void Fail(long line, const std::string& message) const {
+    throw Error(file_, line, "corrupt PLY: " + message);
+  }
+
+  void ReadHeader() {
+    long line = 0;
+    size_t at = 0;
+    bool ended = false;
+    while (!ended) {
+      const size_t end = bytes_.find('\n', at);
+      if (end == std::string_view::npos) Fail(line + 1, "no end_header");
+      std::string_view text = bytes_.substr(at, end - at);
+      if (!text.empty() && text.back() == '\r') text.remove_suffix(1);
+      at = end + 1;
+      ++line;
+      const std::vector<TokenLine> tokens = Tokenize(text, false);
+      const std::vector<std::string_view> t =
+          tokens.empty() ? std::vector<std::string_view>{} : tokens[0].tokens;
+      if (line == 1) {
+        if (t.size() != 1 || t[0] != "ply") Fail(line, "the first line is not 'ply'");
+      } else if (t.empty() || t[0] == "comment" || t[0] == "obj_info") {
+        continue;
+      } else if (t[0] == "format" && t.size() == 3 && format_.empty()) {
+        format_ = std::string(t[1]);
+        if (format_ != "ascii" && format_ != "binary_little_endian" &&
+            format_ != "binary_big_endian") {
+          Fail(line, "unknown format '" + Printable(format_) + "'");
+        }
+      } else if (t[0] == "element" && t.size() == 3) {
+        unsigned long long count = 0;
+        const auto r = std::from_chars(t[2].data(), t[2].data() + t[2].size(), count);
+        if (r.ec != std::errc() || r.ptr != t[2].data() + t[2].size()) {
+          Fail(line, "element count '" + Printable(t[2]) + "'");
+        }
+        elements_.push_back({std::string(t[1]), count, {}});
+      } else if (t[0] == "property" && !elements_.empty() && t.size() == 3 &&
+                 PlyTypeSize(t[1]) > 0) {
+        elements_.back().properties.push_back({std::string(t[2]), PlyTypeSize(t[1]), 0});
+      } else if (t[0] == "property" && !elements_.empty() && t.size() == 5 && t[1] == "list" &&
+                 PlyTypeSize(t[2]) > 0 && t[2] != "float" && t[2] != "float32" &&
+                 t[2] != "double" && t[2] != "float64" && PlyTypeSize(t[3]) > 0) {
+        elements_.back().properties.push_back(
+            {std::string(t[4]), PlyTypeSize(t[3]), PlyTypeSize(t[2])});
+      } else if (t[0] == "end_header" && t.size() == 1) {
+        ended = true;
+      } else {
+        Fail(line, "unexpected header line '" + Printable(text) + "'");
+      }
+    }
+    if (format_.empty()) Fail(line, "no format line");
+    data_ = at;
+    header_lines_ = line;
+  }
+
+  unsigned long long VertexCount() const {
+    for (const Element& e : elements_) {
+      if (e.name == "vertex") return e.count;
+    }
+    return 0;
+  }
+
+  static bool IsIndexList(const Element& e, const Property& p) {
+    return e.name == "face" && (p.name == "vertex_indices" || p.name == "vertex_index");
+  }
+
+  void CheckIndex(long line, unsigned long long face, double index) const {
+    if (index < 0 || index >= static_cast<double>(VertexCount()) || index != std::floor(index)) {
+      std::ostringstream message;
+      message << "face " << face << ": vertex index " << index << " is out of range (the file has "
+              << VertexCount() << " vertices)";
+      throw Error(file_, line, message.str());
+    }
+  }
+
+  void ScanAscii() {
+    const std::vector<TokenLine> lines = Tokenize(bytes_.substr(data_), false);
+    size_t row = 0;
+    size_t column = 0;
+    // The next token as a number, with its line; truncation is an error.
+    const auto next = [&](std::string_view what) -> std::pair<double, long> {
+      while (row < lines.size() && column >= lines[row].tokens.size()) {
+        ++row;
+        column = 0;
+      }
+      if (row >= lines.size()) Fail(0, "the data ends before " + std::string(what));
+      const std::string_view token = lines[row].tokens[column++];
+      const long line = header_lines_ + lines[row].line;
+      const std::string s(token);
+      char* end = nullptr;
+      const double value = std::strtod(s.c_str(), &end);
+      if (end != s.c_str() + s.size()) Fail(line, "'" + Printable(s) + "' is not a number");
+      return {value, line};
+    };
+    for (const Element& e : elements_) {
+      for (unsigned long long i = 0; i < e.count && !e.properties.empty(); ++i) {
+        for (const Property& p : e.properties) {
+          const std::string what = e.name + " " + std::to_string(i);
+          if (p.count_size == 0) {
+            const auto [value, line] = next(what);
+            const bool coordinate = p.name == "x" || p.name == "y" || p.name == "z";
+            if (e.name == "vertex" && coordinate && !std::isfinite(value)) {
+              throw Error(file_, line,
+                          "vertex " + std::to_string(i) + " has a non-finite coordinate " +
+                              std::to_string(value));
+            }
+            continue;
+          }
+          const auto [n, n_line] = next(what);
+          if (n < 0 || n != std::floor(n)) Fail(n_line, "list length " + std::to_string(n));
+          for (double k = 0; k < n; ++k) {
+            const auto [index, line] = next(what);
+            if (IsIndexList(e, p)) CheckIndex(line, i, index);
+          }
+        }
+      }
+    }
+  }
+
+  // An unsigned integer of `size` bytes at `at`, in the file's byte order.
+  unsigned long long ReadUnsigned(size_t at, int size) const {
+    unsigned long long value = 0;
+    for (int k = 0; k < size; ++k) {
+      const int shift = format_ == "binary_little_endian" ? 8 * k : 8 * (size - 1 - k);
+      value |= static_cast<unsigned long long>(static_cast<unsigned char>(bytes_[at + k])) << shift;
+    }
+    return value;
+  }
+
+  void ScanBinary() {
+    size_t at = data_;
+    for (const Element& e : elements_) {
+      // Each instance takes at least one byte, so this loop ends within the file.
+      for (unsigned long long i = 0; i < e.count && !e.properties.empty(); ++i) {
+        for (const Property& p : e.properties) {
+          const int head = p.count_size > 0 ? p.count_size : p.size;
+          if (bytes_.size() - at < static_cast<size_t>(head)) {
+            Fail(0, "the data ends in " + e.name + " " + std::to_string(i));
+          }
+          if (p.count_size == 0) {
+            at += static_cast<size_t>(p.size);
+            continue;
+          }
+          const unsigned long long n = ReadUnsigned(at, p.count_size);
+          at += static_cast<size_t>(p.count_size);
+          if (n > (bytes_.size() - at) / static_cast<size_t>(p.size)) {
+            Fail(0, "the data ends in " + e.name + " " + std::to_string(i));
+          }
+          at += static_cast<size_t>(n) * static_cast<size_t>(p.size);
+        }
+      }
+    }
+  }
+
+  const std::string& file_;
+  std::string_view bytes_;
+  std::string format_;
+  std::vector<Element> elements_;
+  size_t data_ = 0;
+  long header_lines_ = 0;
+};
+
+// Step 1: the raw-text checks, chosen by content (and extension for OBJ,
+// which has no signature).
+void ScanRawText(const std::string& file, const std::string& extension, std::string_view text) {
+  const std::string head = Lower(text.substr(0, 64));
+  if (head.rfind("ply", 0) == 0 || extension == ".ply") {
+    PlyScanner(file, text).Scan();
+  } else if (head.rfind("off", 0) == 0 || head.rfind("coff", 0) == 0 ||
+             head.rfind("noff", 0) == 0) {
+    ScanOff(file, text);
+  } else if (extension == ".obj") {
+    ScanObj(file, text);
+  }
+}
+
+std::string ReadAll(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(path.string(), 0, "cannot open the mesh file");
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+// Step 3: every mesh's raw data, before any post-processing reads it.
+void CheckRawMeshes(const std::string& file, const aiScene& scene) {
+  for (unsigned m = 0; m < scene.mNumMeshes; ++m) {
+    const aiMesh& mesh = *scene.mMeshes[m];
+    const std::string where =
+        "mesh " + std::to_string(m) + " '" + Printable(mesh.mName.C_Str()) + "' ";
+    if (mesh.mNumVertices > 0 && mesh.mVertices == nullptr) {
+      throw Error(file, 0, where + "has vertices but no positions");
+    }
+    for (unsigned v = 0; v < mesh.mNumVertices; ++v) {
+      const aiVector3D& p = mesh.mVertices[v];
+      if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) {
+        throw Error(file, 0,
+                    where + "vertex " + std::to_string(v) + " " + FormatVector(p.x, p.y, p.z) +
+                        " is not finite");
+      }
+    }
+    if (mesh.mNumFaces > 0 && mesh.mFaces == nullptr) throw Error(file, 0, where + "has no faces");
+    for (unsigned f = 0; f < mesh.mNumFaces; ++f) {
+      const aiFace& face = mesh.mFaces[f];
+      if (face.mNumIndices > 0 && face.mIndices == nullptr) {
+        throw Error(file, 0, where + "face " + std::to_string(f) + " has no indices");
+      }
+      for (unsigned k = 0; k < face.mNumIndices; ++k) {
+        if (face.mIndices[k] >= mesh.mNumVertices) {
+          throw Error(file, 0,
+                      where + "face " + std::to_string(f) + ": vertex index " +
+                          std::to_string(face.mIndices[k]) + " is out of range (" +
+                          std::to_string(mesh.mNumVertices) + " vertices)");
+        }
+      }
+    }
+    if (mesh.mMaterialIndex >= scene.mNumMaterials && scene.mNumMaterials > 0) {
+      throw Error(
+          file, 0,
+          where + "has material index " + std::to_string(mesh.mMaterialIndex) + " out of range");
+    }
+  }
+}
+
+// Whether a name was written by the file's author, not made up by assimp.
+bool IsAuthoredName(const std::string& name) {
+  if (name.empty() || name == AI_DEFAULT_MATERIAL_NAME || name == "defaultobject") return false;
+  return !(name.front() == '<' && name.back() == '>');  // "<OFFRoot>", "<STL_BINARY>"...
+}
+
+// The surface name of a mesh: its material's name, else the node's, else
+// the mesh's, else the file's stem.
+std::string SurfaceName(const aiScene& scene, const aiMesh& mesh, const aiNode& node,
+                        const std::filesystem::path& path) {
+  if (mesh.mMaterialIndex < scene.mNumMaterials) {
+    aiString material;
+    if (scene.mMaterials[mesh.mMaterialIndex]->Get(AI_MATKEY_NAME, material) == AI_SUCCESS &&
+        IsAuthoredName(material.C_Str())) {
+      return material.C_Str();
+    }
+  }
+  if (IsAuthoredName(node.mName.C_Str()) && &node != scene.mRootNode) return node.mName.C_Str();
+  if (IsAuthoredName(mesh.mName.C_Str())) return mesh.mName.C_Str();
+  return path.stem().string();
+}
+
+// Assembles the triangles of every mesh a node (and its children) places,
+// with the accumulated node transform, joining exactly equal positions.
+class Assembler {
+ public:
+  Assembler(const aiScene& scene, const std::filesystem::path& path)
+      : scene_(scene), path_(path), file_(path.string()) {}
+
+  void Visit(const aiNode& node, const aiMatrix4x4& parent_T_world, int depth) {
+    // Deeper than any real scene graph: a cycle or a hostile file.
+    if (depth > 1000) throw Error(file_, 0, "the scene graph is nested too deeply");
+    const aiMatrix4x4 world_T_node = parent_T_world * node.mTransformation;
+    for (unsigned k = 0; k < node.mNumMeshes; ++k) {
+      if (node.mMeshes[k] >= scene_.mNumMeshes) {
+        throw Error(file_, 0,
+                    "node '" + Printable(node.mName.C_Str()) + "' names mesh " +
+                        std::to_string(node.mMeshes[k]) + " of " +
+                        std::to_string(scene_.mNumMeshes));
+      }
+      AddMesh(*scene_.mMeshes[node.mMeshes[k]], node, world_T_node);
+    }
+    for (unsigned c = 0; c < node.mNumChildren; ++c) {
+      if (node.mChildren[c] != nullptr) Visit(*node.mChildren[c], world_T_node, depth + 1);
+    }
+  }
+
+  TriangleMesh& mesh() { return mesh_; }
+  long degenerate() const { return degenerate_; }
+  long non_triangles() const { return non_triangles_; }
+
+ private:
+  int VertexId(const aiVector3D& p_node, const aiMatrix4x4& world_T_node, const aiMesh& mesh,
+               unsigned v) {
+    const aiVector3D p = world_T_node * p_node;
+    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) {
+      throw Error(file_, 0,
+                  "mesh '" + Printable(mesh.mName.C_Str()) + "' vertex " + std::to_string(v) +
+                      " is not finite after its node transform: " + FormatVector(p.x, p.y, p.z));
+    }
+    const std::array<double, 3> key = {p.x, p.y, p.z};
+    const auto [it, added] = ids_.emplace(key, static_cast<int>(mesh_.vertices.size()));
+    if (added) mesh_.vertices.emplace_back(key[0], key[1], key[2]);
+    return it->second;
+  }
+
+  int SurfaceIndex(const std::string& name) {
+    for (int s = 0; s < static_cast<int>(mesh_.surface_names.size()); ++s) {
+      if (mesh_.surface_names[s] == name) return s;
+    }
+    mesh_.surface_names.push_back(name);
+    return static_cast<int>(mesh_.surface_names.size()) - 1;
+  }
+
+  void AddMesh(const aiMesh& mesh, const aiNode& node, const aiMatrix4x4& world_T_node) {
+    const int surface = SurfaceIndex(SurfaceName(scene_, mesh, node, path_));
+    for (unsigned f = 0; f < mesh.mNumFaces; ++f) {
+      const aiFace& face = mesh.mFaces[f];
+      if (face.mNumIndices != 3) {  // points and lines bound no room
+        ++non_triangles_;
+        continue;
+      }
+      Eigen::Vector3i tri;
+      for (int k = 0; k < 3; ++k) {
+        const unsigned v = face.mIndices[k];
+        tri[k] = VertexId(mesh.mVertices[v], world_T_node, mesh, v);
+      }
+      if (IsDegenerate(tri)) {
+        ++degenerate_;
+        continue;
+      }
+      mesh_.triangles.push_back(tri);
+      mesh_.triangle_surfaces.push_back(surface);
+    }
+  }
+
+  // Relative degeneracy: |cross| / longest^2, so scale does not matter.
+  bool IsDegenerate(const Eigen::Vector3i& tri) const {
+    if (tri[0] == tri[1] || tri[1] == tri[2] || tri[2] == tri[0]) return true;
+    const Eigen::Vector3d& a = mesh_.vertices[tri[0]];
+    const Eigen::Vector3d& b = mesh_.vertices[tri[1]];
+    const Eigen::Vector3d& c = mesh_.vertices[tri[2]];
+    const double longest2 =
+        std::max({(b - a).squaredNorm(), (c - b).squaredNorm(), (a - c).squaredNorm()});
+    const double twice_area = (b - a).cross(c - a).norm();
+    return twice_area == 0.0 || twice_area < kDegenerateRatio * longest2;
+  }
+
+  const aiScene& scene_;
+  const std::filesystem::path& path_;
+  const std::string file_;
+  TriangleMesh mesh_;
+  std::map<std::array<double, 3>, int> ids_;
+  long degenerate_ = 0;
+  long non_triangles_ = 0;
+};
+
+// Drops vertices no kept triangle uses, keeping the order of the rest.
+void CompactVertices(TriangleMesh& mesh) {
+  std::vector<int> remap(mesh.vertices.size(), -1);
+  std::vector<Eigen::Vector3d> kept;
+  for (Eigen::Vector3i& tri : mesh.triangles) {
+    for (int k = 0; k < 3; ++k) {
+      int& id = remap[tri[k]];
+      if (id < 0) {
+        id = static_cast<int>(kept.size());
+        kept.push_back(mesh.vertices[tri[k]]);
+      }
+      tri[k] = id;
+    }
+  }
+  mesh.vertices = std::move(kept);
+}
+
+}  // namespace
+
+TriangleMesh LoadMesh(const std::filesystem::path& path) {
+  const std::string file = path.string();
+
+  // The file itself: present, a regular file, not empty.
+  std::error_code error;
+  if (!std::filesystem::exists(path, error)) throw Error(file, 0, "mesh file not found");
+  if (!std::filesystem::is_regular_file(path, error)) {
+    throw Error(file, 0, "the mesh path is not a regular file");
+  }
+  const std::string bytes = ReadAll(path);
+  if (bytes.empty()) throw Error(file, 0, "the mesh file is empty");
+
+  // 1. Raw text checks, before assimp can hide a bad value.
+  ScanRawText(file, Lower(path.extension().string()), bytes);
+
+  // 2. Read with no post-processing, no scaling, no axis conversion.
+  Assimp::Importer importer;
+  importer.SetPropertyBool(AI_CONFIG_IMPORT_COLLADA_IGNORE_UP_DIRECTION, true);
+  importer.SetPropertyBool(AI_CONFIG_FBX_CONVERT_TO_M, false);
+  importer.SetPropertyBool(AI_CONFIG_IMPORT_FBX_PRESERVE_PIVOTS, false);
+  const aiScene* scene = importer.ReadFile(file, 0);
+  if (scene == nullptr) {
+    throw Error(file, 0, std::string("not a mesh assimp can read: ") + importer.GetErrorString());
+  }
+  if ((scene->mFlags & AI_SCENE_FLAGS_INCOMPLETE) != 0 || scene->mRootNode == nullptr ||
+      scene->mNumMeshes == 0) {
+    throw Error(file, 0, "not a mesh: the file holds no triangles");
+  }
+
+  // 3. Raw mesh data, then 4. triangulation of polygons.
+  CheckRawMeshes(file, *scene);
+  scene = importer.ApplyPostProcessing(aiProcess_Triangulate);
+  if (scene == nullptr) {
+    throw Error(file, 0, std::string("assimp cannot triangulate: ") + importer.GetErrorString());
+  }
+
+  // 5. and 6. Assemble with node transforms, join vertices, drop degenerates.
+  Assembler assembler(*scene, path);
+  assembler.Visit(*scene->mRootNode, aiMatrix4x4(), 0);
+  TriangleMesh mesh = std::move(assembler.mesh());
+  if (mesh.triangles.empty()) {
+    throw Error(
+        file, 0,
+        "no triangles" + (assembler.degenerate() > 0
+                              ? " left after dropping " + std::to_string(assembler.degenerate()) +
+                                    " degenerate one(s)"
+                              : std::string(" in the mesh")));
+  }
+  CompactVertices(mesh);
+
+  // The size of a room, not of a model in the wrong unit.
+  const Eigen::AlignedBox3d bounds = mesh.Bounds();
+  const double diagonal = bounds.diagonal().norm();
+  if (diagonal < kMinDiagonal || diagonal > kMaxDiagonal) {
+    std::ostringstream message;
+    message << "absurd size for a room: bounding box diagonal " << diagonal << " m (from "
+            << FormatVector(bounds.min().x(), bounds.min().y(), bounds.min().z()) << " to "
+            << FormatVector(bounds.max().x(), bounds.max().y(), bounds.max().z())
+            << "); a room's diagonal must lie in [" << kMinDiagonal << ", " << kMaxDiagonal
+            << "] m (is the file in millimetres or kilometres?)";
+    throw Error(file, 0, message.str());
+  }
+  return mesh;
+}
+
+}  // namespace rassl::sim

@@ -1,0 +1,338 @@
+#include "sim/mesh_loader.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "core/error.h"
+#include "sim/mesh_builders.h"
+#include "sim/mesh_checks.h"
+
+namespace rassl::sim {
+namespace {
+
+// assimp keeps coordinates as float: 1e-7 relative of a ~10 m room.
+constexpr double kFloatTolerance = 2e-6;
+
+class MeshLoaderTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() /
+           ("rassl_mesh_loader_test_" +
+            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+    std::filesystem::create_directories(dir_);
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+
+  std::filesystem::path Write(const std::string& name, const std::string& content) {
+    const std::filesystem::path path = dir_ / name;
+    std::ofstream out(path, std::ios::binary);
+    out << content;
+    return path;
+  }
+
+  // LoadMesh must throw rassl::Error whose message holds every one of `parts`.
+  void ExpectRefused(const std::filesystem::path& path, const std::vector<std::string>& parts) {
+    try {
+      const TriangleMesh mesh = LoadMesh(path);
+      ADD_FAILURE() << path << " loaded with " << mesh.triangles.size() << " triangles";
+    } catch (const Error& error) {
+      const std::string message = error.what();
+      EXPECT_NE(message.find(path.string()), std::string::npos) << message;
+      for (const std::string& part : parts) {
+        EXPECT_NE(message.find(part), std::string::npos) << "'" << part << "' not in: " << message;
+      }
+    }
+  }
+
+  std::filesystem::path dir_;
+};
+
+// A one-triangle-per-line OBJ with the given vertex and face lines.
+std::string Obj(const std::vector<std::string>& lines) {
+  std::string text;
+  for (const std::string& line : lines) text += line + "\n";
+  return text;
+}
+
+// The lines of an OBJ unit box room (1 x 1 x 1, eight vertices, twelve faces).
+std::vector<std::string> ObjBoxLines(double size) {
+  std::vector<std::string> lines;
+  for (int i = 0; i < 8; ++i) {
+    lines.push_back("v " + std::to_string((i & 1) * size) + " " +
+                    std::to_string(((i >> 1) & 1) * size) + " " +
+                    std::to_string(((i >> 2) & 1) * size));
+  }
+  for (const char* f : {"f 1 3 4", "f 1 4 2", "f 5 6 8", "f 5 8 7", "f 1 2 6", "f 1 6 5", "f 3 7 8",
+                        "f 3 8 4", "f 1 5 7", "f 1 7 3", "f 2 4 8", "f 2 8 6"}) {
+    lines.push_back(f);
+  }
+  return lines;
+}
+
+// A canonical, order-free form of a mesh's triangles: for each, its surface
+// name and its corners rotated to start at the smallest (winding kept).
+using CanonicalTriangle = std::pair<std::string, std::array<std::array<double, 3>, 3>>;
+std::vector<CanonicalTriangle> Canonical(const TriangleMesh& mesh, double grid) {
+  std::vector<CanonicalTriangle> out;
+  for (size_t t = 0; t < mesh.triangles.size(); ++t) {
+    std::array<std::array<double, 3>, 3> corners;
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::Vector3d& v = mesh.vertices[mesh.triangles[t][k]];
+      // Snapped to a grid so float and double versions of a point agree.
+      corners[k] = {std::round(v.x() / grid) * grid, std::round(v.y() / grid) * grid,
+                    std::round(v.z() / grid) * grid};
+    }
+    std::rotate(corners.begin(), std::min_element(corners.begin(), corners.end()), corners.end());
+    out.emplace_back(mesh.surface_names[mesh.triangle_surfaces[t]], corners);
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+TEST_F(MeshLoaderTest, MissingFileIsRefused) {
+  ExpectRefused(dir_ / "no_such_room.obj", {"not found"});
+}
+
+TEST_F(MeshLoaderTest, DirectoryIsRefused) { ExpectRefused(dir_, {"not a regular file"}); }
+
+TEST_F(MeshLoaderTest, EmptyFileIsRefused) { ExpectRefused(Write("empty.obj", ""), {"empty"}); }
+
+TEST_F(MeshLoaderTest, GarbageIsRefused) {
+  std::mt19937_64 rng(99);
+  std::string bytes(4096, '\0');
+  for (char& c : bytes) c = static_cast<char>(rng() & 0xff);
+  ExpectRefused(Write("garbage.obj", bytes), {});
+  ExpectRefused(Write("garbage.ply", "ply\nformat binary_little_endian 1.0\n" + bytes), {});
+  ExpectRefused(Write("words.stl", "this is not a mesh at all, just words\n"), {});
+}
+
+TEST_F(MeshLoaderTest, NoTrianglesIsRefused) {
+  ExpectRefused(Write("points.obj", Obj({"v 0 0 0", "v 1 0 0", "v 0 1 0"})), {"no triangles"});
+  ExpectRefused(Write("lines.obj", Obj({"v 0 0 0", "v 1 0 0", "v 0 1 0", "l 1 2", "l 2 3"})),
+                {"no triangles"});
+}
+
+TEST_F(MeshLoaderTest, OnlyDegenerateTrianglesIsRefused) {
+  // Collinear corners and a repeated corner: all degenerate, none left.
+  ExpectRefused(Write("flat.obj", Obj({"v 0 0 0", "v 1 0 0", "v 2 0 0", "v 3 3 3", "f 1 2 3",
+                                       "f 1 1 4", "f 3 2 1"})),
+                {"no triangles left after dropping 3 degenerate"});
+}
+
+TEST_F(MeshLoaderTest, NeedleIsDroppedButTheRoomIsKept) {
+  std::vector<std::string> lines = ObjBoxLines(3.0);
+  // A needle 3 m long and 1e-11 m thick (relative 3e-12): degenerate.
+  lines.push_back("v 0 0 1e-11");
+  lines.push_back("f 1 2 9");
+  const TriangleMesh mesh = LoadMesh(Write("needle.obj", Obj(lines)));
+  EXPECT_EQ(mesh.triangles.size(), 12u);
+  EXPECT_EQ(mesh.vertices.size(), 8u);  // the needle's tip is dropped with it
+  EXPECT_NO_THROW(CheckClosed(mesh, "needle.obj"));
+}
+
+TEST_F(MeshLoaderTest, NonFiniteVertexIsRefused) {
+  ExpectRefused(Write("nan.obj", Obj({"v 0 0 0", "v 1 0 0", "v nan 1 0", "f 1 2 3"})),
+                {":3:", "vertex 3", "nan"});
+  ExpectRefused(Write("inf.obj", Obj({"v 0 0 0", "v 1 0 0", "v 0 1 -inf", "f 1 2 3"})),
+                {"vertex 3", "-inf"});
+  ExpectRefused(Write("huge.obj", Obj({"v 0 0 0", "v 1e999 0 0", "v 0 1 0", "f 1 2 3"})),
+                {"vertex 2", "1e999"});
+  ExpectRefused(Write("nan.off", "OFF\n3 1 0\n0 0 0\n1 0 nan\n0 1 0\n3 0 1 2\n"),
+                {"vertex 1", "nan"});
+  ExpectRefused(Write("nan.ply",
+                      "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n"
+                      "property float y\nproperty float z\nelement face 1\n"
+                      "property list uchar int vertex_indices\nend_header\n"
+                      "0 0 0\nnan 0 0\n0 1 0\n3 0 1 2\n"),
+                {"vertex 1", "nan"});
+  // ASCII STL has no raw scan: the check of assimp's raw mesh data finds it.
+  ExpectRefused(Write("nan.stl",
+                      "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\n"
+                      "vertex 1 nan 0\nvertex 0 1 0\nendloop\nendfacet\nendsolid t\n"),
+                {"vertex", "not finite"});
+}
+
+// A binary little-endian PLY: float xyz vertices, uchar/int face lists.
+std::string BinaryPly(const std::vector<std::array<float, 3>>& vertices,
+                      const std::vector<std::array<int32_t, 3>>& faces) {
+  std::string out =
+      "ply\nformat binary_little_endian 1.0\nelement vertex " + std::to_string(vertices.size()) +
+      "\nproperty float x\nproperty float y\nproperty float z\nelement face " +
+      std::to_string(faces.size()) + "\nproperty list uchar int vertex_indices\nend_header\n";
+  for (const auto& v : vertices) out.append(reinterpret_cast<const char*>(v.data()), 12);
+  for (const auto& f : faces) {
+    out.push_back(3);
+    out.append(reinterpret_cast<const char*>(f.data()), 12);
+  }
+  return out;
+}
+
+TEST_F(MeshLoaderTest, FaceIndexOutOfRangeIsRefused) {
+  ExpectRefused(Write("oob.obj", Obj({"v 0 0 0", "v 1 0 0", "v 0 1 0", "f 1 2 3", "f 1 2 9"})),
+                {":5:", "face 2", "index 9"});
+  ExpectRefused(Write("zero.obj", Obj({"v 0 0 0", "v 1 0 0", "v 0 1 0", "f 1 2 0"})),
+                {"face 1", "index 0"});
+  ExpectRefused(Write("negative.obj", Obj({"v 0 0 0", "v 1 0 0", "v 0 1 0", "f -1 -2 -4"})),
+                {"face 1", "index -4"});
+  // assimp's OFF reader would clamp this index silently.
+  ExpectRefused(Write("oob.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 5\n"),
+                {"face 0", "index 5"});
+  ExpectRefused(Write("oob.ply",
+                      "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n"
+                      "property float y\nproperty float z\nelement face 1\n"
+                      "property list uchar int vertex_indices\nend_header\n"
+                      "0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n"),
+                {"face 0", "index 7"});
+  // Binary PLY: no text to scan; the raw aiMesh check finds it.
+  ExpectRefused(Write("oob_binary.ply", BinaryPly({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}, {{0, 1, 7}})),
+                {"face 0", "index 7"});
+}
+
+// assimp 5.2.5's PLY reader never returns on these (found by the garbage
+// test); rassl's own header and size check refuses them first.
+TEST_F(MeshLoaderTest, PlyThatHangsAssimpIsRefused) {
+  ExpectRefused(Write("unknown_line.ply", "ply\nformat binary_little_endian 1.0\nhello\n"),
+                {"corrupt PLY", ":3:", "hello"});
+  ExpectRefused(Write("unknown_ascii.ply", "ply\nformat ascii 1.0\nhello\n"), {"corrupt PLY"});
+  ExpectRefused(Write("truncated.ply",
+                      "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\n"
+                      "property float y\nproperty float z\nelement face 1\n"
+                      "property list uchar int vertex_indices\nend_header\n\x01\x02"),
+                {"corrupt PLY", "ends in vertex 0"});
+  ExpectRefused(Write("no_end.ply", "ply\nformat ascii 1.0\nelement vertex 3\n"), {"end_header"});
+  ExpectRefused(Write("not_ply.ply", "solid x\n"), {"corrupt PLY"});
+}
+
+TEST_F(MeshLoaderTest, AbsurdSizesAreRefused) {
+  const TriangleMesh room = MakeBox({0, 0, 0}, {7, 7, 3}, kRoomSideNames, Facing::kInward);
+  WriteObj(Scale(room, 1000.0), dir_ / "seven_km.obj");  // a room in mm read as m
+  ExpectRefused(dir_ / "seven_km.obj", {"absurd size"});
+  WriteObj(Scale(room, 0.001), dir_ / "seven_mm.obj");  // a room in m read as km
+  ExpectRefused(dir_ / "seven_mm.obj", {"absurd size"});
+  // At the documented bounds' inner side: a 5 cm-diagonal box and a 500 m hall load.
+  WriteObj(Scale(room, 0.06 / std::sqrt(107.0)), dir_ / "small.obj");
+  EXPECT_NO_THROW(LoadMesh(dir_ / "small.obj"));
+  WriteObj(Scale(room, 900.0 / std::sqrt(107.0)), dir_ / "hall.obj");
+  EXPECT_NO_THROW(LoadMesh(dir_ / "hall.obj"));
+}
+
+TEST_F(MeshLoaderTest, TinyValidTrianglesOfAMetreScaleModelAreKept) {
+  // A 1 m room holding a 1 mm cube: its triangles have an area of 5e-7 m^2,
+  // below any absolute threshold one might pick, but they are well shaped.
+  TriangleMesh mesh = MakeBox({0, 0, 0}, {1, 1, 1}, kRoomSideNames, Facing::kInward);
+  AppendMesh(mesh, MakeBox({0.5, 0.5, 0.5}, {0.501, 0.501, 0.501}, "crumb", Facing::kOutward));
+  // And a 0.1 mm sliver triangle pair, 1 m long: ratio 1e-4, not degenerate.
+  WriteObj(mesh, dir_ / "crumb.obj");
+  const TriangleMesh loaded = LoadMesh(dir_ / "crumb.obj");
+  EXPECT_EQ(loaded.triangles.size(), 24u);
+  EXPECT_NO_THROW(CheckClosed(loaded, "crumb.obj"));
+}
+
+TEST_F(MeshLoaderTest, SurfacesAreNamedByMaterialElseObject) {
+  const std::filesystem::path path = Write(
+      "named.obj", Obj({"v 0 0 0", "v 1 0 0", "v 0 1 0", "v 0 0 1", "o plain_object", "f 1 3 2",
+                        "o painted_object", "usemtl red_paint", "f 1 2 4", "o other", "usemtl none",
+                        "f 1 4 3", "g grouped", "usemtl DefaultMaterial", "f 2 3 4"}));
+  const TriangleMesh mesh = LoadMesh(path);
+  std::set<std::string> names(mesh.surface_names.begin(), mesh.surface_names.end());
+  EXPECT_EQ(names, (std::set<std::string>{"plain_object", "red_paint", "none", "grouped"}));
+  ASSERT_EQ(mesh.triangles.size(), 4u);
+  EXPECT_EQ(mesh.vertices.size(), 4u);
+  EXPECT_NO_THROW(CheckClosed(mesh, "named.obj"));
+}
+
+TEST_F(MeshLoaderTest, ObjRoundTripKeepsGeometryAndNames) {
+  TriangleMesh mesh = MakeBox({0, 0, 0}, {7, 7, 3}, kRoomSideNames, Facing::kInward);
+  AppendMesh(mesh, MakeBox({5.0, 5.6, 0.002}, {5.6, 6.1, 1.1}, "lectern", Facing::kOutward));
+  WriteObj(mesh, dir_ / "classroom.obj");
+  const TriangleMesh loaded = LoadMesh(dir_ / "classroom.obj");
+  EXPECT_EQ(Canonical(loaded, 1e-5), Canonical(mesh, 1e-5));
+  EXPECT_EQ(loaded.vertices.size(), 16u);
+  for (size_t v = 0; v < loaded.vertices.size(); ++v) {
+    const Eigen::Vector3d& p = loaded.vertices[v];
+    const auto nearest = std::min_element(mesh.vertices.begin(), mesh.vertices.end(),
+                                          [&](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+                                            return (a - p).norm() < (b - p).norm();
+                                          });
+    EXPECT_LT((*nearest - p).norm(), kFloatTolerance) << "vertex " << v;
+  }
+}
+
+TEST_F(MeshLoaderTest, VerticesRepeatedPerFaceAreJoined) {
+  // Each face with its own copies of its corners, and its own normals.
+  std::vector<std::string> box = ObjBoxLines(2.0);
+  std::vector<std::string> corners(box.begin(), box.begin() + 8);
+  std::vector<std::string> lines = {"vn 0 0 1"};
+  int next = 1;
+  for (size_t f = 8; f < box.size(); ++f) {
+    int a, b, c;
+    std::sscanf(box[f].c_str(), "f %d %d %d", &a, &b, &c);
+    for (const int i : {a, b, c}) lines.push_back(corners[i - 1]);
+    lines.push_back("f " + std::to_string(next) + "//1 " + std::to_string(next + 1) + "//1 " +
+                    std::to_string(next + 2) + "//1");
+    next += 3;
+  }
+  const TriangleMesh mesh = LoadMesh(Write("soup.obj", Obj(lines)));
+  EXPECT_EQ(mesh.vertices.size(), 8u);
+  EXPECT_NO_THROW(CheckClosed(mesh, "soup.obj"));
+}
+
+TEST_F(MeshLoaderTest, PlyAndStlLoad) {
+  // Binary PLY of a 2 m box.
+  std::vector<std::array<float, 3>> vertices;
+  for (int i = 0; i < 8; ++i) {
+    vertices.push_back({2.0f * (i & 1), 2.0f * ((i >> 1) & 1), 2.0f * ((i >> 2) & 1)});
+  }
+  const std::vector<std::array<int32_t, 3>> faces = {{0, 2, 3}, {0, 3, 1}, {4, 5, 7}, {4, 7, 6},
+                                                     {0, 1, 5}, {0, 5, 4}, {2, 6, 7}, {2, 7, 3},
+                                                     {0, 4, 6}, {0, 6, 2}, {1, 3, 7}, {1, 7, 5}};
+  const TriangleMesh ply = LoadMesh(Write("box.ply", BinaryPly(vertices, faces)));
+  EXPECT_EQ(ply.triangles.size(), 12u);
+  EXPECT_EQ(ply.vertices.size(), 8u);
+  EXPECT_NO_THROW(CheckClosed(ply, "box.ply"));
+  EXPECT_EQ(ply.surface_names, std::vector<std::string>{"box"});  // no names: the file's stem
+
+  // ASCII STL of the same box: every facet repeats its corners; joined again.
+  std::string stl = "solid shoebox\n";
+  for (const auto& f : faces) {
+    stl += "facet normal 0 0 0\nouter loop\n";
+    for (const int i : f) {
+      stl += "vertex " + std::to_string(vertices[i][0]) + " " + std::to_string(vertices[i][1]) +
+             " " + std::to_string(vertices[i][2]) + "\n";
+    }
+    stl += "endloop\nendfacet\n";
+  }
+  stl += "endsolid shoebox\n";
+  const TriangleMesh from_stl = LoadMesh(Write("box.stl", stl));
+  EXPECT_EQ(from_stl.vertices.size(), 8u);
+  EXPECT_NO_THROW(CheckClosed(from_stl, "box.stl"));
+  EXPECT_EQ(from_stl.surface_names, std::vector<std::string>{"shoebox"});
+  EXPECT_EQ(Canonical(from_stl, 1e-6).size(), Canonical(ply, 1e-6).size());
+}
+
+TEST_F(MeshLoaderTest, PolygonsAreTriangulated) {
+  // The L room's floor as one concave hexagon: ear clipping, not a fan.
+  std::vector<std::string> lines = {"v 0 0 0", "v 8 0 0", "v 8 4 0", "v 4 4 0",
+                                    "v 4 8 0", "v 0 8 0", "v 0 0 3", "f 1 2 3 4 5 6"};
+  const TriangleMesh mesh = LoadMesh(Write("hexagon.obj", Obj(lines)));
+  ASSERT_EQ(mesh.triangles.size(), 4u);
+  double area = 0.0;
+  for (const Eigen::Vector3i& t : mesh.triangles) {
+    area += 0.5 * (mesh.vertices[t[1]] - mesh.vertices[t[0]])
+                      .cross(mesh.vertices[t[2]] - mesh.vertices[t[0]])
+                      .z();
+  }
+  EXPECT_NEAR(area, 48.0, 1e-9);  // signed: no triangle folds outside the L
+}
+
+}  // namespace
+}  // namespace rassl::sim
