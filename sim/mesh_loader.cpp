@@ -170,34 +170,78 @@ void ScanObj(const std::string& file, std::string_view text) {
   }
 }
 
-// OFF: "OFF", then "nv nf ne", nv vertex lines, nf lines "n i0 .. in-1" (0-based).
+// Whether a token is a whole decimal integer (no sign unless allowed).
+std::optional<long> WholeInteger(std::string_view token) {
+  long value = 0;
+  const auto result = std::from_chars(token.data(), token.data() + token.size(), value);
+  if (result.ec != std::errc() || result.ptr != token.data() + token.size()) return std::nullopt;
+  return value;
+}
+
+// Whether a token is a whole number as strtod reads it.
+bool IsNumber(std::string_view token) {
+  const std::string s(token);
+  char* end = nullptr;
+  std::strtod(s.c_str(), &end);
+  return !s.empty() && end == s.c_str() + s.size();
+}
+
+// OFF, strictly, because assimp 5.2's OFF reader clamps out-of-range indices
+// and reads out of bounds on a face line shorter than its count (found by
+// fuzzing): "OFF" (or COFF, NOFF, ...), the counts "nv nf [ne]", nv vertex
+// lines of at least three finite numbers, nf face lines "n i0 .. in-1" with
+// every index in range (trailing colour values allowed).
 void ScanOff(const std::string& file, std::string_view text) {
   const std::vector<TokenLine> lines = Tokenize(text, true);
-  if (lines.empty()) return;
+  const auto fail = [&](long line, const std::string& message) {
+    throw Error(file, line, "corrupt OFF: " + message);
+  };
+  if (lines.empty()) fail(0, "no header");
+  const std::string_view keyword = lines[0].tokens[0];
+  if (keyword.size() < 3 || keyword.size() > 6 || keyword.substr(keyword.size() - 3) != "OFF") {
+    fail(lines[0].line, "the first word is not OFF");
+  }
   // The counts follow the keyword, on its line or the next.
   size_t row = 0;
   std::vector<std::string_view> counts(lines[0].tokens.begin() + 1, lines[0].tokens.end());
   if (counts.empty()) {
-    if (lines.size() < 2) return;
+    if (lines.size() < 2) fail(lines[0].line, "no vertex and face counts");
     counts = lines[1].tokens;
     row = 1;
   }
-  if (counts.size() < 2) return;
-  const std::optional<long> num_vertices = ParseIndex(counts[0]);
-  const std::optional<long> num_faces = ParseIndex(counts[1]);
-  if (!num_vertices || !num_faces) return;
-  for (long v = 0; v < *num_vertices && row + 1 + v < lines.size(); ++v) {
-    CheckFiniteTokens(file, lines[row + 1 + v], 0, "vertex " + std::to_string(v));
+  const long counts_line = lines[row].line;
+  if (counts.size() < 2 || counts.size() > 3) fail(counts_line, "expected 'vertices faces edges'");
+  const std::optional<long> num_vertices = WholeInteger(counts[0]);
+  const std::optional<long> num_faces = WholeInteger(counts[1]);
+  if (!num_vertices || !num_faces || *num_vertices < 0 || *num_faces < 0) {
+    fail(counts_line, "the counts are not whole numbers");
+  }
+  const size_t first_vertex = row + 1;
+  const size_t first_face = first_vertex + static_cast<size_t>(*num_vertices);
+  if (static_cast<size_t>(*num_vertices) > lines.size() ||
+      lines.size() - first_vertex < static_cast<size_t>(*num_vertices) + *num_faces) {
+    fail(lines.back().line, "the file ends before its " + std::to_string(*num_vertices) +
+                                " vertices and " + std::to_string(*num_faces) + " faces");
+  }
+  for (long v = 0; v < *num_vertices; ++v) {
+    const TokenLine& line = lines[first_vertex + v];
+    if (line.tokens.size() < 3 || !IsNumber(line.tokens[0]) || !IsNumber(line.tokens[1]) ||
+        !IsNumber(line.tokens[2])) {
+      fail(line.line, "vertex " + std::to_string(v) + " is not three numbers");
+    }
+    CheckFiniteTokens(file, line, 0, "vertex " + std::to_string(v));
   }
   for (long f = 0; f < *num_faces; ++f) {
-    const size_t at = row + 1 + static_cast<size_t>(*num_vertices) + static_cast<size_t>(f);
-    if (at >= lines.size()) break;
-    const TokenLine& line = lines[at];
-    for (size_t k = 1; k < line.tokens.size(); ++k) {
-      const std::optional<long> index = ParseIndex(line.tokens[k]);
-      if (index && (*index < 0 || *index >= *num_vertices)) {
+    const TokenLine& line = lines[first_face + f];
+    const std::optional<long> n = WholeInteger(line.tokens[0]);
+    if (!n || *n < 1 || static_cast<size_t>(*n) + 1 > line.tokens.size()) {
+      fail(line.line, "face " + std::to_string(f) + " does not list its vertex count of indices");
+    }
+    for (long k = 1; k <= *n; ++k) {
+      const std::optional<long> index = WholeInteger(line.tokens[k]);
+      if (!index || *index < 0 || *index >= *num_vertices) {
         throw Error(file, line.line,
-                    "face " + std::to_string(f) + ": vertex index " + std::to_string(*index) +
+                    "face " + std::to_string(f) + ": vertex index " + Printable(line.tokens[k]) +
                         " is out of range (the file has " + std::to_string(*num_vertices) +
                         " vertices)");
       }
@@ -412,7 +456,7 @@ void ScanRawText(const std::string& file, const std::string& extension, std::str
   const std::string head = Lower(text.substr(0, 64));
   if (head.rfind("ply", 0) == 0 || extension == ".ply") {
     PlyScanner(file, text).Scan();
-  } else if (head.rfind("off", 0) == 0 || head.rfind("coff", 0) == 0 ||
+  } else if (extension == ".off" || head.rfind("off", 0) == 0 || head.rfind("coff", 0) == 0 ||
              head.rfind("noff", 0) == 0) {
     ScanOff(file, text);
   } else if (extension == ".obj") {

@@ -212,6 +212,17 @@ TEST_F(MeshLoaderTest, PlyThatHangsAssimpIsRefused) {
   ExpectRefused(Write("not_ply.ply", "solid x\n"), {"corrupt PLY"});
 }
 
+// assimp 5.2.5's OFF reader read out of bounds on a face line shorter than
+// its count (found by the fuzzer); rassl's strict OFF check refuses it.
+TEST_F(MeshLoaderTest, OffFaceLineShorterThanItsCountIsRefused) {
+  ExpectRefused(
+      Write("short_face.off", "OFF\n4 2 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3  1 0\n"),
+      {"corrupt OFF", ":8:", "face 1"});
+  ExpectRefused(Write("truncated.off", "OFF\n4 4 0\n0 0 0\n1 0 0\n"), {"corrupt OFF", "ends"});
+  ExpectRefused(Write("words.off", "OFF\n3 1 0\n0 0 0\n1 zero 0\n0 1 0\n3 0 1 2\n"),
+                {"corrupt OFF", "vertex 1"});
+}
+
 TEST_F(MeshLoaderTest, AbsurdSizesAreRefused) {
   const TriangleMesh room = MakeBox({0, 0, 0}, {7, 7, 3}, kRoomSideNames, Facing::kInward);
   WriteObj(Scale(room, 1000.0), dir_ / "seven_km.obj");  // a room in mm read as m
