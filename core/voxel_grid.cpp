@@ -120,7 +120,7 @@ std::optional<double> VoxelGrid::ExitDistance(const Eigen::Vector3d& origin,
 
 std::optional<VoxelHit> VoxelGrid::FirstOccupied(const Eigen::Vector3d& origin,
                                                  const Eigen::Vector3d& direction,
-                                                 double max_length) const {
+                                                 double max_length, const Surface* surface) const {
   RASSL_CHECK_MSG(origin.allFinite() && direction.allFinite(),
                   "origin " << origin.transpose() << " direction " << direction.transpose());
   RASSL_CHECK_MSG(std::abs(direction.norm() - 1.0) < 1e-6,
@@ -170,6 +170,14 @@ std::optional<VoxelHit> VoxelGrid::FirstOccupied(const Eigen::Vector3d& origin,
     return hit;
   };
 
+  // Whether an occupied voxel of the start run may be skipped: any, or only
+  // those of the surface the ray reflects from.
+  const auto skippable = [&]() {
+    if (!surface) return true;
+    const Eigen::Vector3d c = CenterOf({key[0], key[1], key[2]});
+    return std::abs((c - surface->point).dot(surface->normal)) <= surface->half_thickness;
+  };
+
   // A ray from outside hits the voxel where it enters; one from inside skips
   // the occupied run it starts in.
   bool skipping = false;
@@ -178,18 +186,29 @@ std::optional<VoxelHit> VoxelGrid::FirstOccupied(const Eigen::Vector3d& origin,
     skipping = true;
   }
 
-  // Step to the nearest boundary until a hit or the end of the ray.
+  // Step to the nearest boundary until a hit or the end of the ray. A start
+  // run that reaches the edge of the map's box went through a surface the
+  // ray grazed (a reflection next to a wall, in its corner voxels): the last
+  // voxel of the run is the hit, rather than letting the ray out of the map.
+  int entry_axis = slab->near_axis;  // how the ray entered the current voxel
+  double entry_t = t_enter;
+  const bool box_ends_ray = slab->t_far <= max_length;
   while (true) {
     const int axis = (t_max[0] <= t_max[1] && t_max[0] <= t_max[2]) ? 0
                      : (t_max[1] <= t_max[2])                       ? 1
                                                                     : 2;
     const double t = t_max[axis];
-    if (t > t_end) return std::nullopt;
-    key[axis] += step[axis];
-    if (key[axis] < lo[axis] || key[axis] > hi[axis]) return std::nullopt;
+    const int32_t next = key[axis] + step[axis];
+    if (t > t_end || next < lo[axis] || next > hi[axis]) {
+      if (skipping && (box_ends_ray || t <= t_end)) return make_hit(entry_axis, entry_t);
+      return std::nullopt;
+    }
+    key[axis] = next;
     t_max[axis] += t_delta[axis];
+    entry_axis = axis;
+    entry_t = t;
     if (Occupied({key[0], key[1], key[2]})) {
-      if (!skipping) return make_hit(axis, t);
+      if (!skipping || !skippable()) return make_hit(axis, t);
     } else {
       skipping = false;
     }

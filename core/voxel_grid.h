@@ -56,8 +56,22 @@ class VoxelGrid {
   // is clipped to the box first; the voxel where it enters is then a hit if
   // occupied. Ties on exact voxel boundaries (a ray through an edge or corner)
   // step x before y before z, unlike OctoMap, which may pick another axis.
+  //
+  // With a `surface` (a reflected ray: the plane it reflects from), only the
+  // occupied voxels of the start run whose centres lie within
+  // surface->half_thickness of that plane are skipped; another occupied
+  // voxel in the run is a hit. Without it, a ray that reflects off a floor
+  // next to a wall would tunnel through the wall and leave the map. For the
+  // same reason a start run that reaches the edge of bounds() ends in a hit
+  // on its last voxel (possibly the start voxel, at t = 0) instead of nullopt.
+  struct Surface {
+    Eigen::Vector3d point;   // on the plane
+    Eigen::Vector3d normal;  // unit
+    double half_thickness = 0.0;
+  };
   std::optional<VoxelHit> FirstOccupied(const Eigen::Vector3d& origin,
-                                        const Eigen::Vector3d& direction, double max_length) const;
+                                        const Eigen::Vector3d& direction, double max_length,
+                                        const Surface* surface = nullptr) const;
 
   // The distance along the ray to where it leaves bounds(), or nullopt if it
   // never meets the box for t >= 0.
