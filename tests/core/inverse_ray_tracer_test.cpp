@@ -275,9 +275,10 @@ RoundTrip RunRoundTrip(const VoxelMap& map, const Walls& walls, const InverseTra
           ++result.clear_paths;
           result.clear_reached += reached;
           if (reached) result.max_energy_error = std::max(result.max_energy_error, energy_error);
-          if (expect_clear_reach)
+          if (expect_clear_reach) {
             EXPECT_TRUE(reached) << "image (" << nx << ", " << ny << ", " << nz << ") source "
                                  << source.transpose() << " array " << array.transpose();
+          }
         }
       }
   return result;

@@ -279,5 +279,37 @@ TEST(VoxelGrid, FaceNormalPointsBackAlongTheRay) {
   }
 }
 
+TEST(VoxelGrid, ReflectedRaySkipsOnlyItsOwnSurface) {
+  // A ray reflected off the floor right next to the x = kNx wall, heading
+  // into it: with the floor as its surface it hits the wall's voxels instead
+  // of tunnelling through the corner and leaving the map.
+  const VoxelGrid grid(BoxMap(/*occluder=*/false));
+  VoxelGrid::Surface floor;
+  floor.point = Eigen::Vector3d(0.0, 0.0, 0.5 * kRes);
+  floor.normal = Eigen::Vector3d::UnitZ();
+  floor.half_thickness = kRes;
+  const Eigen::Vector3d o(kNx * kRes - 0.03, 2.0, 0.5 * kRes);  // in a floor voxel
+  const Eigen::Vector3d d = Eigen::Vector3d(1.0, 0.0, 0.6).normalized();
+  const std::optional<VoxelHit> hit = grid.FirstOccupied(o, d, 100.0, &floor);
+  ASSERT_TRUE(hit.has_value());
+  EXPECT_EQ(hit->key.x, kNx) << "expected the x wall, got z " << hit->key.z;
+  EXPECT_GE(hit->key.z, 1);
+  // Without the surface the whole run (floor corner voxel and wall) is skipped;
+  // the run reaches the box's edge, so its last voxel is reported, not nullopt.
+  const std::optional<VoxelHit> any = grid.FirstOccupied(o, d, 100.0);
+  ASSERT_TRUE(any.has_value());
+  EXPECT_EQ(any->key.x, kNx);
+}
+
+TEST(VoxelGrid, FreeRayFromAWallIntoTheRoomSkipsTheWall) {
+  // A ray leaving a floor voxel straight up skips the floor and hits the ceiling.
+  const VoxelGrid grid(BoxMap(/*occluder=*/false));
+  const std::optional<VoxelHit> hit =
+      grid.FirstOccupied({2.0, 2.0, 0.05}, Eigen::Vector3d::UnitZ(), 100.0);
+  ASSERT_TRUE(hit.has_value());
+  EXPECT_EQ(hit->key.z, kNz);
+  EXPECT_NEAR(hit->t, kNz * kRes - 0.05, 1e-12);
+}
+
 }  // namespace
 }  // namespace rassl
