@@ -170,12 +170,9 @@ Eigen::Matrix3d ParticleSet::Covariance(const Eigen::Vector3d& mean) const {
   return sum / static_cast<double>(size_);
 }
 
-// The weighting kernel. Compiled without trapping math (this code never reads
-// the floating-point exception flags) so that GCC if-converts the selects and
-// vectorises the per-block loops; cloned for x86-64-v3 (AVX2 + FMA) with a
-// baseline fallback chosen at load time.
-#pragma GCC push_options
-#pragma GCC optimize("no-trapping-math")
+// The weighting kernel: branch-free loops over blocks of particles that GCC
+// vectorises at -O2 (checked with -fopt-info-vec), cloned for x86-64-v3
+// (AVX2 + FMA) with a baseline fallback chosen at load time.
 namespace {
 
 constexpr int kBlock = ParticleSet::kParticleBlock;
@@ -190,8 +187,10 @@ inline double ExpNonPositive(double x) {
   constexpr double kLn2Lo = 1.90821492927058770002e-10;
   constexpr double kShift = 6755399441055744.0;  // 1.5 * 2^52: rounds to an integer
   constexpr double kLowest = -708.0;
-  const bool underflow = x < kLowest;
-  const double xc = underflow ? kLowest : x;
+  // Selects by bit masks: a ?: on doubles stays a branch under -ftrapping-math.
+  const int64_t underflow = -static_cast<int64_t>(x < kLowest);  // all ones below kLowest
+  const double xc = std::bit_cast<double>((std::bit_cast<int64_t>(x) & ~underflow) |
+                                          (std::bit_cast<int64_t>(kLowest) & underflow));
   const double t = xc * kLog2e + kShift;
   const double kf = t - kShift;
   const double r = (xc - kf * kLn2Hi) - kf * kLn2Lo;
@@ -210,8 +209,7 @@ inline double ExpNonPositive(double x) {
   p = p * r + 1.0;
   p = p * r + 1.0;
   const int64_t k = std::bit_cast<int64_t>(t) - std::bit_cast<int64_t>(kShift);
-  const int64_t keep = -static_cast<int64_t>(!underflow);  // all ones unless underflow
-  const double scale = std::bit_cast<double>(((k + 1023) << 52) & keep);
+  const double scale = std::bit_cast<double>(((k + 1023) << 52) & ~underflow);
   return p * scale;
 }
 
@@ -258,7 +256,6 @@ struct SegmentArrays {
 }
 
 }  // namespace
-#pragma GCC pop_options
 
 std::vector<double> ParticleLikelihoods(const ParticleSet& particles, const SegmentSet& segments,
                                         double sigma_w) {

@@ -130,7 +130,7 @@ SegmentSet MakeSegmentSet(const std::vector<RayPath>& paths, double near_field_r
 // weighting loops run over whole blocks; size() is the real count.
 class ParticleSet {
  public:
-  static constexpr int kParticleBlock = 8;
+  static constexpr int kParticleBlock = 64;
 
   ParticleSet() = default;
   explicit ParticleSet(const std::vector<Eigen::Vector3d>& positions);
