@@ -298,7 +298,7 @@ TEST(ParticleLikelihoods, FastWeightingEqualsThePapersFormula) {
       paths.push_back(TraceShoebox(kRoom, array, d, num_segments(rng) - 1, n));
     }
     std::vector<Eigen::Vector3d> points;
-    for (int i = 0; i < 37; ++i) {
+    for (int i = 0; i < 137; ++i) {  // three blocks of 64, the last padded
       points.push_back(i % 5 == 0
                            ? array + 0.3 * Eigen::Vector3d(normal(rng), normal(rng), normal(rng))
                            : RandomPointInRoom(rng, -0.5));
