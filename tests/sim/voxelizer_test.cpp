@@ -83,6 +83,12 @@ std::vector<std::pair<std::string, TriangleMesh>> TestMeshes(std::mt19937_64& rn
               s * Eigen::Vector3d(3, -0.003, 0.001));
   meshes.emplace_back("thin sliver", sliver);
 
+  // A needle 1.7 m long and 1e-8 m wide along a body diagonal: its normal
+  // is too small for the column walk, so it visits its whole bounding box.
+  TriangleMesh needle;
+  AddTriangle(needle, {0.01, 0.02, 0.03}, {1.0, 1.01, 0.99}, {1.0 + 1e-8, 1.01, 0.99});
+  meshes.emplace_back("needle", needle);
+
   TriangleMesh soup;
   std::uniform_real_distribution<double> coordinate(-1.5, 1.5);
   for (int i = 0; i < 12; ++i) {
