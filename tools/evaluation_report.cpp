@@ -238,6 +238,9 @@ std::string TopViewPicture(const EvaluationResult& result, const ScenarioSample&
     array_line.push_back(chart(frame.world_T_array.position.x(), frame.world_T_array.position.y()));
   }
   svg.Polyline(source_line, "#2a8a2a", 2.5, 0.8);
+  if (!source_line.empty()) {
+    svg.Circle(source_line.front().first, source_line.front().second, 5, "#2a8a2a");
+  }
   svg.Polyline(array_line, "#000", 2.0);
   if (!array_line.empty()) svg.Circle(array_line.front().first, array_line.front().second, 5, "#000");
 
@@ -260,7 +263,7 @@ std::string TopViewPicture(const EvaluationResult& result, const ScenarioSample&
 
   // Legend.
   const double ly = h + 96;
-  svg.Line(70, ly - 4, 90, ly - 4, "#2a8a2a", 2.5);
+  svg.Circle(80, ly - 4, 4, "#2a8a2a");
   svg.Text(95, ly, "source", 11);
   svg.Circle(160, ly - 4, 4, "#000");
   svg.Text(168, ly, "array", 11);
