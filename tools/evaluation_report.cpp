@@ -118,11 +118,11 @@ std::string ErrorTimePicture(const EvaluationResult& result, const ScenarioSampl
   }
   max_error = std::min(max_error * 1.05, 8.0);
 
-  Svg svg(900, 560);
+  Svg svg(900, 590);
   svg.Text(450, 22, fmt::format("{}: localization error over time (seed {}, order {} vs direct only)",
                                 name, sample.scenario.seed, order), 14, "middle");
   Chart error(svg, 70, 40, 800, 250, 0.0, t_end, 0.0, max_error);
-  Chart gv(svg, 70, 350, 800, 150, 0.0, t_end, min_gv, max_gv, /*log_y=*/true);
+  Chart gv(svg, 70, 385, 800, 150, 0.0, t_end, min_gv, max_gv, /*log_y=*/true);
   for (const auto& [begin, end] : SilentSpans(sample)) {
     for (Chart* chart : {&error, &gv}) {
       svg.Rect(chart->X(begin), chart->top(), chart->X(std::min(end, t_end)) - chart->X(begin),
@@ -163,16 +163,16 @@ std::string ErrorTimePicture(const EvaluationResult& result, const ScenarioSampl
   svg.Line(gv.X(0), gv.Y(0.01), gv.X(t_end), gv.Y(0.01), "#2a8a2a", 1.0, "4 3");
 
   // Legend.
-  svg.Circle(80, 318, 3, "#1f5fbf");
-  svg.Text(88, 322, fmt::format("order {} (converged)", order), 11);
-  svg.Circle(230, 318, 3, "#e08a00");
-  svg.Text(238, 322, "tracking", 11);
-  svg.Line(310, 318, 330, 318, "#999999");
-  svg.Text(336, 322, "direct only", 11);
-  svg.Rect(420, 312, 14, 10, "#f4a6a6", 0.6);
-  svg.Text(440, 322, "source silent", 11);
-  svg.Line(540, 318, 560, 318, "#2a8a2a", 1.0, "4 3");
-  svg.Text(566, 322, "sigma_c = 0.01", 11);
+  svg.Circle(80, 346, 3, "#1f5fbf");
+  svg.Text(88, 350, fmt::format("order {} (converged)", order), 11);
+  svg.Circle(230, 346, 3, "#e08a00");
+  svg.Text(238, 350, "tracking", 11);
+  svg.Line(310, 346, 330, 346, "#999999");
+  svg.Text(336, 350, "direct only", 11);
+  svg.Rect(420, 340, 14, 10, "#f4a6a6", 0.6);
+  svg.Text(440, 350, "source silent", 11);
+  svg.Line(540, 346, 560, 346, "#2a8a2a", 1.0, "4 3");
+  svg.Text(566, 350, "sigma_c = 0.01", 11);
   return svg.str();
 }
 
