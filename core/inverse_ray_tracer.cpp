@@ -26,6 +26,8 @@ std::string InverseTracerOptions::Validate() const {
     bad << "max_length " << max_length << " is not a finite number > 0";
   else if (normal_half_width < 1 || normal_half_width > 8)
     bad << "normal_half_width " << normal_half_width << " is outside 1..8";
+  else if (!(max_planarity > 0.0 && max_planarity <= 1.0))
+    bad << "max_planarity " << max_planarity << " is outside (0, 1]";
   else if (!(surface_absorption >= 0.0 && surface_absorption < 1.0))
     bad << "surface_absorption " << surface_absorption << " is outside [0, 1)";
   else if (!(std::isfinite(air.temperature_c) && air.temperature_c > -273.15))
@@ -51,17 +53,10 @@ struct InverseRayTracer::Impl {
     return it->second;
   }
 
-  // The fit over the largest cube, h = normal_half_width down to 1, whose
-  // voxels are planar (near an edge or corner a large cube takes in the other
-  // wall; a smaller one may not); the h = 1 fit if none is.
+  // The SVD fit, over a cube shrunk near edges if asked (core/surface_normals.h).
   std::optional<SurfaceFit> AdaptiveFit(const VoxelKey& key) const {
-    std::optional<SurfaceFit> fit;
-    for (int h = options.normal_half_width; h >= 1; --h) {
-      fit = FitSurface(grid, key, h);
-      if (!options.adaptive_normal_width) break;
-      if (fit && fit->planarity <= options.max_planarity) break;
-    }
-    return fit;
+    if (!options.adaptive_normal_width) return FitSurface(grid, key, options.normal_half_width);
+    return FitSurfaceAdaptive(grid, key, options.normal_half_width, options.max_planarity);
   }
 };
 

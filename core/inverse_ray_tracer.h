@@ -53,15 +53,17 @@ struct InverseTracerOptions {
   // the share of paths reaching their source is, for fixed h = 1, 2, 3:
   // 75.6, 61.6, 50.1% (exact walls) and 46.6, 25.5, 31.1% (walls jittered by
   // 0.15 voxel); with the adaptive shrinking: 75.6, 74.9, 74.9% and 46.6,
-  // 30.9, 42.6%. Axis-aligned walls voxelize exactly at any h, which favours
-  // h = 1 there; adaptive h = 3 stays within 4 points of it in the box and is
-  // 6x more accurate on tilted walls.
+  // 30.5, 41.9%. Axis-aligned walls voxelize exactly at any h, which favours
+  // h = 1 there; adaptive h = 3 stays within 5 points of it in the box and is
+  // 6x more accurate on tilted walls (p95 2.2 deg against 13).
   int normal_half_width = 3;
   // Shrink the cube (down to h = 1) while the fit is not planar: smallest over
-  // middle scatter eigenvalue above max_planarity (0 for a plane; a noisy
-  // plane stays below ~0.02; two walls meeting give > 0.1).
+  // middle scatter eigenvalue above max_planarity (0 for a plane). Measured
+  // (surface_normals_test): tilted planes at h = 3 reach p95 0.05 clean and
+  // 0.11 with 0.3 voxel of jitter, so 0.15 keeps their full cube (their
+  // normal error is unchanged); two walls meeting give 0.28 at h = 2.
   bool adaptive_normal_width = true;
-  double max_planarity = 0.05;
+  double max_planarity = 0.15;
   double surface_absorption =
       0.1;  // alpha_s in [0, 1) at every reflection (the map has no materials)
   AirConditions air;

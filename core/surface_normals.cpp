@@ -48,6 +48,17 @@ std::optional<SurfaceFit> FitSurface(const VoxelGrid& grid, const VoxelKey& cent
   return fit;
 }
 
+std::optional<SurfaceFit> FitSurfaceAdaptive(const VoxelGrid& grid, const VoxelKey& center,
+                                             int max_half_width, double max_planarity) {
+  RASSL_CHECK_GE(max_half_width, 1);
+  std::optional<SurfaceFit> fit;
+  for (int h = max_half_width; h >= 1; --h) {
+    fit = FitSurface(grid, center, h);
+    if (fit && fit->planarity <= max_planarity) break;
+  }
+  return fit;
+}
+
 Eigen::Vector3d OrientAgainst(const Eigen::Vector3d& normal, const Eigen::Vector3d& direction) {
   return normal.dot(direction) > 0.0 ? Eigen::Vector3d(-normal) : normal;
 }

@@ -34,6 +34,12 @@ struct SurfaceFit {
 // loses accuracy for nearly equal eigenvalues).
 std::optional<SurfaceFit> FitSurface(const VoxelGrid& grid, const VoxelKey& center, int half_width);
 
+// The fit over the largest cube, h = max_half_width down to 1, whose voxels
+// are planar (planarity <= max_planarity); the h = 1 fit if none is. Near an
+// edge or corner a large cube takes in the other wall, a smaller one less.
+std::optional<SurfaceFit> FitSurfaceAdaptive(const VoxelGrid& grid, const VoxelKey& center,
+                                             int max_half_width, double max_planarity);
+
 // The normal flipped, if needed, to point against `direction` (n . d <= 0).
 Eigen::Vector3d OrientAgainst(const Eigen::Vector3d& normal, const Eigen::Vector3d& direction);
 

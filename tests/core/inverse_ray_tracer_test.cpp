@@ -370,7 +370,7 @@ TEST(InverseRayTracer, NormalHalfWidthChoiceByRoundTrip) {
   }
   // The default (adaptive, h = 3) within 5 points of the best configuration
   // on both boxes (measured: exact 74.9% vs 75.6% for fixed h = 1, jittered
-  // 42.6% vs 46.6%); fixed h = 1 is not the default because on tilted planes
+  // 41.9% vs 46.6%); fixed h = 1 is not the default because on tilted planes
   // it errs by 13 deg at p95 (surface_normals_test) where h = 3 errs by 2.
   const InverseTracerOptions defaults;
   ASSERT_TRUE(defaults.adaptive_normal_width);
@@ -541,6 +541,8 @@ TEST(InverseTracerOptions, ValidateNamesTheBadOption) {
   check([](auto& o) { o.max_length = INFINITY; }, "max_length");
   check([](auto& o) { o.normal_half_width = 0; }, "normal_half_width");
   check([](auto& o) { o.normal_half_width = 9; }, "normal_half_width");
+  check([](auto& o) { o.max_planarity = 0.0; }, "max_planarity");
+  check([&](auto& o) { o.max_planarity = nan; }, "max_planarity");
   check([](auto& o) { o.surface_absorption = 1.0; }, "surface_absorption");
   check([](auto& o) { o.surface_absorption = -0.1; }, "surface_absorption");
   check([&](auto& o) { o.surface_absorption = nan; }, "surface_absorption");

@@ -14,6 +14,7 @@
 #include <random>
 #include <vector>
 
+#include "core/inverse_ray_tracer.h"
 #include "core/voxel_grid.h"
 #include "core/voxel_map.h"
 
@@ -52,14 +53,16 @@ VoxelMap NoisyPlane(const Eigen::Vector3d& point, const Eigen::Vector3d& n, doub
 
 struct ErrorStats {
   double mean_deg = 0.0, p95_deg = 0.0, max_deg = 0.0;
-  int failed = 0;  // nullopt fits
+  double p95_planarity = 0.0;  // of the fits (InverseTracerOptions::max_planarity)
+  int failed = 0;              // nullopt fits
 };
 
 // The angle error of FitSurface at the plane's centre voxel over seeded trials.
-ErrorStats MeasurePlaneError(int half_width, double jitter, int trials, uint64_t seed) {
+ErrorStats MeasurePlaneError(int half_width, double jitter, int trials, uint64_t seed,
+                             double adaptive_planarity = 0.0) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(-0.5, 0.5);
-  std::vector<double> errors;
+  std::vector<double> errors, planarity;
   ErrorStats stats;
   for (int trial = 0; trial < trials; ++trial) {
     const Eigen::Vector3d n = RandomUnit(rng);
@@ -67,14 +70,20 @@ ErrorStats MeasurePlaneError(int half_width, double jitter, int trials, uint64_t
     const double radius = (half_width + 3) * kRes;
     const VoxelMap map = NoisyPlane(point, n, radius, jitter, rng);
     const VoxelGrid grid(map);
-    const std::optional<SurfaceFit> fit = FitSurface(grid, map.KeyOf(point), half_width);
+    const std::optional<SurfaceFit> fit =
+        adaptive_planarity > 0.0
+            ? FitSurfaceAdaptive(grid, map.KeyOf(point), half_width, adaptive_planarity)
+            : FitSurface(grid, map.KeyOf(point), half_width);
     if (!fit) {
       ++stats.failed;
       continue;
     }
+    planarity.push_back(fit->planarity);
     errors.push_back(std::acos(std::min(1.0, std::abs(fit->normal.dot(n)))) * kRadToDeg);
   }
   std::sort(errors.begin(), errors.end());
+  std::sort(planarity.begin(), planarity.end());
+  stats.p95_planarity = planarity[static_cast<size_t>(0.95 * (planarity.size() - 1))];
   for (const double e : errors) stats.mean_deg += e / errors.size();
   stats.p95_deg = errors[static_cast<size_t>(0.95 * (errors.size() - 1))];
   stats.max_deg = errors.back();
@@ -97,10 +106,24 @@ TEST(SurfaceNormals, NoisyVoxelizedPlaneNormalsWithinStatedAngles) {
   for (const Case& c : cases) {
     const ErrorStats s = MeasurePlaneError(c.h, c.jitter, 400, 1234);
     std::cout << "h = " << c.h << ", jitter " << c.jitter << " voxel: mean " << s.mean_deg
-              << " deg, p95 " << s.p95_deg << " deg, max " << s.max_deg << " deg, " << s.failed
-              << " fits failed\n";
+              << " deg, p95 " << s.p95_deg << " deg, max " << s.max_deg << " deg, planarity p95 "
+              << s.p95_planarity << ", " << s.failed << " fits failed\n";
     EXPECT_EQ(s.failed, 0) << "h " << c.h;
     EXPECT_LT(s.p95_deg, c.p95_bound_deg) << "h " << c.h << " jitter " << c.jitter;
+  }
+}
+
+TEST(SurfaceNormals, AdaptiveCubeKeepsItsSizeOnNoisyTiltedPlanes) {
+  // With the tracer's default planarity limit, h = 3 shrinks rarely on a
+  // tilted noisy plane, so its accuracy stays near the fixed h = 3 (bounds:
+  // measured p95, printed, plus ~30%).
+  const double limit = InverseTracerOptions{}.max_planarity;
+  for (const double jitter : {0.0, 0.15, 0.3}) {
+    const ErrorStats s = MeasurePlaneError(3, jitter, 400, 1234, limit);
+    std::cout << "adaptive h <= 3 (planarity <= " << limit << "), jitter " << jitter
+              << " voxel: mean " << s.mean_deg << " deg, p95 " << s.p95_deg << " deg, max "
+              << s.max_deg << " deg\n";
+    EXPECT_LT(s.p95_deg, jitter < 0.2 ? 4.0 : 6.0) << "jitter " << jitter;
   }
 }
 
@@ -144,6 +167,7 @@ TEST(SurfaceNormals, CornerIsLessPlanarThanAWall) {
   const std::optional<SurfaceFit> corner = FitSurface(grid, {0, 0, 0}, 2);
   const std::optional<SurfaceFit> wall = FitSurface(grid, {0, 4, 0}, 2);
   ASSERT_TRUE(corner && wall);
+  std::cout << "planarity: corner " << corner->planarity << ", wall " << wall->planarity << "\n";
   EXPECT_GT(corner->planarity, 0.1);
   EXPECT_LT(wall->planarity, 1e-12);
 }
