@@ -15,7 +15,15 @@ namespace rassl {
 // that is not finite or implausible, or has no occupied voxel.
 VoxelMap ReadOccupancyMap(const std::filesystem::path& path);
 
-// Writes the map as an OctoMap .bt file, atomically (core/atomic_file.h).
+// Resolutions outside 1 mm .. 10 m are refused as implausible. OctoMap may
+// print its own messages to stdout/stderr while reading ("Reading octree
+// type ..."); that is OctoMap's behaviour, not rassl's.
+//
+// Writes the map as an OctoMap .bt file (or .ot, full format, if the path
+// ends in .ot), atomically (core/atomic_file.h): every occupied key at the
+// maximum log-odds, inner nodes updated, pruned. Throws rassl::Error naming
+// the file for a map that ReadOccupancyMap would refuse (empty, implausible
+// resolution) or with a key outside OctoMap's range [-32768, 32767].
 void WriteOccupancyMap(const VoxelMap& map, const std::filesystem::path& path);
 
 }  // namespace rassl
