@@ -1,8 +1,8 @@
 // Scenario files: strict TOML reading (issue 2 section 2, bad-input.md row
-// "scenario file"). Every table is read through a KeyReader that records the
-// keys it consumed, so any key left over is refused as unknown, and every
-// value is checked for type, finiteness and range where it is read, with the
-// line and column toml++ recorded for it. The format is documented, key by
+// "scenario file"). Every table is read through a KeyReader that knows the
+// table's allowed keys and refuses any other at once, and every value is
+// checked for type, finiteness and range where it is read, with the line
+// and column toml++ recorded for it. The format is documented, key by
 // key, in scenes/README.md. toml++ is included here only (it is slow to
 // compile and nobody else needs it).
 #include "sim/scenario.h"
@@ -12,11 +12,9 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <fstream>
 #include <initializer_list>
 #include <iterator>
-#include <limits>
 #include <set>
 #include <sstream>
 
