@@ -2,8 +2,10 @@
 // model's options: the mesh surfaces as occupied voxels, optionally degraded
 // like a SLAM-built map, written as an OctoMap .bt file.
 #include <CLI/CLI.hpp>
+#include <charconv>
 #include <cinttypes>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <limits>
@@ -43,6 +45,18 @@ const CLI::Validator kNonNegative =
     FiniteIn(0.0, std::numeric_limits<double>::max(), false, "NONNEGATIVE", "a finite number >= 0");
 const CLI::Validator kProbability =
     FiniteIn(0.0, 1.0, false, "PROBABILITY", "a probability in [0, 1]");
+
+// A seed is an unsigned 64-bit integer; CLI11 would wrap "-1" to 2^64 - 1
+// and clamp values beyond 2^64 - 1.
+const CLI::Validator kUnsigned(
+    [](std::string& input) -> std::string {
+      uint64_t value = 0;
+      const char* end = input.data() + input.size();
+      const auto [ptr, ec] = std::from_chars(input.data(), end, value);
+      const bool ok = !input.empty() && ec == std::errc() && ptr == end;
+      return ok ? std::string() : "Value " + input + " is not an integer in [0, 2^64 - 1]";
+    },
+    "UNSIGNED", "UNSIGNED");
 
 struct VoxelizeOptions {
   std::filesystem::path mesh;
@@ -110,7 +124,8 @@ Command AddVoxelizeCommand(CLI::App& parent) {
       ->required()
       ->check(kPositive);
   app->add_option("--seed", o.seed, "seed of the map model's random numbers")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(kUnsigned);
 
   // The map model: a preset, and options that override it.
   app->add_option("--preset", o.preset,
