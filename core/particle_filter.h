@@ -15,6 +15,7 @@
 #include <string_view>
 #include <vector>
 
+#include "core/metrics.h"  // kChiSquare3Dof95
 #include "core/ray_path.h"
 
 namespace rassl {
@@ -92,8 +93,6 @@ struct Ellipsoid {
   Eigen::Vector3d radii = Eigen::Vector3d::Zero();
 };
 
-inline constexpr double kChiSquare3Dof95 = 7.815;
-
 Ellipsoid ConfidenceEllipsoid(const Eigen::Vector3d& mean, const Eigen::Matrix3d& covariance);
 
 struct FilterSummary {
@@ -130,7 +129,7 @@ SegmentSet MakeSegmentSet(const std::vector<RayPath>& paths, double near_field_r
 // weighting loops run over whole blocks; size() is the real count.
 class ParticleSet {
  public:
-  static constexpr int kParticleBlock = 8;
+  static constexpr int kParticleBlock = 64;
 
   ParticleSet() = default;
   explicit ParticleSet(const std::vector<Eigen::Vector3d>& positions);
