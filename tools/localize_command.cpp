@@ -46,6 +46,7 @@ struct LocalizeArgs {
   std::filesystem::path out;
   double resolution = 0.1;  // m, for a mesh map
   std::string init = "rays";
+  bool no_air_absorption = false;
   LocalizerOptions options;
 };
 
@@ -101,7 +102,7 @@ int RunLocalize(const LocalizeArgs& a) {
   return 0;
 }
 
-void AddTracerOptions(CLI::App* app, InverseTracerOptions& t) {
+void AddTracerOptions(CLI::App* app, InverseTracerOptions& t, bool& no_air_absorption) {
   app->add_option("--max-order", t.max_order,
                   "reflections traced per signal (0: direct rays only, the baseline), 0.." +
                       std::to_string(kMaxOrderCap))
@@ -134,7 +135,7 @@ void AddTracerOptions(CLI::App* app, InverseTracerOptions& t) {
       ->capture_default_str()
       ->check(kFiniteNumber)
       ->check(CLI::Range(0.0, 100.0));
-  app->add_flag("--no-air-absorption{false}", t.air_absorption,
+  app->add_flag("--no-air-absorption", no_air_absorption,
                 "do not amplify energies by the air's absorption along the rays (paper Eq. 2)");
 }
 
@@ -225,7 +226,7 @@ Command AddLocalizeCommand(CLI::App& parent) {
       ->check(CLI::PositiveNumber);
 
   // The inverse tracer, the filter, and tracking across frames.
-  AddTracerOptions(app, a.options.tracer);
+  AddTracerOptions(app, a.options.tracer, a.no_air_absorption);
   AddFilterOptions(app, a.options.filter, a.init);
   app->add_option("--pool-frames", a.options.pool_frames,
                   "paths of the last K frames with signals pooled into each update (>= 1)")
@@ -240,6 +241,7 @@ Command AddLocalizeCommand(CLI::App& parent) {
 
   // Combinations the single validators cannot see are usage errors too.
   app->callback([args]() {
+    args->options.tracer.air_absorption = !args->no_air_absorption;
     args->options.filter.init =
         args->init == "uniform" ? ParticleInit::kUniform : ParticleInit::kAlongRays;
     const std::string problem = args->options.Validate();
