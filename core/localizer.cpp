@@ -104,11 +104,11 @@ Estimate Localizer::Update(const Observation& observation, std::vector<RayPath> 
     estimate.latency_ms = NowMs() - start_ms;
     return estimate;
   };
-  if (observation.signals.empty()) return report_without_update();
-
-  // Pool the paths of the last K frames that had signals.
+  // Pool the paths of the last K frames (a silent frame counts, with no
+  // paths, so paths from before a silence never mix with new ones).
   pool_.push_back(std::move(paths));
   while (static_cast<int>(pool_.size()) > options_.pool_frames) pool_.pop_front();
+  if (observation.signals.empty()) return report_without_update();
   std::vector<RayPath> pooled;
   for (const auto& frame_paths : pool_)
     pooled.insert(pooled.end(), frame_paths.begin(), frame_paths.end());

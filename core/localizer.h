@@ -27,8 +27,9 @@ struct LocalizerOptions {
   InverseTracerOptions tracer;  // tracer.max_order = 0 is the direct-only baseline
   ParticleFilterOptions filter;
 
-  // Paths of the last K frames with signals (this one included) are pooled into
-  // one filter update. Measured on 20-frame shoebox sequences (10 seeds, frames
+  // Paths of the last K frames (this one included; a silent frame contributes
+  // none, so paths from before a silence never mix with new ones) are pooled
+  // into one filter update. Measured on 20-frame shoebox sequences (10 seeds, frames
   // 4..19, 4-10 of the lowest-order arrivals per frame, 1-3 degrees of direction
   // noise), mean error for K = 1 / 2 / 3: static source with 6 signals at 3
   // degrees 0.40 / 0.27 / 0.28 m, 4 signals at 1 degree 0.12 / 0.11 / 0.10 m;

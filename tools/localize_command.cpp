@@ -228,8 +228,9 @@ Command AddLocalizeCommand(CLI::App& parent) {
   // The inverse tracer, the filter, and tracking across frames.
   AddTracerOptions(app, a.options.tracer, a.no_air_absorption);
   AddFilterOptions(app, a.options.filter, a.init);
-  app->add_option("--pool-frames", a.options.pool_frames,
-                  "paths of the last K frames with signals pooled into each update (>= 1)")
+  app->add_option(
+         "--pool-frames", a.options.pool_frames,
+         "paths of the last K frames (silent ones included) pooled into each update (>= 1)")
       ->capture_default_str()
       ->check(CLI::Range(1, 1000));
   app->add_option("--process-noise", a.options.process_noise,
