@@ -66,9 +66,10 @@ struct ParticleFilterOptions {
   double near_field_radius = 1.0;  // m
 
   // Along the rays is the default: on the same 60-path frames it converged in
-  // fewer iterations than uniform (6.2 vs 8.1 at 2 degrees of noise, 20.6 vs
-  // 22.8 at 5 degrees) with the same error; uniform wastes the first
-  // iterations on particles far from every ray.
+  // fewer iterations than uniform (5.7 vs 7.7 at 2 degrees of noise, 20.6 vs
+  // 22.8 at 5 degrees; 20 seeds, near_field_radius 1 m) with the same error
+  // (0.14 / 0.15 m and 0.49 / 0.49 m); uniform wastes the first iterations on
+  // particles far from every ray.
   ParticleInit init = ParticleInit::kAlongRays;
 
   // Empty if valid, else a message naming the first bad option and its value.
