@@ -33,6 +33,7 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
 #include <fstream>
 #include <iterator>
@@ -450,6 +451,60 @@ class PlyScanner {
   long header_lines_ = 0;
 };
 
+// ASCII STL, strictly, because assimp 5.2's STL reader leaks memory on a
+// malformed vertex line (found by fuzzing): "solid [name]", then facets of
+// "facet normal x y z", "outer loop", three "vertex x y z" of finite
+// numbers, "endloop", "endfacet", and "endsolid [name]"; several solids may
+// follow one another.
+void ScanAsciiStl(const std::string& file, std::string_view text) {
+  const std::vector<TokenLine> lines = Tokenize(text, false);
+  size_t row = 0;
+  const auto fail = [&](const std::string& message) {
+    const long line =
+        row < lines.size() ? lines[row].line : (lines.empty() ? 0 : lines.back().line);
+    throw Error(file, line, "corrupt ASCII STL: " + message);
+  };
+  // The current line's tokens if its first is `keyword` and it has `size` tokens (-1: any).
+  const auto expect = [&](std::string_view keyword, int size) {
+    if (row >= lines.size()) fail("the file ends where '" + std::string(keyword) + "' belongs");
+    const std::vector<std::string_view>& t = lines[row].tokens;
+    if (t[0] != keyword || (size >= 0 && t.size() != static_cast<size_t>(size))) {
+      fail("expected '" + std::string(keyword) + "', found '" + Printable(t[0]) + "'");
+    }
+    return t;
+  };
+  long vertices = 0;
+  while (row < lines.size()) {
+    expect("solid", -1);
+    ++row;
+    while (row < lines.size() && lines[row].tokens[0] == "facet") {
+      const std::vector<std::string_view> normal = expect("facet", 5);
+      if (normal[1] != "normal" || !IsNumber(normal[2]) || !IsNumber(normal[3]) ||
+          !IsNumber(normal[4])) {
+        fail("expected 'facet normal x y z'");
+      }
+      ++row;
+      const std::vector<std::string_view> loop = expect("outer", 2);
+      if (loop[1] != "loop") fail("expected 'outer loop'");
+      ++row;
+      for (int k = 0; k < 3; ++k, ++row) {
+        const std::vector<std::string_view> v = expect("vertex", 4);
+        if (!IsNumber(v[1]) || !IsNumber(v[2]) || !IsNumber(v[3])) {
+          fail("vertex " + std::to_string(vertices) + " is not three numbers");
+        }
+        CheckFiniteTokens(file, lines[row], 1, "vertex " + std::to_string(vertices));
+        ++vertices;
+      }
+      expect("endloop", 1);
+      ++row;
+      expect("endfacet", 1);
+      ++row;
+    }
+    expect("endsolid", -1);
+    ++row;
+  }
+}
+
 // Step 1: the raw-text checks, chosen by content (and extension for OBJ,
 // which has no signature).
 void ScanRawText(const std::string& file, const std::string& extension, std::string_view text) {
@@ -461,6 +516,18 @@ void ScanRawText(const std::string& file, const std::string& extension, std::str
     ScanOff(file, text);
   } else if (extension == ".obj") {
     ScanObj(file, text);
+  } else if (head.find_first_not_of(" \t\r\n") != std::string::npos &&
+             head.compare(head.find_first_not_of(" \t\r\n"), 5, "solid") == 0) {
+    // assimp reads an STL as binary when its size is 84 + 50 x (its facet count).
+    const bool binary =
+        text.size() >= 84 &&
+        text.size() ==
+            84 + 50 * static_cast<size_t>(
+                          static_cast<uint32_t>(static_cast<unsigned char>(text[80])) |
+                          static_cast<uint32_t>(static_cast<unsigned char>(text[81])) << 8 |
+                          static_cast<uint32_t>(static_cast<unsigned char>(text[82])) << 16 |
+                          static_cast<uint32_t>(static_cast<unsigned char>(text[83])) << 24);
+    if (!binary) ScanAsciiStl(file, text);
   }
 }
 

@@ -7,6 +7,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <random>
 #include <set>
 #include <string>
@@ -154,11 +155,19 @@ TEST_F(MeshLoaderTest, NonFiniteVertexIsRefused) {
                       "property list uchar int vertex_indices\nend_header\n"
                       "0 0 0\nnan 0 0\n0 1 0\n3 0 1 2\n"),
                 {"vertex 1", "nan"});
-  // ASCII STL has no raw scan: the check of assimp's raw mesh data finds it.
   ExpectRefused(Write("nan.stl",
                       "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\n"
                       "vertex 1 nan 0\nvertex 0 1 0\nendloop\nendfacet\nendsolid t\n"),
-                {"vertex", "not finite"});
+                {":5:", "vertex 1", "nan"});
+  // Binary STL has no text to scan: the check of assimp's raw mesh data finds it.
+  std::string stl(80, ' ');
+  const uint32_t one = 1;
+  stl.append(reinterpret_cast<const char*>(&one), 4);
+  const float facet[12] = {0, 0, 1, 0, 0, 0, 1, std::numeric_limits<float>::quiet_NaN(),
+                           0, 0, 1, 0};
+  stl.append(reinterpret_cast<const char*>(facet), sizeof(facet));
+  stl.append(2, '\0');
+  ExpectRefused(Write("nan_binary.stl", stl), {"vertex", "not finite"});
 }
 
 // A binary little-endian PLY: float xyz vertices, uchar/int face lists.
@@ -221,6 +230,18 @@ TEST_F(MeshLoaderTest, OffFaceLineShorterThanItsCountIsRefused) {
   ExpectRefused(Write("truncated.off", "OFF\n4 4 0\n0 0 0\n1 0 0\n"), {"corrupt OFF", "ends"});
   ExpectRefused(Write("words.off", "OFF\n3 1 0\n0 0 0\n1 zero 0\n0 1 0\n3 0 1 2\n"),
                 {"corrupt OFF", "vertex 1"});
+}
+
+// assimp 5.2.5's STL reader leaked memory on a malformed vertex line (found
+// by the fuzzer); rassl's strict ASCII STL check refuses it first.
+TEST_F(MeshLoaderTest, MalformedAsciiStlIsRefused) {
+  ExpectRefused(Write("bad_vertex.stl",
+                      "solid tri\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\n"
+                      "vertex\xff\xff 1 0 0\nvertex 0 1 0\nendloop\nendfacet\n"
+                      "endsolid tri\n"),
+                {"corrupt ASCII STL", ":5:"});
+  ExpectRefused(Write("no_end.stl", "solid tri\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\n"),
+                {"corrupt ASCII STL"});
 }
 
 TEST_F(MeshLoaderTest, AbsurdSizesAreRefused) {
