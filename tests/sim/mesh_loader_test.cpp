@@ -351,6 +351,58 @@ TEST_F(MeshLoaderTest, PlyAndStlLoad) {
   EXPECT_EQ(Canonical(from_stl, 1e-6).size(), Canonical(ply, 1e-6).size());
 }
 
+std::string Base64(const std::string& bytes) {
+  static const char* kAlphabet = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  for (size_t i = 0; i < bytes.size(); i += 3) {
+    uint32_t chunk = static_cast<uint32_t>(static_cast<unsigned char>(bytes[i])) << 16;
+    if (i + 1 < bytes.size())
+      chunk |= static_cast<uint32_t>(static_cast<unsigned char>(bytes[i + 1])) << 8;
+    if (i + 2 < bytes.size())
+      chunk |= static_cast<uint32_t>(static_cast<unsigned char>(bytes[i + 2]));
+    out += kAlphabet[(chunk >> 18) & 63];
+    out += kAlphabet[(chunk >> 12) & 63];
+    out += i + 1 < bytes.size() ? kAlphabet[(chunk >> 6) & 63] : '=';
+    out += i + 2 < bytes.size() ? kAlphabet[chunk & 63] : '=';
+  }
+  return out;
+}
+
+TEST_F(MeshLoaderTest, NodeTransformsAreAppliedWithoutUnitOrAxisChange) {
+  // A glTF 2.0 triangle (0,0,0), (1,0,0), (0,1,0) placed by a node that
+  // scales by 2 and translates by (1, 2, 3): expect (1,2,3), (3,2,3), (1,4,3),
+  // with no y-up to z-up rotation and no unit scale.
+  const float positions[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+  const uint16_t indices[4] = {0, 1, 2, 0};  // the last is padding
+  std::string buffer(reinterpret_cast<const char*>(positions), sizeof(positions));
+  buffer.append(reinterpret_cast<const char*>(indices), sizeof(indices));
+  const std::string gltf = R"({
+ "asset": {"version": "2.0"},
+ "scene": 0, "scenes": [{"nodes": [0]}],
+ "nodes": [{"name": "placed", "mesh": 0, "translation": [1, 2, 3], "scale": [2, 2, 2]}],
+ "meshes": [{"name": "tri", "primitives": [{"attributes": {"POSITION": 0}, "indices": 1, "material": 0}]}],
+ "materials": [{"name": "paint"}],
+ "buffers": [{"byteLength": 44, "uri": "data:application/octet-stream;base64,)" +
+                           Base64(buffer) + R"("}],
+ "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 36},
+                 {"buffer": 0, "byteOffset": 36, "byteLength": 6}],
+ "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3",
+                "min": [0, 0, 0], "max": [1, 1, 0]},
+               {"bufferView": 1, "componentType": 5123, "count": 3, "type": "SCALAR"}]
+})";
+  const TriangleMesh mesh = LoadMesh(Write("placed.gltf", gltf));
+  ASSERT_EQ(mesh.triangles.size(), 1u);
+  std::vector<std::array<double, 3>> corners;
+  for (int k = 0; k < 3; ++k) {
+    const Eigen::Vector3d& v = mesh.vertices[mesh.triangles[0][k]];
+    corners.push_back({v.x(), v.y(), v.z()});
+  }
+  std::sort(corners.begin(), corners.end());
+  const std::vector<std::array<double, 3>> expected = {{1, 2, 3}, {1, 4, 3}, {3, 2, 3}};
+  EXPECT_EQ(corners, expected);
+  EXPECT_EQ(mesh.surface_names, std::vector<std::string>{"paint"});
+}
+
 TEST_F(MeshLoaderTest, PolygonsAreTriangulated) {
   // The L room's floor as one concave hexagon: ear clipping, not a fan.
   std::vector<std::string> lines = {"v 0 0 0", "v 8 0 0", "v 8 4 0", "v 4 4 0",
