@@ -23,6 +23,10 @@ namespace rassl::sim {
 // surface name is the material name unless it is empty or assimp's
 // "DefaultMaterial", else the node's name, else the mesh's, else the file's
 // stem. assimp stores coordinates as float: expect ~1e-7 relative rounding.
+// OBJ, OFF, PLY and ASCII STL text is checked by rassl before assimp reads it
+// (assimp 5.2 hides bad values, hangs or reads out of bounds on some broken
+// files); OFF, PLY and ASCII STL strictly, so an unusual but legal variant
+// (say, an upper-case STL keyword) is refused rather than risked.
 TriangleMesh LoadMesh(const std::filesystem::path& path);
 
 }  // namespace rassl::sim
