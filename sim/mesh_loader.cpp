@@ -557,7 +557,7 @@ void CheckRawMeshes(const std::string& file, const aiScene& scene) {
     if (mesh.mNumFaces > 0 && mesh.mFaces == nullptr) throw Error(file, 0, where + "has no faces");
     for (unsigned f = 0; f < mesh.mNumFaces; ++f) {
       const aiFace& face = mesh.mFaces[f];
-      if (face.mNumIndices > 0 && face.mIndices == nullptr) {
+      if (face.mNumIndices == 0 || face.mIndices == nullptr) {
         throw Error(file, 0, where + "face " + std::to_string(f) + " has no indices");
       }
       for (unsigned k = 0; k < face.mNumIndices; ++k) {
@@ -744,6 +744,22 @@ TriangleMesh LoadMesh(const std::filesystem::path& path) {
 
   // 3. Raw mesh data, then 4. triangulation of polygons.
   CheckRawMeshes(file, *scene);
+  // The primitive-type flags the readers set may disagree with the faces
+  // (a binary PLY can make assimp 5.2's Triangulate assert and abort, found by
+  // fuzzing); recompute them from the faces. The importer owns the scene and
+  // hands it out const; these flags are the only thing rassl writes into it.
+  for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
+    aiMesh& mesh = *const_cast<aiScene*>(scene)->mMeshes[m];
+    unsigned types = 0;
+    for (unsigned f = 0; f < mesh.mNumFaces; ++f) {
+      const unsigned n = mesh.mFaces[f].mNumIndices;
+      types |= n == 1   ? aiPrimitiveType_POINT
+               : n == 2 ? aiPrimitiveType_LINE
+               : n == 3 ? aiPrimitiveType_TRIANGLE
+                        : aiPrimitiveType_POLYGON;
+    }
+    mesh.mPrimitiveTypes = types;
+  }
   scene = importer.ApplyPostProcessing(aiProcess_Triangulate);
   if (scene == nullptr) {
     throw Error(file, 0, std::string("assimp cannot triangulate: ") + importer.GetErrorString());
