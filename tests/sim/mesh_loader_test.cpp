@@ -7,6 +7,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <random>
 #include <set>
 #include <string>
@@ -154,11 +155,19 @@ TEST_F(MeshLoaderTest, NonFiniteVertexIsRefused) {
                       "property list uchar int vertex_indices\nend_header\n"
                       "0 0 0\nnan 0 0\n0 1 0\n3 0 1 2\n"),
                 {"vertex 1", "nan"});
-  // ASCII STL has no raw scan: the check of assimp's raw mesh data finds it.
   ExpectRefused(Write("nan.stl",
                       "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\n"
                       "vertex 1 nan 0\nvertex 0 1 0\nendloop\nendfacet\nendsolid t\n"),
-                {"vertex", "not finite"});
+                {":5:", "vertex 1", "nan"});
+  // Binary STL has no text to scan: the check of assimp's raw mesh data finds it.
+  std::string stl(80, ' ');
+  const uint32_t one = 1;
+  stl.append(reinterpret_cast<const char*>(&one), 4);
+  const float facet[12] = {0, 0, 1, 0, 0, 0, 1, std::numeric_limits<float>::quiet_NaN(),
+                           0, 0, 1, 0};
+  stl.append(reinterpret_cast<const char*>(facet), sizeof(facet));
+  stl.append(2, '\0');
+  ExpectRefused(Write("nan_binary.stl", stl), {"vertex", "not finite"});
 }
 
 // A binary little-endian PLY: float xyz vertices, uchar/int face lists.
@@ -221,6 +230,18 @@ TEST_F(MeshLoaderTest, OffFaceLineShorterThanItsCountIsRefused) {
   ExpectRefused(Write("truncated.off", "OFF\n4 4 0\n0 0 0\n1 0 0\n"), {"corrupt OFF", "ends"});
   ExpectRefused(Write("words.off", "OFF\n3 1 0\n0 0 0\n1 zero 0\n0 1 0\n3 0 1 2\n"),
                 {"corrupt OFF", "vertex 1"});
+}
+
+// assimp 5.2.5's STL reader leaked memory on a malformed vertex line (found
+// by the fuzzer); rassl's strict ASCII STL check refuses it first.
+TEST_F(MeshLoaderTest, MalformedAsciiStlIsRefused) {
+  ExpectRefused(Write("bad_vertex.stl",
+                      "solid tri\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\n"
+                      "vertex\xff\xff 1 0 0\nvertex 0 1 0\nendloop\nendfacet\n"
+                      "endsolid tri\n"),
+                {"corrupt ASCII STL", ":5:"});
+  ExpectRefused(Write("no_end.stl", "solid tri\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\n"),
+                {"corrupt ASCII STL"});
 }
 
 TEST_F(MeshLoaderTest, AbsurdSizesAreRefused) {
@@ -328,6 +349,58 @@ TEST_F(MeshLoaderTest, PlyAndStlLoad) {
   EXPECT_NO_THROW(CheckClosed(from_stl, "box.stl"));
   EXPECT_EQ(from_stl.surface_names, std::vector<std::string>{"shoebox"});
   EXPECT_EQ(Canonical(from_stl, 1e-6).size(), Canonical(ply, 1e-6).size());
+}
+
+std::string Base64(const std::string& bytes) {
+  static const char* kAlphabet = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  for (size_t i = 0; i < bytes.size(); i += 3) {
+    uint32_t chunk = static_cast<uint32_t>(static_cast<unsigned char>(bytes[i])) << 16;
+    if (i + 1 < bytes.size())
+      chunk |= static_cast<uint32_t>(static_cast<unsigned char>(bytes[i + 1])) << 8;
+    if (i + 2 < bytes.size())
+      chunk |= static_cast<uint32_t>(static_cast<unsigned char>(bytes[i + 2]));
+    out += kAlphabet[(chunk >> 18) & 63];
+    out += kAlphabet[(chunk >> 12) & 63];
+    out += i + 1 < bytes.size() ? kAlphabet[(chunk >> 6) & 63] : '=';
+    out += i + 2 < bytes.size() ? kAlphabet[chunk & 63] : '=';
+  }
+  return out;
+}
+
+TEST_F(MeshLoaderTest, NodeTransformsAreAppliedWithoutUnitOrAxisChange) {
+  // A glTF 2.0 triangle (0,0,0), (1,0,0), (0,1,0) placed by a node that
+  // scales by 2 and translates by (1, 2, 3): expect (1,2,3), (3,2,3), (1,4,3),
+  // with no y-up to z-up rotation and no unit scale.
+  const float positions[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+  const uint16_t indices[4] = {0, 1, 2, 0};  // the last is padding
+  std::string buffer(reinterpret_cast<const char*>(positions), sizeof(positions));
+  buffer.append(reinterpret_cast<const char*>(indices), sizeof(indices));
+  const std::string gltf = R"({
+ "asset": {"version": "2.0"},
+ "scene": 0, "scenes": [{"nodes": [0]}],
+ "nodes": [{"name": "placed", "mesh": 0, "translation": [1, 2, 3], "scale": [2, 2, 2]}],
+ "meshes": [{"name": "tri", "primitives": [{"attributes": {"POSITION": 0}, "indices": 1, "material": 0}]}],
+ "materials": [{"name": "paint"}],
+ "buffers": [{"byteLength": 44, "uri": "data:application/octet-stream;base64,)" +
+                           Base64(buffer) + R"("}],
+ "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 36},
+                 {"buffer": 0, "byteOffset": 36, "byteLength": 6}],
+ "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3",
+                "min": [0, 0, 0], "max": [1, 1, 0]},
+               {"bufferView": 1, "componentType": 5123, "count": 3, "type": "SCALAR"}]
+})";
+  const TriangleMesh mesh = LoadMesh(Write("placed.gltf", gltf));
+  ASSERT_EQ(mesh.triangles.size(), 1u);
+  std::vector<std::array<double, 3>> corners;
+  for (int k = 0; k < 3; ++k) {
+    const Eigen::Vector3d& v = mesh.vertices[mesh.triangles[0][k]];
+    corners.push_back({v.x(), v.y(), v.z()});
+  }
+  std::sort(corners.begin(), corners.end());
+  const std::vector<std::array<double, 3>> expected = {{1, 2, 3}, {1, 4, 3}, {3, 2, 3}};
+  EXPECT_EQ(corners, expected);
+  EXPECT_EQ(mesh.surface_names, std::vector<std::string>{"paint"});
 }
 
 TEST_F(MeshLoaderTest, PolygonsAreTriangulated) {
