@@ -28,7 +28,8 @@ void WriteEstimateLine(std::ostream& out, const Estimate& estimate) {
                       std::isfinite(estimate.latency_ms),
                   "frame " << estimate.frame << " time " << estimate.time << " GV "
                            << estimate.generalized_variance << " latency " << estimate.latency_ms);
-  Json root;
+  // Keys in the order of interfaces.md: an ordered object keeps them.
+  nlohmann::ordered_json root;
   root["schema"] = kEstimateSchema;
   root["frame"] = estimate.frame;
   root["time"] = estimate.time;
@@ -44,7 +45,7 @@ void WriteEstimateLine(std::ostream& out, const Estimate& estimate) {
   if (estimate.covariance) {
     const Eigen::Matrix3d& c = *estimate.covariance;
     RASSL_CHECK_MSG(c.allFinite(), "frame " << estimate.frame << " covariance " << c);
-    Json rows = Json::array();
+    nlohmann::ordered_json rows = nlohmann::ordered_json::array();
     for (int r = 0; r < 3; ++r) rows.push_back({c(r, 0), c(r, 1), c(r, 2)});
     root["covariance"] = std::move(rows);
   } else {

@@ -136,8 +136,8 @@ Signal ParseSignal(const Json& value, const std::string& path, const Place& plac
 }
 
 // %.17g-equivalent: nlohmann writes the shortest text that reads back exactly.
-Json Vector(const Eigen::VectorXd& v) {
-  Json out = Json::array();
+nlohmann::ordered_json Vector(const Eigen::VectorXd& v) {
+  nlohmann::ordered_json out = nlohmann::ordered_json::array();
   for (int i = 0; i < v.size(); ++i) out.push_back(v[i]);
   return out;
 }
@@ -218,23 +218,26 @@ void WriteObservationLine(std::ostream& out, const Observation& observation) {
   RASSL_CHECK_MSG(std::isfinite(observation.time) && pose.position.allFinite() &&
                       pose.orientation.coeffs().allFinite(),
                   "frame " << observation.frame << " time " << observation.time);
-  Json root;
+  // Keys in the order of interfaces.md: an ordered object keeps them.
+  nlohmann::ordered_json root;
   root["schema"] = kObservationSchema;
   root["frame"] = observation.frame;
   root["time"] = observation.time;
   const Eigen::Quaterniond& q = pose.orientation;
-  root["array"] = {{"position", Vector(pose.position)},
-                   {"orientation", Vector(Eigen::Vector4d(q.w(), q.x(), q.y(), q.z()))}};
-  Json signals = Json::array();
+  root["array"]["position"] = Vector(pose.position);
+  root["array"]["orientation"] = Vector(Eigen::Vector4d(q.w(), q.x(), q.y(), q.z()));
+  nlohmann::ordered_json signals = nlohmann::ordered_json::array();
   for (const Signal& s : observation.signals) {
     RASSL_CHECK_MSG(s.direction_array.allFinite() && s.direction_array.norm() > 0.0 &&
                         std::isfinite(s.energy) && s.energy > 0.0 && std::isfinite(s.frequency) &&
                         s.frequency > 0.0,
                     "frame " << observation.frame << " direction " << s.direction_array.transpose()
                              << " energy " << s.energy << " frequency " << s.frequency);
-    signals.push_back({{"direction", Vector(s.direction_array)},
-                       {"energy", s.energy},
-                       {"frequency", s.frequency}});
+    nlohmann::ordered_json signal;
+    signal["direction"] = Vector(s.direction_array);
+    signal["energy"] = s.energy;
+    signal["frequency"] = s.frequency;
+    signals.push_back(std::move(signal));
   }
   root["signals"] = std::move(signals);
   out << root.dump() << '\n';
