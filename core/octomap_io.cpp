@@ -26,6 +26,7 @@
 #include <iterator>
 #include <limits>
 #include <memory>
+#include <iostream>
 #include <sstream>
 #include <string>
 #include <string_view>
@@ -36,6 +37,27 @@
 
 namespace rassl {
 namespace {
+
+// OctoMap reports progress ("Reading binary octree type OcTree" on
+// std::cerr, "Writing N nodes ... done." on std::cout); a library must not
+// print, so its calls run with both streams muted. Its failures are detected
+// from return values and stream states instead.
+class MutedStreams {
+ public:
+  MutedStreams() : cerr_(std::cerr.rdbuf(nullptr)), cout_(std::cout.rdbuf(nullptr)) {}
+  ~MutedStreams() {
+    std::cerr.rdbuf(cerr_);
+    std::cout.rdbuf(cout_);
+    std::cerr.clear();
+    std::cout.clear();
+  }
+  MutedStreams(const MutedStreams&) = delete;
+  MutedStreams& operator=(const MutedStreams&) = delete;
+
+ private:
+  std::streambuf* cerr_;
+  std::streambuf* cout_;
+};
 
 // File headers written by OctoMap (AbstractOcTree::fileHeader and
 // AbstractOccupancyOcTree::binaryFileHeader).
@@ -241,6 +263,7 @@ void CheckData(const std::filesystem::path& path, const std::string& bytes, cons
 std::unique_ptr<octomap::OcTree> ReadTree(const std::filesystem::path& path,
                                           const std::string& bytes, const Header& header) {
   std::istringstream in(bytes, std::ios::binary);
+  const MutedStreams muted;
   try {
     if (header.format == Format::kBinary) {
       auto tree = std::make_unique<octomap::OcTree>(header.resolution);
@@ -331,6 +354,7 @@ void WriteOccupancyMap(const VoxelMap& map, const std::filesystem::path& path) {
   // Serialise in memory, then write atomically.
   std::ostringstream out(std::ios::binary);
   const bool full = path.extension() == ".ot";
+  const MutedStreams muted;
   const bool ok = full ? tree.write(out) : tree.writeBinary(out);
   if (!ok || !out) Fail(path, "OctoMap failed to serialise the map");
   const std::string bytes = out.str();
