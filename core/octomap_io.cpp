@@ -355,7 +355,20 @@ void WriteOccupancyMap(const VoxelMap& map, const std::filesystem::path& path) {
   std::ostringstream out(std::ios::binary);
   const bool full = path.extension() == ".ot";
   const MutedStreams muted;
-  const bool ok = full ? tree.write(out) : tree.writeBinary(out);
+  bool ok = true;
+  if (full) {
+    ok = static_cast<bool>(tree.write(out));
+  } else {
+    // OcTree::writeBinary's header, then its node data; writeBinary itself
+    // would also print " done." with C stdio, which cannot be muted here.
+    out << kBinaryHeader
+        << "\n# (feel free to add / change comments, but leave the first line as it is!)\n#\n"
+        << "id " << tree.getTreeType() << "\n"
+        << "size " << tree.size() << "\n"
+        << "res " << tree.getResolution() << "\n"
+        << "data\n";
+    if (tree.getRoot() != nullptr) tree.writeBinaryNode(out, tree.getRoot());
+  }
   if (!ok || !out) Fail(path, "OctoMap failed to serialise the map");
   const std::string bytes = out.str();
   WriteFileAtomically(path, [&bytes](std::ostream& file) {
