@@ -1,8 +1,13 @@
 #!/usr/bin/env bash
 # The README's main command: installs what is missing, builds the release
-# preset, and simulates the default classroom scene, printing a summary of
-# what it rendered (into out/classroom/).
+# preset, and runs the paper's benchmarks on the synthetic classroom
+# (stationary, intermittent, moving with an obstacle, hidden behind it):
+# simulate + localize + score for 3 seeds and maximum orders 0-4, printing
+# the table and writing metrics and pictures to out/evaluation/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/build.sh release
-build/release/tools/rassl simulate scenes/classroom/stationary.toml --out out/classroom
+build/release/tools/rassl evaluate \
+  scenes/classroom/stationary.toml scenes/classroom/intermittent.toml \
+  scenes/classroom/moving.toml scenes/classroom/hidden.toml \
+  --seeds 3 --orders 0,1,2,3,4 --out out/evaluation
