@@ -4,7 +4,7 @@
 #   tests/<module>/<name>_test.cpp              label "unit"
 #   tests/<module>/<name>_property_test.cpp     label "property"
 #   tests/<module>/<name>_integration_test.cpp  label "integration"
-#   ..._slow_... anywhere in the name adds the label "slow".
+#   ..._slow_... anywhere in the name appends "_slow" (e.g. integration_slow).
 # A quick run: ctest -LE slow. Integration tests may read scenes/; the
 # working directory of every test is the source tree's root.
 find_package(GTest REQUIRED)
@@ -41,8 +41,11 @@ function(rassl_test source)
   elseif(name MATCHES "_integration_test$")
     set(labels integration)
   endif()
+  # One label per test (the discovery script cannot pass a list): a slow
+  # test's label is e.g. "integration_slow", which both `ctest -L integration`
+  # and `ctest -LE slow` (regular expressions) match.
   if(name MATCHES "_slow_")
-    list(APPEND labels slow)
+    set(labels ${labels}_slow)
   endif()
   gtest_discover_tests(${target}
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
