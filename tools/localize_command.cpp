@@ -20,21 +20,10 @@
 #include "sim/mesh_loader.h"
 #include "sim/voxelizer.h"
 #include "tools/command.h"
+#include "tools/option_checks.h"
 
 namespace rassl::tools {
 namespace {
-
-// Refuses NaN and infinities (CLI11's ranges let NaN through: every
-// comparison with it is false).
-const CLI::Validator kFiniteNumber(
-    [](std::string& input) -> std::string {
-      double value = 0.0;
-      if (!CLI::detail::lexical_cast(input, value) || !std::isfinite(value)) {
-        return "Value " + input + " is not a finite number";
-      }
-      return {};
-    },
-    "FINITE", "FINITE");
 
 // The deepest reflection order accepted: beyond it the paths are longer than
 // any room's energy bound allows, and a typo (--max-order 400) is refused.

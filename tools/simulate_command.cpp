@@ -1,5 +1,7 @@
 // rassl simulate SCENARIO --out DIR [--seed N]: renders a scenario and
 // writes observations.jsonl, truth.jsonl, map.bt and a copy of the scenario.
+#include <fmt/format.h>
+
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -7,8 +9,6 @@
 #include <optional>
 #include <sstream>
 #include <string>
-
-#include <fmt/format.h>
 
 #include "core/atomic_file.h"
 #include "core/error.h"
@@ -18,6 +18,7 @@
 #include "sim/scenario.h"
 #include "sim/simulator.h"
 #include "tools/command.h"
+#include "tools/option_checks.h"
 
 namespace rassl::tools {
 namespace {
@@ -47,8 +48,8 @@ void PrintSummary(const sim::Scenario& scenario, const sim::SimulationSummary& s
   fmt::print("  map             {} occupied voxels at {:g} m\n", map.size(), map.resolution());
   fmt::print("  time            {:.3f} s ({:.2f} ms per frame)\n", summary.seconds,
              1e3 * summary.seconds / frames);
-  fmt::print("  wrote           {}/{{observations.jsonl, truth.jsonl, map.bt, {}}}\n",
-             out.string(), scenario.file.filename().string());
+  fmt::print("  wrote           {}/{{observations.jsonl, truth.jsonl, map.bt, {}}}\n", out.string(),
+             scenario.file.filename().string());
 }
 
 int RunSimulate(const SimulateOptions& options) {
@@ -90,7 +91,8 @@ Command AddSimulateCommand(CLI::App& parent) {
       ->required();
   app->add_option("--out", options->out, "Output folder (created if missing)")->required();
   app->add_option("--seed", options->seed,
-                  "Seed of every random choice (default: the scenario's seed)");
+                  "Seed of every random choice (default: the scenario's seed)")
+      ->check(kUnsigned);
   return {app, [options] { return RunSimulate(*options); }};
 }
 

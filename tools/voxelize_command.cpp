@@ -20,43 +20,10 @@
 #include "sim/presets.h"
 #include "sim/voxelizer.h"
 #include "tools/command.h"
+#include "tools/option_checks.h"
 
 namespace rassl::tools {
 namespace {
-
-// A finite number in [lo, hi] (or (lo, hi] if lo is open), as a CLI11
-// validator, so a bad value is a usage error (status 2). CLI11's own ranges
-// let NaN through, since every comparison with NaN is false.
-CLI::Validator FiniteIn(double lo, double hi, bool lo_open, const std::string& name,
-                        const std::string& what) {
-  return CLI::Validator(
-      [=](std::string& input) -> std::string {
-        double value = 0.0;
-        const bool ok = CLI::detail::lexical_cast(input, value) && std::isfinite(value) &&
-                        (lo_open ? value > lo : value >= lo) && value <= hi;
-        return ok ? std::string() : "Value " + input + " is not " + what;
-      },
-      name, name);
-}
-
-const CLI::Validator kPositive =
-    FiniteIn(0.0, std::numeric_limits<double>::max(), true, "POSITIVE", "a finite number > 0");
-const CLI::Validator kNonNegative =
-    FiniteIn(0.0, std::numeric_limits<double>::max(), false, "NONNEGATIVE", "a finite number >= 0");
-const CLI::Validator kProbability =
-    FiniteIn(0.0, 1.0, false, "PROBABILITY", "a probability in [0, 1]");
-
-// A seed is an unsigned 64-bit integer; CLI11 would wrap "-1" to 2^64 - 1
-// and clamp values beyond 2^64 - 1.
-const CLI::Validator kUnsigned(
-    [](std::string& input) -> std::string {
-      uint64_t value = 0;
-      const char* end = input.data() + input.size();
-      const auto [ptr, ec] = std::from_chars(input.data(), end, value);
-      const bool ok = !input.empty() && ec == std::errc() && ptr == end;
-      return ok ? std::string() : "Value " + input + " is not an integer in [0, 2^64 - 1]";
-    },
-    "UNSIGNED", "UNSIGNED");
 
 struct VoxelizeOptions {
   std::filesystem::path mesh;
