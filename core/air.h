@@ -6,9 +6,9 @@
 namespace rassl {
 
 struct AirConditions {
-  double temperature_c = 20.0;       // degrees Celsius
-  double relative_humidity = 50.0;   // percent, 0..100
-  double pressure_kpa = 101.325;     // kPa
+  double temperature_c = 20.0;      // degrees Celsius
+  double relative_humidity = 50.0;  // percent, 0..100
+  double pressure_kpa = 101.325;    // kPa
 };
 
 // Speed of sound in m/s for dry air at the given temperature.

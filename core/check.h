@@ -21,29 +21,28 @@ template <typename A, typename B>
 
 }  // namespace rassl::internal
 
-#define RASSL_CHECK(condition)                                                           \
-  do {                                                                                   \
-    if (!(condition)) ::rassl::internal::CheckFailed(__FILE__, __LINE__,                 \
-                                                     "check failed: " #condition);       \
+#define RASSL_CHECK(condition)                                                         \
+  do {                                                                                 \
+    if (!(condition))                                                                  \
+      ::rassl::internal::CheckFailed(__FILE__, __LINE__, "check failed: " #condition); \
   } while (false)
 
 // RASSL_CHECK_MSG(cond, stream-expression): adds context, e.g. the values.
-#define RASSL_CHECK_MSG(condition, message)                                              \
-  do {                                                                                   \
-    if (!(condition)) {                                                                  \
-      std::ostringstream rassl_check_out_;                                               \
-      rassl_check_out_ << "check failed: " #condition ": " << message;                   \
-      ::rassl::internal::CheckFailed(__FILE__, __LINE__, rassl_check_out_.str());        \
-    }                                                                                    \
+#define RASSL_CHECK_MSG(condition, message)                                       \
+  do {                                                                            \
+    if (!(condition)) {                                                           \
+      std::ostringstream rassl_check_out_;                                        \
+      rassl_check_out_ << "check failed: " #condition ": " << message;            \
+      ::rassl::internal::CheckFailed(__FILE__, __LINE__, rassl_check_out_.str()); \
+    }                                                                             \
   } while (false)
 
-#define RASSL_CHECK_OP_(a, b, op)                                                        \
-  do {                                                                                   \
-    const auto& rassl_a_ = (a);                                                          \
-    const auto& rassl_b_ = (b);                                                          \
-    if (!(rassl_a_ op rassl_b_))                                                         \
-      ::rassl::internal::CheckOpFailed(__FILE__, __LINE__, #a " " #op " " #b, rassl_a_,  \
-                                       rassl_b_);                                        \
+#define RASSL_CHECK_OP_(a, b, op)                                                                  \
+  do {                                                                                             \
+    const auto& rassl_a_ = (a);                                                                    \
+    const auto& rassl_b_ = (b);                                                                    \
+    if (!(rassl_a_ op rassl_b_))                                                                   \
+      ::rassl::internal::CheckOpFailed(__FILE__, __LINE__, #a " " #op " " #b, rassl_a_, rassl_b_); \
   } while (false)
 
 #define RASSL_CHECK_EQ(a, b) RASSL_CHECK_OP_(a, b, ==)

@@ -1,11 +1,10 @@
 // The localizer's answer for one frame (rassl.estimate/1).
 #pragma once
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <optional>
 #include <string_view>
-
-#include <Eigen/Core>
 
 namespace rassl {
 

@@ -1,9 +1,8 @@
 #include "core/metrics.h"
 
+#include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
-
-#include <Eigen/Cholesky>
 
 namespace rassl {
 

@@ -2,21 +2,20 @@
 // (issue 4): error statistics and the 95% ellipsoid's coverage.
 #pragma once
 
+#include <Eigen/Core>
 #include <optional>
 #include <vector>
-
-#include <Eigen/Core>
 
 namespace rassl {
 
 struct ErrorStats {
-  int count = 0;             // samples (frames with an estimate)
-  double mean = 0.0;         // m
-  double median = 0.0;       // m
-  double p90 = 0.0;          // m, 90th percentile
-  double stddev = 0.0;       // m, population standard deviation
-  double within_0_5 = 0.0;   // share of samples with error <= 0.5 m
-  double within_1 = 0.0;     // share of samples with error <= 1 m
+  int count = 0;            // samples (frames with an estimate)
+  double mean = 0.0;        // m
+  double median = 0.0;      // m
+  double p90 = 0.0;         // m, 90th percentile
+  double stddev = 0.0;      // m, population standard deviation
+  double within_0_5 = 0.0;  // share of samples with error <= 0.5 m
+  double within_1 = 0.0;    // share of samples with error <= 1 m
 };
 
 // Statistics of a sample of non-negative errors; count 0 (and zeros) if empty.

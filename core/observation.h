@@ -2,10 +2,9 @@
 // (rassl.observation/1 in shared/spec/interfaces.md).
 #pragma once
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "core/pose.h"
 

@@ -23,10 +23,10 @@
 #include <cstdint>
 #include <cstring>
 #include <fstream>
+#include <iostream>
 #include <iterator>
 #include <limits>
 #include <memory>
-#include <iostream>
 #include <sstream>
 #include <string>
 #include <string_view>

@@ -3,9 +3,8 @@
 // outward, each with the energy the inverse model assigns at its start.
 #pragma once
 
-#include <vector>
-
 #include <Eigen/Core>
+#include <vector>
 
 namespace rassl {
 

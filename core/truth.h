@@ -2,11 +2,10 @@
 // sources were and every noise-free specular path from them to the array.
 #pragma once
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "core/pose.h"
 

@@ -2,9 +2,8 @@
 
 #include <cmath>
 #include <fstream>
-#include <string>
-
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "core/error.h"
 
@@ -44,8 +43,7 @@ double ReadNumber(const json& value, const std::string& path, const LineContext&
   return x;
 }
 
-Eigen::Vector3d ReadVector(const json& value, const std::string& path,
-                           const LineContext& context) {
+Eigen::Vector3d ReadVector(const json& value, const std::string& path, const LineContext& context) {
   if (!value.is_array() || value.size() != 3) context.Fail(path, "is not an array of 3 numbers");
   return {ReadNumber(value[0], path + "[0]", context), ReadNumber(value[1], path + "[1]", context),
           ReadNumber(value[2], path + "[2]", context)};
@@ -54,10 +52,11 @@ Eigen::Vector3d ReadVector(const json& value, const std::string& path,
 Pose ReadPose(const json& value, const std::string& path, const LineContext& context) {
   if (!value.is_object()) context.Fail(path, "is not an object");
   Pose pose;
-  pose.position = ReadVector(Field(value, "position", path + ".", context), path + ".position",
-                             context);
+  pose.position =
+      ReadVector(Field(value, "position", path + ".", context), path + ".position", context);
   const json& q = Field(value, "orientation", path + ".", context);
-  if (!q.is_array() || q.size() != 4) context.Fail(path + ".orientation", "is not [qw, qx, qy, qz]");
+  if (!q.is_array() || q.size() != 4)
+    context.Fail(path + ".orientation", "is not [qw, qx, qy, qz]");
   Eigen::Quaterniond orientation(ReadNumber(q[0], path + ".orientation[0]", context),
                                  ReadNumber(q[1], path + ".orientation[1]", context),
                                  ReadNumber(q[2], path + ".orientation[2]", context),
@@ -91,8 +90,8 @@ TruthFrame ParseFrame(const json& line, const LineContext& context) {
     const json& id = Field(s, "id", path + ".", context);
     if (!id.is_number_integer()) context.Fail(path + ".id", "is not an integer");
     source.id = id.get<int>();
-    source.position = ReadVector(Field(s, "position", path + ".", context), path + ".position",
-                                 context);
+    source.position =
+        ReadVector(Field(s, "position", path + ".", context), path + ".position", context);
     const json& active = Field(s, "active", path + ".", context);
     if (!active.is_boolean()) context.Fail(path + ".active", "is not a boolean");
     source.active = active.get<bool>();
@@ -126,8 +125,8 @@ TruthFrame ParseFrame(const json& line, const LineContext& context) {
       if (!surface.is_string()) context.Fail(path + ".surfaces", "holds a non-string");
       truth.surfaces.push_back(surface.get<std::string>());
     }
-    truth.direction_array = ReadVector(Field(p, "direction", path + ".", context),
-                                       path + ".direction", context);
+    truth.direction_array =
+        ReadVector(Field(p, "direction", path + ".", context), path + ".direction", context);
     truth.energy = ReadNumber(Field(p, "energy", path + ".", context), path + ".energy", context);
     truth.delay = ReadNumber(Field(p, "delay", path + ".", context), path + ".delay", context);
     frame.paths.push_back(std::move(truth));

@@ -4,14 +4,13 @@
 // key = floor(p / resolution), centre = (key + 0.5) * resolution.
 #pragma once
 
+#include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <functional>
 #include <unordered_set>
-
-#include <Eigen/Core>
-#include <Eigen/Geometry>
 
 namespace rassl {
 

@@ -3,11 +3,10 @@
 // whose absorption the scenario gives.
 #pragma once
 
-#include <string>
-#include <vector>
-
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <string>
+#include <vector>
 
 namespace rassl::sim {
 

@@ -2,9 +2,8 @@
 // into one reflector, so a wall made of two triangles mirrors one image source.
 #pragma once
 
-#include <vector>
-
 #include <Eigen/Core>
+#include <vector>
 
 #include "sim/mesh.h"
 

@@ -6,13 +6,13 @@
 // (spherical spreading of a point source, ISO 9613-1 air attenuation).
 #include "sim/simulator.h"
 
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <random>
 #include <string>
-
-#include <tbb/parallel_for.h>
 
 #include "core/check.h"
 #include "core/error.h"
@@ -43,7 +43,7 @@ std::mt19937_64 StreamRng(uint64_t seed, uint64_t stream) {
 
 struct Simulator::Impl {
   Scenario scenario;
-  TriangleMesh mesh;  // oriented toward the air
+  TriangleMesh mesh;                                      // oriented toward the air
   std::vector<std::array<double, 7>> surface_absorption;  // octave bands, per mesh surface
   std::unique_ptr<ImageSourceSolver> solver;
   double speed_of_sound = 343.0;
@@ -70,7 +70,8 @@ struct Simulator::Impl {
                     what + " at t = " + std::to_string(t) + " s is at (" + std::to_string(p.x()) +
                         ", " + std::to_string(p.y()) + ", " + std::to_string(p.z()) +
                         "), not strictly inside the room's air (outside it, inside an occluder, "
-                        "or within " + std::to_string(kSurfaceClearance) + " m of a surface)");
+                        "or within " +
+                        std::to_string(kSurfaceClearance) + " m of a surface)");
       }
     };
     for (int64_t i = 0; i < frame_count; ++i) {
@@ -130,8 +131,8 @@ struct Simulator::Impl {
           solver->FindPaths(p_world, world_T_array.position, scenario.max_order, &stats);
       *candidates += stats.candidates;
       for (const SpecularPath& path : paths) {
-        frame.truth.paths.push_back(MakePathTruth(static_cast<int>(s), source, path,
-                                                  world_T_array));
+        frame.truth.paths.push_back(
+            MakePathTruth(static_cast<int>(s), source, path, world_T_array));
       }
     }
 
@@ -153,8 +154,8 @@ Simulator::Simulator(const Scenario& scenario) : impl_(std::make_unique<Impl>())
   impl_->AssignMaterials();
   impl_->speed_of_sound = SpeedOfSound(scenario.air);
   // Frames at t = k / frame_rate for every such t < duration.
-  impl_->frame_count =
-      std::max<int64_t>(1, static_cast<int64_t>(std::ceil(scenario.duration * scenario.frame_rate - 1e-9)));
+  impl_->frame_count = std::max<int64_t>(
+      1, static_cast<int64_t>(std::ceil(scenario.duration * scenario.frame_rate - 1e-9)));
   impl_->CheckPositions();
   impl_->solver = std::make_unique<ImageSourceSolver>(impl_->mesh);
 }
@@ -176,7 +177,8 @@ std::vector<SimulatedFrame> Simulator::Run(uint64_t seed, SimulationSummary* sum
   // Frames are independent: each has its own RNG stream, so the parallel
   // order cannot change a bit of the result.
   tbb::parallel_for(int64_t{0}, n, [&](int64_t i) {
-    frames[static_cast<size_t>(i)] = impl_->RenderFrame(i, seed, &candidates[static_cast<size_t>(i)]);
+    frames[static_cast<size_t>(i)] =
+        impl_->RenderFrame(i, seed, &candidates[static_cast<size_t>(i)]);
   });
 
   // Summary.

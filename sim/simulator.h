@@ -22,12 +22,12 @@ struct SimulatedFrame {
 
 struct SimulationSummary {
   int64_t frames = 0;
-  int64_t silent_frames = 0;     // frames whose observation has no signal
-  int64_t paths = 0;             // valid specular paths over all frames
+  int64_t silent_frames = 0;            // frames whose observation has no signal
+  int64_t paths = 0;                    // valid specular paths over all frames
   std::vector<int64_t> paths_by_order;  // index: reflection order
-  int64_t signals = 0;           // directions reported by the front end
-  int64_t candidates = 0;        // image sources tried
-  double seconds = 0.0;          // wall time of Run
+  int64_t signals = 0;                  // directions reported by the front end
+  int64_t candidates = 0;               // image sources tried
+  double seconds = 0.0;                 // wall time of Run
 };
 
 class Simulator {

@@ -3,9 +3,8 @@
 // parse, call the libraries and write files; they hold no algorithms.
 #pragma once
 
-#include <functional>
-
 #include <CLI/CLI.hpp>
+#include <functional>
 
 namespace rassl::tools {
 

@@ -1,6 +1,7 @@
 // rassl evaluate SCENARIO... --out DIR [--seeds N] [--orders 0,1,2,3,4]:
 // simulates, localizes and scores every scenario x seed x order, writes
 // metrics.json, metrics.csv, frames.csv and SVG pictures, prints a table.
+#include <fmt/format.h>
 #include <unistd.h>
 
 #include <cstdio>
@@ -8,8 +9,6 @@
 #include <memory>
 #include <string>
 #include <vector>
-
-#include <fmt/format.h>
 
 #include "core/error.h"
 #include "tools/command.h"

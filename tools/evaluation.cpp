@@ -1,5 +1,7 @@
 #include "tools/evaluation.h"
 
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <atomic>
 #include <map>
@@ -8,8 +10,6 @@
 #include <optional>
 #include <set>
 #include <tuple>
-
-#include <tbb/parallel_for.h>
 
 #include "sim/simulator.h"
 #include "sim/trajectory.h"
@@ -51,9 +51,9 @@ std::vector<FrameRecord> LocalizeRun(const sim::Scenario& scenario, const Render
     }
     if (record.estimate.position) {
       record.error = (*record.estimate.position - record.truth).norm();
-      record.inside_95 = record.estimate.covariance &&
-                         InsideEllipsoid95(*record.estimate.position, *record.estimate.covariance,
-                                           record.truth);
+      record.inside_95 =
+          record.estimate.covariance &&
+          InsideEllipsoid95(*record.estimate.position, *record.estimate.covariance, record.truth);
     }
     for (const sim::TimeWindow& window : scenario.windows) {
       if (record.time >= window.begin && record.time < window.end) {
@@ -103,8 +103,8 @@ std::vector<ScoreRow> ScoreFrames(const std::vector<FrameRecord>& frames,
         std::map<uint64_t, std::vector<const FrameRecord*>> runs;
         for (const FrameRecord& record : frames) {
           const bool in_window =
-              window == "all" || std::find(record.windows.begin(), record.windows.end(),
-                                           window) != record.windows.end();
+              window == "all" || std::find(record.windows.begin(), record.windows.end(), window) !=
+                                     record.windows.end();
           if (record.scenario == name && record.order == order && in_window) {
             runs[record.seed].push_back(&record);
           }

@@ -1,14 +1,14 @@
 #include "tools/evaluation_report.h"
 
+#include <fmt/format.h>
+
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <map>
-#include <set>
-
-#include <Eigen/Eigenvalues>
-#include <fmt/format.h>
 #include <nlohmann/json.hpp>
+#include <set>
 
 #include "core/atomic_file.h"
 #include "sim/mesh_loader.h"
@@ -119,8 +119,10 @@ std::string ErrorTimePicture(const EvaluationResult& result, const ScenarioSampl
   max_error = std::min(max_error * 1.05, 8.0);
 
   Svg svg(900, 590);
-  svg.Text(450, 22, fmt::format("{}: localization error over time (seed {}, order {} vs direct only)",
-                                name, sample.scenario.seed, order), 14, "middle");
+  svg.Text(450, 22,
+           fmt::format("{}: localization error over time (seed {}, order {} vs direct only)", name,
+                       sample.scenario.seed, order),
+           14, "middle");
   Chart error(svg, 70, 40, 800, 250, 0.0, t_end, 0.0, max_error);
   Chart gv(svg, 70, 385, 800, 150, 0.0, t_end, min_gv, max_gv, /*log_y=*/true);
   for (const auto& [begin, end] : SilentSpans(sample)) {
@@ -190,8 +192,8 @@ std::string TopViewPicture(const EvaluationResult& result, const ScenarioSample&
   const double w = (x1 - x0) * scale, h = (y1 - y0) * scale;
 
   Svg svg(w + 110, h + 110);
-  svg.Text((w + 110) / 2, 22, fmt::format("{}: top view (seed {})", name, sample.scenario.seed),
-           14, "middle");
+  svg.Text((w + 110) / 2, 22, fmt::format("{}: top view (seed {})", name, sample.scenario.seed), 14,
+           "middle");
   Chart chart(svg, 70, 40, w, h, x0, x1, y0, y1);
   chart.DrawAxes("x (m)", "y (m)");
 
@@ -242,7 +244,8 @@ std::string TopViewPicture(const EvaluationResult& result, const ScenarioSample&
     svg.Circle(source_line.front().first, source_line.front().second, 5, "#2a8a2a");
   }
   svg.Polyline(array_line, "#000", 2.0);
-  if (!array_line.empty()) svg.Circle(array_line.front().first, array_line.front().second, 5, "#000");
+  if (!array_line.empty())
+    svg.Circle(array_line.front().first, array_line.front().second, 5, "#000");
 
   // Estimates with their 95% ellipses (the xy marginal).
   for (const FrameRecord* r : RunOf(result, name, sample.scenario.seed, HighestOrder(result))) {
@@ -291,7 +294,7 @@ std::string ErrorOrderPicture(const EvaluationResult& result, const std::string&
   Svg svg(640, 420);
   svg.Text(320, 22, fmt::format("{}: error against maximum reflection order", name), 14, "middle");
   Chart chart(svg, 70, 40, 520, 300, -0.5, max_order + 0.5, 0.0, max_error * 1.1);
-  chart.DrawAxes("maximum reflection order (0: direct only)", "3D error (m), mean +- std", 
+  chart.DrawAxes("maximum reflection order (0: direct only)", "3D error (m), mean +- std",
                  max_order + 1);
   const char* kColors[] = {"#1f5fbf", "#d62728", "#2a8a2a", "#9467bd", "#ff7f0e"};
   int index = 0;
@@ -335,15 +338,14 @@ void WriteMetricsCsv(const EvaluationResult& result, const std::filesystem::path
       "onsets_fixed,time_to_first_fix,latency_mean_ms,latency_p99_ms,gain_over_direct\n";
   for (const ScoreRow& row : result.rows) {
     const auto gain = GainOverDirect(result, row);
-    csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", row.scenario,
-                       row.window, row.order, row.frames, row.error.count,
-                       row.frames_without_estimate, CsvNumber(row.error.mean),
-                       CsvNumber(row.error.median), CsvNumber(row.error.p90),
-                       CsvNumber(row.error.stddev), CsvNumber(row.error.within_0_5),
-                       CsvNumber(row.error.within_1), CsvNumber(row.ellipsoid_coverage),
-                       row.onsets, row.onsets_fixed, CsvNumber(row.time_to_first_fix),
-                       CsvNumber(row.latency_mean_ms), CsvNumber(row.latency_p99_ms),
-                       gain ? CsvNumber(*gain) : "");
+    csv += fmt::format(
+        "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", row.scenario, row.window,
+        row.order, row.frames, row.error.count, row.frames_without_estimate,
+        CsvNumber(row.error.mean), CsvNumber(row.error.median), CsvNumber(row.error.p90),
+        CsvNumber(row.error.stddev), CsvNumber(row.error.within_0_5), CsvNumber(row.error.within_1),
+        CsvNumber(row.ellipsoid_coverage), row.onsets, row.onsets_fixed,
+        CsvNumber(row.time_to_first_fix), CsvNumber(row.latency_mean_ms),
+        CsvNumber(row.latency_p99_ms), gain ? CsvNumber(*gain) : "");
   }
   WriteText(path, csv);
 }
@@ -364,9 +366,8 @@ void WriteFramesCsv(const EvaluationResult& result, const std::filesystem::path&
       out << fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", r.scenario, r.seed,
                          r.order, r.frame, CsvNumber(r.time), r.active ? 1 : 0, ToString(e.status),
                          CsvNumber(r.truth.x()), CsvNumber(r.truth.y()), CsvNumber(r.truth.z()),
-                         position, error, r.inside_95 ? 1 : 0,
-                         CsvNumber(e.generalized_variance), e.iterations, e.paths,
-                         CsvNumber(e.latency_ms));
+                         position, error, r.inside_95 ? 1 : 0, CsvNumber(e.generalized_variance),
+                         e.iterations, e.paths, CsvNumber(e.latency_ms));
     }
   });
 }

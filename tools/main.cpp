@@ -1,18 +1,18 @@
 // rassl: reflection-aware sound source localization. Dispatches to the
 // subcommands and turns errors into the exit statuses of interfaces.md:
 // 0 done, 1 bad input or a run-time failure, 2 bad command-line usage.
+#include <CLI/CLI.hpp>
 #include <cstdio>
 #include <exception>
 #include <vector>
-
-#include <CLI/CLI.hpp>
 
 #include "core/error.h"
 #include "tools/command.h"
 
 int main(int argc, char** argv) {
-  CLI::App app{"rassl: reflection-aware sound source localization, and the synthetic "
-               "acoustic world that measures it"};
+  CLI::App app{
+      "rassl: reflection-aware sound source localization, and the synthetic "
+      "acoustic world that measures it"};
   app.require_subcommand(1, 1);
   app.failure_message(CLI::FailureMessage::help);
 

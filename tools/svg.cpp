@@ -1,9 +1,9 @@
 #include "tools/svg.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
-
-#include <fmt/format.h>
 
 namespace rassl::tools {
 namespace {
@@ -12,11 +12,20 @@ std::string Escape(const std::string& text) {
   std::string out;
   for (char c : text) {
     switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      default:
+        out += c;
     }
   }
   return out;
@@ -43,8 +52,8 @@ void Svg::Rect(double x, double y, double w, double h, const std::string& fill, 
       x, y, w, h, fill, opacity, stroke);
 }
 
-void Svg::Line(double x0, double y0, double x1, double y1, const std::string& stroke,
-               double width, const std::string& dash) {
+void Svg::Line(double x0, double y0, double x1, double y1, const std::string& stroke, double width,
+               const std::string& dash) {
   body_ += fmt::format(
       "<line x1=\"{:g}\" y1=\"{:g}\" x2=\"{:g}\" y2=\"{:g}\" stroke=\"{}\" "
       "stroke-width=\"{:g}\"{}/>\n",
@@ -78,8 +87,8 @@ void Svg::Ellipse(double cx, double cy, double rx, double ry, double angle_deg,
       cx, cy, rx, ry, angle_deg, cx, cy, stroke, opacity);
 }
 
-void Svg::Text(double x, double y, const std::string& text, double size,
-               const std::string& anchor, double rotate_deg) {
+void Svg::Text(double x, double y, const std::string& text, double size, const std::string& anchor,
+               double rotate_deg) {
   const std::string rotate =
       rotate_deg == 0.0 ? ""
                         : fmt::format(" transform=\"rotate({:g} {:g} {:g})\"", rotate_deg, x, y);

@@ -13,8 +13,8 @@ class Svg {
  public:
   Svg(double width, double height);
 
-  void Rect(double x, double y, double w, double h, const std::string& fill,
-            double opacity = 1.0, const std::string& stroke = "none");
+  void Rect(double x, double y, double w, double h, const std::string& fill, double opacity = 1.0,
+            const std::string& stroke = "none");
   void Line(double x0, double y0, double x1, double y1, const std::string& stroke,
             double width = 1.0, const std::string& dash = "");
   void Polyline(const std::vector<std::pair<double, double>>& points, const std::string& stroke,
@@ -40,8 +40,8 @@ class Svg {
 class Chart {
  public:
   // The area's top-left corner and size in pixels, and the data ranges.
-  Chart(Svg& svg, double left, double top, double width, double height, double x_min,
-        double x_max, double y_min, double y_max, bool log_y = false);
+  Chart(Svg& svg, double left, double top, double width, double height, double x_min, double x_max,
+        double y_min, double y_max, bool log_y = false);
 
   double X(double x) const;
   double Y(double y) const;

@@ -4,10 +4,10 @@
 // the runs, with the line of sight (stationary) and without it (hidden).
 // The bounds are set from measured runs (README, "Results"); they guard
 // against regressions, they are not the accuracy targets of issue 4.
+#include <gtest/gtest.h>
+
 #include <cstdio>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 #include "core/localizer.h"
 #include "sim/scenario.h"
@@ -51,8 +51,7 @@ std::vector<RunError> RunScene(const std::string& scenario_file) {
     const VoxelMap map = simulator.RenderMap(seed);
     errors.push_back({MeanError(frames, map, 4, seed), MeanError(frames, map, 0, seed)});
     std::printf("%s seed %d: order 4 %.3f m, direct only %.3f m\n", scenario_file.c_str(),
-                static_cast<int>(seed), errors.back().reflection_aware,
-                errors.back().direct_only);
+                static_cast<int>(seed), errors.back().reflection_aware, errors.back().direct_only);
   }
   return errors;
 }

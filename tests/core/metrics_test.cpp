@@ -1,8 +1,8 @@
 #include "core/metrics.h"
 
-#include <random>
-
 #include <gtest/gtest.h>
+
+#include <random>
 
 namespace rassl {
 namespace {
@@ -44,8 +44,8 @@ TEST(Metrics, EllipsoidCoverageOfGaussianSamplesIsNinetyFivePercent) {
 }
 
 TEST(Metrics, SingularCovarianceHoldsNothing) {
-  EXPECT_FALSE(InsideEllipsoid95(Eigen::Vector3d::Zero(), Eigen::Matrix3d::Zero(),
-                                 Eigen::Vector3d::Zero()));
+  EXPECT_FALSE(
+      InsideEllipsoid95(Eigen::Vector3d::Zero(), Eigen::Matrix3d::Zero(), Eigen::Vector3d::Zero()));
 }
 
 }  // namespace

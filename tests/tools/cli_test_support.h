@@ -30,8 +30,8 @@ inline std::string ReadAll(const std::filesystem::path& path) {
 // A fresh folder under the system temp folder, removed by the caller.
 inline std::filesystem::path MakeTempDir(const std::string& tag) {
   std::random_device device;
-  const auto dir = std::filesystem::temp_directory_path() /
-                   ("rassl-" + tag + "-" + std::to_string(device()));
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("rassl-" + tag + "-" + std::to_string(device()));
   std::filesystem::create_directories(dir);
   return dir;
 }

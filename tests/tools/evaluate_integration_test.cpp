@@ -1,10 +1,10 @@
 // `rassl evaluate` on the tiny scenario: every output is written and parses.
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <filesystem>
-#include <sstream>
-
-#include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "cli_test_support.h"
 
@@ -18,8 +18,8 @@ using testing::RunRassl;
 TEST(Evaluate, TinyScenarioWritesEveryOutput) {
   const auto dir = MakeTempDir("evaluate");
   const std::string tiny = std::string(RASSL_SOURCE_DIR) + "/scenes/classroom/tiny.toml";
-  const auto result = RunRassl("evaluate '" + tiny + "' --seeds 2 --orders 0,2 --out '" +
-                                   (dir / "out").string() + "'", dir);
+  const auto result = RunRassl(
+      "evaluate '" + tiny + "' --seeds 2 --orders 0,2 --out '" + (dir / "out").string() + "'", dir);
   ASSERT_EQ(result.status, 0) << result.err;
 
   // metrics.json: one row per window x order, with finite numbers.

@@ -1,8 +1,8 @@
 // `rassl simulate` end to end: the files of interfaces.md, same seed same
 // bytes, and bad input refused with status 1 and nothing written.
-#include <filesystem>
-
 #include <gtest/gtest.h>
+
+#include <filesystem>
 #include <nlohmann/json.hpp>
 
 #include "cli_test_support.h"
@@ -20,8 +20,8 @@ const std::string kTiny = std::string(RASSL_SOURCE_DIR) + "/scenes/classroom/tin
 
 TEST(Simulate, WritesEveryOutputInTheSpecifiedFormats) {
   const auto dir = MakeTempDir("simulate");
-  const auto result = RunRassl("simulate '" + kTiny + "' --out '" + (dir / "out").string() + "'",
-                               dir);
+  const auto result =
+      RunRassl("simulate '" + kTiny + "' --out '" + (dir / "out").string() + "'", dir);
   ASSERT_EQ(result.status, 0) << result.err;
   for (const char* name : {"observations.jsonl", "truth.jsonl", "map.bt", "tiny.toml"}) {
     EXPECT_TRUE(std::filesystem::exists(dir / "out" / name)) << name;
@@ -54,15 +54,15 @@ TEST(Simulate, WritesEveryOutputInTheSpecifiedFormats) {
 TEST(Simulate, SameSeedGivesSameBytes) {
   const auto dir = MakeTempDir("simulate-determinism");
   for (const char* run : {"a", "b"}) {
-    const auto result = RunRassl("simulate '" + kTiny + "' --seed 42 --out '" +
-                                     (dir / run).string() + "'", dir);
+    const auto result =
+        RunRassl("simulate '" + kTiny + "' --seed 42 --out '" + (dir / run).string() + "'", dir);
     ASSERT_EQ(result.status, 0) << result.err;
   }
   for (const char* name : {"observations.jsonl", "truth.jsonl", "map.bt"}) {
     EXPECT_EQ(ReadAll(dir / "a" / name), ReadAll(dir / "b" / name)) << name;
   }
-  const auto other = RunRassl("simulate '" + kTiny + "' --seed 43 --out '" +
-                                  (dir / "c").string() + "'", dir);
+  const auto other =
+      RunRassl("simulate '" + kTiny + "' --seed 43 --out '" + (dir / "c").string() + "'", dir);
   ASSERT_EQ(other.status, 0) << other.err;
   EXPECT_NE(ReadAll(dir / "a" / "observations.jsonl"), ReadAll(dir / "c" / "observations.jsonl"));
   std::filesystem::remove_all(dir);
@@ -74,8 +74,8 @@ TEST(Simulate, BadScenarioIsRefusedWithStatusOneAndNoOutput) {
     std::ofstream bad(dir / "bad.toml");
     bad << "mesh = \"nowhere.obj\"\nunknown_key = 3\n";
   }
-  const auto result = RunRassl("simulate '" + (dir / "bad.toml").string() + "' --out '" +
-                                   (dir / "out").string() + "'", dir);
+  const auto result = RunRassl(
+      "simulate '" + (dir / "bad.toml").string() + "' --out '" + (dir / "out").string() + "'", dir);
   EXPECT_EQ(result.status, 1);
   EXPECT_NE(result.err.find("rassl: error: "), std::string::npos) << result.err;
   EXPECT_NE(result.err.find("bad.toml"), std::string::npos) << result.err;
