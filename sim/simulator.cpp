@@ -6,6 +6,7 @@
 // (spherical spreading of a point source, ISO 9613-1 air attenuation).
 #include "sim/simulator.h"
 
+#include <fmt/format.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
@@ -67,11 +68,10 @@ struct Simulator::Impl {
     auto check = [&](const Eigen::Vector3d& p, const std::string& what, double t) {
       if (!IsInAir(mesh, p, kSurfaceClearance)) {
         throw Error(scenario.file.string(), 0,
-                    what + " at t = " + std::to_string(t) + " s is at (" + std::to_string(p.x()) +
-                        ", " + std::to_string(p.y()) + ", " + std::to_string(p.z()) +
-                        "), not strictly inside the room's air (outside it, inside an occluder, "
-                        "or within " +
-                        std::to_string(kSurfaceClearance) + " m of a surface)");
+                    fmt::format("{} at t = {:g} s is at ({:g}, {:g}, {:g}), not strictly inside "
+                                "the room's air (outside it, inside an occluder, or within "
+                                "{:g} m of a surface)",
+                                what, t, p.x(), p.y(), p.z(), kSurfaceClearance));
       }
     };
     for (int64_t i = 0; i < frame_count; ++i) {

@@ -1,0 +1,166 @@
+// The simulator assembled from its parts, on the shipped classroom mesh:
+// positions are checked against the room (bad-input.md, "room mesh for
+// simulation"), every surface needs a material, a path's energy and
+// direction follow the documented model, moving sources are recomputed at
+// each frame, silent frames are empty, and the seed fixes every bit.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+#include "core/air.h"
+#include "core/error.h"
+#include "sim/scenario.h"
+#include "sim/simulator.h"
+#include "sim/trajectory.h"
+
+namespace rassl::sim {
+namespace {
+
+using ::testing::HasSubstr;
+
+const std::string kFile = std::string(RASSL_SOURCE_DIR) + "/scenes/classroom/test.toml";
+
+// A classroom scenario with the given source and array lines; materials for
+// every surface unless `materials` says otherwise.
+std::string ScenarioText(const std::string& source, const std::string& array,
+                         const std::string& materials = "default = 0.1\n",
+                         const std::string& front_end = "ideal") {
+  return "mesh = \"classroom.obj\"\nduration = 2.0\nframe_rate = 4.0\nmax_order = 2\n"
+         "seed = 9\n[materials]\n" +
+         materials + "[front_end]\npreset = \"" + front_end + "\"\n[map]\npreset = \"ideal\"\n" +
+         "[[sources]]\n" + source + "\n[array]\n" + array + "\n";
+}
+
+Scenario Parse(const std::string& text) { return ParseScenario(text, kFile); }
+
+void ExpectRefused(const std::string& text, const std::string& fragment) {
+  try {
+    const Simulator simulator(Parse(text));
+    FAIL() << "accepted: " << text;
+  } catch (const Error& e) {
+    std::fprintf(stderr, "MSG %s\n", e.what());
+    EXPECT_THAT(e.what(), HasSubstr("test.toml")) << e.what();
+    EXPECT_THAT(e.what(), HasSubstr(fragment)) << e.what();
+  }
+}
+
+const std::string kArray = "position = [2.0, 2.0, 0.6]";
+const std::string kSource = "position = [4.5, 5.0, 1.2]";
+
+TEST(Simulator, SourceOutsideTheRoomIsRefused) {
+  ExpectRefused(ScenarioText("position = [8.0, 3.0, 1.0]", kArray), "source");
+}
+
+TEST(Simulator, SourceInsideAnOccluderIsRefused) {
+  // The lectern occupies [5.0, 5.6] x [5.6, 6.1] x [0.002, 1.1].
+  ExpectRefused(ScenarioText("position = [5.3, 5.85, 0.5]", kArray), "source");
+}
+
+TEST(Simulator, SourceOnASurfaceIsRefused) {
+  ExpectRefused(ScenarioText("position = [3.0, 3.0, 0.004]", kArray), "source");
+}
+
+TEST(Simulator, ArrayOutsideTheRoomIsRefused) {
+  ExpectRefused(ScenarioText(kSource, "position = [3.0, 3.0, -1.0]"), "the array");
+}
+
+TEST(Simulator, MovingSourceLeavingTheRoomIsRefused) {
+  ExpectRefused(ScenarioText("trajectory = [{ time = 0.0, position = [3.0, 3.0, 1.0] }, "
+                             "{ time = 1.0, position = [9.0, 3.0, 1.0] }]",
+                             kArray),
+                "source");
+}
+
+TEST(Simulator, SurfaceWithoutMaterialIsRefused) {
+  ExpectRefused(ScenarioText(kSource, kArray, "floor = 0.1\n"), "no absorption for surface");
+}
+
+// Energy = power * exp(-m L) / (4 pi L^2) for the direct path, and its
+// direction in the array frame points at the source.
+TEST(Simulator, DirectPathFollowsTheEnergyModelAndPointsAtTheSource) {
+  const Eigen::Quaterniond q(Eigen::AngleAxisd(0.7, Eigen::Vector3d(0.2, 0.3, 1.0).normalized()));
+  const std::string array = "position = [2.0, 2.0, 0.6]\norientation = [" + std::to_string(q.w()) +
+                            ", " + std::to_string(q.x()) + ", " + std::to_string(q.y()) + ", " +
+                            std::to_string(q.z()) + "]";
+  const Scenario scenario = Parse(ScenarioText(kSource, array));
+  const Simulator simulator(scenario);
+  const auto frames = simulator.Run(1);
+  ASSERT_EQ(frames.size(), 8u);  // 2 s at 4 frames/s
+
+  const Eigen::Vector3d source(4.5, 5.0, 1.2), array_position(2.0, 2.0, 0.6);
+  const double length = (source - array_position).norm();
+  const Pose& pose = frames[0].truth.world_T_array;
+  int direct = 0;
+  for (const PathTruth& path : frames[0].truth.paths) {
+    if (path.order != 0) continue;
+    ++direct;
+    // Tolerances: lengths come from double geometry (1e-9 m); the
+    // quaternion was written with 6 digits (so 1e-6 in directions).
+    EXPECT_NEAR(path.length, length, 1e-9);
+    const double m = AirAttenuation(3150.0, scenario.air.conditions);
+    EXPECT_NEAR(path.energy, std::exp(-m * length) / (4 * M_PI * length * length), 1e-15);
+    EXPECT_NEAR(path.delay, length / SpeedOfSound(scenario.air), 1e-12);
+    const Eigen::Vector3d expected = pose.DirectionToArray((source - array_position) / length);
+    EXPECT_LT((path.direction_array - expected).norm(), 1e-9);
+    EXPECT_LT(
+        (pose.DirectionToWorld(path.direction_array) - (source - array_position) / length).norm(),
+        1e-9);
+  }
+  EXPECT_EQ(direct, 1);
+  // The ideal front end reports every path, the direct one included.
+  EXPECT_EQ(frames[0].observation.signals.size(), frames[0].truth.paths.size());
+}
+
+TEST(Simulator, MovingSourceIsRecomputedAtEveryFrame) {
+  const Scenario scenario =
+      Parse(ScenarioText("trajectory = [{ time = 0.0, position = [3.0, 3.0, 1.0] }, "
+                         "{ time = 2.0, position = [5.0, 4.0, 1.5] }]",
+                         kArray));
+  const Simulator simulator(scenario);
+  for (const SimulatedFrame& frame : simulator.Run(1)) {
+    const Eigen::Vector3d expected = PositionAt(scenario.sources[0].trajectory, frame.truth.time);
+    EXPECT_LT((frame.truth.sources[0].position - expected).norm(), 1e-12);
+    ASSERT_FALSE(frame.truth.paths.empty());
+    for (const PathTruth& path : frame.truth.paths) {
+      EXPECT_LT((path.points.back() - expected).norm(), 1e-9) << "t = " << frame.truth.time;
+    }
+  }
+}
+
+TEST(Simulator, SilentFramesHaveNoPathsAndNoSignals) {
+  const Scenario scenario =
+      Parse(ScenarioText(kSource + "\nschedule = { intervals = [[0.0, 0.5], [1.5, 2.0]] }", kArray,
+                         "default = 0.1\n", "paper"));
+  const Simulator simulator(scenario);
+  for (const SimulatedFrame& frame : simulator.Run(3)) {
+    const bool active = frame.truth.time < 0.5 || frame.truth.time >= 1.5;
+    EXPECT_EQ(frame.truth.sources[0].active, active) << frame.truth.time;
+    EXPECT_EQ(frame.truth.paths.empty(), !active) << frame.truth.time;
+    if (!active) EXPECT_TRUE(frame.observation.signals.empty()) << frame.truth.time;
+  }
+}
+
+TEST(Simulator, SameSeedGivesTheSameBitsAndAnotherSeedDiffers) {
+  const Simulator simulator(Parse(ScenarioText(kSource, kArray, "default = 0.1\n", "paper")));
+  const auto a = simulator.Run(5), b = simulator.Run(5), c = simulator.Run(6);
+  bool any_difference = false;
+  for (size_t i = 0; i < a.size(); ++i) {
+    ASSERT_EQ(a[i].observation.signals.size(), b[i].observation.signals.size());
+    for (size_t k = 0; k < a[i].observation.signals.size(); ++k) {
+      EXPECT_EQ(a[i].observation.signals[k].direction_array,
+                b[i].observation.signals[k].direction_array);
+      EXPECT_EQ(a[i].observation.signals[k].energy, b[i].observation.signals[k].energy);
+    }
+    any_difference |=
+        a[i].observation.signals.size() != c[i].observation.signals.size() ||
+        (!a[i].observation.signals.empty() && a[i].observation.signals[0].direction_array !=
+                                                  c[i].observation.signals[0].direction_array);
+  }
+  EXPECT_TRUE(any_difference);
+  EXPECT_EQ(simulator.RenderMap(5).occupied(), simulator.RenderMap(5).occupied());
+}
+
+}  // namespace
+}  // namespace rassl::sim
