@@ -40,7 +40,6 @@ void ExpectRefused(const std::string& text, const std::string& fragment) {
     const Simulator simulator(Parse(text));
     FAIL() << "accepted: " << text;
   } catch (const Error& e) {
-    std::fprintf(stderr, "MSG %s\n", e.what());
     EXPECT_THAT(e.what(), HasSubstr("test.toml")) << e.what();
     EXPECT_THAT(e.what(), HasSubstr(fragment)) << e.what();
   }
