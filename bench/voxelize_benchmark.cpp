@@ -6,6 +6,7 @@
 #include <random>
 
 #include "sim/map_model.h"
+#include "sim/mesh_builders.h"
 #include "sim/presets.h"
 #include "sim/voxelizer.h"
 
@@ -14,25 +15,12 @@ namespace {
 
 // A closed axis-aligned box of 12 triangles, appended to the mesh.
 void AddBox(TriangleMesh& mesh, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
-  const int base = static_cast<int>(mesh.vertices.size());
-  for (int i = 0; i < 8; ++i) {
-    mesh.vertices.emplace_back(i & 1 ? hi.x() : lo.x(), i & 2 ? hi.y() : lo.y(),
-                               i & 4 ? hi.z() : lo.z());
-  }
-  const int quads[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4},
-                           {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
-  for (const auto& q : quads) {
-    mesh.triangles.emplace_back(base + q[0], base + q[1], base + q[2]);
-    mesh.triangles.emplace_back(base + q[0], base + q[2], base + q[3]);
-    mesh.triangle_surfaces.push_back(0);
-    mesh.triangle_surfaces.push_back(0);
-  }
+  AppendMesh(mesh, MakeBox(lo, hi, "surface", Facing::kInward));
 }
 
 // The classroom: room, lectern and obstacle (36 triangles).
 TriangleMesh Classroom() {
   TriangleMesh mesh;
-  mesh.surface_names = {"surface"};
   AddBox(mesh, {0, 0, 0}, {7, 7, 3});
   AddBox(mesh, {5.0, 5.6, 0.002}, {5.6, 6.1, 1.1});
   AddBox(mesh, {2.0, 2.6, 0.002}, {2.2, 4.4, 2.0});

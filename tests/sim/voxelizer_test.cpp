@@ -16,25 +16,14 @@
 #include <vector>
 
 #include "core/error.h"
+#include "sim/mesh_builders.h"
 
 namespace rassl::sim {
 namespace {
 
 // A closed axis-aligned box of 12 triangles.
 void AddBox(TriangleMesh& mesh, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
-  const int base = static_cast<int>(mesh.vertices.size());
-  for (int i = 0; i < 8; ++i) {
-    mesh.vertices.emplace_back(i & 1 ? hi.x() : lo.x(), i & 2 ? hi.y() : lo.y(),
-                               i & 4 ? hi.z() : lo.z());
-  }
-  const int quads[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4},
-                           {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
-  for (const auto& q : quads) {
-    mesh.triangles.emplace_back(base + q[0], base + q[1], base + q[2]);
-    mesh.triangles.emplace_back(base + q[0], base + q[2], base + q[3]);
-  }
-  mesh.triangle_surfaces.resize(mesh.triangles.size(), 0);
-  if (mesh.surface_names.empty()) mesh.surface_names.push_back("wall");
+  AppendMesh(mesh, MakeBox(lo, hi, "wall", Facing::kOutward));
 }
 
 void AddTriangle(TriangleMesh& mesh, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
