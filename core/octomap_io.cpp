@@ -38,10 +38,11 @@
 namespace rassl {
 namespace {
 
-// OctoMap reports progress ("Reading binary octree type OcTree" on
-// std::cerr, "Writing N nodes ... done." on std::cout); a library must not
-// print, so its calls run with both streams muted. Its failures are detected
-// from return values and stream states instead.
+// OctoMap reports progress on std::cerr and std::cout ("Reading binary
+// octree type OcTree"); a library must not print, so its calls run with both
+// streams muted, and its failures are detected from return values and stream
+// states instead. (OcTree::writeBinary also prints with C stdio, which cannot
+// be muted this way; WriteOccupancyMap therefore writes its header itself.)
 class MutedStreams {
  public:
   MutedStreams() : cerr_(std::cerr.rdbuf(nullptr)), cout_(std::cout.rdbuf(nullptr)) {}
