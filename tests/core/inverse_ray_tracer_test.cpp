@@ -20,6 +20,7 @@
 #include "core/air.h"
 #include "core/observation.h"
 #include "core/voxel_map.h"
+#include "tests/core/random_geometry.h"
 
 namespace rassl {
 namespace {
@@ -114,13 +115,7 @@ Eigen::Vector3d Image(const Eigen::Vector3d& source, const Eigen::Vector3i& n, c
   return image;
 }
 
-Eigen::Vector3d RandomUnit(std::mt19937_64& rng) {
-  std::normal_distribution<double> normal;
-  Eigen::Vector3d d;
-  do d = Eigen::Vector3d(normal(rng), normal(rng), normal(rng));
-  while (d.norm() < 1e-6);
-  return d.normalized();
-}
+using testing::RandomUnit;
 
 Eigen::Vector3d RandomInside(const Walls& walls, double margin, std::mt19937_64& rng) {
   Eigen::Vector3d p;

@@ -20,21 +20,7 @@ using testing::ShoeboxImages;
 const Eigen::Vector3d kRoom(7.0, 7.0, 3.0);
 constexpr double kResolution = 0.1;  // m
 
-// The box's six walls as one layer of voxels just outside [0, kRoom], so their
-// inner faces are the room's planes.
-VoxelMap BoxMap() {
-  VoxelMap map(kResolution);
-  const Eigen::Vector3i n = (kRoom / kResolution).array().round().cast<int>();
-  for (int x = -1; x <= n.x(); ++x) {
-    for (int y = -1; y <= n.y(); ++y) {
-      for (int z = -1; z <= n.z(); ++z) {
-        const bool wall = x == -1 || x == n.x() || y == -1 || y == n.y() || z == -1 || z == n.z();
-        if (wall) map.Insert({x, y, z});
-      }
-    }
-  }
-  return map;
-}
+VoxelMap BoxMap() { return testing::ShoeboxWallMap(kRoom, kResolution); }
 
 // A frame's signals from the closed-form image sources of the box, order
 // 0..max_order: each arrives from the direction of its image, with the energy

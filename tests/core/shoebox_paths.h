@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "core/ray_path.h"
+#include "core/voxel_map.h"
 
 namespace rassl::testing {
 
@@ -72,6 +73,23 @@ inline RayPath TraceShoebox(const Eigen::Vector3d& size, const Eigen::Vector3d& 
     d[axis] = -d[axis];
   }
   return path;
+}
+
+// The box's six walls as one layer of voxels just outside [0, size], so
+// their inner faces are the room's planes (size a multiple of resolution).
+inline VoxelMap ShoeboxWallMap(const Eigen::Vector3d& size, double resolution) {
+  VoxelMap map(resolution);
+  const Eigen::Vector3i n = (size / resolution).array().round().cast<int>();
+  for (int x = -1; x <= n.x(); ++x) {
+    for (int y = -1; y <= n.y(); ++y) {
+      for (int z = -1; z <= n.z(); ++z) {
+        if (x == -1 || x == n.x() || y == -1 || y == n.y() || z == -1 || z == n.z()) {
+          map.Insert({x, y, z});
+        }
+      }
+    }
+  }
+  return map;
 }
 
 }  // namespace rassl::testing

@@ -17,6 +17,7 @@
 #include "core/inverse_ray_tracer.h"
 #include "core/voxel_grid.h"
 #include "core/voxel_map.h"
+#include "tests/core/random_geometry.h"
 
 namespace rassl {
 namespace {
@@ -24,13 +25,7 @@ namespace {
 constexpr double kRes = 0.1;
 constexpr double kRadToDeg = 180.0 / std::numbers::pi;
 
-Eigen::Vector3d RandomUnit(std::mt19937_64& rng) {
-  std::normal_distribution<double> normal;
-  Eigen::Vector3d d;
-  do d = Eigen::Vector3d(normal(rng), normal(rng), normal(rng));
-  while (d.norm() < 1e-6);
-  return d.normalized();
-}
+using testing::RandomUnit;
 
 // The voxels of a plane through `point` with normal `n`: points sampled on a
 // disc of `radius` every 0.2 voxel, each moved along n by N(0, jitter) (in

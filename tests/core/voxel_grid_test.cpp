@@ -12,6 +12,7 @@
 #include <random>
 
 #include "core/voxel_map.h"
+#include "tests/core/random_geometry.h"
 
 namespace rassl {
 
@@ -52,13 +53,7 @@ octomap::OcTree ToOctree(const VoxelMap& map) {
   return tree;
 }
 
-Eigen::Vector3d RandomUnit(std::mt19937_64& rng) {
-  std::normal_distribution<double> normal;
-  Eigen::Vector3d d;
-  do d = Eigen::Vector3d(normal(rng), normal(rng), normal(rng));
-  while (d.norm() < 1e-6);
-  return d.normalized();
-}
+using testing::RandomUnit;
 
 // OctoMap works in float: round the ray to float so that both see the same ray.
 struct FloatRay {

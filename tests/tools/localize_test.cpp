@@ -25,21 +25,7 @@ namespace fs = std::filesystem;
 const Eigen::Vector3d kRoom(7.0, 7.0, 3.0);
 constexpr double kResolution = 0.1;  // m
 
-// The box's six walls as one voxel layer outside [0, kRoom].
-VoxelMap BoxMap() {
-  VoxelMap map(kResolution);
-  const Eigen::Vector3i n = (kRoom / kResolution).array().round().cast<int>();
-  for (int x = -1; x <= n.x(); ++x) {
-    for (int y = -1; y <= n.y(); ++y) {
-      for (int z = -1; z <= n.z(); ++z) {
-        if (x == -1 || x == n.x() || y == -1 || y == n.y() || z == -1 || z == n.z()) {
-          map.Insert({x, y, z});
-        }
-      }
-    }
-  }
-  return map;
-}
+VoxelMap BoxMap() { return testing::ShoeboxWallMap(kRoom, kResolution); }
 
 // Signals from the closed-form image sources of order 0..2 (or none: silent).
 Observation Frame(int64_t frame, double time, const Eigen::Vector3d& array,
