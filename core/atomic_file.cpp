@@ -34,4 +34,12 @@ void WriteFileAtomically(const std::filesystem::path& path,
   }
 }
 
+void CreateOutputFolder(const std::filesystem::path& folder) {
+  std::error_code error;
+  std::filesystem::create_directories(folder, error);
+  if (error) {
+    throw Error(folder.string(), 0, "cannot create the output folder: " + error.message());
+  }
+}
+
 }  // namespace rassl

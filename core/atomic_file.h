@@ -15,4 +15,8 @@ namespace rassl {
 void WriteFileAtomically(const std::filesystem::path& path,
                          const std::function<void(std::ostream&)>& write);
 
+// Creates the folder (and its parents) that outputs go into; throws
+// rassl::Error naming it if that fails.
+void CreateOutputFolder(const std::filesystem::path& folder);
+
 }  // namespace rassl

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "core/atomic_file.h"
 #include "core/error.h"
 #include "tools/command.h"
 #include "tools/evaluation.h"
@@ -45,9 +46,7 @@ int RunEvaluate(const EvaluateOptions& options) {
 
   // Outputs.
   const std::filesystem::path out(options.out);
-  std::error_code error;
-  std::filesystem::create_directories(out, error);
-  if (error) throw Error(out.string(), 0, "cannot create the output folder: " + error.message());
+  CreateOutputFolder(out);
   WriteMetricsJson(result, out / "metrics.json");
   WriteMetricsCsv(result, out / "metrics.csv");
   WriteFramesCsv(result, out / "frames.csv");

@@ -63,9 +63,7 @@ int RunSimulate(const SimulateOptions& options) {
 
   // Write each output atomically.
   const std::filesystem::path out(options.out);
-  std::error_code error;
-  std::filesystem::create_directories(out, error);
-  if (error) throw Error(out.string(), 0, "cannot create the output folder: " + error.message());
+  CreateOutputFolder(out);
   WriteFileAtomically(out / "observations.jsonl", [&](std::ostream& stream) {
     for (const auto& frame : frames) WriteObservationLine(stream, frame.observation);
   });
