@@ -7,6 +7,7 @@ packages=(
   build-essential cmake ninja-build pkg-config
   libeigen3-dev libembree-dev libassimp-dev liboctomap-dev
   nlohmann-json3-dev libtomlplusplus-dev libcli11-dev libfmt-dev libtbb-dev
+  libsndfile1-dev libfftw3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
 )
 

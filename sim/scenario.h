@@ -50,8 +50,18 @@ struct SignalSchedule {
   std::vector<std::pair<double, double>> intervals;  // kIntervals: [begin, end) in s
 };
 
+// What a source emits when audio is rendered ([sources.sound]).
+struct SoundSpec {
+  enum class Kind { kClap, kTone, kFile };
+  Kind kind = Kind::kClap;
+  double duration = 0.01;       // s, a clap's or tone burst's length
+  double level = 1.0;           // relative amplitude of the emitted signal
+  std::filesystem::path file;   // kFile: a mono WAV at the audio sample rate, resolved
+};
+
 struct SourceSpec {
   std::string name;
+  SoundSpec sound;
   std::vector<Waypoint> trajectory;  // times increasing; held before the first and after the last
   SignalSchedule schedule;
   double frequency = 3150.0;  // representative frequency, Hz
@@ -90,6 +100,15 @@ struct MapModelSpec {
   std::vector<std::string> overrides;  // scenario keys that replaced the preset's value
 };
 
+// Audio rendering ([audio]); without the table no recording is rendered.
+struct AudioSpec {
+  double sample_rate = 16000.0;  // Hz
+  double snr_db = 20.0;          // sensor noise below the arriving sound's power
+  bool reverb_tail = true;       // a diffuse late tail after the rendered orders
+  // Microphone positions in the array frame, m; default: CubeArray's 0.2 m cube.
+  std::vector<Eigen::Vector3d> microphones;
+};
+
 // A named time span scored on its own by `rassl evaluate` (the paper splits
 // its moving-source run into the parts left and right of the robot).
 struct TimeWindow {
@@ -116,6 +135,7 @@ struct Scenario {
   MapModelSpec map;
   uint64_t seed = 1;
   std::vector<TimeWindow> windows;
+  std::optional<AudioSpec> audio;
 };
 
 // Reads and checks a scenario; throws rassl::Error naming the file, line and

@@ -1,0 +1,22 @@
+// Multichannel audio in memory: what a microphone array records and what
+// `rassl doa` reads. Samples are float, one vector per channel (planar), all
+// of one length, at one sample rate.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+namespace rassl {
+
+struct AudioBuffer {
+  double sample_rate = 0.0;                  // Hz, > 0
+  std::vector<std::vector<float>> channels;  // channels[c][n]; equal lengths
+
+  int ChannelCount() const { return static_cast<int>(channels.size()); }
+  int64_t FrameCount() const {
+    return channels.empty() ? 0 : static_cast<int64_t>(channels.front().size());
+  }
+  double Duration() const { return sample_rate > 0 ? FrameCount() / sample_rate : 0.0; }
+};
+
+}  // namespace rassl

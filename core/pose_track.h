@@ -1,0 +1,41 @@
+// The array's pose over time, for `rassl doa --poses`: a JSON-lines file in
+// which every line has a `time` (s) and an `array` pose (shared/spec's pose
+// object); other keys are ignored, so truth.jsonl and observations.jsonl are
+// pose tracks as they are.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "core/pose.h"
+
+namespace rassl {
+
+struct TimedPose {
+  double time = 0.0;  // s
+  Pose world_T_array;
+};
+
+class PoseTrack {
+ public:
+  // poses: at least one, times non-decreasing (checked; aborts otherwise).
+  explicit PoseTrack(std::vector<TimedPose> poses);
+
+  // The pose at `time`: linear in position and slerp in orientation between
+  // the two poses around it, held before the first and after the last.
+  Pose At(double time) const;
+
+  const std::vector<TimedPose>& poses() const { return poses_; }
+
+ private:
+  std::vector<TimedPose> poses_;
+};
+
+// Reads a pose track; throws rassl::Error "FILE:LINE: what" for a line that
+// is not JSON, lacks `time` or `array` or has them ill-typed, a non-finite
+// time or position, a zero or non-finite quaternion, a time before the
+// previous line's, or a file with no pose. Blank lines are skipped.
+PoseTrack ReadPoseTrack(const std::filesystem::path& path);
+
+}  // namespace rassl
