@@ -1,0 +1,196 @@
+// WAV reading and writing on libsndfile (see core/wav_io.h). Both directions
+// go through libsndfile's virtual I/O over a byte buffer in memory: reading
+// first takes the whole file into memory, so a truncated or corrupt file is
+// judged on exactly the bytes that were there; writing builds the file in
+// memory and hands it to WriteFileAtomically, so a failure leaves no half
+// file.
+#include "core/wav_io.h"
+
+#include <fmt/format.h>
+#include <sndfile.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <iterator>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/atomic_file.h"
+#include "core/check.h"
+#include "core/error.h"
+
+namespace rassl {
+namespace {
+
+// Limits of what a recording may be (shared/spec/bad-input.md: refuse the
+// implausible instead of allocating for it).
+constexpr int kMaxChannels = 64;
+constexpr double kMinSampleRate = 1000.0;
+constexpr double kMaxSampleRate = 768000.0;
+
+// A byte buffer seen by libsndfile as a seekable file.
+struct MemoryFile {
+  std::vector<char> bytes;
+  sf_count_t position = 0;
+};
+
+sf_count_t MemoryLength(void* user) {
+  return static_cast<sf_count_t>(static_cast<MemoryFile*>(user)->bytes.size());
+}
+
+sf_count_t MemorySeek(sf_count_t offset, int whence, void* user) {
+  auto* file = static_cast<MemoryFile*>(user);
+  sf_count_t base = 0;
+  if (whence == SEEK_CUR) base = file->position;
+  if (whence == SEEK_END) base = static_cast<sf_count_t>(file->bytes.size());
+  const sf_count_t target = base + offset;
+  if (target < 0) return -1;
+  file->position = target;
+  return target;
+}
+
+sf_count_t MemoryRead(void* out, sf_count_t count, void* user) {
+  auto* file = static_cast<MemoryFile*>(user);
+  const sf_count_t size = static_cast<sf_count_t>(file->bytes.size());
+  const sf_count_t available = std::max<sf_count_t>(0, size - file->position);
+  const sf_count_t n = std::min(count, available);
+  if (n > 0) std::memcpy(out, file->bytes.data() + file->position, static_cast<size_t>(n));
+  file->position += n;
+  return n;
+}
+
+sf_count_t MemoryWrite(const void* in, sf_count_t count, void* user) {
+  auto* file = static_cast<MemoryFile*>(user);
+  const size_t end = static_cast<size_t>(file->position + count);
+  if (end > file->bytes.size()) file->bytes.resize(end);
+  std::memcpy(file->bytes.data() + file->position, in, static_cast<size_t>(count));
+  file->position += count;
+  return count;
+}
+
+sf_count_t MemoryTell(void* user) { return static_cast<MemoryFile*>(user)->position; }
+
+SF_VIRTUAL_IO MemoryIo() {
+  return SF_VIRTUAL_IO{MemoryLength, MemorySeek, MemoryRead, MemoryWrite, MemoryTell};
+}
+
+struct SndfileCloser {
+  void operator()(SNDFILE* file) const { sf_close(file); }
+};
+using SndfileHandle = std::unique_ptr<SNDFILE, SndfileCloser>;
+
+}  // namespace
+
+AudioBuffer ReadWav(const std::filesystem::path& path) {
+  const std::string name = path.string();
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(name, 0, "cannot open the WAV file");
+  MemoryFile file;
+  file.bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  if (file.bytes.empty()) throw Error(name, 0, "the WAV file is empty");
+
+  // Open: libsndfile recognises the container and encoding itself; only WAV
+  // (RIFF, RF64 or WAVEX) is accepted, whatever else it could read.
+  SF_VIRTUAL_IO io = MemoryIo();
+  SF_INFO info{};
+  SndfileHandle handle(sf_open_virtual(&io, SFM_READ, &info, &file));
+  if (!handle) {
+    throw Error(name, 0, fmt::format("not a WAV file libsndfile can read ({})",
+                                     sf_strerror(nullptr)));
+  }
+  const int container = info.format & SF_FORMAT_TYPEMASK;
+  if (container != SF_FORMAT_WAV && container != SF_FORMAT_WAVEX && container != SF_FORMAT_RF64) {
+    throw Error(name, 0, "not a WAV file (another audio container)");
+  }
+  if (info.channels < 1 || info.channels > kMaxChannels) {
+    throw Error(name, 0, fmt::format("{} channels (1 .. {} allowed)", info.channels,
+                                     kMaxChannels));
+  }
+  if (info.samplerate < kMinSampleRate || info.samplerate > kMaxSampleRate) {
+    throw Error(name, 0, fmt::format("sample rate {} Hz is implausible ({:g} .. {:g} Hz)",
+                                     info.samplerate, kMinSampleRate, kMaxSampleRate));
+  }
+  if (info.frames <= 0) throw Error(name, 0, "the WAV file has no samples");
+
+  // Read interleaved, in blocks: the header's frame count is not trusted for
+  // the allocation (a corrupt header may claim terabytes).
+  const int channels = info.channels;
+  std::vector<float> interleaved;
+  std::vector<float> block(static_cast<size_t>(channels) * 4096);
+  for (;;) {
+    const sf_count_t got = sf_readf_float(handle.get(), block.data(), 4096);
+    if (got <= 0) break;
+    interleaved.insert(interleaved.end(), block.begin(),
+                       block.begin() + static_cast<std::ptrdiff_t>(got * channels));
+  }
+  if (sf_error(handle.get()) != SF_ERR_NO_ERROR) {
+    throw Error(name, 0, fmt::format("corrupt WAV data ({})", sf_strerror(handle.get())));
+  }
+  const int64_t frames = static_cast<int64_t>(interleaved.size()) / channels;
+  if (frames == 0) throw Error(name, 0, "the WAV file has no samples (truncated?)");
+  if (frames < info.frames) {
+    throw Error(name, 0, fmt::format("truncated: the header promises {} frames, the file holds {}",
+                                     static_cast<int64_t>(info.frames), frames));
+  }
+
+  // De-interleave, refusing NaN and infinity (float WAV can hold them).
+  AudioBuffer audio;
+  audio.sample_rate = info.samplerate;
+  audio.channels.assign(channels, std::vector<float>(static_cast<size_t>(frames)));
+  for (int64_t n = 0; n < frames; ++n) {
+    for (int c = 0; c < channels; ++c) {
+      const float x = interleaved[static_cast<size_t>(n * channels + c)];
+      if (!std::isfinite(x)) {
+        throw Error(name, 0, fmt::format("sample {} of channel {} is not finite", n, c));
+      }
+      audio.channels[c][static_cast<size_t>(n)] = x;
+    }
+  }
+  return audio;
+}
+
+void WriteWav(const AudioBuffer& audio, const std::filesystem::path& path) {
+  // Check the buffer: a broken one is a bug of the caller.
+  const int channels = audio.ChannelCount();
+  const int64_t frames = audio.FrameCount();
+  RASSL_CHECK_MSG(channels >= 1 && channels <= kMaxChannels, "channels = " << channels);
+  RASSL_CHECK_MSG(std::isfinite(audio.sample_rate) && audio.sample_rate >= kMinSampleRate &&
+                      audio.sample_rate <= kMaxSampleRate &&
+                      audio.sample_rate == std::round(audio.sample_rate),
+                  "sample rate " << audio.sample_rate);
+  std::vector<float> interleaved(static_cast<size_t>(frames * channels));
+  for (int c = 0; c < channels; ++c) {
+    RASSL_CHECK_MSG(audio.FrameCount() == static_cast<int64_t>(audio.channels[c].size()),
+                    "channel " << c << " has " << audio.channels[c].size() << " samples, not "
+                               << frames);
+    for (int64_t n = 0; n < frames; ++n) {
+      const float x = audio.channels[c][static_cast<size_t>(n)];
+      RASSL_CHECK_MSG(std::isfinite(x), "sample " << n << " of channel " << c << " is " << x);
+      interleaved[static_cast<size_t>(n * channels + c)] = x;
+    }
+  }
+
+  // Encode 32-bit float WAV into memory (WAVEX for more than two channels,
+  // as the format expects a channel mask there).
+  MemoryFile file;
+  SF_VIRTUAL_IO io = MemoryIo();
+  SF_INFO info{};
+  info.samplerate = static_cast<int>(audio.sample_rate);
+  info.channels = channels;
+  info.format = (channels > 2 ? SF_FORMAT_WAVEX : SF_FORMAT_WAV) | SF_FORMAT_FLOAT;
+  {
+    SndfileHandle handle(sf_open_virtual(&io, SFM_WRITE, &info, &file));
+    RASSL_CHECK_MSG(handle != nullptr, "libsndfile cannot encode: " << sf_strerror(nullptr));
+    const sf_count_t written = sf_writef_float(handle.get(), interleaved.data(), frames);
+    RASSL_CHECK_MSG(written == frames, "libsndfile wrote " << written << " of " << frames);
+  }  // sf_close finalises the header sizes
+
+  WriteFileAtomically(path, [&](std::ostream& out) {
+    out.write(file.bytes.data(), static_cast<std::streamsize>(file.bytes.size()));
+  });
+}
+
+}  // namespace rassl
