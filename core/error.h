@@ -27,10 +27,13 @@ class Error : public std::runtime_error {
 
  private:
   static std::string FormatPlace(const std::string& file, long line, long column) {
+    // Appended piece by piece: GCC 12 warns (-Wrestrict, falsely) on the
+    // inlined temporaries of `place + ":" + ...`.
     std::string place = file;
-    if (line > 0) place += ":" + std::to_string(line);
-    if (line > 0 && column > 0) place += ":" + std::to_string(column);
-    return place.empty() ? place : place + ": ";
+    if (line > 0) place.append(":").append(std::to_string(line));
+    if (line > 0 && column > 0) place.append(":").append(std::to_string(column));
+    if (!place.empty()) place.append(": ");
+    return place;
   }
 
   std::string file_;
