@@ -1,12 +1,11 @@
 // Microphone-array geometry (see core/microphone_array.h).
 //
-// The default array is a 0.2 m cube of eight microphones. The paper's robot
+// The default array is a 0.3 m cube of eight microphones. The paper's robot
 // carries a cube-shaped eight-microphone array with the embedded auditory
-// system of Briere et al. (2008) running ManyEars, but gives no size. 0.2 m
-// fits on a Turtlebot and gives a longest baseline of 0.35 m, 16 samples of
-// delay at 16 kHz: enough resolution for about one-degree directions from
-// SRP-PHAT, while the microphones stay close enough to share one view of the
-// room.
+// system of Briere et al. (2008) running ManyEars, but gives no size; the
+// direction-level `paper` front-end model (sim/presets.cpp) assumes the same
+// 0.3 m cube for its merge angle, and the audio chain must hear through the
+// same array. Its longest baseline, 0.52 m, is 24 samples of delay at 16 kHz.
 #include "core/microphone_array.h"
 
 #include <algorithm>
