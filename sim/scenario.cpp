@@ -35,6 +35,16 @@ constexpr double kMinPeriod = 0.01;       // s
 constexpr double kMaxFrameRate = 1000.0;  // frames/s
 constexpr double kMaxDuration = 86400.0;  // s
 constexpr double kMaxFrames = 1e7;        // duration x frame_rate
+// Audio: telephone band to studio rates; an SNR beyond 200 dB is below
+// float resolution anyway; an array file's limits for the microphones.
+constexpr double kMinSampleRate = 8000.0;    // Hz
+constexpr double kMaxSampleRate = 192000.0;  // Hz
+constexpr double kMaxSnrDb = 200.0;
+constexpr double kMaxSoundLevel = 1e6;
+constexpr size_t kMinMicrophones = 2;
+constexpr size_t kMaxMicrophones = 64;
+constexpr double kMinMicrophoneSpacing = 1e-3;  // m
+constexpr double kMaxAperture = 10.0;           // m
 
 // The file name used in every error of one parse.
 struct Context {
@@ -425,10 +435,67 @@ SignalSchedule ReadSchedule(const Context& ctx, const toml::node& node, const st
   return schedule;
 }
 
+// [sources.sound]: kind (clap, tone, file), duration, level, file. A burst
+// lasts at most one frame (one burst starts at every frame); a file plays
+// continuously and has no duration.
+SoundSpec ReadSound(const Context& ctx, const toml::node& node, const std::string& path,
+                    const std::filesystem::path& scenario_file, double frame_period,
+                    bool check_files) {
+  KeyReader r(ctx, ToTable(ctx, node, path), path, {"kind", "duration", "level", "file"});
+  SoundSpec sound;
+  if (const toml::node* n = r.Get("kind")) {
+    const std::string kind = ToText(ctx, *n, r.Path("kind"));
+    if (kind == "clap") {
+      sound.kind = SoundSpec::Kind::kClap;
+    } else if (kind == "tone") {
+      sound.kind = SoundSpec::Kind::kTone;
+      sound.duration = 0.05;
+    } else if (kind == "file") {
+      sound.kind = SoundSpec::Kind::kFile;
+      sound.duration = 0.0;
+    } else {
+      Fail(ctx, *n, r.Path("kind"), "expected \"clap\", \"tone\" or \"file\"");
+    }
+  }
+  const bool is_file = sound.kind == SoundSpec::Kind::kFile;
+  // A burst's length: > 0 and within one frame.
+  if (const toml::node* n = r.Get("duration")) {
+    if (is_file) Fail(ctx, *n, r.Path("duration"), "a file source has no duration (it plays on)");
+    sound.duration = ToDouble(ctx, *n, r.Path("duration"));
+    CheckPositive(ctx, *n, r.Path("duration"), sound.duration);
+    if (!(sound.duration <= frame_period * (1.0 + 1e-12))) {
+      std::ostringstream what;
+      what << "must be <= the frame period 1 / frame_rate = " << frame_period << " s";
+      Fail(ctx, *n, r.Path("duration"), what.str());
+    }
+  } else if (!is_file && sound.duration > frame_period) {
+    sound.duration = frame_period;
+  }
+  ReadDouble(r, "level", sound.level, InRange(0.0, kMaxSoundLevel));
+  if (const toml::node* n = r.Get("level")) CheckPositive(ctx, *n, r.Path("level"), sound.level);
+  // The WAV file, relative to the scenario's folder.
+  const toml::node* file = r.Get("file");
+  if (file != nullptr && !is_file) {
+    Fail(ctx, *file, r.Path("file"), "only a sound of kind = \"file\" names a file");
+  }
+  if (is_file) {
+    const toml::node& f = r.Require("file", "the WAV file of kind = \"file\"");
+    const std::string text = ToText(ctx, f, r.Path("file"));
+    if (text.empty()) Fail(ctx, f, r.Path("file"), "must name a WAV file");
+    sound.file = std::filesystem::path(text);
+    if (sound.file.is_relative()) sound.file = scenario_file.parent_path() / sound.file;
+    if (check_files && !std::filesystem::is_regular_file(sound.file)) {
+      Fail(ctx, f, r.Path("file"), "no such file: " + sound.file.string());
+    }
+  }
+  return sound;
+}
+
 SourceSpec ReadSource(const Context& ctx, const toml::node& node, const std::string& path,
-                      size_t index, double duration) {
+                      size_t index, double duration, double frame_period,
+                      const std::filesystem::path& scenario_file, bool check_files) {
   KeyReader r(ctx, ToTable(ctx, node, path), path,
-              {"name", "frequency", "power", "position", "trajectory", "schedule"});
+              {"name", "frequency", "power", "position", "trajectory", "schedule", "sound"});
   SourceSpec source;
   source.name = "source" + std::to_string(index);
   if (const toml::node* n = r.Get("name")) source.name = ToText(ctx, *n, r.Path("name"));
@@ -449,7 +516,47 @@ SourceSpec ReadSource(const Context& ctx, const toml::node& node, const std::str
   if (const toml::node* s = r.Get("schedule")) {
     source.schedule = ReadSchedule(ctx, *s, r.Path("schedule"));
   }
+  if (const toml::node* s = r.Get("sound")) {
+    source.sound = ReadSound(ctx, *s, r.Path("sound"), scenario_file, frame_period, check_files);
+  } else {
+    source.sound.duration = std::min(source.sound.duration, frame_period);
+  }
   return source;
+}
+
+// [audio]: sample_rate, snr_db, reverb_tail, microphones (array frame).
+AudioSpec ReadAudio(const Context& ctx, const toml::node& node) {
+  KeyReader r(ctx, ToTable(ctx, node, "audio"), "audio",
+              {"sample_rate", "snr_db", "reverb_tail", "microphones"});
+  AudioSpec audio;
+  ReadDouble(r, "sample_rate", audio.sample_rate, InRange(kMinSampleRate, kMaxSampleRate));
+  ReadDouble(r, "snr_db", audio.snr_db, InRange(-kMaxSnrDb, kMaxSnrDb));
+  if (const toml::node* n = r.Get("reverb_tail")) {
+    audio.reverb_tail = ToBool(ctx, *n, r.Path("reverb_tail"));
+  }
+  const toml::node* mics = r.Get("microphones");
+  if (mics == nullptr) return audio;
+  // Between 2 and 64 microphones, 1 mm apart at least, within 10 m.
+  const toml::array& a = ToArray(ctx, *mics, "audio.microphones");
+  if (a.size() < kMinMicrophones || a.size() > kMaxMicrophones) {
+    Fail(ctx, *mics, "audio.microphones",
+         "needs 2 to 64 microphones, got " + std::to_string(a.size()));
+  }
+  for (size_t i = 0; i < a.size(); ++i) {
+    const std::string path = Index("audio.microphones", i);
+    const Eigen::Vector3d p = ToVector3(ctx, a[i], path);
+    for (size_t j = 0; j < audio.microphones.size(); ++j) {
+      const double distance = (p - audio.microphones[j]).norm();
+      if (distance < kMinMicrophoneSpacing) {
+        Fail(ctx, a[i], path, "closer than 1 mm to microphone " + std::to_string(j));
+      }
+      if (distance > kMaxAperture) {
+        Fail(ctx, a[i], path, "more than 10 m from microphone " + std::to_string(j));
+      }
+    }
+    audio.microphones.push_back(p);
+  }
+  return audio;
 }
 
 std::vector<PoseWaypoint> ReadArray(const Context& ctx, const toml::node& node, double duration) {
@@ -573,7 +680,7 @@ Scenario ReadScenario(const Context& ctx, const toml::table& root,
                       const std::filesystem::path& file, bool check_files) {
   KeyReader r(ctx, root, "",
               {"name", "mesh", "duration", "frame_rate", "max_order", "seed", "materials", "air",
-               "sources", "array", "front_end", "map", "windows"});
+               "sources", "array", "front_end", "map", "windows", "audio"});
   Scenario scenario;
   scenario.file = file;
   scenario.name = file.stem().string();
@@ -625,7 +732,8 @@ Scenario ReadScenario(const Context& ctx, const toml::table& root,
   if (list.empty()) FailAt(ctx, sources.source(), "sources: needs at least one source");
   std::set<std::string> names;
   for (size_t i = 0; i < list.size(); ++i) {
-    scenario.sources.push_back(ReadSource(ctx, list[i], Index("sources", i), i, scenario.duration));
+    scenario.sources.push_back(ReadSource(ctx, list[i], Index("sources", i), i, scenario.duration,
+                                          1.0 / scenario.frame_rate, file, check_files));
     if (!names.insert(scenario.sources.back().name).second) {
       FailAt(ctx, list[i].source(),
              Index("sources", i) + ".name: duplicate source name (\"" +
@@ -639,6 +747,7 @@ Scenario ReadScenario(const Context& ctx, const toml::table& root,
   if (const toml::node* n = r.Get("windows")) {
     scenario.windows = ReadWindows(ctx, *n, scenario.duration);
   }
+  if (const toml::node* n = r.Get("audio")) scenario.audio = ReadAudio(ctx, *n);
   return scenario;
 }
 

@@ -27,6 +27,17 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         RASSL_CHECK(source.trajectory[i].time > source.trajectory[i - 1].time);
       }
       for (const auto& w : source.trajectory) RASSL_CHECK(w.position.allFinite());
+      RASSL_CHECK(std::isfinite(source.sound.level) && source.sound.level > 0.0);
+      if (source.sound.kind != rassl::sim::SoundSpec::Kind::kFile) {
+        RASSL_CHECK(source.sound.duration > 0.0);
+        RASSL_CHECK(source.sound.duration <= (1.0 + 1e-9) / s.frame_rate);
+      }
+    }
+    if (s.audio) {
+      RASSL_CHECK(s.audio->sample_rate >= 8000.0 && s.audio->sample_rate <= 192000.0);
+      RASSL_CHECK(std::isfinite(s.audio->snr_db));
+      RASSL_CHECK(s.audio->microphones.empty() || s.audio->microphones.size() >= 2);
+      for (const auto& p : s.audio->microphones) RASSL_CHECK(p.allFinite());
     }
     for (const auto& w : s.array) {
       RASSL_CHECK(w.pose.position.allFinite());

@@ -338,5 +338,101 @@ TEST(ScenarioBadInput, MissingMeshFileIsRefusedAtTheMeshLine) {
   EXPECT_THROW(LoadScenario(dir / "nowhere.toml"), Error);
 }
 
+// ---- [audio] and [sources.sound].
+
+TEST(ScenarioAudio, AbsentAudioAndDefaultsAreApplied) {
+  const Scenario none = ParseScenario(kMinimal, kFile, false);
+  EXPECT_FALSE(none.audio.has_value());
+  EXPECT_EQ(none.sources[0].sound.kind, SoundSpec::Kind::kClap);
+  EXPECT_EQ(none.sources[0].sound.duration, 0.01);
+  EXPECT_EQ(none.sources[0].sound.level, 1.0);
+  const Scenario s = ParseScenario(std::string(kMinimal) + "[audio]\n", kFile, false);
+  ASSERT_TRUE(s.audio.has_value());
+  EXPECT_EQ(s.audio->sample_rate, 16000.0);
+  EXPECT_EQ(s.audio->snr_db, 20.0);
+  EXPECT_TRUE(s.audio->reverb_tail);
+  EXPECT_TRUE(s.audio->microphones.empty());
+  const Scenario tone =
+      ParseScenario(std::string(kMinimal) + "[sources.sound]\nkind = \"tone\"\n", kFile, false);
+  EXPECT_EQ(tone.sources[0].sound.kind, SoundSpec::Kind::kTone);
+  EXPECT_EQ(tone.sources[0].sound.duration, 0.05);
+}
+
+TEST(ScenarioAudio, EveryKeyIsRead) {
+  const Scenario s =
+      ParseScenario(std::string(kMinimal) +
+                        "[sources.sound]\nkind = \"file\"\nlevel = 0.5\nfile = \"sounds/a.wav\"\n"
+                        "[audio]\nsample_rate = 48000\nsnr_db = 35.5\nreverb_tail = false\n"
+                        "microphones = [[0.0, 0.0, 0.0], [0.1, 0.0, 0.0], [0.0, 0.1, 0.0]]\n",
+                    kFile, false);
+  EXPECT_EQ(s.sources[0].sound.kind, SoundSpec::Kind::kFile);
+  EXPECT_EQ(s.sources[0].sound.level, 0.5);
+  EXPECT_EQ(s.sources[0].sound.file, std::filesystem::path("scenes/test/sounds/a.wav"));
+  ASSERT_TRUE(s.audio.has_value());
+  EXPECT_EQ(s.audio->sample_rate, 48000.0);
+  EXPECT_EQ(s.audio->snr_db, 35.5);
+  EXPECT_FALSE(s.audio->reverb_tail);
+  ASSERT_EQ(s.audio->microphones.size(), 3u);
+  EXPECT_EQ(s.audio->microphones[1], Eigen::Vector3d(0.1, 0.0, 0.0));
+  const Scenario clap = ParseScenario(
+      std::string(kMinimal) + "[sources.sound]\nkind = \"clap\"\nduration = 0.02\n", kFile, false);
+  EXPECT_EQ(clap.sources[0].sound.duration, 0.02);
+}
+
+TEST(ScenarioBadInput, BadAudioTablesAreRefused) {
+  const std::string audio = std::string(kMinimal) + "[audio]\n";  // [audio] at line 9
+  ExpectRefused(audio + "rate = 16000\n", 10, {"audio.rate", "unknown key"});
+  ExpectRefused(audio + "sample_rate = 4000\n", 10, {"audio.sample_rate", "[8000, 192000]"});
+  ExpectRefused(audio + "sample_rate = 200000\n", 10, {"audio.sample_rate"});
+  ExpectRefused(audio + "sample_rate = \"16k\"\n", 10, {"audio.sample_rate", "expected a number"});
+  ExpectRefused(audio + "snr_db = nan\n", 10, {"audio.snr_db", "finite"});
+  ExpectRefused(audio + "snr_db = 500.0\n", 10, {"audio.snr_db"});
+  ExpectRefused(audio + "reverb_tail = 1\n", 10, {"audio.reverb_tail", "true or false"});
+  ExpectRefused(audio + "microphones = [[0.0, 0.0, 0.0]]\n", 10, {"audio.microphones", "2 to 64"});
+  ExpectRefused(audio + "microphones = [[0.0, 0.0, 0.0], [0.0, 0.0]]\n", 10,
+                {"audio.microphones[1]", "3 elements"});
+  ExpectRefused(audio + "microphones = [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0005]]\n", 10,
+                {"audio.microphones[1]", "1 mm"});
+  ExpectRefused(audio + "microphones = [[0.0, 0.0, 0.0], [11.0, 0.0, 0.0]]\n", 10,
+                {"audio.microphones[1]", "10 m"});
+  ExpectRefused(audio + "microphones = [[0.0, 0.0, 0.0], [0.1, 0.0, inf]]\n", 10,
+                {"audio.microphones[1][2]", "finite"});
+  ExpectRefused("audio = 3\n" + std::string(kMinimal), 1, {"audio", "expected a table"});
+}
+
+TEST(ScenarioBadInput, BadSoundTablesAreRefused) {
+  const std::string sound = std::string(kMinimal) + "[sources.sound]\n";  // line 9
+  ExpectRefused(sound + "kind = \"whistle\"\n", 10, {"sources[0].sound.kind", "clap"});
+  ExpectRefused(sound + "kind = 1\n", 10, {"sources[0].sound.kind", "expected a string"});
+  ExpectRefused(sound + "loudness = 1.0\n", 10, {"sources[0].sound.loudness", "unknown key"});
+  ExpectRefused(sound + "duration = 0.0\n", 10, {"sources[0].sound.duration", "> 0"});
+  // The default frame rate is 10 frames/s: a burst lasts at most 0.1 s.
+  ExpectRefused(sound + "duration = 0.2\n", 10, {"sources[0].sound.duration", "frame period"});
+  ExpectRefused(sound + "level = 0.0\n", 10, {"sources[0].sound.level", "> 0"});
+  ExpectRefused(sound + "level = -1.0\n", 10, {"sources[0].sound.level"});
+  ExpectRefused(sound + "file = \"a.wav\"\n", 10, {"sources[0].sound.file", "kind = \"file\""});
+  ExpectRefused(sound + "kind = \"file\"\n", 9, {"sources[0].sound.file", "missing required key"});
+  ExpectRefused(sound + "kind = \"file\"\nfile = \"\"\n", 11, {"sources[0].sound.file"});
+  ExpectRefused(sound + "kind = \"file\"\nfile = \"a.wav\"\nduration = 0.01\n", 12,
+                {"sources[0].sound.duration", "file source"});
+}
+
+TEST(ScenarioBadInput, MissingSoundFileIsRefused) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
+                                    ("rassl_scenario_sound_test_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string text =
+      std::string(kMinimal) + "[sources.sound]\nkind = \"file\"\nfile = \"missing.wav\"\n";
+  std::ofstream(dir / "room.obj") << "v 0 0 0\n";
+  try {
+    ParseScenario(text, dir / "s.toml", /*check_files=*/true);
+    ADD_FAILURE() << "accepted a sound file that does not exist";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.line(), 11) << e.what();
+    EXPECT_THAT(std::string(e.what()), HasSubstr("sources[0].sound.file: no such file"));
+  }
+  std::filesystem::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace rassl::sim
