@@ -5,6 +5,7 @@
 // room's reverberation time; and sensor noise at the scenario's SNR.
 #pragma once
 
+#include <array>
 #include <cstdint>
 
 #include "core/audio.h"
@@ -15,21 +16,29 @@
 namespace rassl::sim {
 
 struct AudioSummary {
-  int64_t samples = 0;               // per channel
-  int64_t paths = 0;                 // specular paths rendered over all microphones and frames
-  double reverberation_time = 0.0;   // s, T60 of the late tail (0 if off)
-  double noise_std = 0.0;            // of the sensor noise, in the recording's units
-  double seconds = 0.0;              // wall time
+  int64_t samples = 0;              // per channel
+  int64_t paths = 0;                // specular paths rendered over all microphones and frames
+  double reverberation_time = 0.0;  // s, T60 of the late tail at 1 kHz (0 if off)
+  std::array<double, 7> reverberation_times{};  // s, per octave band (zeros if off)
+  double tail_start = 0.0;    // s after emission where the late tail begins (0 if off)
+  double signal_power = 0.0;  // of the noise-free sound where it arrives, before `gain`
+  double noise_std = 0.0;     // of the sensor noise, in the recording's units
+  double gain = 1.0;          // the one factor that puts the peak at -6 dBFS (0.5)
+  double seconds = 0.0;       // wall time
 };
 
 struct AudioRecording {
-  AudioBuffer audio;        // one channel per microphone
-  MicrophoneArray array;    // the microphones, at audio.sample_rate
+  AudioBuffer audio;      // one channel per microphone
+  MicrophoneArray array;  // the microphones, at audio.sample_rate
   AudioSummary summary;
 };
 
 // Renders the scenario's audio (scenario.audio must be set) on the room of
-// `solver`; deterministic in `seed`.
+// `solver`; deterministic in `seed`. The microphones must be in the air at
+// every frame (Simulator::RenderAudio checks). Throws rassl::Error naming
+// the scenario file for a sound the rendering cannot use: a WAV file that
+// is unreadable, not mono or at another sample rate, a tone at or above
+// half the sample rate, a mesh surface without absorption.
 AudioRecording RenderAudio(const Scenario& scenario, const ImageSourceSolver& solver,
                            uint64_t seed);
 

@@ -17,6 +17,7 @@
 
 #include "core/check.h"
 #include "core/error.h"
+#include "core/microphone_array.h"
 #include "sim/front_end_model.h"
 #include "sim/image_sources.h"
 #include "sim/map_model.h"
@@ -200,6 +201,38 @@ std::vector<SimulatedFrame> Simulator::Run(uint64_t seed, SimulationSummary* sum
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   }
   return frames;
+}
+
+AudioRecording Simulator::RenderAudio(uint64_t seed) const {
+  if (!impl_->scenario.audio) {
+    throw Error(impl_->scenario.file.string(), 0, "audio: no [audio] table to render audio from");
+  }
+  return RenderAudio(seed, *impl_->scenario.audio);
+}
+
+AudioRecording Simulator::RenderAudio(uint64_t seed, const AudioSpec& audio) const {
+  // Every microphone, like the array centre, strictly in the air at every frame.
+  const Scenario& scenario = impl_->scenario;
+  const std::vector<Eigen::Vector3d> microphones =
+      audio.microphones.empty() ? CubeArray(0.2, audio.sample_rate).positions_array
+                                : audio.microphones;
+  for (int64_t i = 0; i < impl_->frame_count; ++i) {
+    const double t = FrameTime(i);
+    const Pose world_T_array = PoseAt(scenario.array, t);
+    for (size_t m = 0; m < microphones.size(); ++m) {
+      const Eigen::Vector3d p = world_T_array.PointToWorld(microphones[m]);
+      if (!IsInAir(impl_->mesh, p, kSurfaceClearance)) {
+        throw Error(scenario.file.string(), 0,
+                    fmt::format("audio: microphone {} at t = {:g} s is at ({:g}, {:g}, {:g}), not "
+                                "strictly inside the room's air (outside it, inside an occluder, "
+                                "or within {:g} m of a surface)",
+                                m, t, p.x(), p.y(), p.z(), kSurfaceClearance));
+      }
+    }
+  }
+  Scenario with_audio = scenario;
+  with_audio.audio = audio;
+  return sim::RenderAudio(with_audio, *impl_->solver, seed);
 }
 
 VoxelMap Simulator::RenderMap(uint64_t seed) const {

@@ -6,6 +6,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -159,6 +160,40 @@ TEST(Simulator, SameSeedGivesTheSameBitsAndAnotherSeedDiffers) {
   }
   EXPECT_TRUE(any_difference);
   EXPECT_EQ(simulator.RenderMap(5).occupied(), simulator.RenderMap(5).occupied());
+}
+
+TEST(SimulatorAudio, MicrophoneOutsideTheRoomIsRefused) {
+  // The array centre is in the air; a microphone 3 m to its west is not.
+  const Simulator simulator(Parse(ScenarioText(kSource, kArray)));
+  AudioSpec audio;
+  audio.microphones = {Eigen::Vector3d(0.1, 0.0, 0.0), Eigen::Vector3d(-3.0, 0.0, 0.0)};
+  try {
+    simulator.RenderAudio(1, audio);
+    FAIL() << "rendered a microphone outside the room";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("test.toml"));
+    EXPECT_THAT(e.what(), HasSubstr("microphone 1"));
+  }
+  // Without [audio] there is nothing to render.
+  EXPECT_THROW(simulator.RenderAudio(1), Error);
+}
+
+TEST(SimulatorAudio, ClassroomTinyRendersEightChannels) {
+  const Simulator simulator(
+      LoadScenario(std::string(RASSL_SOURCE_DIR) + "/scenes/classroom/tiny.toml"));
+  const AudioRecording recording = simulator.RenderAudio(3);
+  ASSERT_EQ(recording.audio.ChannelCount(), 8);
+  EXPECT_EQ(recording.audio.sample_rate, 16000.0);
+  EXPECT_EQ(recording.audio.FrameCount(), 12000);  // 0.75 s
+  EXPECT_EQ(recording.array.size(), 8);
+  EXPECT_GT(recording.summary.paths, 8 * 3);
+  EXPECT_GT(recording.summary.reverberation_time, 0.1);
+  EXPECT_LT(recording.summary.reverberation_time, 2.0);
+  float peak = 0.0f;
+  for (const auto& channel : recording.audio.channels) {
+    for (float v : channel) peak = std::max(peak, std::abs(v));
+  }
+  EXPECT_FLOAT_EQ(peak, 0.5f);
 }
 
 }  // namespace
