@@ -197,6 +197,42 @@ TEST(AudioRenderer, FirstOrderReflectionHasImageDelayAndAmplitude) {
   EXPECT_LT(Energy(Slice(x, d1 + span + 10, x.size())), 1e-6 * Energy(direct));
 }
 
+TEST(AudioRenderer, ReflectionSpectrumFollowsTheBandAbsorptions) {
+  // The floor absorbs 0.75 in the 4 and 8 kHz bands only: the reflection's
+  // response relative to the direct path's is 1 at 2 kHz, 0.5 from 4 kHz,
+  // linear in log2 f between (times L0 / L1).
+  const ImageSourceSolver solver = BoxSolver({10.0, 10.0, 6.0});
+  const Scenario scenario = Parse(Text(
+      "duration = 0.1\nframe_rate = 10.0\nmax_order = 1\n",
+      "position = [4.0, 5.0, 3.0]\n[sources.sound]\nduration = 0.002", "position = [6.0, 5.0, 3.0]",
+      kQuiet + "microphones = [[0.0, 0.0, 0.0], [0.0, 0.0, 0.05]]\n",
+      "default = 1.0\nfloor = [0.0, 0.0, 0.0, 0.0, 0.0, 0.75, 0.75]\n"));
+  const std::vector<double> x = Raw(RenderAudio(scenario, solver, 8))[0];
+  const double l0 = 2.0, l1 = std::sqrt(40.0);
+  const int64_t d0 = static_cast<int64_t>(l0 / kC * kFs), d1 = static_cast<int64_t>(l1 / kC * kFs);
+  const int size = 256;
+  const RealFft fft(size);
+  auto spectrum = [&](int64_t begin) {
+    std::vector<double> time(static_cast<size_t>(size), 0.0);
+    const std::vector<double> part = Slice(x, begin, begin + 145);
+    std::copy(part.begin(), part.end(), time.begin());
+    std::vector<std::complex<double>> out(static_cast<size_t>(fft.bins()));
+    fft.Forward(time, out);
+    return out;
+  };
+  const auto direct = spectrum(d0 - 45);
+  const auto reflected = spectrum(d1 - 45);
+  for (int bin = 36; bin <= 108; bin += 8) {  // 2.25 .. 6.75 kHz
+    const double f = kFs * bin / size;
+    const double u = std::clamp(std::log2(f / 2000.0), 0.0, 1.0);
+    const double expected = ((1.0 - u) * 1.0 + u * 0.5) * l0 / l1;
+    const double measured =
+        std::abs(reflected[static_cast<size_t>(bin)]) / std::abs(direct[static_cast<size_t>(bin)]);
+    // The 81-tap window smooths the band response over ~400 Hz: 3 %.
+    EXPECT_NEAR(measured, expected, 0.03 * expected) << f << " Hz";
+  }
+}
+
 TEST(AudioRenderer, TailDecaysAtTheRoomT60) {
   // One clap at t = 0 in the 6 x 5 x 3 m box, alpha 0.1 everywhere.
   const ImageSourceSolver solver = BoxSolver();
