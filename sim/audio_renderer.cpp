@@ -204,6 +204,12 @@ int64_t SampleAt(double t, double sample_rate) {
   return static_cast<int64_t>(std::ceil(t * sample_rate - 1e-9));
 }
 
+// A source's emitted segment in one frame and its response per microphone.
+struct SourceResponse {
+  std::vector<double> segment;
+  std::vector<std::vector<double>> irs;
+};
+
 // One frame's contribution: channels starting at sample `start`.
 struct FrameAudio {
   int64_t start = 0;
@@ -452,38 +458,44 @@ class Renderer {
     const int64_t n0 = FrameStart(k);
     const int64_t n1 = FrameStart(k + 1);
     frame.start = n0 - lead_;
+    if (n1 <= n0) return frame;
+    const std::vector<SourceResponse> responses = Responses(k, n0, n1, frame.paths);
+    if (!responses.empty()) Convolve(responses, static_cast<size_t>(n1 - n0), frame);
+    return frame;
+  }
+
+  // Every active source's segment and its response at each microphone
+  // (index lead_ = lag 0), at the positions of frame time t_k.
+  std::vector<SourceResponse> Responses(int64_t k, int64_t n0, int64_t n1, int64_t& paths) const {
     const double t_k = FrameTime(k);
     const Pose world_T_array = PoseAt(scenario_.array, t_k);
-    const size_t mics = microphones_.size();
-    if (n1 <= n0) return frame;
-
-    // Impulse responses per active source and microphone (index lead_ = lag 0).
-    struct SourceResponse {
-      size_t source;
-      std::vector<double> segment;
-      std::vector<std::vector<double>> irs;  // per microphone
-    };
     std::vector<SourceResponse> responses;
-    size_t longest = 0;
     for (size_t s = 0; s < scenario_.sources.size(); ++s) {
       const SourceSpec& source = scenario_.sources[s];
       if (!IsActive(source.schedule, t_k)) continue;
-      SourceResponse response{s, Emit(s, k, n0, n1), {}};
+      SourceResponse& response = responses.emplace_back();
+      response.segment = Emit(s, k, n0, n1);
       const Eigen::Vector3d p_source = PositionAt(source.trajectory, t_k);
-      for (size_t m = 0; m < mics; ++m) {
+      for (size_t m = 0; m < microphones_.size(); ++m) {
         const Eigen::Vector3d p_mic = world_T_array.PointToWorld(microphones_[m]);
-        const std::vector<SpecularPath> paths =
+        const std::vector<SpecularPath> found =
             solver_.FindPaths(p_source, p_mic, scenario_.max_order);
-        frame.paths += static_cast<int64_t>(paths.size());
-        response.irs.push_back(Response(s, m, paths, SourceScale(source)));
-        longest = std::max(longest, response.irs.back().size());
+        paths += static_cast<int64_t>(found.size());
+        response.irs.push_back(Response(s, m, found, SourceScale(source)));
       }
-      responses.push_back(std::move(response));
     }
-    if (responses.empty()) return frame;
+    return responses;
+  }
 
-    // Convolution by FFT, the sources summed per microphone.
-    const size_t segment_length = static_cast<size_t>(n1 - n0);
+  // The segments convolved with their responses by FFT, the sources summed
+  // per microphone, into frame.channels.
+  void Convolve(const std::vector<SourceResponse>& responses, size_t segment_length,
+                FrameAudio& frame) const {
+    size_t longest = 0;
+    for (const SourceResponse& response : responses) {
+      for (const std::vector<double>& ir : response.irs) longest = std::max(longest, ir.size());
+    }
+    const size_t mics = microphones_.size();
     const int size = NextPowerOfTwo(static_cast<int>(segment_length + longest));
     const RealFft fft(size);
     const size_t bins = static_cast<size_t>(fft.bins());
@@ -491,14 +503,15 @@ class Renderer {
                                                         std::vector<std::complex<double>>(bins));
     std::vector<double> time(static_cast<size_t>(size));
     std::vector<std::complex<double>> segment_spectrum(bins), ir_spectrum(bins);
-    for (const SourceResponse& response : responses) {
+    auto forward = [&](const std::vector<double>& x, std::vector<std::complex<double>>& out) {
       std::fill(time.begin(), time.end(), 0.0);
-      std::copy(response.segment.begin(), response.segment.end(), time.begin());
-      fft.Forward(time, segment_spectrum);
+      std::copy(x.begin(), x.end(), time.begin());
+      fft.Forward(time, out);
+    };
+    for (const SourceResponse& response : responses) {
+      forward(response.segment, segment_spectrum);
       for (size_t m = 0; m < mics; ++m) {
-        std::fill(time.begin(), time.end(), 0.0);
-        std::copy(response.irs[m].begin(), response.irs[m].end(), time.begin());
-        fft.Forward(time, ir_spectrum);
+        forward(response.irs[m], ir_spectrum);
         for (size_t i = 0; i < bins; ++i) sums[m][i] += segment_spectrum[i] * ir_spectrum[i];
       }
     }
@@ -507,7 +520,6 @@ class Renderer {
       fft.Inverse(sums[m], time);
       frame.channels.emplace_back(time.begin(), time.begin() + static_cast<int64_t>(length));
     }
-    return frame;
   }
 
   // A microphone's response to source s: every path's kernel, then the tail.
@@ -603,6 +615,7 @@ class Renderer {
     for (const std::vector<double>& channel : sound) {
       for (double v : channel) peak = std::max(peak, std::abs(v));
     }
+    RASSL_CHECK_MSG(std::isfinite(peak), "recording peak " << peak);
     summary.gain = peak > 0.0 ? kPeak / peak : 1.0;
     recording.audio.sample_rate = fs_;
     for (const std::vector<double>& channel : sound) {
@@ -648,6 +661,12 @@ class Renderer {
 AudioRecording RenderAudio(const Scenario& scenario, const ImageSourceSolver& solver,
                            uint64_t seed) {
   RASSL_CHECK_MSG(scenario.audio.has_value(), "scenario " << scenario.file << " has no [audio]");
+  const AudioSpec& audio = *scenario.audio;
+  RASSL_CHECK_MSG(audio.sample_rate >= 8000.0 && audio.sample_rate <= 192000.0,
+                  "sample rate " << audio.sample_rate);
+  RASSL_CHECK_MSG(std::isfinite(audio.snr_db), "snr_db " << audio.snr_db);
+  RASSL_CHECK_MSG(audio.microphones.empty() || audio.microphones.size() >= 2,
+                  audio.microphones.size() << " microphones");
   const auto start = std::chrono::steady_clock::now();
   Renderer renderer(scenario, solver, seed);
   AudioRecording recording = renderer.Render();
