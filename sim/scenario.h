@@ -54,9 +54,9 @@ struct SignalSchedule {
 struct SoundSpec {
   enum class Kind { kClap, kTone, kFile };
   Kind kind = Kind::kClap;
-  double duration = 0.01;       // s, a clap's or tone burst's length
-  double level = 1.0;           // relative amplitude of the emitted signal
-  std::filesystem::path file;   // kFile: a mono WAV at the audio sample rate, resolved
+  double duration = 0.01;      // s, a clap's or tone burst's length; 0 for a file
+  double level = 1.0;          // relative amplitude of the emitted signal
+  std::filesystem::path file;  // kFile: a mono WAV at the audio sample rate, resolved
 };
 
 struct SourceSpec {
