@@ -11,7 +11,8 @@
 // clapping": one burst per frame, as the front end sees one per frame); a
 // file source plays on while active, its sample index being the time since
 // the start of the current active span (looping). Frame k emits on the
-// sample grid n in [ceil(t_k fs), ceil(t_{k+1} fs)).
+// sample grid n in [ceil(t_k fs), ceil(t_{k+1} fs)); like the simulator, a
+// frame sounds or is silent as a whole (a file plays the whole frame).
 //   clap: white Gaussian noise band-limited (FFT mask) to 2 kHz ..
 //         min(8 kHz, 0.45 fs), unit RMS, under a 0.5 ms sin^2 attack and an
 //         exponential decay of 60 dB over `duration` (the paper's claps are

@@ -298,7 +298,7 @@ TEST(AudioRenderer, SensorNoiseMeetsTheSnr) {
   EXPECT_NEAR(snr, 10.0, kSnrTolerance);
   EXPECT_NEAR(noisy.summary.noise_std / noisy.summary.gain, std::sqrt(noise / noise_count),
               0.02 * std::sqrt(noise / noise_count));
-  RecordProperty("snr_db_measured", Format(snr));
+  RecordProperty("snr_error_db", Format(snr - 10.0));
 }
 
 TEST(AudioRenderer, SameSeedSameBitsDifferentSeedDifferentNoise) {
@@ -403,10 +403,13 @@ TEST_F(AudioFileTest, FileSourceIsRenderedWithGeometricDelays) {
   auto delay = [&](int m) {
     return (p_source - (p_array + recording.array.positions_array[m])).norm() / kC * kFs;
   };
+  double worst = 0.0;
   for (int m = 1; m < 8; ++m) {
-    EXPECT_NEAR(RelativeDelay(raw[0], raw[m], 500.0, 6000.0), delay(m) - delay(0), kDelayTolerance)
-        << "microphone " << m;
+    const double error = RelativeDelay(raw[0], raw[m], 500.0, 6000.0) - (delay(m) - delay(0));
+    EXPECT_NEAR(error, 0.0, kDelayTolerance) << "microphone " << m;
+    worst = std::max(worst, std::abs(error));
   }
+  RecordProperty("worst_delay_error_samples", Format(worst));
 }
 
 TEST_F(AudioFileTest, StereoOrWrongRateFilesAreRefused) {
