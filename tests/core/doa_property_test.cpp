@@ -1,0 +1,177 @@
+// Properties of the SRP-PHAT direction finder (core/doa.h) over seeded random
+// geometries, on recordings rendered in the test (tests/core/doa_signals.h).
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <iostream>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "core/doa.h"
+#include "tests/core/doa_signals.h"
+#include "tests/core/random_geometry.h"
+
+namespace rassl {
+namespace {
+
+using testing::AddNoise;
+using testing::AddSource;
+using testing::AngleDeg;
+using testing::FarFieldSource;
+using testing::RandomUnit;
+using testing::SilentRecording;
+using testing::WhiteNoise;
+
+constexpr double kRate = 16000.0;
+constexpr int64_t kLength = 3200;  // 0.2 s of sound: frames at 0 and 0.1 s hold it
+constexpr int64_t kTotal = 9600;   // 0.6 s: the rest is the noise the floor is taken from
+constexpr double kRms = 0.1;       // source amplitude at the microphones
+constexpr double kSnr20 = 0.01;    // noise power / signal power at 20 dB
+
+// The frames whose window lies inside the sound (its first `duration` s).
+std::vector<DoaFrame> InsideFrames(const std::vector<DoaFrame>& frames, const DoaOptions& o,
+                                   double duration) {
+  std::vector<DoaFrame> inside;
+  for (const DoaFrame& f : frames) {
+    if (f.time + o.window <= duration + 1e-9) inside.push_back(f);
+  }
+  return inside;
+}
+
+// The smallest angle from `truth` to a reported direction, degrees.
+double NearestDeg(const DoaFrame& frame, const Eigen::Vector3d& truth) {
+  double best = 180.0;
+  for (const Signal& s : frame.signals) best = std::min(best, AngleDeg(s.direction_array, truth));
+  return best;
+}
+
+// A direction at `angle_deg` from d, about a random perpendicular axis.
+Eigen::Vector3d Rotated(const Eigen::Vector3d& d, double angle_deg, std::mt19937_64& rng) {
+  const Eigen::Vector3d axis = d.cross(RandomUnit(rng)).normalized();
+  return Eigen::AngleAxisd(angle_deg * M_PI / 180.0, axis) * d;
+}
+
+TEST(DirectionFinder, OneSourceAtSnr20IsWithinTwoDegreesOnAverage) {
+  // 50 random directions, white noise bursts; the first direction of each frame.
+  constexpr double kMeanToleranceDeg = 2.0;  // the accuracy target
+  constexpr double kMaxToleranceDeg = 5.0;   // no frame may pick a side lobe
+  const MicrophoneArray array = CubeArray(0.2, kRate);
+  const DoaOptions options;
+  const DirectionFinder finder(array, options);
+  std::mt19937_64 rng(1);
+  double sum = 0.0, worst = 0.0;
+  int count = 0;
+  for (int trial = 0; trial < 50; ++trial) {
+    const Eigen::Vector3d d = RandomUnit(rng);
+    AudioBuffer recording = SilentRecording(array, kTotal);
+    AddSource(array, {d, WhiteNoise(kLength, kRms, rng)}, &recording);
+    AddNoise(kSnr20 * kRms * kRms, rng, &recording);
+    for (const DoaFrame& f : InsideFrames(finder.Run(recording), options, 0.2)) {
+      ASSERT_FALSE(f.signals.empty()) << "trial " << trial << " frame " << f.frame;
+      const double error = AngleDeg(f.signals.front().direction_array, d);
+      EXPECT_LE(error, kMaxToleranceDeg) << "trial " << trial << " d " << d.transpose();
+      sum += error;
+      worst = std::max(worst, error);
+      ++count;
+    }
+  }
+  const double mean = sum / count;
+  std::cout << "[ measured ] one source, SNR 20 dB, " << count << " frames: mean error " << mean
+            << " deg, max " << worst << " deg\n";
+  ::testing::Test::RecordProperty("mean_error_deg", std::to_string(mean));
+  ::testing::Test::RecordProperty("max_error_deg", std::to_string(worst));
+  EXPECT_LE(mean, kMeanToleranceDeg);
+}
+
+TEST(DirectionFinder, NoiseFreeSourceIsWellUnderOneDegree) {
+  // Without noise only the interpolation and the search limit the accuracy.
+  constexpr double kToleranceDeg = 0.25;
+  const MicrophoneArray array = CubeArray(0.2, kRate);
+  const DoaOptions options;
+  const DirectionFinder finder(array, options);
+  std::mt19937_64 rng(2);
+  double worst = 0.0;
+  for (int trial = 0; trial < 20; ++trial) {
+    const Eigen::Vector3d d = RandomUnit(rng);
+    AudioBuffer recording = SilentRecording(array, kTotal);
+    AddSource(array, {d, WhiteNoise(kLength, kRms, rng)}, &recording);
+    const std::vector<DoaFrame> frames = finder.Run(recording);
+    ASSERT_FALSE(frames.front().signals.empty()) << "trial " << trial;
+    const double error = AngleDeg(frames.front().signals.front().direction_array, d);
+    EXPECT_LE(error, kToleranceDeg) << "trial " << trial << " d " << d.transpose();
+    worst = std::max(worst, error);
+  }
+  std::cout << "[ measured ] noise-free source: max error " << worst << " deg\n";
+  ::testing::Test::RecordProperty("noise_free_max_error_deg", std::to_string(worst));
+}
+
+TEST(DirectionFinder, TwoSourcesSixtyDegreesApartAreBothFound) {
+  // Two independent equal-level noise sources; each within 5 degrees of a report.
+  constexpr double kToleranceDeg = 5.0;  // the two lobes overlap a little at 60 degrees
+  const MicrophoneArray array = CubeArray(0.2, kRate);
+  const DoaOptions options;
+  const DirectionFinder finder(array, options);
+  std::mt19937_64 rng(3);
+  double worst = 0.0;
+  for (int trial = 0; trial < 10; ++trial) {
+    const Eigen::Vector3d d1 = RandomUnit(rng);
+    const Eigen::Vector3d d2 = Rotated(d1, 60.0, rng);
+    AudioBuffer recording = SilentRecording(array, kTotal);
+    AddSource(array, {d1, WhiteNoise(kLength, kRms, rng)}, &recording);
+    AddSource(array, {d2, WhiteNoise(kLength, kRms, rng)}, &recording);
+    AddNoise(kSnr20 * kRms * kRms, rng, &recording);
+    for (const DoaFrame& f : InsideFrames(finder.Run(recording), options, 0.2)) {
+      const double e1 = NearestDeg(f, d1), e2 = NearestDeg(f, d2);
+      EXPECT_LE(e1, kToleranceDeg) << "trial " << trial << " frame " << f.frame;
+      EXPECT_LE(e2, kToleranceDeg) << "trial " << trial << " frame " << f.frame;
+      worst = std::max({worst, e1, e2});
+    }
+  }
+  std::cout << "[ measured ] two sources 60 deg apart: max error " << worst << " deg\n";
+  ::testing::Test::RecordProperty("two_sources_max_error_deg", std::to_string(worst));
+}
+
+TEST(DirectionFinder, DelayedWeakerCopyIsASecondDirection) {
+  // A "reflection": the same signal at 0.5 amplitude, 3 ms later, from elsewhere.
+  constexpr double kToleranceDeg = 5.0;
+  const MicrophoneArray array = CubeArray(0.2, kRate);
+  const DoaOptions options;
+  const DirectionFinder finder(array, options);
+  std::mt19937_64 rng(4);
+  double worst_direct = 0.0, worst_reflection = 0.0;
+  for (int trial = 0; trial < 10; ++trial) {
+    const Eigen::Vector3d d1 = RandomUnit(rng);
+    const Eigen::Vector3d d2 = Rotated(d1, 45.0 + 90.0 * (trial % 5) / 4.0, rng);
+    const std::vector<double> burst = WhiteNoise(kLength, kRms, rng);
+    AudioBuffer recording = SilentRecording(array, kTotal);
+    AddSource(array, {d1, burst}, &recording);
+    AddSource(array, {d2, burst, 0.003, 0.5}, &recording);
+    AddNoise(kSnr20 * kRms * kRms, rng, &recording);
+    for (const DoaFrame& f : InsideFrames(finder.Run(recording), options, 0.2)) {
+      ASSERT_GE(f.signals.size(), 2u) << "trial " << trial << " frame " << f.frame;
+      const double direct = AngleDeg(f.signals.front().direction_array, d1);
+      double reflection = 180.0;
+      for (size_t s = 1; s < f.signals.size(); ++s) {
+        reflection = std::min(reflection, AngleDeg(f.signals[s].direction_array, d2));
+      }
+      EXPECT_LE(direct, kToleranceDeg) << "trial " << trial << " frame " << f.frame;
+      EXPECT_LE(reflection, kToleranceDeg) << "trial " << trial << " frame " << f.frame;
+      for (size_t s = 0; s < f.signals.size(); ++s) {
+        EXPECT_GT(f.signals[s].energy, 0.0);
+        if (s > 0) {
+          EXPECT_LE(f.signals[s].energy, f.signals[s - 1].energy);
+        }
+      }
+      worst_direct = std::max(worst_direct, direct);
+      worst_reflection = std::max(worst_reflection, reflection);
+    }
+  }
+  std::cout << "[ measured ] direct + reflection: max error " << worst_direct << " / "
+            << worst_reflection << " deg\n";
+}
+
+}  // namespace
+}  // namespace rassl
