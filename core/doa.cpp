@@ -197,6 +197,7 @@ struct DirectionFinder::Impl {
   };
   void Accumulate(const AudioBuffer& recording, int64_t start, Spectra* spectra,
                   std::vector<double>* scratch, std::vector<Complex>* channel_spectra) const;
+  std::vector<double> WhiteningWeights(const Spectra& spectra) const;
   void Correlations(const Spectra& spectra, std::vector<double>* correlations) const;
   double Srp(const std::vector<double>& correlations, const Eigen::Vector3d& d) const;
   Peak Refine(const std::vector<double>& correlations, const Eigen::Vector3d& start) const;
@@ -345,6 +346,20 @@ void DirectionFinder::Impl::Accumulate(const AudioBuffer& recording, int64_t sta
   }
 }
 
+std::vector<double> DirectionFinder::Impl::WhiteningWeights(const Spectra& spectra) const {
+  // 1 / the mean auto-spectrum over the microphones, floored like PHAT.
+  const int m = array.size();
+  std::vector<double> mean(bins, 0.0);
+  for (int c = 0; c < m; ++c) {
+    const double* a = spectra.autos.data() + static_cast<size_t>(c) * bins;
+    for (int k = 0; k < bins; ++k) mean[k] += a[k] / m;
+  }
+  const double largest = *std::max_element(mean.begin(), mean.end());
+  const double floor = kPhatFloor * largest + std::numeric_limits<double>::min();
+  for (double& w : mean) w = 1.0 / std::max(w, floor);
+  return mean;
+}
+
 void DirectionFinder::Impl::Correlations(const Spectra& spectra,
                                          std::vector<double>* correlations) const {
   const int big = inverse.size();
@@ -354,15 +369,20 @@ void DirectionFinder::Impl::Correlations(const Spectra& spectra,
   // c2r sums 2 Re over the bins and divides by its length; this makes a
   // coherent pair's peak 1.
   const double scale = big / (2.0 * bins);
+  const std::vector<double> whitening = WhiteningWeights(spectra);
   for (size_t p = 0; p < pairs.size(); ++p) {
-    // PHAT weighting, zero-padded to the interpolated length.
+    // The weighted cross-spectrum, zero-padded to the interpolated length.
     const Complex* cross = spectra.cross.data() + p * bins;
-    double largest = 0.0;
-    for (int k = 0; k < bins; ++k) largest = std::max(largest, std::abs(cross[k]));
-    const double floor = kPhatFloor * largest + std::numeric_limits<double>::min();
     std::fill(padded.begin(), padded.end(), Complex(0.0, 0.0));
-    for (int k = 0; k < bins; ++k) {
-      padded[first_bin + k] = cross[k] / std::max(std::abs(cross[k]), floor);
+    if (options.weighting == DoaWeighting::kPhat) {
+      double largest = 0.0;
+      for (int k = 0; k < bins; ++k) largest = std::max(largest, std::abs(cross[k]));
+      const double floor = kPhatFloor * largest + std::numeric_limits<double>::min();
+      for (int k = 0; k < bins; ++k) {
+        padded[first_bin + k] = cross[k] / std::max(std::abs(cross[k]), floor);
+      }
+    } else {
+      for (int k = 0; k < bins; ++k) padded[first_bin + k] = cross[k] * whitening[k];
     }
     inverse.Inverse(padded, r);
     // The lags -max_lag .. max_lag (negative lags wrap to the end).

@@ -16,6 +16,12 @@
 
 namespace rassl {
 
+// How the cross-spectra are weighted before the SRP (core/doa.cpp explains).
+enum class DoaWeighting {
+  kPhat,      // each pair's cross-spectrum divided by its magnitude (GCC-PHAT)
+  kWhitened,  // all pairs divided by the microphones' mean auto-spectrum
+};
+
 struct DoaOptions {
   double frame_rate = 10.0;        // frames per second; frame k starts at k / frame_rate
   double window = 0.064;           // s of audio analysed from each frame's start
@@ -27,6 +33,7 @@ struct DoaOptions {
   double min_peak_ratio = 0.25;    // a later peak must reach this share of the first's SRP
   double min_separation_deg = 10;  // peaks closer than this to an earlier one are refused
   double speed_of_sound = 343.0;   // m/s
+  DoaWeighting weighting = DoaWeighting::kPhat;
 
   bool IsValid() const;
 };
@@ -35,7 +42,7 @@ struct DoaOptions {
 // frequency the representative band centre, Hz); empty for a silent frame.
 struct DoaFrame {
   int64_t frame = 0;
-  double time = 0.0;  // s, the frame's start
+  double time = 0.0;   // s, the frame's start
   double power = 0.0;  // mean power of the frame's window over the channels
   std::vector<Signal> signals;
 };

@@ -138,7 +138,15 @@ TEST(DirectionFinder, DelayedWeakerCopyIsASecondDirection) {
   // A "reflection": the same signal at 0.5 amplitude, 3 ms later, from elsewhere.
   constexpr double kToleranceDeg = 5.0;
   const MicrophoneArray array = CubeArray(0.2, kRate);
-  const DoaOptions options;
+  // PHAT divides each pair by |X_i||X_j|, which for a coherent copy leaves
+  // its term only at second order (SRP ~0.05 of the direct's, measured):
+  // PHAT's known suppression of reflections. The whitened weighting is
+  // linear in the sources, so the copy keeps about its power ratio (0.25,
+  // less what the direct peak's removal takes: 0.12 .. 0.22 measured), and a
+  // peak ratio of 0.1 admits it.
+  DoaOptions options;
+  options.weighting = DoaWeighting::kWhitened;
+  options.min_peak_ratio = 0.1;
   const DirectionFinder finder(array, options);
   std::mt19937_64 rng(4);
   double worst_direct = 0.0, worst_reflection = 0.0;

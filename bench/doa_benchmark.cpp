@@ -1,0 +1,56 @@
+// The direction finder's speed (core/doa.h): 10 s of an 8-channel 16 kHz
+// recording of the default cube, one clap (30 ms, 8 ms decay) 5 ms into every
+// 0.1 s frame from a fixed direction, on white noise 30 dB below the claps,
+// with the default options (frame_rate 10, 64 ms windows, fft_size 512, up to
+// 4 directions). The recording is rendered outside the timed loop; items/s is
+// audio seconds per second, i.e. the real-time factor on one core, also given
+// as the counter realtime_factor.
+#include <benchmark/benchmark.h>
+
+#include <random>
+#include <vector>
+
+#include "core/doa.h"
+#include "tests/core/doa_signals.h"
+
+namespace rassl {
+namespace {
+
+constexpr double kRate = 16000.0;
+constexpr double kSeconds = 10.0;
+
+AudioBuffer ClapPerFrame(const MicrophoneArray& array, const DoaOptions& options) {
+  std::mt19937_64 rng(1);
+  AudioBuffer recording = testing::SilentRecording(array, static_cast<int64_t>(kSeconds * kRate));
+  const Eigen::Vector3d d = Eigen::Vector3d(0.3, 0.8, 0.2).normalized();
+  for (int k = 0; k < static_cast<int>(kSeconds * options.frame_rate); ++k) {
+    const double t = k / options.frame_rate + 0.005;
+    testing::AddSource(array, {d, testing::Clap(0.03, 0.008, 0.3, kRate, rng), t}, &recording);
+  }
+  testing::AddNoise(0.3 * 0.3 * 1e-3, rng, &recording);
+  return recording;
+}
+
+void BM_DirectionFinder(benchmark::State& state) {
+  const MicrophoneArray array = CubeArray(0.2, kRate);
+  DoaOptions options;
+  options.weighting = static_cast<DoaWeighting>(state.range(0));
+  const AudioBuffer recording = ClapPerFrame(array, options);
+  const DirectionFinder finder(array, options);
+  double directions = 0;
+  for (auto _ : state) {
+    DoaSummary summary;
+    std::vector<DoaFrame> frames = finder.Run(recording, &summary);
+    benchmark::DoNotOptimize(frames.data());
+    directions += static_cast<double>(summary.directions);
+  }
+  state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * kSeconds));
+  state.counters["realtime_factor"] =
+      benchmark::Counter(state.iterations() * kSeconds, benchmark::Counter::kIsRate);
+  state.counters["directions"] = benchmark::Counter(directions, benchmark::Counter::kAvgIterations);
+}
+// 0: PHAT (the default), 1: whitened.
+BENCHMARK(BM_DirectionFinder)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace rassl
