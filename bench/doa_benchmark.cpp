@@ -7,6 +7,7 @@
 // as the counter realtime_factor.
 #include <benchmark/benchmark.h>
 
+#include <cmath>
 #include <random>
 #include <vector>
 
@@ -19,13 +20,21 @@ namespace {
 constexpr double kRate = 16000.0;
 constexpr double kSeconds = 10.0;
 
+// One clap rendered once (exact delays, tests/core/doa_signals.h), then
+// copied into every frame at a whole-sample offset.
 AudioBuffer ClapPerFrame(const MicrophoneArray& array, const DoaOptions& options) {
   std::mt19937_64 rng(1);
-  AudioBuffer recording = testing::SilentRecording(array, static_cast<int64_t>(kSeconds * kRate));
   const Eigen::Vector3d d = Eigen::Vector3d(0.3, 0.8, 0.2).normalized();
+  AudioBuffer clap = testing::SilentRecording(array, static_cast<int64_t>(0.05 * kRate));
+  testing::AddSource(array, {d, testing::Clap(0.03, 0.008, 0.3, kRate, rng), 0.005}, &clap);
+  AudioBuffer recording = testing::SilentRecording(array, static_cast<int64_t>(kSeconds * kRate));
   for (int k = 0; k < static_cast<int>(kSeconds * options.frame_rate); ++k) {
-    const double t = k / options.frame_rate + 0.005;
-    testing::AddSource(array, {d, testing::Clap(0.03, 0.008, 0.3, kRate, rng), t}, &recording);
+    const int64_t start = std::llround(k / options.frame_rate * kRate);
+    for (int m = 0; m < array.size(); ++m) {
+      for (int64_t t = 0; t < clap.FrameCount(); ++t) {
+        recording.channels[m][start + t] += clap.channels[m][t];
+      }
+    }
   }
   testing::AddNoise(0.3 * 0.3 * 1e-3, rng, &recording);
   return recording;

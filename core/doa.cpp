@@ -88,6 +88,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <chrono>
 #include <cmath>
 #include <complex>
@@ -182,7 +183,11 @@ struct DirectionFinder::Impl {
   double removal_lags = 0.0;  // peak removal half-width, interpolated samples
   SphereGrid coarse;
   double cap_radius = 0.0;
-  std::vector<int> cap_lo, cap_hi;  // [pair * coarse.size() + point], lag indices
+  // A cap's lag range [lo, hi] as two look-ups into a pair's sparse max
+  // table (level j holds the maxima of 2^j consecutive lags): entries
+  // [pair * coarse.size() + point], offsets into the pair's table.
+  int table_levels = 0;
+  std::vector<int> cap_a, cap_b;
 
   Impl(const MicrophoneArray& a, const DoaOptions& o);
   void SetUpBand();
@@ -290,8 +295,7 @@ void DirectionFinder::Impl::SetUpCoarseCaps() {
   coarse = Icosphere(kCoarseLevel);
   cap_radius = kCapScale * coarse.MaxNeighbourAngle();
   const int g_count = coarse.size();
-  cap_lo.resize(pairs.size() * g_count);
-  cap_hi.resize(pairs.size() * g_count);
+  std::vector<int> cap_lo(pairs.size() * g_count), cap_hi(pairs.size() * g_count);
   for (size_t p = 0; p < pairs.size(); ++p) {
     const double length = pairs[p].delay.norm();
     for (int g = 0; g < g_count; ++g) {
@@ -303,6 +307,21 @@ void DirectionFinder::Impl::SetUpCoarseCaps() {
       cap_lo[p * g_count + g] = std::clamp(lo, 0, lag_count - 1);
       cap_hi[p * g_count + g] = std::clamp(hi, 0, lag_count - 1);
     }
+  }
+  // The two overlapping power-of-two spans that cover each range.
+  auto level_of = [](int width) {
+    return static_cast<int>(std::bit_width(static_cast<unsigned>(width))) - 1;
+  };
+  table_levels = 1;
+  for (size_t e = 0; e < cap_lo.size(); ++e) {
+    table_levels = std::max(table_levels, level_of(cap_hi[e] - cap_lo[e] + 1) + 1);
+  }
+  cap_a.resize(cap_lo.size());
+  cap_b.resize(cap_lo.size());
+  for (size_t e = 0; e < cap_lo.size(); ++e) {
+    const int j = level_of(cap_hi[e] - cap_lo[e] + 1);
+    cap_a[e] = j * lag_count + cap_lo[e];
+    cap_b[e] = j * lag_count + cap_hi[e] - (1 << j) + 1;
   }
 }
 
@@ -370,16 +389,20 @@ void DirectionFinder::Impl::Correlations(const Spectra& spectra,
   // coherent pair's peak 1.
   const double scale = big / (2.0 * bins);
   const std::vector<double> whitening = WhiteningWeights(spectra);
+  std::vector<double> magnitude(bins);
   for (size_t p = 0; p < pairs.size(); ++p) {
     // The weighted cross-spectrum, zero-padded to the interpolated length.
     const Complex* cross = spectra.cross.data() + p * bins;
     std::fill(padded.begin(), padded.end(), Complex(0.0, 0.0));
     if (options.weighting == DoaWeighting::kPhat) {
       double largest = 0.0;
-      for (int k = 0; k < bins; ++k) largest = std::max(largest, std::abs(cross[k]));
+      for (int k = 0; k < bins; ++k) {
+        magnitude[k] = std::sqrt(std::norm(cross[k]));
+        largest = std::max(largest, magnitude[k]);
+      }
       const double floor = kPhatFloor * largest + std::numeric_limits<double>::min();
       for (int k = 0; k < bins; ++k) {
-        padded[first_bin + k] = cross[k] / std::max(std::abs(cross[k]), floor);
+        padded[first_bin + k] = cross[k] / std::max(magnitude[k], floor);
       }
     } else {
       for (int k = 0; k < bins; ++k) padded[first_bin + k] = cross[k] * whitening[k];
@@ -434,13 +457,22 @@ std::optional<Peak> DirectionFinder::Impl::FindPeak(const std::vector<double>& c
   // over the cap's lags.
   const int g_count = coarse.size();
   std::vector<double> score(g_count, 0.0);
+  std::vector<double> table(static_cast<size_t>(table_levels) * lag_count);
   for (size_t p = 0; p < pairs.size(); ++p) {
+    // The pair's sparse max table, then two look-ups per cap.
     const double* r = correlations.data() + p * lag_count;
-    const int* lo = cap_lo.data() + p * g_count;
-    const int* hi = cap_hi.data() + p * g_count;
-    for (int g = 0; g < g_count; ++g) {
-      score[g] += *std::max_element(r + lo[g], r + hi[g] + 1);
+    std::copy(r, r + lag_count, table.begin());
+    for (int j = 1; j < table_levels; ++j) {
+      const double* below = table.data() + (j - 1) * lag_count;
+      double* level = table.data() + j * lag_count;
+      const int half = 1 << (j - 1);
+      for (int l = 0; l + 2 * half <= lag_count; ++l) {
+        level[l] = std::max(below[l], below[l + half]);
+      }
     }
+    const int* a = cap_a.data() + p * g_count;
+    const int* b = cap_b.data() + p * g_count;
+    for (int g = 0; g < g_count; ++g) score[g] += std::max(table[a[g]], table[b[g]]);
   }
   // Local maxima (ties go to the lower index), best first.
   std::vector<int> maxima;
