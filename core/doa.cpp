@@ -207,7 +207,7 @@ struct DirectionFinder::Impl {
   double Srp(const std::vector<double>& correlations, const Eigen::Vector3d& d) const;
   Peak Refine(const std::vector<double>& correlations, const Eigen::Vector3d& start) const;
   std::optional<Peak> FindPeak(const std::vector<double>& correlations,
-                               const std::vector<Peak>& accepted) const;
+                               const std::vector<Peak>& accepted, double min_srp) const;
   void RemovePeak(const Eigen::Vector3d& d, std::vector<double>* correlations) const;
   Signal Describe(const Spectra& spectra, const Eigen::Vector3d& d) const;
   double NoiseFloor(const AudioBuffer& recording) const;
@@ -452,7 +452,8 @@ Peak DirectionFinder::Impl::Refine(const std::vector<double>& correlations,
 }
 
 std::optional<Peak> DirectionFinder::Impl::FindPeak(const std::vector<double>& correlations,
-                                                    const std::vector<Peak>& accepted) const {
+                                                    const std::vector<Peak>& accepted,
+                                                    double min_srp) const {
   // Coarse scores: per cap, the sum over pairs of the correlation's maximum
   // over the cap's lags.
   const int g_count = coarse.size();
@@ -484,22 +485,23 @@ std::optional<Peak> DirectionFinder::Impl::FindPeak(const std::vector<double>& c
     if (is_max) maxima.push_back(g);
   }
   std::stable_sort(maxima.begin(), maxima.end(), [&](int a, int b) { return score[a] > score[b]; });
-  // Refine the best few; the best refined one far enough from accepted peaks wins.
-  std::vector<Peak> refined;
-  for (size_t c = 0; c < maxima.size() && c < static_cast<size_t>(kCandidates); ++c) {
-    refined.push_back(Refine(correlations, coarse.points[maxima[c]]));
-  }
-  std::stable_sort(refined.begin(), refined.end(),
-                   [](const Peak& a, const Peak& b) { return a.srp > b.srp; });
+  // Refine the best few, highest bound first; a cap whose bound is below
+  // min_srp or below the best separate peak found so far cannot win.
   const double min_separation = options.min_separation_deg * M_PI / 180.0;
-  for (const Peak& peak : refined) {
-    bool separate = true;
+  auto separate = [&](const Peak& peak) {
     for (const Peak& a : accepted) {
-      if (AngleBetween(peak.direction, a.direction) < min_separation) separate = false;
+      if (AngleBetween(peak.direction, a.direction) < min_separation) return false;
     }
-    if (separate) return peak;
+    return true;
+  };
+  std::optional<Peak> best;
+  for (size_t c = 0; c < maxima.size() && c < static_cast<size_t>(kCandidates); ++c) {
+    const double bound = score[maxima[c]];
+    if (bound < min_srp || (best && bound <= best->srp)) break;
+    const Peak peak = Refine(correlations, coarse.points[maxima[c]]);
+    if (separate(peak) && (!best || peak.srp > best->srp)) best = peak;
   }
-  return std::nullopt;
+  return best;
 }
 
 void DirectionFinder::Impl::RemovePeak(const Eigen::Vector3d& d,
@@ -593,7 +595,8 @@ std::vector<Signal> DirectionFinder::Impl::Directions(const AudioBuffer& recordi
   // Iterative peak picking with removal.
   std::vector<Peak> accepted;
   while (static_cast<int>(accepted.size()) < options.max_directions) {
-    const std::optional<Peak> peak = FindPeak(correlations, accepted);
+    const double min_srp = accepted.empty() ? 0.0 : options.min_peak_ratio * accepted.front().srp;
+    const std::optional<Peak> peak = FindPeak(correlations, accepted, min_srp);
     if (!peak || !(peak->srp > 0.0)) break;
     if (!accepted.empty() && peak->srp < options.min_peak_ratio * accepted.front().srp) break;
     accepted.push_back(*peak);
