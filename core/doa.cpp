@@ -22,9 +22,22 @@
 // the Nyquist bin excluded (their phase carries no delay). With this order,
 // a far-field source in direction d (unit, array centre toward the source)
 // gives R_ij ~ exp(-i w tau_ij), tau_ij = (p_i - p_j).d / c, so the pair's
-// correlation peaks at lag tau_ij. PHAT: P_ij = R_ij / max(|R_ij|, floor),
-// floor = 1e-8 of the pair's largest |R_ij| (keeps empty bins from dividing
-// by zero without weighting any real bin differently).
+// correlation peaks at lag tau_ij. PHAT (the default weighting): P_ij =
+// R_ij / max(|R_ij|, floor), floor = 1e-8 of the pair's largest |R_ij|
+// (keeps empty bins from dividing by zero without weighting any real bin
+// differently).
+//
+// Why a second weighting. PHAT divides a pair by |X_i||X_j|; with a source
+// and a coherent copy (a reflection, gain g, delay D) X_m = S (e_m + g e'_m),
+// and the division leaves the copy's own term exp(-i w tau'_ij) only at
+// second order: a 0.5-amplitude reflection scores ~0.05 of the direct SRP
+// (measured, tests/core/doa_property_test.cpp), under any useful peak ratio.
+// That is PHAT's known robustness to reverberation, and the opposite of what
+// a reflection-aware localizer needs. DoaWeighting::kWhitened divides every
+// pair by one spectrum, the microphones' mean auto-spectrum (1e-8 floor as
+// above): it still whitens the source spectrum (one source: the same result
+// as PHAT), but it is linear in the sources, so the copy keeps its power
+// ratio g^2 (0.25 at g = 0.5, less what the direct peak's removal takes).
 //
 // Correlations in the time domain. Each P_ij is zero-padded to an inverse FFT
 // of 8 N (interpolation factor 8: lag steps of 1/(8 fs), 7.8 us at 16 kHz)
@@ -40,17 +53,21 @@
 // one coherent source gives 1 per pair, so SRP <= the number of pairs.
 //
 // Search. SRP(d) = sum over pairs of r_ij(tau_ij(d)). Coarse: the level-3
-// icosphere (642 points, neighbours <= 8 degrees apart). Each coarse point
+// icosphere (642 points, neighbours <= 9.5 degrees apart). Each coarse point
 // stands for the spherical cap of radius 0.6 x the largest neighbour angle
 // (which covers its grid cell: the circumradius of a grid triangle is
 // edge / sqrt 3) and scores the sum over pairs of the correlation's maximum
 // over the lags that cap's directions give (an upper bound of SRP over the
 // cap, as in ODAS's hierarchical search), so a narrow peak between grid
-// points is not missed. The three best coarse local maxima are then refined
-// by a pattern search on the exact (interpolated) SRP: eight steps in the
-// tangent plane, the step halved when none improves, from the cap radius down
-// to 1e-4 rad (0.006 degrees); the refined direction is accurate to the
-// correlation's noise, far below one degree without noise.
+// points is not missed; the maxima come from a per-pair sparse max table
+// (two look-ups per cap and pair). Up to three coarse local maxima, highest
+// bound first, are then refined while their bound can still beat the best
+// refined peak (and reach the peak ratio below: branch and bound, so most
+// searches refine one candidate), by a pattern search on the exact
+// (interpolated) SRP: eight steps in the tangent plane, the step halved when
+// none improves, from the cap radius down to 1e-4 rad (0.006 degrees); the
+// refined direction is accurate to the correlation's noise, far below one
+// degree without noise (0.007 degrees measured).
 //
 // Peaks. Up to max_directions per frame. After a peak is accepted, each
 // pair's correlation is zeroed within +-1 / (f_lo + f_hi) of the peak's lag
@@ -80,6 +97,8 @@
 // (mean over channels of the mean square of its samples inside the
 // recording) is below floor x 10^(activity_db / 10), or zero, is silent and
 // has no signals; so is a frame where no peak with positive SRP is found.
+// The rule's limit: a sound that never pauses for a tenth of the recording
+// raises the floor to its own level, and its frames are called silent.
 //
 // Run is single-threaded and deterministic: FFTW plans are made with
 // FFTW_ESTIMATE (core/fft.h) and every loop has a fixed order.

@@ -1,8 +1,8 @@
 // Direction grids on the unit sphere: the geodesic icosphere (an icosahedron
 // whose faces are split into four, level times, with the new vertices pushed
 // onto the sphere), with each point's neighbours along the mesh's edges. The
-// points are almost uniform: level 3 has 642 points about 8.0 degrees apart,
-// level 4 has 2562 about 4.0 degrees apart (10 * 4^level + 2 points).
+// points are almost uniform: level 3 has 642 points, neighbours at most 9.5
+// degrees apart; each level halves the spacing (10 * 4^level + 2 points).
 #pragma once
 
 #include <Eigen/Core>
