@@ -31,6 +31,10 @@ constexpr int64_t kTotal = 9600;   // 0.6 s: the rest is the noise the floor is 
 constexpr double kRms = 0.1;       // source amplitude at the microphones
 constexpr double kSnr20 = 0.01;    // noise power / signal power at 20 dB
 
+// Both weightings must meet the single- and two-source properties.
+constexpr DoaWeighting kWeightings[] = {DoaWeighting::kPhat, DoaWeighting::kWhitened};
+const char* Name(DoaWeighting w) { return w == DoaWeighting::kPhat ? "phat" : "whitened"; }
+
 // The frames whose window lies inside the sound (its first `duration` s).
 std::vector<DoaFrame> InsideFrames(const std::vector<DoaFrame>& frames, const DoaOptions& o,
                                    double duration) {
@@ -59,31 +63,37 @@ TEST(DirectionFinder, OneSourceAtSnr20IsWithinTwoDegreesOnAverage) {
   constexpr double kMeanToleranceDeg = 2.0;  // the accuracy target
   constexpr double kMaxToleranceDeg = 5.0;   // no frame may pick a side lobe
   const MicrophoneArray array = CubeArray(0.2, kRate);
-  const DoaOptions options;
-  const DirectionFinder finder(array, options);
-  std::mt19937_64 rng(1);
-  double sum = 0.0, worst = 0.0;
-  int count = 0;
-  for (int trial = 0; trial < 50; ++trial) {
-    const Eigen::Vector3d d = RandomUnit(rng);
-    AudioBuffer recording = SilentRecording(array, kTotal);
-    AddSource(array, {d, WhiteNoise(kLength, kRms, rng)}, &recording);
-    AddNoise(kSnr20 * kRms * kRms, rng, &recording);
-    for (const DoaFrame& f : InsideFrames(finder.Run(recording), options, 0.2)) {
-      ASSERT_FALSE(f.signals.empty()) << "trial " << trial << " frame " << f.frame;
-      const double error = AngleDeg(f.signals.front().direction_array, d);
-      EXPECT_LE(error, kMaxToleranceDeg) << "trial " << trial << " d " << d.transpose();
-      sum += error;
-      worst = std::max(worst, error);
-      ++count;
+  for (DoaWeighting weighting : kWeightings) {
+    SCOPED_TRACE(Name(weighting));
+    DoaOptions options;
+    options.weighting = weighting;
+    const DirectionFinder finder(array, options);
+    std::mt19937_64 rng(1);
+    double sum = 0.0, worst = 0.0;
+    int count = 0;
+    for (int trial = 0; trial < 50; ++trial) {
+      const Eigen::Vector3d d = RandomUnit(rng);
+      AudioBuffer recording = SilentRecording(array, kTotal);
+      AddSource(array, {d, WhiteNoise(kLength, kRms, rng)}, &recording);
+      AddNoise(kSnr20 * kRms * kRms, rng, &recording);
+      for (const DoaFrame& f : InsideFrames(finder.Run(recording), options, 0.2)) {
+        ASSERT_FALSE(f.signals.empty()) << "trial " << trial << " frame " << f.frame;
+        const double error = AngleDeg(f.signals.front().direction_array, d);
+        EXPECT_LE(error, kMaxToleranceDeg) << "trial " << trial << " d " << d.transpose();
+        sum += error;
+        worst = std::max(worst, error);
+        ++count;
+      }
     }
+    const double mean = sum / count;
+    std::cout << "[ measured ] " << Name(weighting) << ", one source, SNR 20 dB, " << count
+              << " frames: mean error " << mean << " deg, max " << worst << " deg\n";
+    ::testing::Test::RecordProperty(std::string(Name(weighting)) + "_mean_error_deg",
+                                    std::to_string(mean));
+    ::testing::Test::RecordProperty(std::string(Name(weighting)) + "_max_error_deg",
+                                    std::to_string(worst));
+    EXPECT_LE(mean, kMeanToleranceDeg);
   }
-  const double mean = sum / count;
-  std::cout << "[ measured ] one source, SNR 20 dB, " << count << " frames: mean error " << mean
-            << " deg, max " << worst << " deg\n";
-  ::testing::Test::RecordProperty("mean_error_deg", std::to_string(mean));
-  ::testing::Test::RecordProperty("max_error_deg", std::to_string(worst));
-  EXPECT_LE(mean, kMeanToleranceDeg);
 }
 
 TEST(DirectionFinder, NoiseFreeSourceIsWellUnderOneDegree) {
@@ -112,26 +122,32 @@ TEST(DirectionFinder, TwoSourcesSixtyDegreesApartAreBothFound) {
   // Two independent equal-level noise sources; each within 5 degrees of a report.
   constexpr double kToleranceDeg = 5.0;  // the two lobes overlap a little at 60 degrees
   const MicrophoneArray array = CubeArray(0.2, kRate);
-  const DoaOptions options;
-  const DirectionFinder finder(array, options);
-  std::mt19937_64 rng(3);
-  double worst = 0.0;
-  for (int trial = 0; trial < 10; ++trial) {
-    const Eigen::Vector3d d1 = RandomUnit(rng);
-    const Eigen::Vector3d d2 = Rotated(d1, 60.0, rng);
-    AudioBuffer recording = SilentRecording(array, kTotal);
-    AddSource(array, {d1, WhiteNoise(kLength, kRms, rng)}, &recording);
-    AddSource(array, {d2, WhiteNoise(kLength, kRms, rng)}, &recording);
-    AddNoise(kSnr20 * kRms * kRms, rng, &recording);
-    for (const DoaFrame& f : InsideFrames(finder.Run(recording), options, 0.2)) {
-      const double e1 = NearestDeg(f, d1), e2 = NearestDeg(f, d2);
-      EXPECT_LE(e1, kToleranceDeg) << "trial " << trial << " frame " << f.frame;
-      EXPECT_LE(e2, kToleranceDeg) << "trial " << trial << " frame " << f.frame;
-      worst = std::max({worst, e1, e2});
+  for (DoaWeighting weighting : kWeightings) {
+    SCOPED_TRACE(Name(weighting));
+    DoaOptions options;
+    options.weighting = weighting;
+    const DirectionFinder finder(array, options);
+    std::mt19937_64 rng(3);
+    double worst = 0.0;
+    for (int trial = 0; trial < 10; ++trial) {
+      const Eigen::Vector3d d1 = RandomUnit(rng);
+      const Eigen::Vector3d d2 = Rotated(d1, 60.0, rng);
+      AudioBuffer recording = SilentRecording(array, kTotal);
+      AddSource(array, {d1, WhiteNoise(kLength, kRms, rng)}, &recording);
+      AddSource(array, {d2, WhiteNoise(kLength, kRms, rng)}, &recording);
+      AddNoise(kSnr20 * kRms * kRms, rng, &recording);
+      for (const DoaFrame& f : InsideFrames(finder.Run(recording), options, 0.2)) {
+        const double e1 = NearestDeg(f, d1), e2 = NearestDeg(f, d2);
+        EXPECT_LE(e1, kToleranceDeg) << "trial " << trial << " frame " << f.frame;
+        EXPECT_LE(e2, kToleranceDeg) << "trial " << trial << " frame " << f.frame;
+        worst = std::max({worst, e1, e2});
+      }
     }
+    std::cout << "[ measured ] " << Name(weighting) << ", two sources 60 deg apart: max error "
+              << worst << " deg\n";
+    ::testing::Test::RecordProperty(std::string(Name(weighting)) + "_two_sources_max_error_deg",
+                                    std::to_string(worst));
   }
-  std::cout << "[ measured ] two sources 60 deg apart: max error " << worst << " deg\n";
-  ::testing::Test::RecordProperty("two_sources_max_error_deg", std::to_string(worst));
 }
 
 TEST(DirectionFinder, DelayedWeakerCopyIsASecondDirection) {
