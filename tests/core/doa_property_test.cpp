@@ -70,7 +70,7 @@ TEST(DirectionFinder, OneSourceAtSnr20IsWithinTwoDegreesOnAverage) {
     const DirectionFinder finder(array, options);
     std::mt19937_64 rng(1);
     double sum = 0.0, worst = 0.0;
-    int count = 0;
+    int count = 0, reported = 0;
     for (int trial = 0; trial < 50; ++trial) {
       const Eigen::Vector3d d = RandomUnit(rng);
       AudioBuffer recording = SilentRecording(array, kTotal);
@@ -83,11 +83,13 @@ TEST(DirectionFinder, OneSourceAtSnr20IsWithinTwoDegreesOnAverage) {
         sum += error;
         worst = std::max(worst, error);
         ++count;
+        reported += static_cast<int>(f.signals.size());
       }
     }
     const double mean = sum / count;
     std::cout << "[ measured ] " << Name(weighting) << ", one source, SNR 20 dB, " << count
-              << " frames: mean error " << mean << " deg, max " << worst << " deg\n";
+              << " frames: mean error " << mean << " deg, max " << worst << " deg, "
+              << static_cast<double>(reported) / count << " directions per frame\n";
     ::testing::Test::RecordProperty(std::string(Name(weighting)) + "_mean_error_deg",
                                     std::to_string(mean));
     ::testing::Test::RecordProperty(std::string(Name(weighting)) + "_max_error_deg",
