@@ -92,6 +92,28 @@ TEST(DirectionFinder, FramesStartEveryPeriodWhileInsideTheRecording) {
   EXPECT_GE(summary.seconds, 0.0);
 }
 
+TEST(DirectionFinder, ShortAndEmptyRecordingsAndShortWindowsRun) {
+  const MicrophoneArray array = CubeArray(0.2, kRate);
+  std::mt19937_64 rng(7);
+  // Shorter than one STFT frame: one frame, zero-padded.
+  AudioBuffer recording = SilentRecording(array, 100);
+  AddNoise(kNoisePower, rng, &recording);
+  EXPECT_EQ(DirectionFinder(array, DoaOptions{}).Run(recording).size(), 1u);
+  EXPECT_TRUE(DirectionFinder(array, DoaOptions{}).Run(SilentRecording(array, 0)).empty());
+  // A window shorter than fft_size, and a limited band, still find a clap.
+  DoaOptions options;
+  options.window = 0.02;
+  options.max_frequency = 4000.0;
+  AudioBuffer clap = SilentRecording(array, 4800);
+  AddSource(array, {kDirection, Clap(0.02, 0.005, 0.3, kRate, rng), 0.002}, &clap);
+  AddNoise(kNoisePower, rng, &clap);
+  const std::vector<DoaFrame> frames = DirectionFinder(array, options).Run(clap);
+  ASSERT_EQ(frames.size(), 3u);
+  ASSERT_FALSE(frames.front().signals.empty());
+  EXPECT_LE(AngleDeg(frames.front().signals.front().direction_array, kDirection), 2.0);
+  EXPECT_LE(frames.front().signals.front().frequency, 4000.0 * std::exp2(1.0 / 6.0));
+}
+
 TEST(DirectionFinder, NoiseOnlySegmentIsSilentAndClapFramesAreActive) {
   // Claps 5 ms into frames 0 .. 5 of 2 s; noise alone after 0.6 s.
   const MicrophoneArray array = CubeArray(0.2, kRate);
