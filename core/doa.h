@@ -17,6 +17,10 @@
 namespace rassl {
 
 // How the cross-spectra are weighted before the SRP (core/doa.cpp explains).
+// PHAT all but hides a coherent reflection (a 0.5-amplitude copy scores ~0.05
+// of the direct SRP); kWhitened keeps it near its power ratio (0.12 .. 0.22
+// measured for that copy), so reflections need kWhitened and a
+// min_peak_ratio of about 0.1.
 enum class DoaWeighting {
   kPhat,      // each pair's cross-spectrum divided by its magnitude (GCC-PHAT)
   kWhitened,  // all pairs divided by the microphones' mean auto-spectrum
