@@ -120,6 +120,36 @@ TEST(DirectionFinder, NoiseFreeSourceIsWellUnderOneDegree) {
   ::testing::Test::RecordProperty("noise_free_max_error_deg", std::to_string(worst));
 }
 
+TEST(DirectionFinder, NearFieldSourceAtOneMetreIsWithinOneDegree) {
+  // A point source 1 m from the centre (spherical wavefronts, 1/r gains) in
+  // the far-field model: the cube is centrally symmetric, so the wavefront's
+  // curvature shifts pair delays almost symmetrically (0.02 degrees measured);
+  // the tolerance leaves room for other arrays' habits, not this one's.
+  constexpr double kToleranceDeg = 1.0;
+  const MicrophoneArray array = CubeArray(0.2, kRate);
+  const DoaOptions options;
+  const DirectionFinder finder(array, options);
+  std::mt19937_64 rng(5);
+  double sum = 0.0, worst = 0.0;
+  int count = 0;
+  for (int trial = 0; trial < 20; ++trial) {
+    const Eigen::Vector3d d = RandomUnit(rng);
+    AudioBuffer recording = SilentRecording(array, kTotal);
+    AddSource(array, {d, WhiteNoise(kLength, kRms, rng), 0.0, 1.0, 1.0}, &recording);
+    AddNoise(kSnr20 * kRms * kRms, rng, &recording);
+    for (const DoaFrame& f : InsideFrames(finder.Run(recording), options, 0.2)) {
+      ASSERT_FALSE(f.signals.empty()) << "trial " << trial << " frame " << f.frame;
+      const double error = AngleDeg(f.signals.front().direction_array, d);
+      EXPECT_LE(error, kToleranceDeg) << "trial " << trial << " d " << d.transpose();
+      sum += error;
+      worst = std::max(worst, error);
+      ++count;
+    }
+  }
+  std::cout << "[ measured ] near field, 1 m: mean error " << sum / count << " deg, max " << worst
+            << " deg\n";
+}
+
 TEST(DirectionFinder, TwoSourcesSixtyDegreesApartAreBothFound) {
   // Two independent equal-level noise sources; each within 5 degrees of a report.
   constexpr double kToleranceDeg = 5.0;  // the two lobes overlap a little at 60 degrees

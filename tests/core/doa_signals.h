@@ -3,7 +3,8 @@
 // signal is delayed onto every microphone exactly, by a phase ramp
 // exp(-i 2 pi f tau_m) on a zero-padded FFT of the whole signal, with
 // tau_m = delay - p_m.d / c for a far-field source in direction d (unit,
-// from the array centre toward the source).
+// from the array centre toward the source), or the spherical delays of a
+// point source at a given distance.
 #pragma once
 
 #include <Eigen/Core>
@@ -25,6 +26,9 @@ struct FarFieldSource {
   std::vector<double> signal;       // at the array centre, from sample 0
   double delay = 0.0;               // s, added to every microphone
   double gain = 1.0;
+  // A point source at this distance (m) from the centre, > 0: spherical
+  // delays |s - p_m| / c and gains r / |s - p_m| relative to the centre.
+  double distance = 0.0;
 };
 
 // Gaussian white noise of the given RMS.
