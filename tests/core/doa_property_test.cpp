@@ -124,7 +124,7 @@ TEST(DirectionFinder, NearFieldSourceAtOneMetreIsWithinOneDegree) {
   // A point source 1 m from the centre (spherical wavefronts, 1/r gains) in
   // the far-field model: the cube is centrally symmetric, so the wavefront's
   // curvature shifts pair delays almost symmetrically (0.02 degrees measured);
-  // the tolerance leaves room for other arrays' habits, not this one's.
+  // the tolerance is what the localizer needs, not this case's error.
   constexpr double kToleranceDeg = 1.0;
   const MicrophoneArray array = CubeArray(0.2, kRate);
   const DoaOptions options;
