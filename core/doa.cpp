@@ -40,16 +40,18 @@
 // ratio g^2 (0.25 at g = 0.5, less what the direct peak's removal takes).
 //
 // Correlations in the time domain. Each P_ij is zero-padded to an inverse FFT
-// of 8 N (interpolation factor 8: lag steps of 1/(8 fs), 7.8 us at 16 kHz)
-// and only the lags within the array's largest delay (+3 samples) are kept.
-// We chose this over summing in the frequency domain because one inverse FFT
-// per pair and frame (28 of 4096 points for the cube) makes every later SRP
+// of 4 N (interpolation factor 4: lag steps of 1/(4 fs), 15.6 us at 16 kHz)
+// and only the lags within the array's largest delay (+3 lag steps) are
+// kept. Factor 8 gave a noise-free error of 0.007 instead of 0.03 degrees at
+// 1.45 times the run time; both are far inside the accuracy needed. We chose
+// this over summing in the frequency domain because one inverse FFT per
+// pair and frame (28 of 2048 points for the cube) makes every later SRP
 // evaluation 28 table look-ups instead of 28 x (bins) complex products, and
 // because ODAS-style peak removal (below) is a simple zeroing there. Between
 // samples the correlation is read by Catmull-Rom cubic interpolation: the
-// correlation is band-limited well below the 8x sampling rate, so the cubic
-// error is far below what linear interpolation gives near a peak, and the
-// refined direction is not biased toward grid lags. The scale is such that
+// correlation holds no frequency above a quarter of its sampling rate, so
+// the cubic error is far below what linear interpolation gives near a
+// peak, and the refined direction is not biased toward grid lags. The scale is such that
 // one coherent source gives 1 per pair, so SRP <= the number of pairs.
 //
 // Search. SRP(d) = sum over pairs of r_ij(tau_ij(d)). Coarse: the level-3
@@ -67,7 +69,7 @@
 // (interpolated) SRP: eight steps in the tangent plane, the step halved when
 // none improves, from the cap radius down to 1e-4 rad (0.006 degrees); the
 // refined direction is accurate to the correlation's noise, far below one
-// degree without noise (0.007 degrees measured).
+// degree without noise (0.03 degrees measured).
 //
 // Peaks. Up to max_directions per frame. After a peak is accepted, each
 // pair's correlation is zeroed within +-1 / (f_lo + f_hi) of the peak's lag
@@ -123,7 +125,7 @@ namespace {
 
 using Complex = std::complex<double>;
 
-constexpr int kInterpolation = 8;         // inverse FFT length / fft_size
+constexpr int kInterpolation = 4;         // inverse FFT length / fft_size
 constexpr int kLagMargin = 3;             // lags kept beyond the largest delay
 constexpr int kCoarseLevel = 3;           // 642 coarse points
 constexpr double kCapScale = 0.6;         // coarse cap radius / largest neighbour angle
