@@ -181,7 +181,9 @@ bool DoaOptions::IsValid() const {
          non_negative(min_frequency) && non_negative(max_frequency) &&
          (max_frequency == 0.0 || max_frequency > min_frequency) && std::isfinite(activity_db) &&
          non_negative(min_peak_ratio) && min_peak_ratio <= 1.0 &&
-         non_negative(min_separation_deg) && min_separation_deg < 180.0 && positive(speed_of_sound);
+         non_negative(min_separation_deg) && min_separation_deg < 180.0 &&
+         positive(speed_of_sound) &&
+         (weighting == DoaWeighting::kPhat || weighting == DoaWeighting::kWhitened);
 }
 
 struct DirectionFinder::Impl {

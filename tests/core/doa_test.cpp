@@ -43,7 +43,7 @@ TEST(DoaOptions, DefaultsAreValidAndEveryBadValueIsRefused) {
   EXPECT_TRUE(DoaOptions{}.IsValid());
   const double nan = std::nan("");
   const double inf = INFINITY;
-  std::vector<DoaOptions> bad(22);
+  std::vector<DoaOptions> bad(23);
   bad[0].frame_rate = 0;
   bad[1].frame_rate = nan;
   bad[2].window = 0;
@@ -66,6 +66,7 @@ TEST(DoaOptions, DefaultsAreValidAndEveryBadValueIsRefused) {
   bad[19].speed_of_sound = nan;
   bad[20].max_frequency = 300;  // equal to min_frequency: an empty band
   bad[21].fft_size = -512;
+  bad[22].weighting = static_cast<DoaWeighting>(7);
   for (size_t i = 0; i < bad.size(); ++i) EXPECT_FALSE(bad[i].IsValid()) << "case " << i;
   DoaOptions good;
   good.max_frequency = 4000;
