@@ -39,6 +39,11 @@ struct DoaOptions {
   double speed_of_sound = 343.0;   // m/s
   DoaWeighting weighting = DoaWeighting::kPhat;
 
+  // Every value finite; frame_rate, window, speed_of_sound > 0; fft_size a
+  // power of two in 64 .. 2^20; max_directions >= 1; min_frequency >= 0 and
+  // max_frequency 0 or above it; min_peak_ratio in [0, 1]; min_separation_deg
+  // in [0, 180); activity_db any finite value (< 0 admits frames below the
+  // floor); a known weighting.
   bool IsValid() const;
 };
 
