@@ -16,6 +16,16 @@
 
 namespace rassl {
 
+// How the cross-spectra are weighted before the SRP (core/doa.cpp explains).
+// PHAT all but hides a coherent reflection (a 0.5-amplitude copy scores ~0.05
+// of the direct SRP); kWhitened keeps it near its power ratio (0.12 .. 0.22
+// measured for that copy), so reflections need kWhitened and a
+// min_peak_ratio of about 0.1.
+enum class DoaWeighting {
+  kPhat,      // each pair's cross-spectrum divided by its magnitude (GCC-PHAT)
+  kWhitened,  // all pairs divided by the microphones' mean auto-spectrum
+};
+
 struct DoaOptions {
   double frame_rate = 10.0;        // frames per second; frame k starts at k / frame_rate
   double window = 0.064;           // s of audio analysed from each frame's start
@@ -27,7 +37,13 @@ struct DoaOptions {
   double min_peak_ratio = 0.25;    // a later peak must reach this share of the first's SRP
   double min_separation_deg = 10;  // peaks closer than this to an earlier one are refused
   double speed_of_sound = 343.0;   // m/s
+  DoaWeighting weighting = DoaWeighting::kPhat;
 
+  // Every value finite; frame_rate, window, speed_of_sound > 0; fft_size a
+  // power of two in 64 .. 2^20; max_directions >= 1; min_frequency >= 0 and
+  // max_frequency 0 or above it; min_peak_ratio in [0, 1]; min_separation_deg
+  // in [0, 180); activity_db any finite value (< 0 admits frames below the
+  // floor); a known weighting.
   bool IsValid() const;
 };
 
@@ -35,7 +51,7 @@ struct DoaOptions {
 // frequency the representative band centre, Hz); empty for a silent frame.
 struct DoaFrame {
   int64_t frame = 0;
-  double time = 0.0;  // s, the frame's start
+  double time = 0.0;   // s, the frame's start
   double power = 0.0;  // mean power of the frame's window over the channels
   std::vector<Signal> signals;
 };
