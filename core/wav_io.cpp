@@ -4,6 +4,12 @@
 // judged on exactly the bytes that were there; writing builds the file in
 // memory and hands it to WriteFileAtomically, so a failure leaves no half
 // file.
+//
+// libsndfile forgives a truncated WAV: when the data chunk claims more bytes
+// than the file holds, it logs "should be ..." and shrinks the frame count to
+// what is there, so a file cut in half reads as a shorter recording without
+// an error. ReadWav therefore walks the RIFF chunks itself and refuses a data
+// chunk that runs past the end of the bytes.
 #include "core/wav_io.h"
 
 #include <fmt/format.h>
@@ -11,11 +17,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <fstream>
 #include <iterator>
 #include <memory>
+#include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "core/atomic_file.h"
@@ -77,6 +86,87 @@ SF_VIRTUAL_IO MemoryIo() {
   return SF_VIRTUAL_IO{MemoryLength, MemorySeek, MemoryRead, MemoryWrite, MemoryTell};
 }
 
+// Bytes in memory seen by libsndfile as a read-only seekable file (the bytes
+// are not copied; writing to it fails).
+struct ByteView {
+  std::string_view bytes;
+  sf_count_t position = 0;
+};
+
+sf_count_t ViewLength(void* user) {
+  return static_cast<sf_count_t>(static_cast<ByteView*>(user)->bytes.size());
+}
+
+sf_count_t ViewSeek(sf_count_t offset, int whence, void* user) {
+  auto* view = static_cast<ByteView*>(user);
+  sf_count_t base = 0;
+  if (whence == SEEK_CUR) base = view->position;
+  if (whence == SEEK_END) base = static_cast<sf_count_t>(view->bytes.size());
+  const sf_count_t target = base + offset;
+  if (target < 0) return -1;
+  view->position = target;
+  return target;
+}
+
+sf_count_t ViewRead(void* out, sf_count_t count, void* user) {
+  auto* view = static_cast<ByteView*>(user);
+  const sf_count_t size = static_cast<sf_count_t>(view->bytes.size());
+  const sf_count_t available = std::max<sf_count_t>(0, size - view->position);
+  const sf_count_t n = std::min(count, available);
+  if (n > 0) std::memcpy(out, view->bytes.data() + view->position, static_cast<size_t>(n));
+  view->position += n;
+  return n;
+}
+
+sf_count_t ViewWrite(const void*, sf_count_t, void*) { return 0; }
+
+sf_count_t ViewTell(void* user) { return static_cast<ByteView*>(user)->position; }
+
+// An unsigned integer of `width` bytes at `at` (the caller checked the range).
+uint64_t ReadUnsigned(std::string_view bytes, size_t at, int width, bool big_endian) {
+  uint64_t value = 0;
+  for (int i = 0; i < width; ++i) {
+    const uint64_t byte = static_cast<unsigned char>(bytes[at + static_cast<size_t>(i)]);
+    value |= byte << (8 * (big_endian ? width - 1 - i : i));
+  }
+  return value;
+}
+
+// What the RIFF chunks say about the data chunk: where its bytes start and
+// how many it claims. nullopt if the bytes are not RIFF/RIFX/RF64/BW64 WAVE or
+// no data chunk header lies within them (libsndfile then judges them).
+struct DataChunk {
+  uint64_t offset = 0;
+  uint64_t claimed_bytes = 0;
+};
+
+std::optional<DataChunk> FindDataChunk(std::string_view bytes) {
+  if (bytes.size() < 12 || bytes.substr(8, 4) != "WAVE") return std::nullopt;
+  const std::string_view magic = bytes.substr(0, 4);
+  const bool big_endian = magic == "RIFX";
+  const bool is_rf64 = magic == "RF64" || magic == "BW64";
+  if (magic != "RIFF" && !big_endian && !is_rf64) return std::nullopt;
+
+  // Walk the chunks: id (4 bytes), size (4 bytes), body padded to even.
+  std::optional<uint64_t> rf64_data_bytes;  // from the ds64 chunk
+  uint64_t at = 12;
+  while (at + 8 <= bytes.size()) {
+    const std::string_view id = bytes.substr(static_cast<size_t>(at), 4);
+    const uint64_t size = ReadUnsigned(bytes, static_cast<size_t>(at) + 4, 4, big_endian);
+    if (is_rf64 && id == "ds64" && at + 8 + 16 <= bytes.size()) {
+      rf64_data_bytes = ReadUnsigned(bytes, static_cast<size_t>(at) + 8 + 8, 8, false);
+    }
+    if (id == "data") {
+      // 0xFFFFFFFF: RF64's pointer to ds64, or a streaming writer's "unknown".
+      if (size != 0xFFFFFFFFu) return DataChunk{at + 8, size};
+      if (is_rf64 && rf64_data_bytes) return DataChunk{at + 8, *rf64_data_bytes};
+      return std::nullopt;
+    }
+    at += 8 + size + (size & 1);
+  }
+  return std::nullopt;
+}
+
 struct SndfileCloser {
   void operator()(SNDFILE* file) const { sf_close(file); }
 };
@@ -88,32 +178,47 @@ AudioBuffer ReadWav(const std::filesystem::path& path) {
   const std::string name = path.string();
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(name, 0, "cannot open the WAV file");
-  MemoryFile file;
-  file.bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-  if (file.bytes.empty()) throw Error(name, 0, "the WAV file is empty");
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (in.bad()) throw Error(name, 0, "read error");
+  return ParseWav(bytes, name);
+}
+
+AudioBuffer ParseWav(std::string_view bytes, const std::string& name) {
+  if (bytes.empty()) throw Error(name, 0, "the WAV file is empty");
 
   // Open: libsndfile recognises the container and encoding itself; only WAV
   // (RIFF, RF64 or WAVEX) is accepted, whatever else it could read.
-  SF_VIRTUAL_IO io = MemoryIo();
+  ByteView file{bytes};
+  SF_VIRTUAL_IO io{ViewLength, ViewSeek, ViewRead, ViewWrite, ViewTell};
   SF_INFO info{};
   SndfileHandle handle(sf_open_virtual(&io, SFM_READ, &info, &file));
   if (!handle) {
-    throw Error(name, 0, fmt::format("not a WAV file libsndfile can read ({})",
-                                     sf_strerror(nullptr)));
+    throw Error(name, 0,
+                fmt::format("not a WAV file libsndfile can read ({})", sf_strerror(nullptr)));
   }
   const int container = info.format & SF_FORMAT_TYPEMASK;
   if (container != SF_FORMAT_WAV && container != SF_FORMAT_WAVEX && container != SF_FORMAT_RF64) {
     throw Error(name, 0, "not a WAV file (another audio container)");
   }
   if (info.channels < 1 || info.channels > kMaxChannels) {
-    throw Error(name, 0, fmt::format("{} channels (1 .. {} allowed)", info.channels,
-                                     kMaxChannels));
+    throw Error(name, 0, fmt::format("{} channels (1 .. {} allowed)", info.channels, kMaxChannels));
   }
   if (info.samplerate < kMinSampleRate || info.samplerate > kMaxSampleRate) {
-    throw Error(name, 0, fmt::format("sample rate {} Hz is implausible ({:g} .. {:g} Hz)",
-                                     info.samplerate, kMinSampleRate, kMaxSampleRate));
+    throw Error(name, 0,
+                fmt::format("sample rate {} Hz is implausible ({:g} .. {:g} Hz)", info.samplerate,
+                            kMinSampleRate, kMaxSampleRate));
   }
   if (info.frames <= 0) throw Error(name, 0, "the WAV file has no samples");
+
+  // Truncation, which libsndfile forgives (see the top of this file).
+  if (const auto data = FindDataChunk(bytes)) {
+    const uint64_t held = bytes.size() - std::min<uint64_t>(data->offset, bytes.size());
+    if (data->claimed_bytes > held) {
+      throw Error(name, 0,
+                  fmt::format("truncated: the data chunk claims {} bytes, the file holds {}",
+                              data->claimed_bytes, held));
+    }
+  }
 
   // Read interleaved, in blocks: the header's frame count is not trusted for
   // the allocation (a corrupt header may claim terabytes).
@@ -132,8 +237,9 @@ AudioBuffer ReadWav(const std::filesystem::path& path) {
   const int64_t frames = static_cast<int64_t>(interleaved.size()) / channels;
   if (frames == 0) throw Error(name, 0, "the WAV file has no samples (truncated?)");
   if (frames < info.frames) {
-    throw Error(name, 0, fmt::format("truncated: the header promises {} frames, the file holds {}",
-                                     static_cast<int64_t>(info.frames), frames));
+    throw Error(name, 0,
+                fmt::format("truncated: the header promises {} frames, the file holds {}",
+                            static_cast<int64_t>(info.frames), frames));
   }
 
   // De-interleave, refusing NaN and infinity (float WAV can hold them).
@@ -163,9 +269,9 @@ void WriteWav(const AudioBuffer& audio, const std::filesystem::path& path) {
                   "sample rate " << audio.sample_rate);
   std::vector<float> interleaved(static_cast<size_t>(frames * channels));
   for (int c = 0; c < channels; ++c) {
-    RASSL_CHECK_MSG(audio.FrameCount() == static_cast<int64_t>(audio.channels[c].size()),
-                    "channel " << c << " has " << audio.channels[c].size() << " samples, not "
-                               << frames);
+    RASSL_CHECK_MSG(
+        audio.FrameCount() == static_cast<int64_t>(audio.channels[c].size()),
+        "channel " << c << " has " << audio.channels[c].size() << " samples, not " << frames);
     for (int64_t n = 0; n < frames; ++n) {
       const float x = audio.channels[c][static_cast<size_t>(n)];
       RASSL_CHECK_MSG(std::isfinite(x), "sample " << n << " of channel " << c << " is " << x);

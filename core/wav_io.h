@@ -4,6 +4,8 @@
 #pragma once
 
 #include <filesystem>
+#include <string>
+#include <string_view>
 
 #include "core/audio.h"
 
@@ -15,6 +17,10 @@ namespace rassl {
 // truncated, has no samples, more than 64 channels, an implausible sample
 // rate (outside 1 kHz .. 768 kHz), or a non-finite sample.
 AudioBuffer ReadWav(const std::filesystem::path& path);
+
+// The same from the bytes of a WAV file in memory (what ReadWav does once it
+// has read the file, and what the fuzzer drives); `name` is used in messages.
+AudioBuffer ParseWav(std::string_view bytes, const std::string& name);
 
 // Writes 32-bit float WAV atomically (a temporary name, renamed at the end:
 // a failure leaves what was there). Checks (aborts) that the buffer is valid:

@@ -17,9 +17,10 @@ target_link_libraries(rassl_test_support INTERFACE
   rassl::sim rassl::core GTest::gtest GTest::gtest_main GTest::gmock
   nlohmann_json::nlohmann_json fmt::fmt)
 # Tests may call a library directly to cross-check a wrapper (for example
-# OctoMap's castRay against rassl's traversal); the one-wrapper rule is for
+# OctoMap's castRay against rassl's traversal, or libsndfile writing the
+# WAV files that ReadWav must refuse); the one-wrapper rule is for
 # the libraries, not for their tests.
-target_link_libraries(rassl_test_support INTERFACE octomap octomath)
+target_link_libraries(rassl_test_support INTERFACE octomap octomath PkgConfig::SNDFILE)
 target_include_directories(rassl_test_support SYSTEM INTERFACE ${OCTOMAP_INCLUDE_DIRS})
 
 function(rassl_test source)
