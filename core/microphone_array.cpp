@@ -1,4 +1,5 @@
-// Microphone-array geometry (see core/microphone_array.h).
+// Microphone-array geometry and its file, rassl.array/1 (see
+// core/microphone_array.h).
 //
 // The default array is a 0.2 m cube of eight microphones. The paper's robot
 // carries a cube-shaped eight-microphone array with the embedded auditory
@@ -9,9 +10,17 @@
 // room.
 #include "core/microphone_array.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <iterator>
+#include <nlohmann/json.hpp>
+#include <string>
 
 #include "core/check.h"
+#include "core/error.h"
 
 namespace rassl {
 
@@ -35,6 +44,190 @@ MicrophoneArray CubeArray(double edge, double sample_rate) {
                                        (corner & 4) ? h : -h);
   }
   return array;
+}
+
+}  // namespace rassl
+
+// ---------------------------------------------------------------------------
+// The rassl.array/1 file.
+
+namespace rassl {
+namespace {
+
+using Json = nlohmann::json;
+
+// Limits of a plausible array (shared/spec/bad-input.md: refuse the
+// implausible). The sample rates match ReadWav's; 64 microphones are
+// ReadWav's channel limit; 1 mm is far below any real spacing, so two
+// microphones closer than that are a typing error (a repeated line); 10 m is
+// larger than any array on a robot, so it is a unit error (mm for m).
+constexpr double kMinSampleRate = 1000.0;
+constexpr double kMaxSampleRate = 768000.0;
+constexpr int kMinMicrophones = 2;
+constexpr int kMaxMicrophones = 64;
+constexpr double kMinSpacing = 1e-3;   // m
+constexpr double kMaxAperture = 10.0;  // m
+
+[[noreturn]] void Fail(const std::string& name, const std::string& key, const std::string& what) {
+  throw Error(name, 0, (key.empty() ? std::string() : key + " ") + what);
+}
+
+// JSON has no NaN or infinity, and nlohmann refuses a literal beyond the
+// double range (1e999). So the message can still name the key, such a
+// literal is replaced by this marker string and the text parsed again (as in
+// core/observation_io.cpp).
+constexpr const char* kNonFinite = "rassl:number-out-of-double-range";
+
+bool IsNonFiniteMarker(const Json& value) {
+  return value.is_string() && value.get_ref<const std::string&>() == kNonFinite;
+}
+
+bool IsNumberChar(char c) {
+  return (c >= '0' && c <= '9') || c == '.' || c == 'e' || c == 'E' || c == '+' || c == '-';
+}
+
+Json ParseJson(const std::string& text, const std::string& name) {
+  std::string work = text;
+  for (;;) {
+    try {
+      return Json::parse(work);
+    } catch (const Json::out_of_range& e) {
+      // 406: number overflow parsing 'TOKEN'. Mark the token and parse again.
+      const std::string message = e.what();
+      const size_t open = message.find('\'');
+      const size_t close = message.rfind('\'');
+      if (e.id != 406 || open == std::string::npos || close <= open + 1) {
+        Fail(name, "", std::string("not JSON: ") + e.what());
+      }
+      const std::string token = message.substr(open + 1, close - open - 1);
+      size_t at = work.find(token);
+      while (at != std::string::npos &&
+             ((at > 0 && IsNumberChar(work[at - 1])) ||
+              (at + token.size() < work.size() && IsNumberChar(work[at + token.size()])))) {
+        at = work.find(token, at + 1);
+      }
+      if (at == std::string::npos) Fail(name, "", std::string("not JSON: ") + e.what());
+      work.replace(at, token.size(), std::string("\"") + kNonFinite + "\"");
+    } catch (const Json::exception& e) {
+      Fail(name, "", std::string("not JSON: ") + e.what());
+    }
+  }
+}
+
+const Json& Require(const Json& object, const char* key, const std::string& name) {
+  const auto it = object.find(key);
+  if (it == object.end()) Fail(name, key, "is missing (a required key)");
+  return *it;
+}
+
+double RequireNumber(const Json& value, const std::string& key, const std::string& name) {
+  if (IsNonFiniteMarker(value)) Fail(name, key, "is not finite");
+  if (!value.is_number())
+    Fail(name, key, std::string("must be a number, got ") + value.type_name());
+  const double v = value.get<double>();
+  if (!std::isfinite(v)) Fail(name, key, "is not finite");
+  return v;
+}
+
+std::string Key(int i) { return "microphones[" + std::to_string(i) + "]"; }
+
+Eigen::Vector3d ParsePosition(const Json& value, int i, const std::string& name) {
+  if (!value.is_array() || value.size() != 3) {
+    Fail(name, Key(i), "must be an array of 3 numbers (x, y, z in m)");
+  }
+  Eigen::Vector3d p;
+  for (int k = 0; k < 3; ++k) {
+    p[k] =
+        RequireNumber(value[static_cast<size_t>(k)], Key(i) + "[" + std::to_string(k) + "]", name);
+  }
+  return p;
+}
+
+// A number as the shortest text that reads back as the same double.
+std::string Number(double value) { return Json(value).dump(); }
+
+}  // namespace
+
+MicrophoneArray ParseMicrophoneArray(const std::string& text, const std::string& name) {
+  const Json root = ParseJson(text, name);
+  if (!root.is_object()) {
+    Fail(name, "", std::string("the file must be a JSON object, got ") + root.type_name());
+  }
+
+  // Schema and sample rate.
+  const Json& schema = Require(root, "schema", name);
+  if (!schema.is_string()) {
+    Fail(name, "schema", std::string("must be a string, got ") + schema.type_name());
+  }
+  if (schema.get_ref<const std::string&>() != kArraySchema) {
+    Fail(name, "schema",
+         fmt::format("must be \"{}\", got \"{}\"", kArraySchema,
+                     schema.get_ref<const std::string&>()));
+  }
+  MicrophoneArray array;
+  array.sample_rate = RequireNumber(Require(root, "sample_rate", name), "sample_rate", name);
+  if (array.sample_rate < kMinSampleRate || array.sample_rate > kMaxSampleRate) {
+    Fail(name, "sample_rate",
+         fmt::format("{:g} Hz is implausible ({:g} .. {:g} Hz)", array.sample_rate, kMinSampleRate,
+                     kMaxSampleRate));
+  }
+
+  // The microphones, each finite.
+  const Json& microphones = Require(root, "microphones", name);
+  if (!microphones.is_array()) {
+    Fail(name, "microphones", std::string("must be an array, got ") + microphones.type_name());
+  }
+  if (microphones.size() < static_cast<size_t>(kMinMicrophones) ||
+      microphones.size() > static_cast<size_t>(kMaxMicrophones)) {
+    Fail(name, "microphones",
+         fmt::format("has {} microphones ({} .. {} allowed)", microphones.size(), kMinMicrophones,
+                     kMaxMicrophones));
+  }
+  for (size_t i = 0; i < microphones.size(); ++i) {
+    array.positions_array.push_back(ParsePosition(microphones[i], static_cast<int>(i), name));
+  }
+
+  // Spacing and size.
+  for (int i = 0; i < array.size(); ++i) {
+    for (int j = i + 1; j < array.size(); ++j) {
+      const double distance = (array.positions_array[i] - array.positions_array[j]).norm();
+      if (distance < kMinSpacing) {
+        Fail(name, Key(j),
+             fmt::format("is {:g} m from {} (microphones must be at least {:g} m apart)", distance,
+                         Key(i), kMinSpacing));
+      }
+    }
+  }
+  const double aperture = array.Aperture();
+  if (aperture > kMaxAperture) {
+    Fail(name, "microphones",
+         fmt::format("span {:g} m, more than {:g} m (metres expected)", aperture, kMaxAperture));
+  }
+  return array;
+}
+
+MicrophoneArray ReadMicrophoneArray(const std::filesystem::path& path) {
+  const std::string name = path.string();
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(name, 0, "cannot open the array file");
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (in.bad()) throw Error(name, 0, "read error");
+  return ParseMicrophoneArray(text, name);
+}
+
+void WriteMicrophoneArray(std::ostream& out, const MicrophoneArray& array) {
+  RASSL_CHECK_MSG(std::isfinite(array.sample_rate) && array.sample_rate > 0,
+                  "sample rate " << array.sample_rate);
+  // One microphone per line, so the file reads as a table.
+  out << "{\"schema\": \"" << kArraySchema << "\", \"sample_rate\": " << Number(array.sample_rate)
+      << ",\n \"microphones\": [";
+  for (int i = 0; i < array.size(); ++i) {
+    const Eigen::Vector3d& p = array.positions_array[i];
+    RASSL_CHECK_MSG(p.allFinite(), "microphone " << i << " at " << p.transpose());
+    out << (i == 0 ? "" : ",\n  ") << "[" << Number(p.x()) << ", " << Number(p.y()) << ", "
+        << Number(p.z()) << "]";
+  }
+  out << "]}\n";
 }
 
 }  // namespace rassl
