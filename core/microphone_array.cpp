@@ -180,8 +180,8 @@ MicrophoneArray ParseMicrophoneArray(const std::string& text, const std::string&
   if (microphones.size() < static_cast<size_t>(kMinMicrophones) ||
       microphones.size() > static_cast<size_t>(kMaxMicrophones)) {
     Fail(name, "microphones",
-         fmt::format("has {} microphones ({} .. {} allowed)", microphones.size(), kMinMicrophones,
-                     kMaxMicrophones));
+         fmt::format("must list {} .. {} microphones, got {}", kMinMicrophones, kMaxMicrophones,
+                     microphones.size()));
   }
   for (size_t i = 0; i < microphones.size(); ++i) {
     array.positions_array.push_back(ParsePosition(microphones[i], static_cast<int>(i), name));

@@ -181,11 +181,14 @@ TEST(MicrophoneArrayFile, RefusesASampleRateOutsideTheRange) {
 }
 
 TEST(MicrophoneArrayFile, RefusesTooFewOrTooManyMicrophones) {
-  EXPECT_THAT(ParseError(LineArray(0)), HasSubstr("array.json: microphones has 0 microphones"));
-  EXPECT_THAT(ParseError(LineArray(1)), HasSubstr("array.json: microphones has 1 microphones"));
+  EXPECT_THAT(ParseError(LineArray(0)),
+              HasSubstr("array.json: microphones must list 2 .. 64 microphones, got 0"));
+  EXPECT_THAT(ParseError(LineArray(1)),
+              HasSubstr("array.json: microphones must list 2 .. 64 microphones, got 1"));
   EXPECT_EQ(ParseError(LineArray(2)), "");
   EXPECT_EQ(ParseError(LineArray(64)), "");
-  EXPECT_THAT(ParseError(LineArray(65)), HasSubstr("array.json: microphones has 65 microphones"));
+  EXPECT_THAT(ParseError(LineArray(65)),
+              HasSubstr("array.json: microphones must list 2 .. 64 microphones, got 65"));
 }
 
 TEST(MicrophoneArrayFile, RefusesANonFinitePosition) {
