@@ -8,8 +8,9 @@
 // libsndfile forgives a truncated WAV: when the data chunk claims more bytes
 // than the file holds, it logs "should be ..." and shrinks the frame count to
 // what is there, so a file cut in half reads as a shorter recording without
-// an error. ReadWav therefore walks the RIFF chunks itself and refuses a data
-// chunk that runs past the end of the bytes.
+// an error. ParseWav therefore walks the RIFF chunks itself and refuses a
+// data chunk that runs past the end of the bytes. The same walk refuses
+// other containers and encodings before libsndfile decodes them.
 #include "core/wav_io.h"
 
 #include <fmt/format.h>
@@ -132,39 +133,62 @@ uint64_t ReadUnsigned(std::string_view bytes, size_t at, int width, bool big_end
   return value;
 }
 
-// What the RIFF chunks say about the data chunk: where its bytes start and
-// how many it claims. nullopt if the bytes are not RIFF/RIFX/RF64/BW64 WAVE or
-// no data chunk header lies within them (libsndfile then judges them).
-struct DataChunk {
-  uint64_t offset = 0;
-  uint64_t claimed_bytes = 0;
+// What the RIFF chunks say before libsndfile sees the bytes: whether they
+// are RIFF/RIFX/RF64/BW64 WAVE at all, the encoding in the fmt chunk (the
+// sub-format of WAVE_FORMAT_EXTENSIBLE), and where the data chunk's bytes
+// start and how many it claims.
+struct RiffLayout {
+  bool is_wave = false;
+  std::optional<uint64_t> format_tag;  // from the fmt chunk before the data
+  std::optional<uint64_t> data_offset;
+  std::optional<uint64_t> data_claimed_bytes;  // nullopt: "unknown" (streamed)
 };
 
-std::optional<DataChunk> FindDataChunk(std::string_view bytes) {
-  if (bytes.size() < 12 || bytes.substr(8, 4) != "WAVE") return std::nullopt;
+constexpr uint64_t kFormatPcm = 0x0001;
+constexpr uint64_t kFormatFloat = 0x0003;
+constexpr uint64_t kFormatExtensible = 0xFFFE;
+
+RiffLayout ScanRiff(std::string_view bytes) {
+  RiffLayout layout;
+  if (bytes.size() < 12 || bytes.substr(8, 4) != "WAVE") return layout;
   const std::string_view magic = bytes.substr(0, 4);
   const bool big_endian = magic == "RIFX";
   const bool is_rf64 = magic == "RF64" || magic == "BW64";
-  if (magic != "RIFF" && !big_endian && !is_rf64) return std::nullopt;
+  if (magic != "RIFF" && !big_endian && !is_rf64) return layout;
+  layout.is_wave = true;
 
-  // Walk the chunks: id (4 bytes), size (4 bytes), body padded to even.
+  // Walk the chunks up to the data: id (4 bytes), size (4), body padded to even.
   std::optional<uint64_t> rf64_data_bytes;  // from the ds64 chunk
   uint64_t at = 12;
   while (at + 8 <= bytes.size()) {
+    const size_t body = static_cast<size_t>(at) + 8;
     const std::string_view id = bytes.substr(static_cast<size_t>(at), 4);
-    const uint64_t size = ReadUnsigned(bytes, static_cast<size_t>(at) + 4, 4, big_endian);
-    if (is_rf64 && id == "ds64" && at + 8 + 16 <= bytes.size()) {
-      rf64_data_bytes = ReadUnsigned(bytes, static_cast<size_t>(at) + 8 + 8, 8, false);
+    const uint64_t size = ReadUnsigned(bytes, body - 4, 4, big_endian);
+    const uint64_t held = std::min<uint64_t>(size, bytes.size() - body);
+    if (is_rf64 && id == "ds64" && held >= 16) {
+      rf64_data_bytes = ReadUnsigned(bytes, body + 8, 8, false);
+    }
+    if (id == "fmt " && held >= 2) {
+      layout.format_tag = ReadUnsigned(bytes, body, 2, big_endian);
+      if (*layout.format_tag == kFormatExtensible) {
+        layout.format_tag =
+            held >= 26 ? std::optional<uint64_t>(ReadUnsigned(bytes, body + 24, 2, big_endian))
+                       : std::nullopt;
+      }
     }
     if (id == "data") {
+      layout.data_offset = body;
       // 0xFFFFFFFF: RF64's pointer to ds64, or a streaming writer's "unknown".
-      if (size != 0xFFFFFFFFu) return DataChunk{at + 8, size};
-      if (is_rf64 && rf64_data_bytes) return DataChunk{at + 8, *rf64_data_bytes};
-      return std::nullopt;
+      if (size != 0xFFFFFFFFu) {
+        layout.data_claimed_bytes = size;
+      } else if (is_rf64) {
+        layout.data_claimed_bytes = rf64_data_bytes;
+      }
+      return layout;
     }
     at += 8 + size + (size & 1);
   }
-  return std::nullopt;
+  return layout;
 }
 
 struct SndfileCloser {
@@ -186,8 +210,29 @@ AudioBuffer ReadWav(const std::filesystem::path& path) {
 AudioBuffer ParseWav(std::string_view bytes, const std::string& name) {
   if (bytes.empty()) throw Error(name, 0, "the WAV file is empty");
 
-  // Open: libsndfile recognises the container and encoding itself; only WAV
-  // (RIFF, RF64 or WAVEX) is accepted, whatever else it could read.
+  // The container and encoding, judged before libsndfile decodes anything:
+  // its other decoders (MPEG, FLAC, Vorbis, ADPCM...) are not wanted here,
+  // and libmpg123 prints to stderr on bad data.
+  const RiffLayout layout = ScanRiff(bytes);
+  if (!layout.is_wave) throw Error(name, 0, "not a WAV file (no RIFF/RF64 WAVE header)");
+  if (!layout.format_tag) throw Error(name, 0, "not a WAV file libsndfile can read (no fmt chunk)");
+  if (*layout.format_tag != kFormatPcm && *layout.format_tag != kFormatFloat) {
+    throw Error(name, 0,
+                fmt::format("WAV encoding 0x{:04x} is neither PCM nor float", *layout.format_tag));
+  }
+
+  // Truncation, which libsndfile forgives (see the top of this file).
+  if (layout.data_offset && layout.data_claimed_bytes) {
+    const uint64_t held = bytes.size() - std::min<uint64_t>(*layout.data_offset, bytes.size());
+    if (*layout.data_claimed_bytes > held) {
+      throw Error(name, 0,
+                  fmt::format("truncated: the data chunk claims {} bytes, the file holds {}",
+                              *layout.data_claimed_bytes, held));
+    }
+  }
+
+  // Open: libsndfile reads the header itself; only WAV (RIFF, RF64 or WAVEX)
+  // holding PCM or float is accepted, whatever else it could read.
   ByteView file{bytes};
   SF_VIRTUAL_IO io{ViewLength, ViewSeek, ViewRead, ViewWrite, ViewTell};
   SF_INFO info{};
@@ -200,6 +245,12 @@ AudioBuffer ParseWav(std::string_view bytes, const std::string& name) {
   if (container != SF_FORMAT_WAV && container != SF_FORMAT_WAVEX && container != SF_FORMAT_RF64) {
     throw Error(name, 0, "not a WAV file (another audio container)");
   }
+  const int encoding = info.format & SF_FORMAT_SUBMASK;
+  if (encoding != SF_FORMAT_PCM_S8 && encoding != SF_FORMAT_PCM_U8 &&
+      encoding != SF_FORMAT_PCM_16 && encoding != SF_FORMAT_PCM_24 &&
+      encoding != SF_FORMAT_PCM_32 && encoding != SF_FORMAT_FLOAT && encoding != SF_FORMAT_DOUBLE) {
+    throw Error(name, 0, "the WAV encoding is neither PCM nor float");
+  }
   if (info.channels < 1 || info.channels > kMaxChannels) {
     throw Error(name, 0, fmt::format("{} channels (1 .. {} allowed)", info.channels, kMaxChannels));
   }
@@ -209,16 +260,6 @@ AudioBuffer ParseWav(std::string_view bytes, const std::string& name) {
                             kMinSampleRate, kMaxSampleRate));
   }
   if (info.frames <= 0) throw Error(name, 0, "the WAV file has no samples");
-
-  // Truncation, which libsndfile forgives (see the top of this file).
-  if (const auto data = FindDataChunk(bytes)) {
-    const uint64_t held = bytes.size() - std::min<uint64_t>(data->offset, bytes.size());
-    if (data->claimed_bytes > held) {
-      throw Error(name, 0,
-                  fmt::format("truncated: the data chunk claims {} bytes, the file holds {}",
-                              data->claimed_bytes, held));
-    }
-  }
 
   // Read interleaved, in blocks: the header's frame count is not trusted for
   // the allocation (a corrupt header may claim terabytes).

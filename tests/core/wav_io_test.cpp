@@ -1,6 +1,7 @@
 // WAV reading and writing (core/wav_io.h): a bit-exact float round trip, PCM
 // scaled to [-1, 1], and one test per refusal of bad-input.md's kind (missing,
-// empty, not audio, truncated, another container, NaN, absurd rate). Files
+// empty, not audio, truncated, another container or encoding, NaN, absurd
+// rate). Files
 // that ReadWav must refuse are written here with libsndfile itself or cut
 // from valid ones, so each test builds exactly the fault it names.
 #include "core/wav_io.h"
@@ -179,7 +180,7 @@ TEST_F(WavIo, RefusesAnEmptyFile) {
 
 TEST_F(WavIo, RefusesTextThatIsNotAudio) {
   EXPECT_THAT(ReadError(WriteBytes("notes.wav", "time,left,right\n0,0.1,0.2\n")),
-              HasSubstr("notes.wav: not a WAV file libsndfile can read"));
+              HasSubstr("notes.wav: not a WAV file"));
 }
 
 TEST_F(WavIo, RefusesAFileCutInHalf) {
@@ -207,10 +208,23 @@ TEST_F(WavIo, RefusesAnotherAudioContainer) {
   const std::vector<double> tone = {0.0, 0.5, 0.0, -0.5, 0.0, 0.5, 0.0, -0.5};
   const fs::path aiff =
       WriteWithSndfile("tone.aiff", SF_FORMAT_AIFF | SF_FORMAT_PCM_16, 16000, 1, tone);
-  EXPECT_THAT(ReadError(aiff), HasSubstr("tone.aiff: not a WAV file (another audio container)"));
+  EXPECT_THAT(ReadError(aiff), HasSubstr("tone.aiff: not a WAV file"));
   const fs::path flac =
       WriteWithSndfile("tone.flac", SF_FORMAT_FLAC | SF_FORMAT_PCM_16, 16000, 1, tone);
   EXPECT_THAT(ReadError(flac), HasSubstr("tone.flac: not a WAV file"));
+}
+
+TEST_F(WavIo, RefusesAnEncodingThatIsNeitherPcmNorFloat) {
+  // WAV may hold compressed audio; libsndfile would decode it (MPEG through
+  // libmpg123, which prints on bad data), so ParseWav refuses it first.
+  const std::vector<double> tone(2000, 0.25);
+  const fs::path adpcm =
+      WriteWithSndfile("adpcm.wav", SF_FORMAT_WAV | SF_FORMAT_IMA_ADPCM, 16000, 1, tone);
+  EXPECT_THAT(ReadError(adpcm),
+              HasSubstr("adpcm.wav: WAV encoding 0x0011 is neither PCM nor float"));
+  const fs::path ulaw =
+      WriteWithSndfile("ulaw.wav", SF_FORMAT_WAV | SF_FORMAT_ULAW, 16000, 1, tone);
+  EXPECT_THAT(ReadError(ulaw), HasSubstr("ulaw.wav: WAV encoding 0x0007 is neither PCM nor float"));
 }
 
 TEST_F(WavIo, RefusesANanSampleInAFloatWav) {
