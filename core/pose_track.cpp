@@ -151,8 +151,9 @@ Pose PoseTrack::At(double time) const {
   if (time <= poses_.front().time) return poses_.front().world_T_array;
   if (time >= poses_.back().time) return poses_.back().world_T_array;
 
-  // The poses around `time`: before.time <= time < after.time, so the span is
-  // positive even where several poses share a time (the last of them is used).
+  // The poses around `time`: previous.time <= time < next.time, so the span
+  // is positive even where several poses share a time (at such a time the
+  // last of them is used; at the track's first time, the first pose).
   const auto after =
       std::upper_bound(poses_.begin(), poses_.end(), time,
                        [](double t, const TimedPose& pose) { return t < pose.time; });
