@@ -17,5 +17,6 @@ Command AddSimulateCommand(CLI::App& parent);
 Command AddVoxelizeCommand(CLI::App& parent);
 Command AddLocalizeCommand(CLI::App& parent);
 Command AddEvaluateCommand(CLI::App& parent);
+Command AddDoaCommand(CLI::App& parent);
 
 }  // namespace rassl::tools

@@ -1,5 +1,6 @@
-// rassl evaluate SCENARIO... --out DIR [--seeds N] [--orders 0,1,2,3,4]:
-// simulates, localizes and scores every scenario x seed x order, writes
+// rassl evaluate SCENARIO... --out DIR [--seeds N] [--orders 0,1,2,3,4]
+// [--front-end model|audio|both]: simulates, localizes and scores every
+// scenario x seed x order through the chosen front ends, writes
 // metrics.json, metrics.csv, frames.csv and SVG pictures, prints a table.
 #include <fmt/format.h>
 #include <unistd.h>
@@ -24,6 +25,7 @@ struct EvaluateOptions {
   std::string out;
   int seeds = 3;
   std::vector<int> orders = {0, 1, 2, 3, 4};
+  std::string front_end = "model";
 };
 
 // A progress bar on a terminal; nothing when stderr is a file or a pipe.
@@ -42,6 +44,8 @@ int RunEvaluate(const EvaluateOptions& options) {
   for (const auto& s : options.scenarios) evaluation.scenarios.emplace_back(s);
   evaluation.seeds = options.seeds;
   evaluation.orders = options.orders;
+  evaluation.directions = options.front_end != "audio";
+  evaluation.audio = options.front_end != "model";
   const EvaluationResult result = RunEvaluation(evaluation, ShowProgress);
 
   // Outputs.
@@ -75,6 +79,12 @@ Command AddEvaluateCommand(CLI::App& parent) {
       ->delimiter(',')
       ->capture_default_str()
       ->check(CLI::Range(0, 8));
+  app->add_option("--front-end", options->front_end,
+                  "Where the directions come from: \"model\", the scenario's direction-level "
+                  "front-end model; \"audio\", rendered microphone signals through rassl's "
+                  "direction finder (rassl doa, default options); or \"both\"")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"model", "audio", "both"}));
   return {app, [options] { return RunEvaluate(*options); }};
 }
 

@@ -101,7 +101,7 @@ std::vector<const FrameRecord*> RunOf(const EvaluationResult& result, const std:
 
 // Error over time (top) and generalized variance (bottom), silent spans shaded.
 std::string ErrorTimePicture(const EvaluationResult& result, const ScenarioSample& sample) {
-  const std::string name = sample.scenario.file.stem().string();
+  const std::string& name = sample.label;
   const int order = HighestOrder(result);
   const auto run = RunOf(result, name, sample.scenario.seed, order);
   const auto direct = RunOf(result, name, sample.scenario.seed, 0);
@@ -182,7 +182,7 @@ std::string ErrorTimePicture(const EvaluationResult& result, const ScenarioSampl
 // and the ray paths of the frame with the most signals.
 std::string TopViewPicture(const EvaluationResult& result, const ScenarioSample& sample,
                            const InverseTracerOptions& tracer_options) {
-  const std::string name = sample.scenario.file.stem().string();
+  const std::string& name = sample.label;
   const sim::TriangleMesh mesh = sim::LoadMesh(sample.scenario.mesh);
   const Eigen::AlignedBox3d box = mesh.Bounds();
   const double margin = 0.5;
@@ -328,6 +328,22 @@ void WriteMetricsJson(const EvaluationResult& result, const std::filesystem::pat
   j["schema"] = "rassl.metrics/1";
   j["rows"] = ordered_json::array();
   for (const ScoreRow& row : result.rows) j["rows"].push_back(RowJson(result, row));
+  j["directions"] = ordered_json::array();
+  for (const DirectionScoreRow& row : result.direction_rows) {
+    ordered_json d;
+    d["scenario"] = row.scenario;
+    d["frames"] = row.frames;
+    d["directions"] = row.directions;
+    d["error_mean_deg"] = row.error_mean_deg;
+    d["error_median_deg"] = row.error_median_deg;
+    d["error_p90_deg"] = row.error_p90_deg;
+    d["matched_within_deg"] = kMatchAngleDeg;
+    d["matched"] = row.matched;
+    d["direct_found"] = row.direct_found;
+    d["first_is_direct"] = row.first_is_direct;
+    d["direct_error_mean_deg"] = row.direct_error_mean_deg;
+    j["directions"].push_back(d);
+  }
   WriteText(path, j.dump(2) + "\n");
 }
 
@@ -374,19 +390,31 @@ void WriteFramesCsv(const EvaluationResult& result, const std::filesystem::path&
 
 std::string FormatTable(const EvaluationResult& result) {
   std::string table = fmt::format(
-      "{:<20} {:<8} {:>5} {:>6} {:>7} {:>7} {:>7} {:>7} {:>6} {:>6} {:>6} {:>7} {:>8} {:>8} "
+      "{:<24} {:<8} {:>5} {:>6} {:>7} {:>7} {:>7} {:>7} {:>6} {:>6} {:>6} {:>7} {:>8} {:>8} "
       "{:>6}\n",
       "scenario", "window", "order", "n", "mean", "median", "p90", "std", "<0.5m", "<1m", "in95",
       "ttff_s", "lat_ms", "lat99_ms", "gain");
   for (const ScoreRow& row : result.rows) {
     const auto gain = GainOverDirect(result, row);
     table += fmt::format(
-        "{:<20} {:<8} {:>5} {:>6} {:>7.3f} {:>7.3f} {:>7.3f} {:>7.3f} {:>6.2f} {:>6.2f} {:>6.2f} "
+        "{:<24} {:<8} {:>5} {:>6} {:>7.3f} {:>7.3f} {:>7.3f} {:>7.3f} {:>6.2f} {:>6.2f} {:>6.2f} "
         "{:>7.2f} {:>8.2f} {:>8.2f} {:>6}\n",
         row.scenario, row.window, row.order, row.error.count, row.error.mean, row.error.median,
         row.error.p90, row.error.stddev, row.error.within_0_5, row.error.within_1,
         row.ellipsoid_coverage, row.time_to_first_fix, row.latency_mean_ms, row.latency_p99_ms,
         gain ? fmt::format("{:.0f}%", 100.0 * *gain) : "");
+  }
+
+  // The front ends' directions against the true arrival directions.
+  table += fmt::format("\n{:<24} {:>6} {:>6} {:>9} {:>9} {:>9} {:>8} {:>8} {:>8} {:>10}\n",
+                       "directions", "frames", "dirs", "err_deg", "med_deg", "p90_deg",
+                       fmt::format("<{:g}deg", kMatchAngleDeg), "direct", "first", "direct_deg");
+  for (const DirectionScoreRow& row : result.direction_rows) {
+    table += fmt::format(
+        "{:<24} {:>6} {:>6} {:>9.2f} {:>9.2f} {:>9.2f} {:>8.2f} {:>8.2f} {:>8.2f} {:>10.2f}\n",
+        row.scenario, row.frames, row.directions, row.error_mean_deg, row.error_median_deg,
+        row.error_p90_deg, row.matched, row.direct_found, row.first_is_direct,
+        row.direct_error_mean_deg);
   }
   return table;
 }
@@ -396,7 +424,7 @@ std::vector<std::filesystem::path> WritePictures(const EvaluationResult& result,
                                                  const std::filesystem::path& dir) {
   std::vector<std::filesystem::path> written;
   for (const ScenarioSample& sample : result.samples) {
-    const std::string name = sample.scenario.file.stem().string();
+    const std::string& name = sample.label;
     const auto error_time = dir / ("error_time_" + name + ".svg");
     const auto top_view = dir / ("top_view_" + name + ".svg");
     const auto error_order = dir / ("error_vs_order_" + name + ".svg");

@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
       rassl::tools::AddVoxelizeCommand(app),
       rassl::tools::AddLocalizeCommand(app),
       rassl::tools::AddEvaluateCommand(app),
+      rassl::tools::AddDoaCommand(app),
   };
 
   // Command-line usage: help is success, anything else is status 2.

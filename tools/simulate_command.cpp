@@ -1,5 +1,7 @@
 // rassl simulate SCENARIO --out DIR [--seed N]: renders a scenario and
-// writes observations.jsonl, truth.jsonl, map.bt and a copy of the scenario.
+// writes observations.jsonl, truth.jsonl, map.bt and a copy of the scenario;
+// when the scenario has an [audio] table, also recording.wav (one channel per
+// microphone) and array.json (rassl.array/1), the input of `rassl doa`.
 #include <fmt/format.h>
 
 #include <cstdio>
@@ -12,9 +14,11 @@
 
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/microphone_array.h"
 #include "core/observation_io.h"
 #include "core/octomap_io.h"
 #include "core/truth_io.h"
+#include "core/wav_io.h"
 #include "sim/scenario.h"
 #include "sim/simulator.h"
 #include "tools/command.h"
@@ -30,7 +34,8 @@ struct SimulateOptions {
 };
 
 void PrintSummary(const sim::Scenario& scenario, const sim::SimulationSummary& summary,
-                  const VoxelMap& map, uint64_t seed, const std::filesystem::path& out) {
+                  const VoxelMap& map, const std::optional<sim::AudioRecording>& audio,
+                  uint64_t seed, const std::filesystem::path& out) {
   std::string by_order;
   for (size_t k = 0; k < summary.paths_by_order.size(); ++k) {
     by_order += fmt::format("{}{}: {}", k == 0 ? "" : ", ", k, summary.paths_by_order[k]);
@@ -48,8 +53,17 @@ void PrintSummary(const sim::Scenario& scenario, const sim::SimulationSummary& s
   fmt::print("  map             {} occupied voxels at {:g} m\n", map.size(), map.resolution());
   fmt::print("  time            {:.3f} s ({:.2f} ms per frame)\n", summary.seconds,
              1e3 * summary.seconds / frames);
-  fmt::print("  wrote           {}/{{observations.jsonl, truth.jsonl, map.bt, {}}}\n", out.string(),
-             scenario.file.filename().string());
+  if (audio) {
+    const sim::AudioSummary& a = audio->summary;
+    fmt::print(
+        "  audio           {} microphones, {} samples at {:g} Hz, {} paths, T60 {:.2f} s, "
+        "{:.3f} s\n",
+        audio->array.size(), a.samples, audio->audio.sample_rate, a.paths, a.reverberation_time,
+        a.seconds);
+  }
+  fmt::print("  wrote           {}/{{observations.jsonl, truth.jsonl, map.bt, {}{}}}\n",
+             out.string(), scenario.file.filename().string(),
+             audio ? ", recording.wav, array.json" : "");
 }
 
 int RunSimulate(const SimulateOptions& options) {
@@ -60,6 +74,8 @@ int RunSimulate(const SimulateOptions& options) {
   sim::SimulationSummary summary;
   const std::vector<sim::SimulatedFrame> frames = simulator.Run(seed, &summary);
   const VoxelMap map = simulator.RenderMap(seed);
+  std::optional<sim::AudioRecording> audio;
+  if (scenario.audio) audio = simulator.RenderAudio(seed);
 
   // Write each output atomically.
   const std::filesystem::path out(options.out);
@@ -75,7 +91,12 @@ int RunSimulate(const SimulateOptions& options) {
     std::ifstream in(scenario.file, std::ios::binary);
     stream << in.rdbuf();
   });
-  PrintSummary(scenario, summary, map, seed, out);
+  if (audio) {
+    WriteWav(audio->audio, out / "recording.wav");
+    WriteFileAtomically(out / "array.json",
+                        [&](std::ostream& stream) { WriteMicrophoneArray(stream, audio->array); });
+  }
+  PrintSummary(scenario, summary, map, audio, seed, out);
   return 0;
 }
 
@@ -84,7 +105,9 @@ int RunSimulate(const SimulateOptions& options) {
 Command AddSimulateCommand(CLI::App& parent) {
   auto options = std::make_shared<SimulateOptions>();
   CLI::App* app = parent.add_subcommand(
-      "simulate", "Render a scenario: observations.jsonl, truth.jsonl, map.bt in --out");
+      "simulate",
+      "Render a scenario: observations.jsonl, truth.jsonl, map.bt in --out (and "
+      "recording.wav, array.json when it has an [audio] table)");
   app->add_option("scenario", options->scenario, "Scenario file (TOML, see scenes/README.md)")
       ->required();
   app->add_option("--out", options->out, "Output folder (created if missing)")->required();

@@ -52,12 +52,12 @@ TEST(CubeArray, EightCornersInTheDocumentedOrder) {
   EXPECT_EQ(cube.sample_rate, 16000.0);
   ASSERT_EQ(cube.size(), 8);
   for (int corner = 0; corner < 8; ++corner) {
-    const Eigen::Vector3d expected((corner & 1) ? 0.1 : -0.1, (corner & 2) ? 0.1 : -0.1,
-                                   (corner & 4) ? 0.1 : -0.1);
+    const Eigen::Vector3d expected((corner & 1) ? 0.15 : -0.15, (corner & 2) ? 0.15 : -0.15,
+                                   (corner & 4) ? 0.15 : -0.15);
     EXPECT_EQ(cube.positions_array[corner], expected) << "corner " << corner;
   }
-  EXPECT_EQ(cube.positions_array[0], Eigen::Vector3d(-0.1, -0.1, -0.1));
-  EXPECT_EQ(cube.positions_array[7], Eigen::Vector3d(0.1, 0.1, 0.1));
+  EXPECT_EQ(cube.positions_array[0], Eigen::Vector3d(-0.15, -0.15, -0.15));
+  EXPECT_EQ(cube.positions_array[7], Eigen::Vector3d(0.15, 0.15, 0.15));
 }
 
 TEST(CubeArray, CentredWithEdgesOfTheGivenLength) {
@@ -77,7 +77,7 @@ TEST(CubeArray, CentredWithEdgesOfTheGivenLength) {
 }
 
 TEST(CubeArray, ApertureIsTheSpaceDiagonal) {
-  EXPECT_NEAR(CubeArray().Aperture(), 0.2 * std::sqrt(3.0), 1e-15);
+  EXPECT_NEAR(CubeArray().Aperture(), 0.3 * std::sqrt(3.0), 1e-15);
   EXPECT_NEAR(CubeArray(1.0).Aperture(), std::sqrt(3.0), 1e-15);
 }
 

@@ -4,7 +4,9 @@
 #include <algorithm>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
+#include <string>
 
 #include "cli_test_support.h"
 
@@ -54,6 +56,30 @@ TEST(Evaluate, TinyScenarioWritesEveryOutput) {
   }
   // The table is printed.
   EXPECT_NE(result.out.find("scenario"), std::string::npos) << result.out;
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Evaluate, BothFrontEndsScoreDirectionsAndPositions) {
+  const auto dir = MakeTempDir("evaluate-audio");
+  const std::string tiny = std::string(RASSL_SOURCE_DIR) + "/scenes/classroom/tiny.toml";
+  const auto result = RunRassl("evaluate '" + tiny + "' --seeds 1 --orders 0,2 --front-end both " +
+                                   "--out '" + (dir / "out").string() + "'",
+                               dir);
+  ASSERT_EQ(result.status, 0) << result.err;
+  const auto metrics = nlohmann::json::parse(ReadAll(dir / "out" / "metrics.json"));
+
+  // Position rows for both chains, direction rows for both front ends.
+  std::set<std::string> labels;
+  for (const auto& row : metrics.at("rows")) labels.insert(row.at("scenario"));
+  EXPECT_EQ(labels, (std::set<std::string>{"tiny", "tiny.audio"}));
+  ASSERT_EQ(metrics.at("directions").size(), 2u);
+  for (const auto& row : metrics.at("directions")) {
+    EXPECT_EQ(row.at("frames").get<int>(), 3) << row;
+    EXPECT_GT(row.at("directions").get<int>(), 0) << row;
+    EXPECT_GE(row.at("error_mean_deg").get<double>(), 0.0) << row;
+  }
+  EXPECT_TRUE(std::filesystem::exists(dir / "out" / "top_view_tiny.audio.svg"));
+  EXPECT_NE(result.out.find("tiny.audio"), std::string::npos) << result.out;
   std::filesystem::remove_all(dir);
 }
 

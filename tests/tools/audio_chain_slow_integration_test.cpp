@@ -1,0 +1,56 @@
+// The whole chain from audio in the classroom (issue 5): rendered microphone
+// signals -> rassl's direction finder -> the localizer, against the
+// direction-level `paper` front-end model on the same scenario, seeds and
+// map. The audio chain's mean error must stay within 1.5x of the model's.
+#include <gtest/gtest.h>
+
+#include <iostream>
+#include <string>
+
+#include "tools/evaluation.h"
+
+namespace rassl {
+namespace {
+
+// The issue's bound: the audio chain may be this much worse than the model.
+constexpr double kAllowedRatio = 1.5;
+
+const tools::ScoreRow& Row(const tools::EvaluationResult& result, const std::string& label,
+                           int order) {
+  for (const auto& row : result.rows) {
+    if (row.scenario == label && row.window == "all" && row.order == order) return row;
+  }
+  ADD_FAILURE() << "no row " << label << " order " << order;
+  return result.rows.front();
+}
+
+TEST(AudioChain, ClassroomWithinOneAndAHalfTimesThePaperModel) {
+  tools::EvaluationOptions options;
+  options.scenarios = {std::string(RASSL_SOURCE_DIR) + "/scenes/classroom/stationary.toml"};
+  options.seeds = 2;
+  options.orders = {0, 4};
+  options.directions = true;
+  options.audio = true;
+  const tools::EvaluationResult result = tools::RunEvaluation(options, nullptr);
+
+  const auto& model = Row(result, "stationary", 4);
+  const auto& audio = Row(result, "stationary.audio", 4);
+  const auto& model_direct = Row(result, "stationary", 0);
+  const auto& audio_direct = Row(result, "stationary.audio", 0);
+  std::cout << "order 4: model " << model.error.mean << " m (median " << model.error.median
+            << "), audio " << audio.error.mean << " m (median " << audio.error.median
+            << "); direct only: model " << model_direct.error.mean << " m, audio "
+            << audio_direct.error.mean << " m\n";
+  for (const auto& d : result.direction_rows) {
+    std::cout << d.scenario << ": " << d.directions << " directions, " << d.error_mean_deg
+              << " deg to the nearest path, direct found in " << d.direct_found << "\n";
+  }
+  RecordProperty("model_error_mean", std::to_string(model.error.mean));
+  RecordProperty("audio_error_mean", std::to_string(audio.error.mean));
+  ASSERT_GT(model.error.count, 0);
+  ASSERT_GT(audio.error.count, 0);
+  EXPECT_LE(audio.error.mean, kAllowedRatio * model.error.mean);
+}
+
+}  // namespace
+}  // namespace rassl

@@ -1,0 +1,171 @@
+// `rassl doa`: the chain simulate (recording.wav, array.json) -> doa ->
+// localize runs end to end, and every bad recording or array file is refused
+// with status 1, a message naming the file, and no output written.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+#include "cli_test_support.h"
+#include "core/audio.h"
+#include "core/microphone_array.h"
+#include "core/wav_io.h"
+
+namespace rassl {
+namespace {
+
+using testing::MakeTempDir;
+using testing::ReadAll;
+using testing::RunRassl;
+
+std::string Quote(const std::filesystem::path& path) { return "'" + path.string() + "'"; }
+
+// A recording of white-ish noise with `channels` channels at `rate`.
+AudioBuffer NoiseRecording(int channels, double rate, int64_t samples) {
+  AudioBuffer audio;
+  audio.sample_rate = rate;
+  audio.channels.assign(channels, std::vector<float>(static_cast<size_t>(samples)));
+  uint32_t state = 12345;
+  for (auto& channel : audio.channels) {
+    for (float& x : channel) {
+      state = state * 1664525u + 1013904223u;
+      x = static_cast<float>(state >> 8) / static_cast<float>(1u << 24) - 0.5f;
+    }
+  }
+  return audio;
+}
+
+class DoaCommand : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = MakeTempDir("doa");
+    array_ = dir_ / "array.json";
+    std::ofstream(array_) << R"({"schema": "rassl.array/1", "sample_rate": 16000,
+      "microphones": [[-0.1,-0.1,-0.1],[0.1,-0.1,-0.1],[-0.1,0.1,-0.1],[0.1,0.1,-0.1],
+                      [-0.1,-0.1,0.1],[0.1,-0.1,0.1],[-0.1,0.1,0.1],[0.1,0.1,0.1]]})";
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+
+  // Runs doa on `recording` and expects a refusal naming `named`.
+  void ExpectRefused(const std::filesystem::path& recording, const std::string& named,
+                     const std::string& what) {
+    const auto out = dir_ / "obs.jsonl";
+    const auto result = RunRassl(
+        "doa " + Quote(recording) + " --array " + Quote(array_) + " --out " + Quote(out), dir_);
+    EXPECT_EQ(result.status, 1) << what << ": " << result.err;
+    EXPECT_NE(result.err.find("rassl: error: "), std::string::npos) << what << ": " << result.err;
+    EXPECT_NE(result.err.find(named), std::string::npos) << what << ": " << result.err;
+    EXPECT_FALSE(std::filesystem::exists(out)) << what;
+  }
+
+  std::filesystem::path dir_;
+  std::filesystem::path array_;
+};
+
+TEST_F(DoaCommand, SimulateThenDoaThenLocalize) {
+  // simulate writes the recording and the array file when the scenario has [audio].
+  const std::string tiny = std::string(RASSL_SOURCE_DIR) + "/scenes/classroom/tiny.toml";
+  const auto sim = dir_ / "sim";
+  auto result = RunRassl("simulate '" + tiny + "' --out " + Quote(sim), dir_);
+  ASSERT_EQ(result.status, 0) << result.err;
+  ASSERT_TRUE(std::filesystem::exists(sim / "recording.wav"));
+  ASSERT_TRUE(std::filesystem::exists(sim / "array.json"));
+  const AudioBuffer recording = ReadWav(sim / "recording.wav");
+  const MicrophoneArray array = ReadMicrophoneArray(sim / "array.json");
+  EXPECT_EQ(recording.ChannelCount(), array.size());
+  EXPECT_EQ(recording.sample_rate, array.sample_rate);
+
+  // doa, framed like the scenario (4 fps) and posed by truth.jsonl.
+  const auto obs = dir_ / "obs.jsonl";
+  result =
+      RunRassl("doa " + Quote(sim / "recording.wav") + " --array " + Quote(sim / "array.json") +
+                   " --poses " + Quote(sim / "truth.jsonl") + " --frame-rate 4 --out " + Quote(obs),
+               dir_);
+  ASSERT_EQ(result.status, 0) << result.err;
+  std::istringstream lines(ReadAll(obs));
+  std::istringstream truth_lines(ReadAll(sim / "truth.jsonl"));
+  std::string line, truth_line;
+  int frames = 0;
+  while (std::getline(lines, line)) {
+    const auto j = nlohmann::json::parse(line);
+    EXPECT_EQ(j.at("schema"), "rassl.observation/1");
+    EXPECT_EQ(j.at("frame").get<int>(), frames);
+    // Every frame of tiny sounds, and the pose is the truth's.
+    EXPECT_FALSE(j.at("signals").empty()) << line;
+    if (std::getline(truth_lines, truth_line)) {
+      const auto t = nlohmann::json::parse(truth_line);
+      EXPECT_EQ(j.at("array"), t.at("array")) << line;
+    }
+    ++frames;
+  }
+  EXPECT_GE(frames, 3);
+
+  // localize reads it unchanged.
+  result = RunRassl("localize --map " + Quote(sim / "map.bt") + " --observations " + Quote(obs) +
+                        " --out " + Quote(dir_ / "est.jsonl"),
+                    dir_);
+  EXPECT_EQ(result.status, 0) << result.err;
+}
+
+TEST_F(DoaCommand, RefusesWrongChannelCount) {
+  const auto wav = dir_ / "two.wav";
+  WriteWav(NoiseRecording(2, 16000, 4000), wav);
+  ExpectRefused(wav, "two.wav", "2 channels for 8 microphones");
+}
+
+TEST_F(DoaCommand, RefusesSampleRateTheArrayDoesNotMatch) {
+  const auto wav = dir_ / "rate.wav";
+  WriteWav(NoiseRecording(8, 48000, 4000), wav);
+  ExpectRefused(wav, "rate.wav", "48 kHz for a 16 kHz array");
+}
+
+TEST_F(DoaCommand, RefusesEmptyWav) {
+  const auto wav = dir_ / "empty.wav";
+  std::ofstream(wav).close();
+  ExpectRefused(wav, "empty.wav", "an empty file");
+}
+
+TEST_F(DoaCommand, RefusesCorruptWav) {
+  const auto wav = dir_ / "corrupt.wav";
+  std::ofstream(wav) << "RIFF\x10\x00\x00\x00WAVEfmt garbage that is not a header at all";
+  ExpectRefused(wav, "corrupt.wav", "a corrupt header");
+}
+
+TEST_F(DoaCommand, RefusesTruncatedWav) {
+  const auto whole = dir_ / "whole.wav";
+  WriteWav(NoiseRecording(8, 16000, 16000), whole);
+  const std::string bytes = ReadAll(whole);
+  const auto cut = dir_ / "cut.wav";
+  std::ofstream(cut, std::ios::binary) << bytes.substr(0, bytes.size() / 2);
+  ExpectRefused(cut, "cut.wav", "a file cut in half");
+}
+
+TEST_F(DoaCommand, RefusesMissingRecording) {
+  ExpectRefused(dir_ / "missing.wav", "missing.wav", "a missing file");
+}
+
+TEST_F(DoaCommand, RefusesBadArrayFile) {
+  const auto wav = dir_ / "ok.wav";
+  WriteWav(NoiseRecording(8, 16000, 4000), wav);
+  std::ofstream(array_) << R"({"schema": "rassl.array/1", "sample_rate": 16000,
+      "microphones": [[0, 0, 0], [0, 0, "x"]]})";
+  ExpectRefused(wav, "array.json", "an ill-typed microphone position");
+}
+
+TEST_F(DoaCommand, BadOptionsAreUsageErrors) {
+  const auto wav = dir_ / "ok.wav";
+  WriteWav(NoiseRecording(8, 16000, 4000), wav);
+  for (const std::string option : {"--fft-size 1000", "--max-directions 0", "--window nan",
+                                   "--frame-rate -1", "--min-peak-ratio 2"}) {
+    const auto result = RunRassl("doa " + Quote(wav) + " --array " + Quote(array_) + " --out " +
+                                     Quote(dir_ / "obs.jsonl") + " " + option,
+                                 dir_);
+    EXPECT_EQ(result.status, 2) << option << ": " << result.err;
+  }
+}
+
+}  // namespace
+}  // namespace rassl

@@ -1,0 +1,147 @@
+// `rassl doa RECORDING.wav --array ARRAY.json --out OBS.jsonl [--poses POSES]`
+// plus an option for every direction-finder parameter: finds the directions
+// of arrival in each frame of a multichannel recording (core/doa.h) and
+// writes them as rassl.observation/1, so `rassl localize` runs on them as on
+// any front end's output. Without --poses the array sits at the map origin
+// with the identity orientation in every frame.
+#include <fmt/format.h>
+
+#include <CLI/CLI.hpp>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/atomic_file.h"
+#include "core/doa.h"
+#include "core/microphone_array.h"
+#include "core/observation_io.h"
+#include "core/pose_track.h"
+#include "core/wav_io.h"
+#include "tools/command.h"
+#include "tools/doa_observations.h"
+#include "tools/option_checks.h"
+
+namespace rassl::tools {
+namespace {
+
+struct DoaArgs {
+  std::string weighting = "phat";
+  std::filesystem::path recording;
+  std::filesystem::path array;
+  std::filesystem::path out;
+  std::optional<std::filesystem::path> poses;
+  DoaOptions options;
+};
+
+int RunDoa(const DoaArgs& a) {
+  // Read and check every input before any work.
+  const MicrophoneArray array = ReadMicrophoneArray(a.array);
+  const AudioBuffer recording = ReadWav(a.recording);
+  CheckRecordingFitsArray(recording, a.recording.string(), array, a.array.string());
+  std::optional<PoseTrack> poses;
+  if (a.poses) poses = ReadPoseTrack(*a.poses);
+
+  // Directions per frame, then observations with the array's pose.
+  const DirectionFinder finder(array, a.options);
+  DoaSummary summary;
+  const std::vector<DoaFrame> frames = finder.Run(recording, &summary);
+  const std::vector<Observation> observations =
+      ToObservations(frames, [&](double time) { return poses ? poses->At(time) : Pose{}; });
+
+  WriteFileAtomically(a.out, [&](std::ostream& out) {
+    for (const Observation& o : observations) WriteObservationLine(out, o);
+  });
+  fmt::print(
+      "doa: {} frames ({} silent), {} directions, {:.1f} s of audio in {:.3f} s ({:.0f}x real "
+      "time), wrote {}\n",
+      summary.frames, summary.silent_frames, summary.directions, recording.Duration(),
+      summary.seconds, summary.seconds > 0 ? recording.Duration() / summary.seconds : 0.0,
+      a.out.string());
+  return 0;
+}
+
+void AddFinderOptions(CLI::App* app, DoaOptions& o) {
+  app->add_option("--frame-rate", o.frame_rate,
+                  "frames per second; frame k starts at k / rate (use the scenario's frame_rate "
+                  "to align with truth.jsonl)")
+      ->capture_default_str()
+      ->check(kPositive);
+  app->add_option("--window", o.window, "audio analysed from each frame's start, s (> 0)")
+      ->capture_default_str()
+      ->check(kPositive);
+  app->add_option("--fft-size", o.fft_size, "STFT length, samples (a power of two, >= 64)")
+      ->capture_default_str()
+      ->check(CLI::Range(64, 1 << 16));
+  app->add_option("--max-directions", o.max_directions, "directions per frame at most (>= 1)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 64));
+  app->add_option("--min-frequency", o.min_frequency, "lowest frequency used, Hz (>= 0)")
+      ->capture_default_str()
+      ->check(kNonNegative);
+  app->add_option("--max-frequency", o.max_frequency,
+                  "highest frequency used, Hz (0: the Nyquist frequency)")
+      ->capture_default_str()
+      ->check(kNonNegative);
+  app->add_option("--activity-db", o.activity_db,
+                  "a frame is silent below the recording's noise floor plus this, dB")
+      ->capture_default_str()
+      ->check(kFiniteNumber);
+  app->add_option("--min-peak-ratio", o.min_peak_ratio,
+                  "a further direction needs this share of the first one's steered power, (0, 1]")
+      ->capture_default_str()
+      ->check(FiniteIn(0.0, 1.0, true, "--min-peak-ratio", "a share in (0, 1]"));
+  app->add_option("--min-separation-deg", o.min_separation_deg,
+                  "directions closer than this to an earlier one are not reported, degrees")
+      ->capture_default_str()
+      ->check(FiniteIn(0.0, 180.0, false, "--min-separation-deg", "an angle in [0, 180]"));
+  app->add_option("--speed-of-sound", o.speed_of_sound, "m/s (> 0)")
+      ->capture_default_str()
+      ->check(kPositive);
+}
+
+void AddWeightingOption(CLI::App* app, std::string& weighting) {
+  app->add_option("--weighting", weighting,
+                  "cross-spectrum weighting: \"phat\" (each pair by its magnitude, GCC-PHAT) or "
+                  "\"whitened\" (all pairs by the microphones' mean spectrum, which keeps "
+                  "reflections at their power ratio)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"phat", "whitened"}));
+}
+
+}  // namespace
+
+Command AddDoaCommand(CLI::App& parent) {
+  auto args = std::make_shared<DoaArgs>();
+  DoaArgs& a = *args;
+  CLI::App* app = parent.add_subcommand(
+      "doa",
+      "Find the directions of arrival in a multichannel recording (SRP-PHAT, coarse-to-fine "
+      "sphere search, iterative peaks) and write them as rassl.observation/1 for localize");
+  app->add_option("recording", a.recording, "the recording: a WAV file, one channel per microphone")
+      ->required();
+  app->add_option("--array", a.array,
+                  "the array file (rassl.array/1): microphone positions and sample rate")
+      ->required();
+  app->add_option("--out", a.out, "observations to write, rassl.observation/1 JSON lines")
+      ->required();
+  app->add_option("--poses", a.poses,
+                  "the array's pose over time: JSON lines with `time` and `array` (truth.jsonl "
+                  "or observations.jsonl serve); default: at the origin");
+  AddFinderOptions(app, a.options);
+  AddWeightingOption(app, a.weighting);
+  app->callback([args]() {
+    args->options.weighting =
+        args->weighting == "whitened" ? DoaWeighting::kWhitened : DoaWeighting::kPhat;
+    if (!args->options.IsValid()) {
+      throw CLI::ValidationError("doa",
+                                 "the direction-finder options do not fit together "
+                                 "(--fft-size a power of two; --max-frequency above "
+                                 "--min-frequency)");
+    }
+  });
+  return Command{app, [args]() { return RunDoa(*args); }};
+}
+
+}  // namespace rassl::tools
