@@ -54,8 +54,8 @@ RealFft::RealFft(int size) : size_(size), plans_(std::make_unique<Plans>()) {
   auto time = AllocateFftw<double>(size);
   auto spectrum = AllocateFftw<fftw_complex>(bins());
   std::lock_guard<std::mutex> lock(PlannerMutex());
-  plans_->forward = fftw_plan_dft_r2c_1d(size, time.get(), spectrum.get(),
-                                         FFTW_ESTIMATE | FFTW_UNALIGNED);
+  plans_->forward =
+      fftw_plan_dft_r2c_1d(size, time.get(), spectrum.get(), FFTW_ESTIMATE | FFTW_UNALIGNED);
   plans_->inverse = fftw_plan_dft_c2r_1d(size, spectrum.get(), time.get(),
                                          FFTW_ESTIMATE | FFTW_UNALIGNED | FFTW_DESTROY_INPUT);
   RASSL_CHECK(plans_->forward != nullptr && plans_->inverse != nullptr);
@@ -67,10 +67,9 @@ RealFft& RealFft::operator=(RealFft&&) noexcept = default;
 
 void RealFft::Forward(std::span<const double> time,
                       std::span<std::complex<double>> spectrum) const {
-  RASSL_CHECK_MSG(static_cast<int>(time.size()) == size_ &&
-                      static_cast<int>(spectrum.size()) == bins(),
-                  "sizes " << time.size() << ", " << spectrum.size() << " for an FFT of "
-                           << size_);
+  RASSL_CHECK_MSG(
+      static_cast<int>(time.size()) == size_ && static_cast<int>(spectrum.size()) == bins(),
+      "sizes " << time.size() << ", " << spectrum.size() << " for an FFT of " << size_);
   // FFTW_UNALIGNED plans accept any alignment; r2c leaves its input intact,
   // but its signature is non-const.
   fftw_execute_dft_r2c(plans_->forward, const_cast<double*>(time.data()),
@@ -79,10 +78,9 @@ void RealFft::Forward(std::span<const double> time,
 
 void RealFft::Inverse(std::span<const std::complex<double>> spectrum,
                       std::span<double> time) const {
-  RASSL_CHECK_MSG(static_cast<int>(time.size()) == size_ &&
-                      static_cast<int>(spectrum.size()) == bins(),
-                  "sizes " << spectrum.size() << ", " << time.size() << " for an FFT of "
-                           << size_);
+  RASSL_CHECK_MSG(
+      static_cast<int>(time.size()) == size_ && static_cast<int>(spectrum.size()) == bins(),
+      "sizes " << spectrum.size() << ", " << time.size() << " for an FFT of " << size_);
   thread_local std::vector<std::complex<double>> scratch;
   scratch.assign(spectrum.begin(), spectrum.end());
   fftw_execute_dft_c2r(plans_->inverse, reinterpret_cast<fftw_complex*>(scratch.data()),
