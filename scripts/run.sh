@@ -3,11 +3,13 @@
 # preset, and runs the paper's benchmarks on the synthetic classroom
 # (stationary, intermittent, moving with an obstacle, hidden behind it):
 # simulate + localize + score for 3 seeds and maximum orders 0-4, printing
-# the table and writing metrics and pictures to out/evaluation/.
+# the table and writing metrics and pictures to out/evaluation/. Both front
+# ends run: the direction-level `paper` model, and the audio chain (rendered
+# microphone signals through rassl's own direction finder).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/build.sh release
 build/release/tools/rassl evaluate \
   scenes/classroom/stationary.toml scenes/classroom/intermittent.toml \
   scenes/classroom/moving.toml scenes/classroom/hidden.toml \
-  --seeds 3 --orders 0,1,2,3,4 --out out/evaluation
+  --seeds 3 --orders 0,1,2,3,4 --front-end both --out out/evaluation
