@@ -71,10 +71,23 @@
 // refined direction is accurate to the correlation's noise, far below one
 // degree without noise (0.03 degrees measured).
 //
-// Peaks. Up to max_directions per frame. After a peak is accepted, each
-// pair's correlation is zeroed within +-1 / (f_lo + f_hi) of the peak's lag
-// (twice the first zero of a flat band's PHAT main lobe, so the lobe and its
-// first side lobes go; ODAS does the same) and the search repeats. A new peak
+// Peaks. Up to max_directions per frame. After a peak is accepted it is
+// taken out of every pair's correlation and the search repeats. The default,
+// DoaPeakRemoval::kSubtract: subtract a unit source's correlation (the kernel
+// (1/bins) sum over the used bins of cos(w_b u), tabulated at 1/16 lag) at
+// the peak's lag, scaled by the pair's correlation there, so the peak goes
+// with all its side lobes. DoaPeakRemoval::kZero, as ODAS does: zero each
+// pair within +-1 / (f_lo + f_hi) of the peak's lag (twice the first zero of
+// a flat band's main lobe). A clap rings at its band's centre, with side
+// lobes beyond that width which zeroing leaves and the next search takes for
+// directions: on the classroom benchmarks (3 seeds each) the share of
+// reported directions within 10 degrees of a true path rose from 44% to 75%
+// with kSubtract, and the audio chain's order-4 position error fell from
+// 0.29-3.0 m to 0.22-0.33 m (stationary) and from 0.35-2.9 m to 0.25-0.40 m
+// (intermittent); tests/core/doa_property_test.cpp measures it on a
+// synthetic clap with three reflections (22 phantoms of 96 directions
+// against 31). The kernel assumes a flat spectrum over the used band, so a
+// narrower sound keeps part of its side lobes. A new peak
 // is refused if closer than min_separation_deg to an accepted one (the next of
 // the three refined candidates is tried); the search stops when no candidate
 // is left, when the peak's SRP is below min_peak_ratio x the first peak's, or
@@ -134,6 +147,7 @@ constexpr double kMinStep = 1e-4;         // rad, the pattern search's last step
 constexpr int kMaxRefineRounds = 400;     // bounds a pattern search
 constexpr double kPhatFloor = 1e-8;       // of a pair's largest |R_ij|
 constexpr double kNoisePercentile = 0.1;  // of the block powers
+constexpr int kKernelOversample = 16;     // kernel table steps per interpolated lag
 
 struct Pair {
   int i = 0, j = 0;
@@ -183,7 +197,8 @@ bool DoaOptions::IsValid() const {
          non_negative(min_peak_ratio) && min_peak_ratio <= 1.0 &&
          non_negative(min_separation_deg) && min_separation_deg < 180.0 &&
          positive(speed_of_sound) &&
-         (weighting == DoaWeighting::kPhat || weighting == DoaWeighting::kWhitened);
+         (weighting == DoaWeighting::kPhat || weighting == DoaWeighting::kWhitened) &&
+         (peak_removal == DoaPeakRemoval::kSubtract || peak_removal == DoaPeakRemoval::kZero);
 }
 
 struct DirectionFinder::Impl {
@@ -204,6 +219,10 @@ struct DirectionFinder::Impl {
   int lag_count = 0;          // 2 max_lag + 1
   double lag_rate = 0.0;      // interpolated samples per second
   double removal_lags = 0.0;  // peak removal half-width, interpolated samples
+  // One coherent source's correlation shape: kernel[i] at lag offset
+  // (i - kernel_centre) / kKernelOversample interpolated samples.
+  std::vector<double> kernel;
+  int kernel_centre = 0;
   SphereGrid coarse;
   double cap_radius = 0.0;
   // A cap's lag range [lo, hi] as two look-ups into a pair's sparse max
@@ -311,6 +330,19 @@ void DirectionFinder::Impl::SetUpPairs() {
   const double df = fs / n;
   const double f_lo = first_bin * df, f_hi = (first_bin + bins - 1) * df;
   removal_lags = lag_rate / (f_lo + f_hi);
+
+  // The kernel: a unit source's weighted correlation, (1/bins) sum over the
+  // used bins b of cos(2 pi b u / (kInterpolation n)), u in interpolated
+  // samples, tabulated over every offset two kept lags can have.
+  const int big = kInterpolation * n;
+  kernel_centre = lag_count * kKernelOversample;
+  kernel.assign(2 * kernel_centre + 2, 0.0);
+  for (size_t i = 0; i < kernel.size(); ++i) {
+    const double u = (static_cast<double>(i) - kernel_centre) / kKernelOversample;
+    double sum = 0.0;
+    for (int k = 0; k < bins; ++k) sum += std::cos(2.0 * M_PI * (first_bin + k) * u / big);
+    kernel[i] = sum / bins;
+  }
 }
 
 void DirectionFinder::Impl::SetUpCoarseCaps() {
@@ -529,6 +561,25 @@ std::optional<Peak> DirectionFinder::Impl::FindPeak(const std::vector<double>& c
 
 void DirectionFinder::Impl::RemovePeak(const Eigen::Vector3d& d,
                                        std::vector<double>* correlations) const {
+  if (options.peak_removal == DoaPeakRemoval::kSubtract) {
+    // Subtract from each pair a unit source's kernel at the peak's lag,
+    // scaled by the pair's correlation there: the peak and all its side
+    // lobes go, in every pair.
+    const double highest = lag_count - 3;
+    for (size_t p = 0; p < pairs.size(); ++p) {
+      const double x = std::clamp(pairs[p].delay.dot(d) * lag_rate + max_lag, 1.0, highest);
+      double* r = correlations->data() + p * lag_count;
+      const int i = static_cast<int>(x);
+      const double amplitude = CubicAt(r + i, x - i);
+      for (int l = 0; l < lag_count; ++l) {
+        const double at = (l - x) * kKernelOversample + kernel_centre;
+        const int k = static_cast<int>(at);
+        const double t = at - k;
+        r[l] -= amplitude * ((1.0 - t) * kernel[k] + t * kernel[k + 1]);
+      }
+    }
+    return;
+  }
   // Zero each pair's correlation around the peak's lag.
   for (size_t p = 0; p < pairs.size(); ++p) {
     const double x = pairs[p].delay.dot(d) * lag_rate + max_lag;

@@ -26,6 +26,12 @@ enum class DoaWeighting {
   kWhitened,  // all pairs divided by the microphones' mean auto-spectrum
 };
 
+// How an accepted peak is taken out before the next search.
+enum class DoaPeakRemoval {
+  kSubtract,  // each pair minus a unit source's correlation kernel at the peak, scaled
+  kZero,      // each pair zeroed around the peak's lag (ODAS)
+};
+
 struct DoaOptions {
   double frame_rate = 10.0;        // frames per second; frame k starts at k / frame_rate
   double window = 0.064;           // s of audio analysed from each frame's start
@@ -38,6 +44,7 @@ struct DoaOptions {
   double min_separation_deg = 10;  // peaks closer than this to an earlier one are refused
   double speed_of_sound = 343.0;   // m/s
   DoaWeighting weighting = DoaWeighting::kPhat;
+  DoaPeakRemoval peak_removal = DoaPeakRemoval::kSubtract;
 
   // Every value finite; frame_rate, window, speed_of_sound > 0; fft_size a
   // power of two in 64 .. 2^20; max_directions >= 1; min_frequency >= 0 and

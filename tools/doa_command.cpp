@@ -28,6 +28,7 @@ namespace {
 
 struct DoaArgs {
   std::string weighting = "phat";
+  std::string peak_removal = "subtract";
   std::filesystem::path recording;
   std::filesystem::path array;
   std::filesystem::path out;
@@ -110,6 +111,15 @@ void AddWeightingOption(CLI::App* app, std::string& weighting) {
       ->check(CLI::IsMember({"phat", "whitened"}));
 }
 
+void AddPeakRemovalOption(CLI::App* app, std::string& removal) {
+  app->add_option("--peak-removal", removal,
+                  "how a found direction is taken out before the next search: \"subtract\" (a "
+                  "source's correlation kernel, side lobes included) or \"zero\" (each pair "
+                  "zeroed around the direction's delay, as ODAS does)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"subtract", "zero"}));
+}
+
 }  // namespace
 
 Command AddDoaCommand(CLI::App& parent) {
@@ -131,7 +141,10 @@ Command AddDoaCommand(CLI::App& parent) {
                   "or observations.jsonl serve); default: at the origin");
   AddFinderOptions(app, a.options);
   AddWeightingOption(app, a.weighting);
+  AddPeakRemovalOption(app, a.peak_removal);
   app->callback([args]() {
+    args->options.peak_removal =
+        args->peak_removal == "zero" ? DoaPeakRemoval::kZero : DoaPeakRemoval::kSubtract;
     args->options.weighting =
         args->weighting == "whitened" ? DoaWeighting::kWhitened : DoaWeighting::kPhat;
     if (!args->options.IsValid()) {

@@ -229,5 +229,84 @@ TEST(DirectionFinder, DelayedWeakerCopyIsASecondDirection) {
             << worst_reflection << " deg\n";
 }
 
+// White noise limited to [f_lo, f_hi] Hz (bins outside zeroed), RMS `rms`.
+std::vector<double> BandNoise(int64_t length, double rms, double f_lo, double f_hi,
+                              std::mt19937_64& rng) {
+  const int size = NextPowerOfTwo(static_cast<int>(length));
+  std::vector<double> x = WhiteNoise(size, 1.0, rng);
+  const RealFft fft(size);
+  std::vector<std::complex<double>> spectrum(fft.bins());
+  fft.Forward(x, spectrum);
+  for (int k = 0; k < fft.bins(); ++k) {
+    const double f = k * kRate / size;
+    if (f < f_lo || f > f_hi) spectrum[k] = 0.0;
+  }
+  fft.Inverse(spectrum, x);
+  x.resize(length);
+  double power = 0.0;
+  for (double v : x) power += v * v;
+  const double scale = rms / std::sqrt(power / length);
+  for (double& v : x) v *= scale;
+  return x;
+}
+
+// A clap-like sound (2 to 6 kHz, as the paper's clapping) and three coherent
+// copies (reflections at 0.7, 0.6 and 0.5 amplitude, 2 to 6 ms later) on the
+// default 0.3 m cube. The correlation of a band-limited sound rings at the
+// band's centre, with side lobes beyond the +-1 / (f_lo + f_hi) that zeroing
+// clears (that width suits the whole used band, 300 Hz to Nyquist); they then
+// pass as directions. Subtracting each peak's kernel takes part of them out
+// with it: only part, since the kernel assumes a flat spectrum over the used
+// band (measured: 22 phantoms of 96 directions against 31 of 96 when zeroing).
+// (Measured on the classroom: directions within 10 degrees of a true path
+// rose from 44% to 75% with kSubtract, tools/evaluation.)
+TEST(DirectionFinder, SubtractingAPeakLeavesFewerSideLobePhantomsThanZeroing) {
+  constexpr double kToleranceDeg = 5.0;
+  const MicrophoneArray array = CubeArray();
+  std::mt19937_64 rng(11);
+  int phantoms[2] = {0, 0};
+  int reported[2] = {0, 0};
+  for (int trial = 0; trial < 12; ++trial) {
+    // Four arrivals at least 30 degrees apart.
+    std::vector<Eigen::Vector3d> arrivals = {RandomUnit(rng)};
+    while (arrivals.size() < 4) {
+      const Eigen::Vector3d d = RandomUnit(rng);
+      bool apart = true;
+      for (const auto& a : arrivals) apart = apart && AngleDeg(a, d) > 30.0;
+      if (apart) arrivals.push_back(d);
+    }
+    const std::vector<double> burst = BandNoise(kLength, kRms, 2000.0, 6000.0, rng);
+    AudioBuffer recording = SilentRecording(array, kTotal);
+    const double gains[] = {1.0, 0.7, 0.6, 0.5};
+    for (int a = 0; a < 4; ++a) {
+      AddSource(array, {arrivals[a], burst, 0.002 * a, gains[a]}, &recording);
+    }
+    AddNoise(kSnr20 * kRms * kRms, rng, &recording);
+
+    for (int removal = 0; removal < 2; ++removal) {
+      DoaOptions options;
+      options.peak_removal = removal == 0 ? DoaPeakRemoval::kSubtract : DoaPeakRemoval::kZero;
+      options.min_peak_ratio = 0.1;
+      const DirectionFinder finder(array, options);
+      for (const DoaFrame& f : InsideFrames(finder.Run(recording), options, 0.2)) {
+        for (const Signal& signal : f.signals) {
+          double nearest = 180.0;
+          for (const auto& a : arrivals) {
+            nearest = std::min(nearest, AngleDeg(signal.direction_array, a));
+          }
+          ++reported[removal];
+          phantoms[removal] += nearest > kToleranceDeg;
+        }
+      }
+    }
+  }
+  std::cout << "[ measured ] phantom directions: subtract " << phantoms[0] << " of " << reported[0]
+            << ", zero " << phantoms[1] << " of " << reported[1] << "\n";
+  ASSERT_GT(reported[0], 0);
+  ASSERT_GT(reported[1], 0);
+  EXPECT_LE(phantoms[0], reported[0] * 3 / 10) << "at most 30% phantoms when subtracting";
+  EXPECT_LT(phantoms[0], phantoms[1]) << "subtracting leaves fewer phantoms than zeroing";
+}
+
 }  // namespace
 }  // namespace rassl
