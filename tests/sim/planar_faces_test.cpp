@@ -154,7 +154,8 @@ TEST(MergeCoplanarFaces, LRoomHasSixWallsFloorAndCeiling) {
   EXPECT_EQ(walls, 6);
   // Walls facing -x: the east wall x = 8 and the notch wall x = 4 (offsets -8,
   // -4); likewise toward -y. Facing +x and +y: one wall each, at 0.
-  for (const Eigen::Vector3d& axis : {Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY()}) {
+  const Eigen::Vector3d axes[] = {Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY()};
+  for (const Eigen::Vector3d& axis : axes) {
     std::vector<double> negative, positive;
     for (const PlanarFace& face : faces) {
       if (face.normal.dot(axis) < -0.5) negative.push_back(face.offset);

@@ -138,7 +138,9 @@ TEST(Simulator, SilentFramesHaveNoPathsAndNoSignals) {
     const bool active = frame.truth.time < 0.5 || frame.truth.time >= 1.5;
     EXPECT_EQ(frame.truth.sources[0].active, active) << frame.truth.time;
     EXPECT_EQ(frame.truth.paths.empty(), !active) << frame.truth.time;
-    if (!active) EXPECT_TRUE(frame.observation.signals.empty()) << frame.truth.time;
+    if (!active) {
+      EXPECT_TRUE(frame.observation.signals.empty()) << frame.truth.time;
+    }
   }
 }
 
