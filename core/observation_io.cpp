@@ -9,116 +9,32 @@
 
 #include "core/check.h"
 #include "core/error.h"
+#include "core/json_checks.h"
 
 namespace rassl {
 namespace {
 
 using Json = nlohmann::json;
 
-// The place of a fault: file, line, and the key path inside the line.
-struct Place {
-  const std::string& name;
-  long line;
-  [[noreturn]] void Fail(const std::string& key, const std::string& what) const {
-    throw Error(name, line, (key.empty() ? std::string() : key + " ") + what);
-  }
-};
+using internal::IsNonFiniteMarker;
+using internal::ParseJson;
+using internal::ParsePose;
+using internal::Place;
+using internal::Require;
+using internal::RequireNumber;
+using internal::RequireVector;
+using internal::TypeName;
 
-// JSON has no NaN or infinity, and nlohmann refuses a literal beyond the
-// double range (1e999). So the message can still name the key, such a literal
-// is replaced by this marker string and the line parsed again.
-constexpr const char* kNonFinite = "rassl:number-out-of-double-range";
-
-bool IsNonFiniteMarker(const Json& value) {
-  return value.is_string() && value.get_ref<const std::string&>() == kNonFinite;
-}
-
-std::string TypeName(const Json& value) { return value.type_name(); }
-
-bool IsNumberChar(char c) {
-  return (c >= '0' && c <= '9') || c == '.' || c == 'e' || c == 'E' || c == '+' || c == '-';
-}
-
-Json ParseJsonLine(const std::string& text, const std::string& name, long line) {
-  std::string work = text;
-  for (;;) {
-    try {
-      return Json::parse(work);
-    } catch (const Json::out_of_range& e) {
-      // 406: number overflow parsing 'TOKEN'. Mark the token and parse again.
-      const std::string message = e.what();
-      const size_t open = message.find('\'');
-      const size_t close = message.rfind('\'');
-      if (e.id != 406 || open == std::string::npos || close <= open + 1) {
-        throw Error(name, line, std::string("not JSON: ") + e.what());
-      }
-      const std::string token = message.substr(open + 1, close - open - 1);
-      size_t at = work.find(token);
-      while (at != std::string::npos &&
-             ((at > 0 && IsNumberChar(work[at - 1])) ||
-              (at + token.size() < work.size() && IsNumberChar(work[at + token.size()])))) {
-        at = work.find(token, at + 1);
-      }
-      if (at == std::string::npos) throw Error(name, line, std::string("not JSON: ") + e.what());
-      work.replace(at, token.size(), std::string("\"") + kNonFinite + "\"");
-    } catch (const Json::exception& e) {
-      throw Error(name, line, std::string("not JSON: ") + e.what());
-    }
-  }
-}
-
-const Json& Require(const Json& object, const char* key, const std::string& path,
-                    const Place& place) {
-  const auto it = object.find(key);
-  if (it == object.end()) place.Fail(path, "is missing (a required key)");
-  return *it;
-}
-
-double RequireNumber(const Json& value, const std::string& path, const Place& place) {
-  if (IsNonFiniteMarker(value)) place.Fail(path, "is not finite");
-  if (!value.is_number()) place.Fail(path, "must be a number, got " + TypeName(value));
-  const double v = value.get<double>();
-  if (!std::isfinite(v)) place.Fail(path, "is not finite");
-  return v;
-}
-
-// A JSON array of `n` numbers; a non-finite element is reported as such.
-template <int N>
-Eigen::Matrix<double, N, 1> RequireVector(const Json& value, const std::string& path,
-                                          const Place& place) {
-  if (!value.is_array() || value.size() != N) {
-    place.Fail(path, "must be an array of " + std::to_string(N) + " numbers");
-  }
-  Eigen::Matrix<double, N, 1> v;
-  for (int i = 0; i < N; ++i) {
-    if (IsNonFiniteMarker(value[i])) place.Fail(path, "is not finite");
-    if (!value[i].is_number())
-      place.Fail(path, "must be an array of " + std::to_string(N) + " numbers, element " +
-                           std::to_string(i) + " is " + TypeName(value[i]));
-    v[i] = value[i].get<double>();
-  }
-  if (!v.allFinite()) place.Fail(path, "is not finite");
-  return v;
-}
-
-Pose ParsePose(const Json& value, const std::string& path, const Place& place) {
-  if (!value.is_object()) place.Fail(path, "must be an object, got " + TypeName(value));
-  Pose pose;
-  pose.position = RequireVector<3>(Require(value, "position", path + ".position", place),
-                                   path + ".position", place);
-  const Eigen::Vector4d q = RequireVector<4>(
-      Require(value, "orientation", path + ".orientation", place), path + ".orientation", place);
-  const double norm = q.norm();
-  if (!(norm > 0.0) || !std::isfinite(norm)) place.Fail(path + ".orientation", "is zero");
-  pose.orientation = Eigen::Quaterniond(q[0] / norm, q[1] / norm, q[2] / norm, q[3] / norm);
-  return pose;
-}
+// This reader's wording of a non-number element and of an overflowing
+// quaternion (see internal::Wording).
+constexpr internal::Wording kWording{.name_element = true, .say_too_large = false};
 
 Signal ParseSignal(const Json& value, const std::string& path, const Place& place) {
   if (!value.is_object()) place.Fail(path, "must be an object, got " + TypeName(value));
   Signal signal;
-  const Eigen::Vector3d d = RequireVector<3>(
-      Require(value, "direction", path + ".direction", place), path + ".direction", place);
+  const Eigen::Vector3d d =
+      RequireVector<3>(Require(value, "direction", path + ".direction", place), path + ".direction",
+                       place, kWording);
   const double norm = d.norm();
   if (!(norm > 0.0) || !std::isfinite(norm)) place.Fail(path + ".direction", "is zero");
   signal.direction_array = d / norm;
@@ -146,7 +62,7 @@ nlohmann::ordered_json Vector(const Eigen::VectorXd& v) {
 
 Observation ParseObservationLine(const std::string& text, const std::string& name, long line) {
   const Place place{name, line};
-  const Json root = ParseJsonLine(text, name, line);
+  const Json root = ParseJson(text, place);
   if (!root.is_object()) place.Fail("", "the line must be a JSON object, got " + TypeName(root));
 
   // Schema, frame, time.
@@ -170,7 +86,8 @@ Observation ParseObservationLine(const std::string& text, const std::string& nam
   observation.time = RequireNumber(Require(root, "time", "time", place), "time", place);
 
   // The array's pose and the signals.
-  observation.world_T_array = ParsePose(Require(root, "array", "array", place), "array", place);
+  observation.world_T_array =
+      ParsePose(Require(root, "array", "array", place), "array", place, kWording);
   const Json& signals = Require(root, "signals", "signals", place);
   if (!signals.is_array()) place.Fail("signals", "must be an array, got " + TypeName(signals));
   for (size_t i = 0; i < signals.size(); ++i) {
