@@ -20,6 +20,7 @@
 
 #include "core/check.h"
 #include "core/error.h"
+#include "core/json_checks.h"
 
 namespace rassl {
 
@@ -53,7 +54,11 @@ MicrophoneArray CubeArray(double edge, double sample_rate) {
 namespace rassl {
 namespace {
 
-using Json = nlohmann::json;
+using internal::Json;
+using internal::ParseJson;
+using internal::Place;
+using internal::Require;
+using internal::RequireNumber;
 
 // Limits of a plausible array (shared/spec/bad-input.md: refuse the
 // implausible). The sample rates match ReadWav's; 64 microphones are
@@ -67,77 +72,16 @@ constexpr int kMaxMicrophones = 64;
 constexpr double kMinSpacing = 1e-3;   // m
 constexpr double kMaxAperture = 10.0;  // m
 
-[[noreturn]] void Fail(const std::string& name, const std::string& key, const std::string& what) {
-  throw Error(name, 0, (key.empty() ? std::string() : key + " ") + what);
-}
-
-// JSON has no NaN or infinity, and nlohmann refuses a literal beyond the
-// double range (1e999). So the message can still name the key, such a
-// literal is replaced by this marker string and the text parsed again (as in
-// core/observation_io.cpp).
-constexpr const char* kNonFinite = "rassl:number-out-of-double-range";
-
-bool IsNonFiniteMarker(const Json& value) {
-  return value.is_string() && value.get_ref<const std::string&>() == kNonFinite;
-}
-
-bool IsNumberChar(char c) {
-  return (c >= '0' && c <= '9') || c == '.' || c == 'e' || c == 'E' || c == '+' || c == '-';
-}
-
-Json ParseJson(const std::string& text, const std::string& name) {
-  std::string work = text;
-  for (;;) {
-    try {
-      return Json::parse(work);
-    } catch (const Json::out_of_range& e) {
-      // 406: number overflow parsing 'TOKEN'. Mark the token and parse again.
-      const std::string message = e.what();
-      const size_t open = message.find('\'');
-      const size_t close = message.rfind('\'');
-      if (e.id != 406 || open == std::string::npos || close <= open + 1) {
-        Fail(name, "", std::string("not JSON: ") + e.what());
-      }
-      const std::string token = message.substr(open + 1, close - open - 1);
-      size_t at = work.find(token);
-      while (at != std::string::npos &&
-             ((at > 0 && IsNumberChar(work[at - 1])) ||
-              (at + token.size() < work.size() && IsNumberChar(work[at + token.size()])))) {
-        at = work.find(token, at + 1);
-      }
-      if (at == std::string::npos) Fail(name, "", std::string("not JSON: ") + e.what());
-      work.replace(at, token.size(), std::string("\"") + kNonFinite + "\"");
-    } catch (const Json::exception& e) {
-      Fail(name, "", std::string("not JSON: ") + e.what());
-    }
-  }
-}
-
-const Json& Require(const Json& object, const char* key, const std::string& name) {
-  const auto it = object.find(key);
-  if (it == object.end()) Fail(name, key, "is missing (a required key)");
-  return *it;
-}
-
-double RequireNumber(const Json& value, const std::string& key, const std::string& name) {
-  if (IsNonFiniteMarker(value)) Fail(name, key, "is not finite");
-  if (!value.is_number())
-    Fail(name, key, std::string("must be a number, got ") + value.type_name());
-  const double v = value.get<double>();
-  if (!std::isfinite(v)) Fail(name, key, "is not finite");
-  return v;
-}
-
 std::string Key(int i) { return "microphones[" + std::to_string(i) + "]"; }
 
-Eigen::Vector3d ParsePosition(const Json& value, int i, const std::string& name) {
+Eigen::Vector3d ParsePosition(const Json& value, int i, const Place& place) {
   if (!value.is_array() || value.size() != 3) {
-    Fail(name, Key(i), "must be an array of 3 numbers (x, y, z in m)");
+    place.Fail(Key(i), "must be an array of 3 numbers (x, y, z in m)");
   }
   Eigen::Vector3d p;
   for (int k = 0; k < 3; ++k) {
     p[k] =
-        RequireNumber(value[static_cast<size_t>(k)], Key(i) + "[" + std::to_string(k) + "]", name);
+        RequireNumber(value[static_cast<size_t>(k)], Key(i) + "[" + std::to_string(k) + "]", place);
   }
   return p;
 }
@@ -148,42 +92,42 @@ std::string Number(double value) { return Json(value).dump(); }
 }  // namespace
 
 MicrophoneArray ParseMicrophoneArray(const std::string& text, const std::string& name) {
-  const Json root = ParseJson(text, name);
+  // A whole-file format: no line in the messages.
+  const Place place{name, 0};
+  const Json root = ParseJson(text, place);
   if (!root.is_object()) {
-    Fail(name, "", std::string("the file must be a JSON object, got ") + root.type_name());
+    place.Fail("", std::string("the file must be a JSON object, got ") + root.type_name());
   }
 
   // Schema and sample rate.
-  const Json& schema = Require(root, "schema", name);
+  const Json& schema = Require(root, "schema", "schema", place);
   if (!schema.is_string()) {
-    Fail(name, "schema", std::string("must be a string, got ") + schema.type_name());
+    place.Fail("schema", std::string("must be a string, got ") + schema.type_name());
   }
   if (schema.get_ref<const std::string&>() != kArraySchema) {
-    Fail(name, "schema",
-         fmt::format("must be \"{}\", got \"{}\"", kArraySchema,
-                     schema.get_ref<const std::string&>()));
+    place.Fail("schema", fmt::format("must be \"{}\", got \"{}\"", kArraySchema,
+                                     schema.get_ref<const std::string&>()));
   }
   MicrophoneArray array;
-  array.sample_rate = RequireNumber(Require(root, "sample_rate", name), "sample_rate", name);
+  array.sample_rate =
+      RequireNumber(Require(root, "sample_rate", "sample_rate", place), "sample_rate", place);
   if (array.sample_rate < kMinSampleRate || array.sample_rate > kMaxSampleRate) {
-    Fail(name, "sample_rate",
-         fmt::format("{:g} Hz is implausible ({:g} .. {:g} Hz)", array.sample_rate, kMinSampleRate,
-                     kMaxSampleRate));
+    place.Fail("sample_rate", fmt::format("{:g} Hz is implausible ({:g} .. {:g} Hz)",
+                                          array.sample_rate, kMinSampleRate, kMaxSampleRate));
   }
 
   // The microphones, each finite.
-  const Json& microphones = Require(root, "microphones", name);
+  const Json& microphones = Require(root, "microphones", "microphones", place);
   if (!microphones.is_array()) {
-    Fail(name, "microphones", std::string("must be an array, got ") + microphones.type_name());
+    place.Fail("microphones", std::string("must be an array, got ") + microphones.type_name());
   }
   if (microphones.size() < static_cast<size_t>(kMinMicrophones) ||
       microphones.size() > static_cast<size_t>(kMaxMicrophones)) {
-    Fail(name, "microphones",
-         fmt::format("must list {} .. {} microphones, got {}", kMinMicrophones, kMaxMicrophones,
-                     microphones.size()));
+    place.Fail("microphones", fmt::format("must list {} .. {} microphones, got {}", kMinMicrophones,
+                                          kMaxMicrophones, microphones.size()));
   }
   for (size_t i = 0; i < microphones.size(); ++i) {
-    array.positions_array.push_back(ParsePosition(microphones[i], static_cast<int>(i), name));
+    array.positions_array.push_back(ParsePosition(microphones[i], static_cast<int>(i), place));
   }
 
   // Spacing and size.
@@ -191,16 +135,16 @@ MicrophoneArray ParseMicrophoneArray(const std::string& text, const std::string&
     for (int j = i + 1; j < array.size(); ++j) {
       const double distance = (array.positions_array[i] - array.positions_array[j]).norm();
       if (distance < kMinSpacing) {
-        Fail(name, Key(j),
-             fmt::format("is {:g} m from {} (microphones must be at least {:g} m apart)", distance,
-                         Key(i), kMinSpacing));
+        place.Fail(Key(j),
+                   fmt::format("is {:g} m from {} (microphones must be at least {:g} m apart)",
+                               distance, Key(i), kMinSpacing));
       }
     }
   }
   const double aperture = array.Aperture();
   if (aperture > kMaxAperture) {
-    Fail(name, "microphones",
-         fmt::format("span {:g} m, more than {:g} m (metres expected)", aperture, kMaxAperture));
+    place.Fail("microphones", fmt::format("span {:g} m, more than {:g} m (metres expected)",
+                                          aperture, kMaxAperture));
   }
   return array;
 }
