@@ -7,13 +7,10 @@
 #include <gtest/gtest.h>
 #include <octomap/ColorOcTree.h>
 #include <octomap/OcTree.h>
-#include <unistd.h>
 
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <random>
 #include <sstream>
 #include <string>
@@ -21,6 +18,7 @@
 
 #include "core/error.h"
 #include "core/voxel_map.h"
+#include "tests/core/temp_files.h"
 
 namespace rassl {
 namespace {
@@ -28,30 +26,10 @@ namespace {
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
-// A scratch directory per test process, removed at the end.
-class OctomapIo : public ::testing::Test {
+// A scratch directory per test (tests/core/temp_files.h).
+class OctomapIo : public testing::TempFilesTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("rassl_octomap_io_test_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  fs::path Path(const std::string& name) const { return dir_ / name; }
-
-  fs::path WriteBytes(const std::string& name, const std::string& bytes) const {
-    const fs::path path = Path(name);
-    std::ofstream out(path, std::ios::binary);
-    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-    return path;
-  }
-
-  static std::string ReadBytes(const fs::path& path) {
-    std::ifstream in(path, std::ios::binary);
-    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-  }
+  OctomapIo() : TempFilesTest("rassl_octomap_io_test_") {}
 
   // Expects ReadOccupancyMap to throw rassl::Error naming the file and saying `what`.
   static void ExpectRefused(const fs::path& path, const std::string& what) {
@@ -63,8 +41,6 @@ class OctomapIo : public ::testing::Test {
       EXPECT_THAT(e.what(), HasSubstr(what)) << "for " << path;
     }
   }
-
-  fs::path dir_;
 };
 
 // A small OcTree with occupied and free voxels around the origin, via OctoMap.

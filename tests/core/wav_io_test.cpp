@@ -9,19 +9,17 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <sndfile.h>
-#include <unistd.h>
 
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <limits>
 #include <random>
 #include <string>
 #include <vector>
 
 #include "core/error.h"
+#include "tests/core/temp_files.h"
 
 namespace rassl {
 namespace {
@@ -29,30 +27,10 @@ namespace {
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
-// A scratch directory per test, removed at the end.
-class WavIo : public ::testing::Test {
+// A scratch directory per test (tests/core/temp_files.h).
+class WavIo : public testing::TempFilesTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("rassl_wav_io_test_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  fs::path Path(const std::string& name) const { return dir_ / name; }
-
-  fs::path WriteBytes(const std::string& name, const std::string& bytes) const {
-    const fs::path path = Path(name);
-    std::ofstream out(path, std::ios::binary);
-    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-    return path;
-  }
-
-  static std::string ReadBytes(const fs::path& path) {
-    std::ifstream in(path, std::ios::binary);
-    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  }
+  WavIo() : TempFilesTest("rassl_wav_io_test_") {}
 
   // Writes interleaved samples with libsndfile in the given format.
   fs::path WriteWithSndfile(const std::string& name, int format, int sample_rate, int channels,
@@ -82,8 +60,6 @@ class WavIo : public ::testing::Test {
     }
     return "";
   }
-
-  fs::path dir_;
 };
 
 // Eight channels of seeded noise, with the extremes of float that a WAV can
