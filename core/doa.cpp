@@ -109,9 +109,13 @@
 // channels) of the recording's consecutive N-sample blocks: the quietest tenth
 // of a recording is its noise even when claps fill most frames' windows, as
 // long as they leave a tenth of the blocks silent. A frame whose window power
-// (mean over channels of the mean square of its samples inside the
-// recording) is below floor x 10^(activity_db / 10), or zero, is silent and
+// (its loudest N-sample block, hop N/2: the mean over channels of the mean
+// square of the block's samples inside the recording) is below floor x
+// 10^(activity_db / 10), or zero, is silent and
 // has no signals; so is a frame where no peak with positive SRP is found.
+// The loudest block, not the window's mean: a 10 ms clap is diluted six
+// times in a 64 ms window's mean, and at 20 dB SNR one rendered clap in 40
+// then fell under the 10 dB threshold (tests/tools/audio_doa_integration_test).
 // The rule's limit: a sound that never pauses for a tenth of the recording
 // raises the floor to its own level, and its frames are called silent.
 //
@@ -648,13 +652,23 @@ double DirectionFinder::Impl::NoiseFloor(const AudioBuffer& recording) const {
 }
 
 double DirectionFinder::Impl::WindowPower(const AudioBuffer& recording, int64_t start) const {
-  const int64_t end = std::min(recording.FrameCount(), start + window_samples);
-  if (end <= start) return 0.0;
-  double sum = 0.0;
-  for (const auto& x : recording.channels) {
-    for (int64_t t = start; t < end; ++t) sum += static_cast<double>(x[t]) * x[t];
+  // The loudest N-sample block of the window (hop N/2, as the STFT frames),
+  // each block's power the mean square over the channels and its samples
+  // inside the recording.
+  const int64_t window_end = std::min(recording.FrameCount(), start + window_samples);
+  if (window_end <= start) return 0.0;
+  double loudest = 0.0;
+  for (int64_t block = start; block < window_end; block += n / 2) {
+    const int64_t end = std::min(window_end, block + n);
+    double sum = 0.0;
+    for (const auto& x : recording.channels) {
+      for (int64_t t = block; t < end; ++t) sum += static_cast<double>(x[t]) * x[t];
+    }
+    loudest =
+        std::max(loudest, sum / (static_cast<double>(end - block) * recording.ChannelCount()));
+    if (end == window_end) break;
   }
-  return sum / (static_cast<double>(end - start) * recording.ChannelCount());
+  return loudest;
 }
 
 std::vector<Signal> DirectionFinder::Impl::Directions(const AudioBuffer& recording,

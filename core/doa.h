@@ -59,7 +59,7 @@ struct DoaOptions {
 struct DoaFrame {
   int64_t frame = 0;
   double time = 0.0;   // s, the frame's start
-  double power = 0.0;  // mean power of the frame's window over the channels
+  double power = 0.0;  // of the window's loudest fft_size block, mean over the channels
   std::vector<Signal> signals;
 };
 
