@@ -28,7 +28,8 @@ struct MicrophoneArray {
 // the array origin, in the order (-,-,-), (+,-,-), (-,+,-), (+,+,-), then the
 // same with z = +edge/2. See the comment in core/microphone_array.cpp for
 // why 0.3 m is the default edge.
-MicrophoneArray CubeArray(double edge = 0.3, double sample_rate = 16000.0);
+inline constexpr double kDefaultCubeEdge = 0.3;  // m
+MicrophoneArray CubeArray(double edge = kDefaultCubeEdge, double sample_rate = 16000.0);
 
 // Reads and checks an array file; throws rassl::Error naming the file and key
 // for text that is not JSON, another schema, a missing or ill-typed key, a

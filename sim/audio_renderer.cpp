@@ -233,7 +233,7 @@ class Renderer {
     samples_ = std::max<int64_t>(1, SampleAt(scenario.duration, fs_));
     lead_ = kernel_.half() + 1;
     microphones_ = spec_.microphones;
-    if (microphones_.empty()) microphones_ = CubeArray(0.3, fs_).positions_array;
+    if (microphones_.empty()) microphones_ = CubeArray(kDefaultCubeEdge, fs_).positions_array;
     AssignMaterials();
     ReadSounds();
     if (spec_.reverb_tail) MakeTails();

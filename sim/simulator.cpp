@@ -214,7 +214,7 @@ AudioRecording Simulator::RenderAudio(uint64_t seed, const AudioSpec& audio) con
   // Every microphone, like the array centre, strictly in the air at every frame.
   const Scenario& scenario = impl_->scenario;
   const std::vector<Eigen::Vector3d> microphones =
-      audio.microphones.empty() ? CubeArray(0.3, audio.sample_rate).positions_array
+      audio.microphones.empty() ? CubeArray(kDefaultCubeEdge, audio.sample_rate).positions_array
                                 : audio.microphones;
   for (int64_t i = 0; i < impl_->frame_count; ++i) {
     const double t = FrameTime(i);
