@@ -8,6 +8,13 @@
 
 namespace rassl {
 
+// What a recording may be (shared/spec/bad-input.md: refuse the implausible
+// instead of allocating for it): WAV files, array files and the recordings
+// rassl writes share these limits.
+inline constexpr int kMaxAudioChannels = 64;
+inline constexpr double kMinAudioSampleRate = 1000.0;    // Hz
+inline constexpr double kMaxAudioSampleRate = 768000.0;  // Hz
+
 struct AudioBuffer {
   double sample_rate = 0.0;                  // Hz, > 0
   std::vector<std::vector<float>> channels;  // channels[c][n]; equal lengths

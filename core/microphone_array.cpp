@@ -60,17 +60,12 @@ using internal::Place;
 using internal::Require;
 using internal::RequireNumber;
 
-// Limits of a plausible array (shared/spec/bad-input.md: refuse the
-// implausible). The sample rates match ReadWav's; 64 microphones are
-// ReadWav's channel limit; 1 mm is far below any real spacing, so two
-// microphones closer than that are a typing error (a repeated line); 10 m is
-// larger than any array on a robot, so it is a unit error (mm for m).
-constexpr double kMinSampleRate = 1000.0;
-constexpr double kMaxSampleRate = 768000.0;
-constexpr int kMinMicrophones = 2;
-constexpr int kMaxMicrophones = 64;
-constexpr double kMinSpacing = 1e-3;   // m
-constexpr double kMaxAperture = 10.0;  // m
+// The limits of a plausible array are in core/audio.h (sample rates, as
+// ReadWav's) and core/microphone_array.h (microphones).
+constexpr double kMinSampleRate = kMinAudioSampleRate;
+constexpr double kMaxSampleRate = kMaxAudioSampleRate;
+constexpr double kMinSpacing = kMinMicrophoneSpacing;
+constexpr double kMaxAperture = kMaxArrayAperture;
 
 std::string Key(int i) { return "microphones[" + std::to_string(i) + "]"; }
 

@@ -11,9 +11,20 @@
 #include <string>
 #include <vector>
 
+#include "core/audio.h"
+
 namespace rassl {
 
 inline constexpr const char* kArraySchema = "rassl.array/1";
+
+// What a plausible array is: 2 .. kMaxAudioChannels microphones (one WAV
+// channel each); 1 mm is far below any real spacing, so two microphones
+// closer than that are a typing error (a repeated line); 10 m is larger than
+// any array on a robot, so it is a unit error (mm for m).
+inline constexpr int kMinMicrophones = 2;
+inline constexpr int kMaxMicrophones = kMaxAudioChannels;
+inline constexpr double kMinMicrophoneSpacing = 1e-3;  // m
+inline constexpr double kMaxArrayAperture = 10.0;      // m
 
 struct MicrophoneArray {
   double sample_rate = 16000.0;                  // Hz, of its recordings

@@ -37,9 +37,9 @@ namespace {
 
 // Limits of what a recording may be (shared/spec/bad-input.md: refuse the
 // implausible instead of allocating for it).
-constexpr int kMaxChannels = 64;
-constexpr double kMinSampleRate = 1000.0;
-constexpr double kMaxSampleRate = 768000.0;
+constexpr int kMaxChannels = kMaxAudioChannels;
+constexpr double kMinSampleRate = kMinAudioSampleRate;
+constexpr double kMaxSampleRate = kMaxAudioSampleRate;
 
 // A byte buffer seen by libsndfile as a seekable file.
 struct MemoryFile {

@@ -7,6 +7,7 @@
 // compile and nobody else needs it).
 #include "sim/scenario.h"
 
+#include <fmt/format.h>
 #include <toml++/toml.h>
 
 #include <Eigen/Geometry>
@@ -20,6 +21,7 @@
 
 #include "core/check.h"
 #include "core/error.h"
+#include "core/microphone_array.h"
 #include "sim/presets.h"
 
 namespace rassl::sim {
@@ -36,15 +38,12 @@ constexpr double kMaxFrameRate = 1000.0;  // frames/s
 constexpr double kMaxDuration = 86400.0;  // s
 constexpr double kMaxFrames = 1e7;        // duration x frame_rate
 // Audio: telephone band to studio rates; an SNR beyond 200 dB is below
-// float resolution anyway; an array file's limits for the microphones.
+// float resolution anyway; the microphones obey the array file's limits
+// (core/microphone_array.h).
 constexpr double kMinSampleRate = 8000.0;    // Hz
 constexpr double kMaxSampleRate = 192000.0;  // Hz
 constexpr double kMaxSnrDb = 200.0;
 constexpr double kMaxSoundLevel = 1e6;
-constexpr size_t kMinMicrophones = 2;
-constexpr size_t kMaxMicrophones = 64;
-constexpr double kMinMicrophoneSpacing = 1e-3;  // m
-constexpr double kMaxAperture = 10.0;           // m
 
 // The file name used in every error of one parse.
 struct Context {
@@ -538,9 +537,11 @@ AudioSpec ReadAudio(const Context& ctx, const toml::node& node) {
   if (mics == nullptr) return audio;
   // Between 2 and 64 microphones, 1 mm apart at least, within 10 m.
   const toml::array& a = ToArray(ctx, *mics, "audio.microphones");
-  if (a.size() < kMinMicrophones || a.size() > kMaxMicrophones) {
+  if (a.size() < static_cast<size_t>(kMinMicrophones) ||
+      a.size() > static_cast<size_t>(kMaxMicrophones)) {
     Fail(ctx, *mics, "audio.microphones",
-         "needs 2 to 64 microphones, got " + std::to_string(a.size()));
+         fmt::format("needs {} to {} microphones, got {}", kMinMicrophones, kMaxMicrophones,
+                     a.size()));
   }
   for (size_t i = 0; i < a.size(); ++i) {
     const std::string path = Index("audio.microphones", i);
@@ -548,10 +549,12 @@ AudioSpec ReadAudio(const Context& ctx, const toml::node& node) {
     for (size_t j = 0; j < audio.microphones.size(); ++j) {
       const double distance = (p - audio.microphones[j]).norm();
       if (distance < kMinMicrophoneSpacing) {
-        Fail(ctx, a[i], path, "closer than 1 mm to microphone " + std::to_string(j));
+        Fail(ctx, a[i], path,
+             fmt::format("closer than {:g} mm to microphone {}", 1e3 * kMinMicrophoneSpacing, j));
       }
-      if (distance > kMaxAperture) {
-        Fail(ctx, a[i], path, "more than 10 m from microphone " + std::to_string(j));
+      if (distance > kMaxArrayAperture) {
+        Fail(ctx, a[i], path,
+             fmt::format("more than {:g} m from microphone {}", kMaxArrayAperture, j));
       }
     }
     audio.microphones.push_back(p);
