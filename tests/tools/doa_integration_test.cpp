@@ -1,6 +1,7 @@
 // `rassl doa`: the chain simulate (recording.wav, array.json) -> doa ->
 // localize runs end to end, and every bad recording or array file is refused
 // with status 1, a message naming the file, and no output written.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -21,7 +22,7 @@ using testing::MakeTempDir;
 using testing::ReadAll;
 using testing::RunRassl;
 
-std::string Quote(const std::filesystem::path& path) { return "'" + path.string() + "'"; }
+std::string Quote(const std::filesystem::path& path) { return fmt::format("'{}'", path.string()); }
 
 // A recording of white-ish noise with `channels` channels at `rate`.
 AudioBuffer NoiseRecording(int channels, double rate, int64_t samples) {
@@ -54,7 +55,8 @@ class DoaCommand : public ::testing::Test {
                      const std::string& what) {
     const auto out = dir_ / "obs.jsonl";
     const auto result = RunRassl(
-        "doa " + Quote(recording) + " --array " + Quote(array_) + " --out " + Quote(out), dir_);
+        fmt::format("doa {} --array {} --out {}", Quote(recording), Quote(array_), Quote(out)),
+        dir_);
     EXPECT_EQ(result.status, 1) << what << ": " << result.err;
     EXPECT_NE(result.err.find("rassl: error: "), std::string::npos) << what << ": " << result.err;
     EXPECT_NE(result.err.find(named), std::string::npos) << what << ": " << result.err;
@@ -69,7 +71,7 @@ TEST_F(DoaCommand, SimulateThenDoaThenLocalize) {
   // simulate writes the recording and the array file when the scenario has [audio].
   const std::string tiny = std::string(RASSL_SOURCE_DIR) + "/scenes/classroom/tiny.toml";
   const auto sim = dir_ / "sim";
-  auto result = RunRassl("simulate '" + tiny + "' --out " + Quote(sim), dir_);
+  auto result = RunRassl(fmt::format("simulate '{}' --out {}", tiny, Quote(sim)), dir_);
   ASSERT_EQ(result.status, 0) << result.err;
   ASSERT_TRUE(std::filesystem::exists(sim / "recording.wav"));
   ASSERT_TRUE(std::filesystem::exists(sim / "array.json"));
@@ -80,10 +82,10 @@ TEST_F(DoaCommand, SimulateThenDoaThenLocalize) {
 
   // doa, framed like the scenario (4 fps) and posed by truth.jsonl.
   const auto obs = dir_ / "obs.jsonl";
-  result =
-      RunRassl("doa " + Quote(sim / "recording.wav") + " --array " + Quote(sim / "array.json") +
-                   " --poses " + Quote(sim / "truth.jsonl") + " --frame-rate 4 --out " + Quote(obs),
-               dir_);
+  result = RunRassl(fmt::format("doa {} --array {} --poses {} --frame-rate 4 --out {}",
+                                Quote(sim / "recording.wav"), Quote(sim / "array.json"),
+                                Quote(sim / "truth.jsonl"), Quote(obs)),
+                    dir_);
   ASSERT_EQ(result.status, 0) << result.err;
   std::istringstream lines(ReadAll(obs));
   std::istringstream truth_lines(ReadAll(sim / "truth.jsonl"));
@@ -104,8 +106,8 @@ TEST_F(DoaCommand, SimulateThenDoaThenLocalize) {
   EXPECT_GE(frames, 3);
 
   // localize reads it unchanged.
-  result = RunRassl("localize --map " + Quote(sim / "map.bt") + " --observations " + Quote(obs) +
-                        " --out " + Quote(dir_ / "est.jsonl"),
+  result = RunRassl(fmt::format("localize --map {} --observations {} --out {}",
+                                Quote(sim / "map.bt"), Quote(obs), Quote(dir_ / "est.jsonl")),
                     dir_);
   EXPECT_EQ(result.status, 0) << result.err;
 }
@@ -160,8 +162,8 @@ TEST_F(DoaCommand, BadOptionsAreUsageErrors) {
   WriteWav(NoiseRecording(8, 16000, 4000), wav);
   for (const std::string option : {"--fft-size 1000", "--max-directions 0", "--window nan",
                                    "--frame-rate -1", "--min-peak-ratio 2"}) {
-    const auto result = RunRassl("doa " + Quote(wav) + " --array " + Quote(array_) + " --out " +
-                                     Quote(dir_ / "obs.jsonl") + " " + option,
+    const auto result = RunRassl(fmt::format("doa {} --array {} --out {} {}", Quote(wav),
+                                             Quote(array_), Quote(dir_ / "obs.jsonl"), option),
                                  dir_);
     EXPECT_EQ(result.status, 2) << option << ": " << result.err;
   }
