@@ -1,11 +1,18 @@
-# Google Benchmark programs, one per bench/<name>_benchmark.cpp. They report
-# items per second and are never part of the test pass/fail.
+# Google Benchmark programs, one line each: bench/<name>_benchmark.cpp and the
+# library it measures. They report items per second and are never part of the
+# test pass/fail.
 find_package(benchmark REQUIRED)
-file(GLOB RASSL_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_benchmark.cpp)
-foreach(source ${RASSL_BENCH_SOURCES})
-  get_filename_component(name ${source} NAME_WE)
-  add_executable(${name} ${source})
-  target_compile_definitions(${name} PRIVATE RASSL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  target_link_libraries(${name} PRIVATE rassl::tools rassl::sim rassl::core
+function(rassl_benchmark name library)
+  add_executable(${name}_benchmark ${name}_benchmark.cpp)
+  target_compile_definitions(${name}_benchmark PRIVATE RASSL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  # The tests' headers (tests/core/...) build some inputs.
+  target_include_directories(${name}_benchmark PRIVATE ${PROJECT_SOURCE_DIR})
+  target_link_libraries(${name}_benchmark PRIVATE ${library}
     benchmark::benchmark benchmark::benchmark_main rassl::warnings)
-endforeach()
+endfunction()
+
+rassl_benchmark(doa rassl::doa)
+rassl_benchmark(image_sources rassl::sim)
+rassl_benchmark(inverse_tracer rassl::localize)
+rassl_benchmark(particle_filter rassl::localize)
+rassl_benchmark(voxelize rassl::sim)

@@ -1,4 +1,4 @@
-// The direction finder's speed (core/doa.h): 10 s of an 8-channel 16 kHz
+// The direction finder's speed (core/doa/doa.h): 10 s of an 8-channel 16 kHz
 // recording of the default cube, one clap (30 ms, 8 ms decay) 5 ms into every
 // 0.1 s frame from a fixed direction, on white noise 30 dB below the claps,
 // with the default options (frame_rate 10, 64 ms windows, fft_size 512, up to
@@ -11,8 +11,8 @@
 #include <random>
 #include <vector>
 
-#include "core/doa.h"
-#include "tests/core/doa_signals.h"
+#include "core/doa/doa.h"
+#include "tests/core/doa/doa_signals.h"
 
 namespace rassl {
 namespace {
@@ -20,7 +20,7 @@ namespace {
 constexpr double kRate = 16000.0;
 constexpr double kSeconds = 10.0;
 
-// One clap rendered once (exact delays, tests/core/doa_signals.h), then
+// One clap rendered once (exact delays, tests/core/doa/doa_signals.h), then
 // copied into every frame at a whole-sample offset.
 AudioBuffer ClapPerFrame(const MicrophoneArray& array, const DoaOptions& options) {
   std::mt19937_64 rng(1);

@@ -7,8 +7,8 @@
 #include <random>
 #include <vector>
 
-#include "core/inverse_ray_tracer.h"
-#include "core/voxel_grid.h"
+#include "core/localize/inverse_ray_tracer.h"
+#include "core/localize/voxel_grid.h"
 #include "core/voxel_map.h"
 
 namespace rassl {

@@ -1,4 +1,4 @@
-// The particle filter's speed (core/particle_filter.h):
+// The particle filter's speed (core/localize/particle_filter.h):
 //  - BM_ParticleWeighting: the likelihood of 2000 particles against 60 paths
 //    of 5 segments, as particle x segment pairs per second.
 //  - BM_ClockEstimate: a chain of dependent integer adds (one per cycle on
@@ -19,8 +19,8 @@
 #include <random>
 #include <vector>
 
-#include "core/particle_filter.h"
-#include "tests/core/shoebox_paths.h"
+#include "core/localize/particle_filter.h"
+#include "tests/core/localize/shoebox_paths.h"
 
 namespace rassl {
 namespace {

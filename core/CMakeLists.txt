@@ -1,13 +1,23 @@
-# rassl::core: the inverse method of the paper and the value types that cross
-# the boundary (observations, poses, estimates), and direction finding from
-# audio. OctoMap, FFTW and libsndfile are linked PRIVATE, each included by one
-# file: core/octomap_io.cpp, core/fft.cpp and core/wav_io.cpp.
-file(GLOB RASSL_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-add_library(rassl_core STATIC ${RASSL_CORE_SOURCES})
+# rassl's core, one target per concern (a test, benchmark or tool links what it uses):
+#   rassl::core      core/*.cpp: the value types that cross the sim/core boundary
+#                    (observations, poses, estimates, truth, voxel maps, audio
+#                    limits), checks and errors, and the numeric primitives both
+#                    halves use (ISO 9613-1 air absorption, the FFTW wrapper).
+#   rassl::formats   core/formats/: the files that cross the boundary (JSON lines,
+#                    OctoMap, WAV, array files, pose tracks, atomic writes).
+#   rassl::localize  core/localize/: the inverse method of the paper (traversal,
+#                    SVD normals, inverse ray tracing, particle filter, localizer)
+#                    and the scores of its estimates.
+#   rassl::doa       core/doa/: direction finding from audio (STFT, SRP-PHAT).
+# FFTW, OctoMap and libsndfile are linked PRIVATE, each included by one file:
+# core/fft.cpp, core/formats/octomap_io.cpp and core/formats/wav_io.cpp.
+add_library(rassl_core STATIC air.cpp check.cpp estimate.cpp fft.cpp)
 add_library(rassl::core ALIAS rassl_core)
 target_include_directories(rassl_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(rassl_core
   PUBLIC Eigen3::Eigen rassl::warnings
-  PRIVATE octomap octomath nlohmann_json::nlohmann_json fmt::fmt
-          PkgConfig::FFTW3 PkgConfig::SNDFILE)
-target_include_directories(rassl_core SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
+  PRIVATE PkgConfig::FFTW3)
+
+add_subdirectory(formats)
+add_subdirectory(localize)
+add_subdirectory(doa)

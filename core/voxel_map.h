@@ -1,5 +1,5 @@
 // An occupancy map as a set of occupied voxels at one resolution: the value
-// type that crosses from map files (core/octomap_io.h) and the voxelizer
+// type that crosses from map files (core/formats/octomap_io.h) and the voxelizer
 // (sim/) into the localizer. Voxel keys follow OctoMap's discretisation:
 // key = floor(p / resolution), centre = (key + 0.5) * resolution.
 #pragma once

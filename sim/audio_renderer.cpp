@@ -80,7 +80,7 @@
 #include "core/check.h"
 #include "core/error.h"
 #include "core/fft.h"
-#include "core/wav_io.h"
+#include "core/formats/wav_io.h"
 #include "sim/room_acoustics.h"
 #include "sim/trajectory.h"
 

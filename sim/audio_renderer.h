@@ -9,7 +9,7 @@
 #include <cstdint>
 
 #include "core/audio.h"
-#include "core/microphone_array.h"
+#include "core/formats/microphone_array.h"
 #include "sim/image_sources.h"
 #include "sim/scenario.h"
 

@@ -9,7 +9,7 @@
 #include <ostream>
 #include <utility>
 
-#include "core/atomic_file.h"
+#include "core/formats/atomic_file.h"
 #include "core/check.h"
 #include "core/error.h"
 

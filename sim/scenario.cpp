@@ -21,7 +21,7 @@
 
 #include "core/check.h"
 #include "core/error.h"
-#include "core/microphone_array.h"
+#include "core/formats/microphone_array.h"
 #include "sim/presets.h"
 
 namespace rassl::sim {
@@ -39,7 +39,7 @@ constexpr double kMaxDuration = 86400.0;  // s
 constexpr double kMaxFrames = 1e7;        // duration x frame_rate
 // Audio: telephone band to studio rates; an SNR beyond 200 dB is below
 // float resolution anyway; the microphones obey the array file's limits
-// (core/microphone_array.h).
+// (core/formats/microphone_array.h).
 constexpr double kMinSampleRate = 8000.0;    // Hz
 constexpr double kMaxSampleRate = 192000.0;  // Hz
 constexpr double kMaxSnrDb = 200.0;

@@ -17,7 +17,7 @@
 
 #include "core/check.h"
 #include "core/error.h"
-#include "core/microphone_array.h"
+#include "core/formats/microphone_array.h"
 #include "sim/front_end_model.h"
 #include "sim/image_sources.h"
 #include "sim/map_model.h"

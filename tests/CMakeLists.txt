@@ -10,29 +10,49 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# What every test has: GoogleTest, the source directory, JSON and fmt. A test
+# links the library of the folder it mirrors (below), nothing more.
 add_library(rassl_test_support INTERFACE)
 target_compile_definitions(rassl_test_support INTERFACE
   RASSL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(rassl_test_support INTERFACE
-  rassl::sim rassl::core GTest::gtest GTest::gtest_main GTest::gmock
-  nlohmann_json::nlohmann_json fmt::fmt)
-# Tests may call a library directly to cross-check a wrapper (for example
-# OctoMap's castRay against rassl's traversal, or libsndfile writing the
-# WAV files that ReadWav must refuse); the one-wrapper rule is for
-# the libraries, not for their tests.
-target_link_libraries(rassl_test_support INTERFACE octomap octomath PkgConfig::SNDFILE)
-target_include_directories(rassl_test_support SYSTEM INTERFACE ${OCTOMAP_INCLUDE_DIRS})
+  GTest::gtest GTest::gtest_main GTest::gmock nlohmann_json::nlohmann_json fmt::fmt)
+target_include_directories(rassl_test_support INTERFACE ${PROJECT_SOURCE_DIR})
+
+# The library each test folder tests.
+set(rassl_test_library_core rassl::core)
+set(rassl_test_library_core/formats rassl::formats)
+set(rassl_test_library_core/localize rassl::localize)
+set(rassl_test_library_core/doa rassl::doa)
+set(rassl_test_library_sim rassl::sim)
+set(rassl_test_library_tools rassl::tools)
 
 function(rassl_test source)
   get_filename_component(name ${source} NAME_WE)
   get_filename_component(dir ${source} DIRECTORY)
-  get_filename_component(module ${dir} NAME)
-  set(target ${module}_${name})
+  file(RELATIVE_PATH module ${CMAKE_CURRENT_SOURCE_DIR} ${dir})
+  string(REPLACE "/" "_" prefix ${module})
+  set(target ${prefix}_${name})
+  if(NOT DEFINED rassl_test_library_${module})
+    message(FATAL_ERROR "tests/${module}/ mirrors no library (add it to tests/CMakeLists.txt)")
+  endif()
   add_executable(${target} ${source})
-  target_link_libraries(${target} PRIVATE rassl_test_support rassl::warnings)
+  target_link_libraries(${target} PRIVATE rassl_test_support ${rassl_test_library_${module}}
+                                          rassl::warnings)
+  if(name MATCHES "_integration_test$")
+    # Integration tests read scenes/ and may render them with the simulator.
+    target_link_libraries(${target} PRIVATE rassl::sim)
+  endif()
+  if(module STREQUAL "core/formats" OR module STREQUAL "core/localize")
+    # These tests call a library directly to cross-check a wrapper (OctoMap's
+    # castRay against rassl's traversal, libsndfile writing the WAV files that
+    # ReadWav must refuse); the one-wrapper rule is for the libraries, not for
+    # their tests.
+    target_link_libraries(${target} PRIVATE octomap octomath PkgConfig::SNDFILE)
+    target_include_directories(${target} SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
+  endif()
   if(module STREQUAL "tools")
     # Tools tests drive the real program, to check exit statuses and files.
-    target_link_libraries(${target} PRIVATE rassl::tools)
     target_compile_definitions(${target} PRIVATE RASSL_BINARY="$<TARGET_FILE:rassl>")
     add_dependencies(${target} rassl)
   endif()

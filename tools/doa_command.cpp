@@ -1,6 +1,6 @@
 // `rassl doa RECORDING.wav --array ARRAY.json --out OBS.jsonl [--poses POSES]`
 // plus an option for every direction-finder parameter: finds the directions
-// of arrival in each frame of a multichannel recording (core/doa.h) and
+// of arrival in each frame of a multichannel recording (core/doa/doa.h) and
 // writes them as rassl.observation/1, so `rassl localize` runs on them as on
 // any front end's output. Without --poses the array sits at the map origin
 // with the identity orientation in every frame.
@@ -13,14 +13,14 @@
 #include <string>
 #include <vector>
 
-#include "core/atomic_file.h"
-#include "core/doa.h"
-#include "core/microphone_array.h"
-#include "core/observation_io.h"
-#include "core/pose_track.h"
-#include "core/wav_io.h"
+#include "core/formats/atomic_file.h"
+#include "core/doa/doa.h"
+#include "core/formats/microphone_array.h"
+#include "core/formats/observation_io.h"
+#include "core/formats/pose_track.h"
+#include "core/formats/wav_io.h"
 #include "tools/command.h"
-#include "tools/doa_observations.h"
+#include "core/doa/doa_observations.h"
 #include "tools/option_checks.h"
 
 namespace rassl::tools {

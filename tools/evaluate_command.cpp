@@ -11,11 +11,11 @@
 #include <string>
 #include <vector>
 
-#include "core/atomic_file.h"
+#include "core/formats/atomic_file.h"
 #include "core/error.h"
 #include "tools/command.h"
-#include "tools/evaluation.h"
-#include "tools/evaluation_report.h"
+#include "tools/evaluate/evaluation.h"
+#include "tools/evaluate/evaluation_report.h"
 
 namespace rassl::tools {
 namespace {

@@ -1,6 +1,6 @@
 // `rassl localize --map MAP --observations OBS.jsonl --out EST.jsonl [--seed N]`
 // plus an option for every localizer parameter: runs the reflection-aware
-// localizer (core/localizer.h) frame by frame and writes one estimate line per
+// localizer (core/localize/localizer.h) frame by frame and writes one estimate line per
 // frame (rassl.estimate/1), atomically, only after every frame succeeded.
 #include <CLI/CLI.hpp>
 #include <algorithm>
@@ -11,12 +11,12 @@
 #include <string>
 #include <vector>
 
-#include "core/atomic_file.h"
+#include "core/formats/atomic_file.h"
 #include "core/error.h"
-#include "core/estimate_io.h"
-#include "core/localizer.h"
-#include "core/observation_io.h"
-#include "core/octomap_io.h"
+#include "core/formats/estimate_io.h"
+#include "core/localize/localizer.h"
+#include "core/formats/observation_io.h"
+#include "core/formats/octomap_io.h"
 #include "sim/mesh_loader.h"
 #include "sim/voxelizer.h"
 #include "tools/command.h"

@@ -12,13 +12,13 @@
 #include <sstream>
 #include <string>
 
-#include "core/atomic_file.h"
+#include "core/formats/atomic_file.h"
 #include "core/error.h"
-#include "core/microphone_array.h"
-#include "core/observation_io.h"
-#include "core/octomap_io.h"
-#include "core/truth_io.h"
-#include "core/wav_io.h"
+#include "core/formats/microphone_array.h"
+#include "core/formats/observation_io.h"
+#include "core/formats/octomap_io.h"
+#include "core/formats/truth_io.h"
+#include "core/formats/wav_io.h"
 #include "sim/scenario.h"
 #include "sim/simulator.h"
 #include "tools/command.h"

@@ -14,7 +14,7 @@
 #include <string>
 
 #include "core/error.h"
-#include "core/octomap_io.h"
+#include "core/formats/octomap_io.h"
 #include "sim/map_model.h"
 #include "sim/mesh_loader.h"
 #include "sim/presets.h"

@@ -1,4 +1,4 @@
-// libFuzzer harness for the array file reader (core/microphone_array.h): any
+// libFuzzer harness for the array file reader (core/formats/microphone_array.h): any
 // bytes are parsed as rassl.array/1; bad input must end in rassl::Error,
 // never in a crash, a hang or another exception. Whatever is accepted must
 // meet the documented limits and survive a write/read round trip exactly.
@@ -10,7 +10,7 @@
 #include <string>
 
 #include "core/error.h"
-#include "core/microphone_array.h"
+#include "core/formats/microphone_array.h"
 
 namespace {
 

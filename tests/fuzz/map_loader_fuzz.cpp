@@ -1,4 +1,4 @@
-// libFuzzer harness for the OctoMap loader (core/octomap_io.h): the bytes go
+// libFuzzer harness for the OctoMap loader (core/formats/octomap_io.h): the bytes go
 // to a temporary .ot file if they start with the full-format header, else to
 // a .bt file, and ReadOccupancyMap must either return a map or throw
 // rassl::Error; any other exception or a crash is a bug.
@@ -12,7 +12,7 @@
 #include <string>
 
 #include "core/error.h"
-#include "core/octomap_io.h"
+#include "core/formats/octomap_io.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   // The extension follows the content, as a user's file would.

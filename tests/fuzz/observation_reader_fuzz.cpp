@@ -1,4 +1,4 @@
-// libFuzzer harness for the observations.jsonl reader (core/observation_io.h):
+// libFuzzer harness for the observations.jsonl reader (core/formats/observation_io.h):
 // any bytes are read line by line as an observations file; bad input must end
 // in rassl::Error, never in a crash, a hang or another exception. Whatever
 // is accepted must be valid (finite, unit directions, positive energies) and
@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "core/error.h"
-#include "core/observation_io.h"
+#include "core/formats/observation_io.h"
 
 namespace {
 

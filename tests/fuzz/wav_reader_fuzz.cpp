@@ -1,4 +1,4 @@
-// libFuzzer harness for the WAV reader (core/wav_io.h): any bytes are parsed
+// libFuzzer harness for the WAV reader (core/formats/wav_io.h): any bytes are parsed
 // as a WAV file in memory; bad input must end in rassl::Error, never in a
 // crash, a hang or another exception. Whatever is accepted must be a valid
 // recording: 1 .. 64 channels of equal, non-zero length, a plausible rate,
@@ -10,7 +10,7 @@
 #include <string_view>
 
 #include "core/error.h"
-#include "core/wav_io.h"
+#include "core/formats/wav_io.h"
 
 namespace {
 

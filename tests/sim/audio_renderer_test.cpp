@@ -24,7 +24,7 @@
 
 #include "core/error.h"
 #include "core/fft.h"
-#include "core/wav_io.h"
+#include "core/formats/wav_io.h"
 #include "sim/image_sources.h"
 #include "sim/mesh_builders.h"
 #include "sim/scenario.h"

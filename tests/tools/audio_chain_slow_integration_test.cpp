@@ -7,7 +7,7 @@
 #include <iostream>
 #include <string>
 
-#include "tools/evaluation.h"
+#include "tools/evaluate/evaluation.h"
 
 namespace rassl {
 namespace {

@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "core/doa.h"
+#include "core/doa/doa.h"
 #include "sim/audio_renderer.h"
 #include "sim/image_sources.h"
 #include "sim/mesh_builders.h"

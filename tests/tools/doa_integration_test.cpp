@@ -12,8 +12,8 @@
 
 #include "cli_test_support.h"
 #include "core/audio.h"
-#include "core/microphone_array.h"
-#include "core/wav_io.h"
+#include "core/formats/microphone_array.h"
+#include "core/formats/wav_io.h"
 
 namespace rassl {
 namespace {

@@ -11,10 +11,10 @@
 #include <string>
 
 #include "core/error.h"
-#include "core/estimate_io.h"
-#include "core/observation_io.h"
-#include "core/octomap_io.h"
-#include "tests/core/shoebox_paths.h"
+#include "core/formats/estimate_io.h"
+#include "core/formats/observation_io.h"
+#include "core/formats/octomap_io.h"
+#include "tests/core/localize/shoebox_paths.h"
 #include "tools/command.h"
 
 namespace rassl {

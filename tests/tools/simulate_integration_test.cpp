@@ -6,8 +6,8 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_test_support.h"
-#include "core/octomap_io.h"
-#include "core/truth_io.h"
+#include "core/formats/octomap_io.h"
+#include "core/formats/truth_io.h"
 
 namespace rassl {
 namespace {

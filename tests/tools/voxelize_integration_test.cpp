@@ -9,7 +9,7 @@
 #include <string>
 
 #include "cli_test_support.h"
-#include "core/octomap_io.h"
+#include "core/formats/octomap_io.h"
 #include "sim/voxelizer.h"
 
 namespace rassl {

@@ -1,0 +1,90 @@
+// Direction finding from microphone signals: the front end that turns a
+// multichannel recording into rassl.observation/1 directions (method and
+// choices: core/doa/doa.cpp). Per frame it averages the pairs' cross-spectra over
+// the frame's window, weights them by the phase transform (PHAT), searches
+// the steered response power (SRP-PHAT) over a sphere grid from coarse to
+// fine, and picks up to max_directions peaks one after another.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "core/audio.h"
+#include "core/formats/microphone_array.h"
+#include "core/observation.h"
+
+namespace rassl {
+
+// How the cross-spectra are weighted before the SRP (core/doa/doa.cpp explains).
+// PHAT all but hides a coherent reflection (a 0.5-amplitude copy scores ~0.05
+// of the direct SRP); kWhitened keeps it near its power ratio (0.12 .. 0.22
+// measured for that copy), so reflections need kWhitened and a
+// min_peak_ratio of about 0.1.
+enum class DoaWeighting {
+  kPhat,      // each pair's cross-spectrum divided by its magnitude (GCC-PHAT)
+  kWhitened,  // all pairs divided by the microphones' mean auto-spectrum
+};
+
+// How an accepted peak is taken out before the next search.
+enum class DoaPeakRemoval {
+  kSubtract,  // each pair minus a unit source's correlation kernel at the peak, scaled
+  kZero,      // each pair zeroed around the peak's lag (ODAS)
+};
+
+struct DoaOptions {
+  double frame_rate = 10.0;        // frames per second; frame k starts at k / frame_rate
+  double window = 0.064;           // s of audio analysed from each frame's start
+  int fft_size = 512;              // STFT length, samples (a power of two)
+  int max_directions = 4;          // P: at most this many directions per frame
+  double min_frequency = 300.0;    // Hz, the band the SRP uses ...
+  double max_frequency = 0.0;      // ... up to this (0: Nyquist)
+  double activity_db = 10.0;       // a frame is silent below the noise floor + this
+  double min_peak_ratio = 0.25;    // a later peak must reach this share of the first's SRP
+  double min_separation_deg = 10;  // peaks closer than this to an earlier one are refused
+  double speed_of_sound = 343.0;   // m/s
+  DoaWeighting weighting = DoaWeighting::kPhat;
+  DoaPeakRemoval peak_removal = DoaPeakRemoval::kSubtract;
+
+  // Every value finite; frame_rate, window, speed_of_sound > 0; fft_size a
+  // power of two in 64 .. 2^20; max_directions >= 1; min_frequency >= 0 and
+  // max_frequency 0 or above it; min_peak_ratio in [0, 1]; min_separation_deg
+  // in [0, 180); activity_db any finite value (< 0 admits frames below the
+  // floor); a known weighting.
+  bool IsValid() const;
+};
+
+// One frame's result: signals in the array frame (energy linear, > 0;
+// frequency the representative band centre, Hz); empty for a silent frame.
+struct DoaFrame {
+  int64_t frame = 0;
+  double time = 0.0;   // s, the frame's start
+  double power = 0.0;  // of the window's loudest fft_size block, mean over the channels
+  std::vector<Signal> signals;
+};
+
+struct DoaSummary {
+  int64_t frames = 0;
+  int64_t silent_frames = 0;
+  int64_t directions = 0;
+  double noise_floor = 0.0;  // estimated noise power, the activity reference
+  double seconds = 0.0;      // wall time of Run
+};
+
+class DirectionFinder {
+ public:
+  // The array and options must be valid (checked; aborts otherwise).
+  DirectionFinder(const MicrophoneArray& array, const DoaOptions& options);
+  ~DirectionFinder();
+
+  // Every frame of the recording (frames whose window starts before its end).
+  // The recording must have array.size() channels at array.sample_rate
+  // (checked; callers refuse bad files before, with rassl::Error).
+  std::vector<DoaFrame> Run(const AudioBuffer& recording, DoaSummary* summary = nullptr) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace rassl

@@ -1,0 +1,163 @@
+// Reading and writing observations.jsonl (rassl.observation/1). The checks
+// follow the "observations" row of shared/spec/bad-input.md.
+#include "core/formats/observation_io.h"
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <string_view>
+#include <utility>
+
+#include "core/check.h"
+#include "core/error.h"
+#include "core/formats/json_checks.h"
+
+namespace rassl {
+namespace {
+
+using Json = nlohmann::json;
+
+using internal::IsNonFiniteMarker;
+using internal::ParseJson;
+using internal::ParsePose;
+using internal::Place;
+using internal::Require;
+using internal::RequireNumber;
+using internal::RequireVector;
+using internal::TypeName;
+
+// This reader's wording of a non-number element and of an overflowing
+// quaternion (see internal::Wording).
+constexpr internal::Wording kWording{.name_element = true, .say_too_large = false};
+
+Signal ParseSignal(const Json& value, const std::string& path, const Place& place) {
+  if (!value.is_object()) place.Fail(path, "must be an object, got " + TypeName(value));
+  Signal signal;
+  const Eigen::Vector3d d =
+      RequireVector<3>(Require(value, "direction", path + ".direction", place), path + ".direction",
+                       place, kWording);
+  const double norm = d.norm();
+  if (!(norm > 0.0) || !std::isfinite(norm)) place.Fail(path + ".direction", "is zero");
+  signal.direction_array = d / norm;
+  signal.energy =
+      RequireNumber(Require(value, "energy", path + ".energy", place), path + ".energy", place);
+  if (!(signal.energy > 0.0)) {
+    place.Fail(path + ".energy", "must be > 0, got " + std::to_string(signal.energy));
+  }
+  signal.frequency = RequireNumber(Require(value, "frequency", path + ".frequency", place),
+                                   path + ".frequency", place);
+  if (!(signal.frequency > 0.0)) {
+    place.Fail(path + ".frequency", "must be > 0, got " + std::to_string(signal.frequency));
+  }
+  return signal;
+}
+
+// %.17g-equivalent: nlohmann writes the shortest text that reads back exactly.
+nlohmann::ordered_json Vector(const Eigen::VectorXd& v) {
+  nlohmann::ordered_json out = nlohmann::ordered_json::array();
+  for (int i = 0; i < v.size(); ++i) out.push_back(v[i]);
+  return out;
+}
+
+}  // namespace
+
+Observation ParseObservationLine(const std::string& text, const std::string& name, long line) {
+  const Place place{name, line};
+  const Json root = ParseJson(text, place);
+  if (!root.is_object()) place.Fail("", "the line must be a JSON object, got " + TypeName(root));
+
+  // Schema, frame, time.
+  const Json& schema = Require(root, "schema", "schema", place);
+  if (!schema.is_string()) place.Fail("schema", "must be a string, got " + TypeName(schema));
+  if (schema.get<std::string>() != kObservationSchema) {
+    place.Fail("schema", "must be \"" + std::string(kObservationSchema) + "\", got \"" +
+                             schema.get<std::string>() + "\"");
+  }
+  Observation observation;
+  const Json& frame = Require(root, "frame", "frame", place);
+  if (IsNonFiniteMarker(frame)) place.Fail("frame", "is not finite");
+  if (!frame.is_number_integer()) {
+    place.Fail("frame", "must be an integer, got " +
+                            std::string(frame.is_number() ? "a fraction" : TypeName(frame)));
+  }
+  if (frame.is_number_unsigned() && frame.get<uint64_t>() > uint64_t{INT64_MAX}) {
+    place.Fail("frame", "is too large");
+  }
+  observation.frame = frame.get<int64_t>();
+  observation.time = RequireNumber(Require(root, "time", "time", place), "time", place);
+
+  // The array's pose and the signals.
+  observation.world_T_array =
+      ParsePose(Require(root, "array", "array", place), "array", place, kWording);
+  const Json& signals = Require(root, "signals", "signals", place);
+  if (!signals.is_array()) place.Fail("signals", "must be an array, got " + TypeName(signals));
+  for (size_t i = 0; i < signals.size(); ++i) {
+    observation.signals.push_back(
+        ParseSignal(signals[i], "signals[" + std::to_string(i) + "]", place));
+  }
+  return observation;
+}
+
+ObservationReader::ObservationReader(const std::filesystem::path& path)
+    : file_(std::make_unique<std::ifstream>(path)), in_(file_.get()), name_(path.string()) {
+  if (!*file_) throw Error(name_, 0, "cannot open the observations file");
+}
+
+ObservationReader::ObservationReader(std::istream& in, std::string name)
+    : in_(&in), name_(std::move(name)) {}
+
+std::optional<Observation> ObservationReader::Next() {
+  std::string text;
+  while (std::getline(*in_, text)) {
+    ++line_;
+    // Skip blank lines (a trailing newline, or "\r" from a Windows editor).
+    if (text.find_first_not_of(" \t\r") == std::string::npos) continue;
+    Observation observation = ParseObservationLine(text, name_, line_);
+    const Place place{name_, line_};
+    if (last_frame_ && observation.frame <= *last_frame_) {
+      place.Fail("frame", "must increase: " + std::to_string(observation.frame) + " follows " +
+                              std::to_string(*last_frame_));
+    }
+    if (last_time_ && observation.time < *last_time_) {
+      place.Fail("time", "goes backwards: " + std::to_string(observation.time) + " s follows " +
+                             std::to_string(*last_time_) + " s");
+    }
+    last_frame_ = observation.frame;
+    last_time_ = observation.time;
+    observation_line_ = line_;
+    return observation;
+  }
+  if (in_->bad()) throw Error(name_, line_, "read error");
+  return std::nullopt;
+}
+
+void WriteObservationLine(std::ostream& out, const Observation& observation) {
+  const Pose& pose = observation.world_T_array;
+  RASSL_CHECK_MSG(std::isfinite(observation.time) && pose.position.allFinite() &&
+                      pose.orientation.coeffs().allFinite(),
+                  "frame " << observation.frame << " time " << observation.time);
+  // Keys in the order of interfaces.md: an ordered object keeps them.
+  nlohmann::ordered_json root;
+  root["schema"] = kObservationSchema;
+  root["frame"] = observation.frame;
+  root["time"] = observation.time;
+  const Eigen::Quaterniond& q = pose.orientation;
+  root["array"]["position"] = Vector(pose.position);
+  root["array"]["orientation"] = Vector(Eigen::Vector4d(q.w(), q.x(), q.y(), q.z()));
+  nlohmann::ordered_json signals = nlohmann::ordered_json::array();
+  for (const Signal& s : observation.signals) {
+    RASSL_CHECK_MSG(s.direction_array.allFinite() && s.direction_array.norm() > 0.0 &&
+                        std::isfinite(s.energy) && s.energy > 0.0 && std::isfinite(s.frequency) &&
+                        s.frequency > 0.0,
+                    "frame " << observation.frame << " direction " << s.direction_array.transpose()
+                             << " energy " << s.energy << " frequency " << s.frequency);
+    nlohmann::ordered_json signal;
+    signal["direction"] = Vector(s.direction_array);
+    signal["energy"] = s.energy;
+    signal["frequency"] = s.frequency;
+    signals.push_back(std::move(signal));
+  }
+  root["signals"] = std::move(signals);
+  out << root.dump() << '\n';
+}
+
+}  // namespace rassl

@@ -1,0 +1,485 @@
+// Monte Carlo localization of a sound source from acoustic ray paths (An et
+// al., ICRA 2018, Sec. IV-B, Eqs. 5-8; Thrun et al., "Probabilistic Robotics",
+// 2005, Table 4.4 for systematic resampling). See core/localize/particle_filter.h for
+// the choices that go beyond the paper (shrinking prediction step, the sigma_w
+// formula, the near-field radius, the all-zero-weight re-spread).
+#include "core/localize/particle_filter.h"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <sstream>
+
+#include "core/check.h"
+
+namespace rassl {
+
+std::string_view ToString(ParticleInit init) {
+  switch (init) {
+    case ParticleInit::kUniform:
+      return "uniform";
+    case ParticleInit::kAlongRays:
+      return "rays";
+  }
+  return "rays";
+}
+
+std::string_view ToString(FilterTermination termination) {
+  switch (termination) {
+    case FilterTermination::kConverged:
+      return "converged";
+    case FilterTermination::kMaxIterations:
+      return "max_iterations";
+    case FilterTermination::kNoPaths:
+      return "no_paths";
+    case FilterTermination::kNoLikelihood:
+      return "no_likelihood";
+  }
+  return "no_likelihood";
+}
+
+std::string ParticleFilterOptions::Validate() const {
+  std::ostringstream out;
+  auto positive = [](double v) { return std::isfinite(v) && v > 0.0; };
+  if (num_particles < 1) {
+    out << "num_particles must be >= 1, got " << num_particles;
+  } else if (!positive(sigma_s)) {
+    out << "sigma_s must be finite and > 0, got " << sigma_s;
+  } else if (!positive(sigma_s_scale)) {
+    out << "sigma_s_scale must be finite and > 0, got " << sigma_s_scale;
+  } else if (!positive(sigma_s_min) || sigma_s_min > sigma_s) {
+    out << "sigma_s_min must be finite, > 0 and <= sigma_s, got " << sigma_s_min;
+  } else if (!positive(sigma_w_scale)) {
+    out << "sigma_w_scale must be finite and > 0, got " << sigma_w_scale;
+  } else if (!positive(sigma_w_min)) {
+    out << "sigma_w_min must be finite and > 0, got " << sigma_w_min;
+  } else if (!positive(sigma_w_max) || sigma_w_max < sigma_w_min) {
+    out << "sigma_w_max must be finite and >= sigma_w_min, got " << sigma_w_max;
+  } else if (!positive(sigma_c)) {
+    out << "sigma_c must be finite and > 0, got " << sigma_c;
+  } else if (!(max_converged_std > 0.0)) {  // +inf allowed: the paper's criterion alone
+    out << "max_converged_std must be > 0, got " << max_converged_std;
+  } else if (max_iterations < 1) {
+    out << "max_iterations must be >= 1, got " << max_iterations;
+  } else if (!std::isfinite(near_field_radius) || near_field_radius < 0.0) {
+    out << "near_field_radius must be finite and >= 0, got " << near_field_radius;
+  }
+  return out.str();
+}
+
+Ellipsoid ConfidenceEllipsoid(const Eigen::Vector3d& mean, const Eigen::Matrix3d& covariance) {
+  // Principal axes of the covariance; radii at the chi-square 95% quantile.
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(covariance);
+  Ellipsoid ellipsoid;
+  ellipsoid.center = mean;
+  ellipsoid.axes = solver.eigenvectors();
+  ellipsoid.radii = (kChiSquare3Dof95 * solver.eigenvalues().cwiseMax(0.0)).cwiseSqrt();
+  return ellipsoid;
+}
+
+std::string FilterSummary::BriefReport() const {
+  std::ostringstream out;
+  out << ToString(termination) << " after " << iterations << " iterations, mean (" << mean.x()
+      << ", " << mean.y() << ", " << mean.z() << ") m, GV " << generalized_variance << " m^6";
+  if (respreads > 0) out << ", re-spread " << respreads << "x";
+  return out.str();
+}
+
+SegmentSet MakeSegmentSet(const std::vector<RayPath>& paths, double near_field_radius) {
+  SegmentSet set;
+  set.path_begin.push_back(0);
+  for (const RayPath& path : paths) {
+    for (size_t k = 0; k < path.segments.size(); ++k) {
+      const RaySegment& s = path.segments[k];
+      RASSL_CHECK_MSG(s.origin.allFinite() && s.direction.allFinite() && std::isfinite(s.length),
+                      "segment " << k << " of signal " << path.signal << " origin "
+                                 << s.origin.transpose() << " direction " << s.direction.transpose()
+                                 << " length " << s.length);
+      set.ox.push_back(s.origin.x());
+      set.oy.push_back(s.origin.y());
+      set.oz.push_back(s.origin.z());
+      set.dx.push_back(s.direction.x());
+      set.dy.push_back(s.direction.y());
+      set.dz.push_back(s.direction.z());
+      // F: the foot must lie on the segment, and not in the array's near field.
+      set.lo.push_back(k == 0 ? near_field_radius : 0.0);
+      set.hi.push_back(s.length);
+    }
+    set.path_begin.push_back(static_cast<int>(set.ox.size()));
+  }
+  return set;
+}
+
+ParticleSet::ParticleSet(const std::vector<Eigen::Vector3d>& positions) : size_(positions.size()) {
+  x_.resize(size_);
+  y_.resize(size_);
+  z_.resize(size_);
+  for (size_t i = 0; i < size_; ++i) Set(i, positions[i]);
+  Pad();
+}
+
+void ParticleSet::Set(size_t i, const Eigen::Vector3d& p) {
+  x_[i] = p.x();
+  y_[i] = p.y();
+  z_[i] = p.z();
+}
+
+void ParticleSet::Resize(size_t n) {
+  x_.resize(n);
+  y_.resize(n);
+  z_.resize(n);
+  size_ = n;
+  Pad();
+}
+
+void ParticleSet::Pad() {
+  // Whole blocks for the weighting loop; the padding repeats the last particle.
+  const size_t padded = (size_ + kParticleBlock - 1) / kParticleBlock * kParticleBlock;
+  const double fx = size_ > 0 ? x_[size_ - 1] : 0.0;
+  const double fy = size_ > 0 ? y_[size_ - 1] : 0.0;
+  const double fz = size_ > 0 ? z_[size_ - 1] : 0.0;
+  x_.resize(size_);
+  y_.resize(size_);
+  z_.resize(size_);
+  x_.resize(padded, fx);
+  y_.resize(padded, fy);
+  z_.resize(padded, fz);
+}
+
+std::vector<Eigen::Vector3d> ParticleSet::Positions() const {
+  std::vector<Eigen::Vector3d> out(size_);
+  for (size_t i = 0; i < size_; ++i) out[i] = (*this)[i];
+  return out;
+}
+
+Eigen::Vector3d ParticleSet::Mean() const {
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  for (size_t i = 0; i < size_; ++i) sum += (*this)[i];
+  return sum / static_cast<double>(size_);
+}
+
+Eigen::Matrix3d ParticleSet::Covariance(const Eigen::Vector3d& mean) const {
+  Eigen::Matrix3d sum = Eigen::Matrix3d::Zero();
+  for (size_t i = 0; i < size_; ++i) {
+    const Eigen::Vector3d d = (*this)[i] - mean;
+    sum.noalias() += d * d.transpose();
+  }
+  return sum / static_cast<double>(size_);
+}
+
+// The weighting kernel: branch-free loops over blocks of particles that GCC
+// vectorises at -O2 (checked with -fopt-info-vec), cloned for x86-64-v3
+// (AVX2 + FMA) with a baseline fallback chosen at load time.
+namespace {
+
+constexpr int kBlock = ParticleSet::kParticleBlock;
+
+// exp(x) for x <= ~0, branch-free so it vectorises: x = k ln2 + r with
+// |r| <= ln2/2 (Cody-Waite split of ln2), exp(r) by its Taylor series to r^13
+// (truncation < 1e-17 relative), 2^k built in the exponent bits. Below -708
+// (where exp leaves the normal range) it returns exactly 0.
+inline double ExpNonPositive(double x) {
+  constexpr double kLog2e = 1.4426950408889634;
+  constexpr double kLn2Hi = 6.93147180369123816490e-01;
+  constexpr double kLn2Lo = 1.90821492927058770002e-10;
+  constexpr double kShift = 6755399441055744.0;  // 1.5 * 2^52: rounds to an integer
+  constexpr double kLowest = -708.0;
+  // Selects by bit masks: a ?: on doubles stays a branch under -ftrapping-math.
+  const int64_t underflow = -static_cast<int64_t>(x < kLowest);  // all ones below kLowest
+  const double xc = std::bit_cast<double>((std::bit_cast<int64_t>(x) & ~underflow) |
+                                          (std::bit_cast<int64_t>(kLowest) & underflow));
+  const double t = xc * kLog2e + kShift;
+  const double kf = t - kShift;
+  const double r = (xc - kf * kLn2Hi) - kf * kLn2Lo;
+  double p = 1.0 / 6227020800.0;  // 1/13!
+  p = p * r + 1.0 / 479001600.0;
+  p = p * r + 1.0 / 39916800.0;
+  p = p * r + 1.0 / 3628800.0;
+  p = p * r + 1.0 / 362880.0;
+  p = p * r + 1.0 / 40320.0;
+  p = p * r + 1.0 / 5040.0;
+  p = p * r + 1.0 / 720.0;
+  p = p * r + 1.0 / 120.0;
+  p = p * r + 1.0 / 24.0;
+  p = p * r + 1.0 / 6.0;
+  p = p * r + 0.5;
+  p = p * r + 1.0;
+  p = p * r + 1.0;
+  const int64_t k = std::bit_cast<int64_t>(t) - std::bit_cast<int64_t>(kShift);
+  const double scale = std::bit_cast<double>(((k + 1023) << 52) & ~underflow);
+  return p * scale;
+}
+
+struct SegmentArrays {
+  const double *ox, *oy, *oz, *dx, *dy, *dz, *lo, *hi;
+  const int* path_begin;
+  size_t num_paths;
+};
+
+[[gnu::target_clones("arch=x86-64-v3", "default")]] void LikelihoodBlocks(
+    const double* __restrict px, const double* __restrict py, const double* __restrict pz,
+    size_t num_blocks, const SegmentArrays& s, double neg_inv_two_var, double* __restrict out) {
+  for (size_t b = 0; b < num_blocks; ++b) {
+    // This block's particles, and the sum over paths of its likelihood terms.
+    const size_t o = b * kBlock;
+    double x[kBlock], y[kBlock], z[kBlock], acc[kBlock];
+    for (int j = 0; j < kBlock; ++j) {
+      x[j] = px[o + j];
+      y[j] = py[o + j];
+      z[j] = pz[o + j];
+      acc[j] = 0.0;
+    }
+    for (size_t n = 0; n < s.num_paths; ++n) {
+      // The smallest squared distance to an admissible foot on path n.
+      double m[kBlock];
+      for (int j = 0; j < kBlock; ++j) m[j] = std::numeric_limits<double>::infinity();
+      for (int k = s.path_begin[n]; k < s.path_begin[n + 1]; ++k) {
+        const double ox = s.ox[k], oy = s.oy[k], oz = s.oz[k];
+        const double dx = s.dx[k], dy = s.dy[k], dz = s.dz[k];
+        const double lo = s.lo[k], hi = s.hi[k];
+        for (int j = 0; j < kBlock; ++j) {
+          const double vx = x[j] - ox, vy = y[j] - oy, vz = z[j] - oz;
+          const double t = vx * dx + vy * dy + vz * dz;
+          const double d2 = vx * vx + vy * vy + vz * vz - t * t;
+          const bool closer = (t >= lo) & (t <= hi) & (d2 < m[j]);
+          m[j] = closer ? d2 : m[j];
+        }
+      }
+      // max_k of a decreasing Gaussian = the Gaussian of the minimum distance.
+      for (int j = 0; j < kBlock; ++j) acc[j] += ExpNonPositive(neg_inv_two_var * m[j]);
+    }
+    for (int j = 0; j < kBlock; ++j) out[o + j] = acc[j];
+  }
+}
+
+}  // namespace
+
+std::vector<double> ParticleLikelihoods(const ParticleSet& particles, const SegmentSet& segments,
+                                        double sigma_w) {
+  RASSL_CHECK_MSG(std::isfinite(sigma_w) && sigma_w > 0.0, "sigma_w " << sigma_w);
+  const SegmentArrays arrays{segments.ox.data(),  segments.oy.data(), segments.oz.data(),
+                             segments.dx.data(),  segments.dy.data(), segments.dz.data(),
+                             segments.lo.data(),  segments.hi.data(), segments.path_begin.data(),
+                             segments.num_paths()};
+  std::vector<double> weights(particles.padded_size());
+  LikelihoodBlocks(particles.x(), particles.y(), particles.z(), particles.padded_size() / kBlock,
+                   arrays, -0.5 / (sigma_w * sigma_w), weights.data());
+  weights.resize(particles.size());
+  return weights;
+}
+
+double ReferenceLikelihood(const Eigen::Vector3d& p, const std::vector<RayPath>& paths,
+                           double sigma_w, double near_field_radius) {
+  // Eq. 7 literally: per path, the largest w(x, r_n^k) = f_N(|x - foot|) F.
+  double sum = 0.0;
+  for (const RayPath& path : paths) {
+    double best = 0.0;
+    for (size_t k = 0; k < path.segments.size(); ++k) {
+      const RaySegment& s = path.segments[k];
+      const double t = (p - s.origin).dot(s.direction);
+      const double lo = k == 0 ? near_field_radius : 0.0;
+      if (t < lo || t > s.length) continue;  // F = 0
+      const Eigen::Vector3d foot = s.origin + t * s.direction;
+      const double d = (p - foot).norm();
+      best = std::max(best, std::exp(-0.5 * d * d / (sigma_w * sigma_w)));
+    }
+    sum += best;
+  }
+  return sum;
+}
+
+std::vector<int> SystematicResample(const std::vector<double>& weights, std::mt19937_64& rng) {
+  // One offset u in [0, 1/W), then the W points u + i/W against the cumulative weights.
+  const int w_count = static_cast<int>(weights.size());
+  RASSL_CHECK_GT(w_count, 0);
+  const double step = 1.0 / w_count;
+  const double u = std::uniform_real_distribution<double>(0.0, step)(rng);
+  std::vector<int> indices(w_count);
+  double cumulative = weights[0];
+  int j = 0;
+  for (int i = 0; i < w_count; ++i) {
+    const double target = u + i * step;
+    while (target > cumulative && j < w_count - 1) cumulative += weights[++j];
+    indices[i] = j;
+  }
+  return indices;
+}
+
+ParticleFilter::ParticleFilter(const ParticleFilterOptions& options) : options_(options) {
+  const std::string problem = options_.Validate();
+  RASSL_CHECK_MSG(problem.empty(), problem);
+}
+
+void ParticleFilter::InitializeUniform(const Eigen::AlignedBox3d& box, std::mt19937_64& rng) {
+  RASSL_CHECK_MSG(!box.isEmpty() && box.min().allFinite() && box.max().allFinite(),
+                  "box " << box.min().transpose() << " .. " << box.max().transpose());
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  std::vector<Eigen::Vector3d> positions(options_.num_particles);
+  for (Eigen::Vector3d& p : positions) {
+    const Eigen::Vector3d u(unit(rng), unit(rng), unit(rng));
+    p = box.min() + u.cwiseProduct(box.sizes());
+  }
+  particles_ = ParticleSet(positions);
+}
+
+bool ParticleFilter::InitializeAlongRays(const std::vector<RayPath>& paths, std::mt19937_64& rng) {
+  // The admissible part of every segment, weighted by its length.
+  const SegmentSet s = MakeSegmentSet(paths, options_.near_field_radius);
+  std::vector<double> cumulative(s.num_segments());
+  double total = 0.0;
+  for (size_t k = 0; k < s.num_segments(); ++k) {
+    total += std::max(0.0, s.hi[k] - s.lo[k]);
+    cumulative[k] = total;
+  }
+  if (!(total > 0.0)) return false;
+  // W points drawn uniformly along that total length.
+  std::uniform_real_distribution<double> along(0.0, total);
+  std::vector<Eigen::Vector3d> positions(options_.num_particles);
+  for (Eigen::Vector3d& p : positions) {
+    const double u = along(rng);
+    const size_t k = std::min<size_t>(
+        std::upper_bound(cumulative.begin(), cumulative.end(), u) - cumulative.begin(),
+        s.num_segments() - 1);
+    const double t = s.hi[k] - (cumulative[k] - u);
+    p = Eigen::Vector3d(s.ox[k], s.oy[k], s.oz[k]) + t * Eigen::Vector3d(s.dx[k], s.dy[k], s.dz[k]);
+  }
+  particles_ = ParticleSet(positions);
+  return true;
+}
+
+void ParticleFilter::SetParticles(const std::vector<Eigen::Vector3d>& positions) {
+  RASSL_CHECK_GT(positions.size(), 0u);
+  particles_ = ParticleSet(positions);
+}
+
+void ParticleFilter::Diffuse(double std_per_axis, std::mt19937_64& rng) {
+  RASSL_CHECK_MSG(std::isfinite(std_per_axis) && std_per_axis >= 0.0, "std " << std_per_axis);
+  if (std_per_axis == 0.0) return;
+  std::normal_distribution<double> noise(0.0, std_per_axis);
+  for (size_t i = 0; i < particles_.size(); ++i) {
+    particles_.Set(i, particles_[i] + Eigen::Vector3d(noise(rng), noise(rng), noise(rng)));
+  }
+  particles_.Resize(particles_.size());  // re-pad
+}
+
+void ParticleFilter::Predict(double sigma_s, std::mt19937_64& rng) {
+  // Eqs. 5-6: x' = x + d u, u uniform on the sphere, d ~ N(0, sigma_s).
+  std::normal_distribution<double> normal(0.0, 1.0);
+  for (size_t i = 0; i < particles_.size(); ++i) {
+    Eigen::Vector3d u(normal(rng), normal(rng), normal(rng));
+    const double norm = u.norm();
+    u = norm > 0.0 ? Eigen::Vector3d(u / norm) : Eigen::Vector3d::UnitX();
+    particles_.Set(i, particles_[i] + sigma_s * normal(rng) * u);
+  }
+  particles_.Resize(particles_.size());
+}
+
+void ParticleFilter::Resample(const std::vector<double>& weights, std::mt19937_64& rng) {
+  const std::vector<int> indices = SystematicResample(weights, rng);
+  ParticleSet next = particles_;
+  for (size_t i = 0; i < indices.size(); ++i) next.Set(i, particles_[indices[i]]);
+  next.Resize(indices.size());
+  particles_ = std::move(next);
+}
+
+FilterSummary ParticleFilter::Statistics() const {
+  FilterSummary summary;
+  if (!initialized()) return summary;
+  summary.mean = particles_.Mean();
+  summary.covariance = particles_.Covariance(summary.mean);
+  summary.generalized_variance = summary.covariance.determinant();
+  summary.ellipsoid = ConfidenceEllipsoid(summary.mean, summary.covariance);
+  return summary;
+}
+
+namespace {
+
+// GV^(1/6): the geometric mean of the cloud's standard deviations, m.
+double Spread(const Eigen::Matrix3d& covariance) {
+  return std::pow(std::max(covariance.determinant(), 0.0), 1.0 / 6.0);
+}
+
+}  // namespace
+
+FilterSummary ParticleFilter::Run(const std::vector<RayPath>& paths, std::mt19937_64& rng,
+                                  bool predict_first,
+                                  const std::function<void(const IterationInfo&)>& on_iteration) {
+  RASSL_CHECK(initialized());
+  const ParticleFilterOptions& o = options_;
+  const SegmentSet segments = MakeSegmentSet(paths, o.near_field_radius);
+
+  // Nothing to localize from: no segment with an admissible part.
+  bool any_admissible = false;
+  for (size_t k = 0; k < segments.num_segments(); ++k) {
+    any_admissible = any_admissible || segments.hi[k] > segments.lo[k];
+  }
+  if (!any_admissible) {
+    FilterSummary summary = Statistics();
+    summary.termination = FilterTermination::kNoPaths;
+    return summary;
+  }
+
+  int respreads = 0;
+  double spread = Spread(particles_.Covariance(particles_.Mean()));
+  for (int iteration = 1; iteration <= o.max_iterations; ++iteration) {
+    // Prediction, with a step that shrinks with the cloud.
+    if (iteration > 1 || predict_first) {
+      Predict(std::clamp(o.sigma_s_scale * spread, o.sigma_s_min, o.sigma_s), rng);
+      spread = Spread(particles_.Covariance(particles_.Mean()));
+    }
+
+    // Weights: the paper's likelihood, sigma_w from the cloud's GV.
+    const double sigma_w = std::clamp(o.sigma_w_scale * spread, o.sigma_w_min, o.sigma_w_max);
+    std::vector<double> weights = ParticleLikelihoods(particles_, segments, sigma_w);
+    double sum = 0.0;
+    for (double w : weights) sum += w;
+    RASSL_CHECK_MSG(std::isfinite(sum) && sum >= 0.0,
+                    "weight sum " << sum << " at iteration " << iteration << ", sigma_w " << sigma_w
+                                  << ", " << weights.size() << " particles");
+
+    // Every weight exactly 0: the cloud is far from every ray. Re-spread once.
+    if (sum == 0.0) {
+      if (respreads > 0 || !InitializeAlongRays(paths, rng)) {
+        FilterSummary summary = Statistics();
+        summary.iterations = iteration;
+        summary.respreads = respreads;
+        summary.termination = FilterTermination::kNoLikelihood;
+        return summary;
+      }
+      ++respreads;
+      spread = Spread(particles_.Covariance(particles_.Mean()));
+      continue;
+    }
+
+    // Normalise (the 1/n_c of Eq. 7) and resample.
+    for (double& w : weights) w /= sum;
+    if (on_iteration) on_iteration(IterationInfo{iteration, sigma_w, &weights, &particles_});
+    Resample(weights, rng);
+
+    // Convergence: the generalized variance of the resampled cloud.
+    FilterSummary summary = Statistics();
+    spread = Spread(summary.covariance);
+    const double largest_std = summary.ellipsoid.radii.maxCoeff() / std::sqrt(kChiSquare3Dof95);
+    summary.iterations = iteration;
+    summary.respreads = respreads;
+    if (summary.generalized_variance < o.sigma_c && largest_std < o.max_converged_std) {
+      summary.converged = true;
+      summary.termination = FilterTermination::kConverged;
+      return summary;
+    }
+    if (iteration == o.max_iterations) {
+      summary.termination = FilterTermination::kMaxIterations;
+      return summary;
+    }
+  }
+  FilterSummary summary = Statistics();
+  summary.iterations = o.max_iterations;
+  summary.respreads = respreads;
+  summary.termination = FilterTermination::kMaxIterations;
+  return summary;
+}
+
+}  // namespace rassl

@@ -1,0 +1,223 @@
+// Monte Carlo localization of a sound source from acoustic ray paths (An et
+// al., ICRA 2018, Sec. IV-B; the particle filter of Thrun et al.,
+// "Probabilistic Robotics", 2005): particles are hypothetical source
+// positions, weighted by how close they lie to the ray paths, resampled, and
+// declared converged when the generalized variance of the cloud (the
+// determinant of its covariance) falls below sigma_c.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <functional>
+#include <random>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "core/localize/metrics.h"  // kChiSquare3Dof95
+#include "core/localize/ray_path.h"
+
+namespace rassl {
+
+enum class ParticleInit {
+  kUniform,    // uniform over the map's bounding box
+  kAlongRays,  // uniform along the ray segments, by length (outside the near field)
+};
+
+std::string_view ToString(ParticleInit init);
+
+struct ParticleFilterOptions {
+  // W, the number of particles.
+  int num_particles = 2000;
+
+  // Prediction x' = x + d u, u a random unit vector, d ~ N(0, sigma_s,t) (paper Eqs. 5-6).
+  // The paper uses a fixed sigma_s = 1 m for a 7 m room. A fixed 1 m step keeps the
+  // cloud from ever becoming smaller than about 1 m, so the step shrinks with the
+  // cloud: sigma_s,t = clamp(sigma_s_scale * s, sigma_s_min, sigma_s), where
+  // s = GV^(1/6) is the geometric mean of the cloud's standard deviations (m).
+  double sigma_s = 1.0;        // m, the largest step (the paper's value)
+  double sigma_s_scale = 0.5;  // step per unit of cloud spread
+  double sigma_s_min = 0.01;   // m
+
+  // The likelihood's width, set from the determinant of the particle covariance as
+  // the paper says: sigma_w = clamp(sigma_w_scale * GV^(1/6), sigma_w_min, sigma_w_max).
+  // A spread-out cloud gets a broad likelihood (every particle sees some ray), a
+  // tight one a sharp likelihood (the cloud contracts onto the crossing).
+  double sigma_w_scale = 0.5;
+  double sigma_w_min = 0.02;  // m: below the ray noise of a real front end
+  double sigma_w_max = 1.0;   // m
+
+  // Convergence: GV = det(covariance) < sigma_c (m^6; the paper's 0.01), and, an
+  // addition to the paper, the largest standard deviation below max_converged_std:
+  // a cloud spread along a single ray has GV ~ 0 but is not a fix.
+  double sigma_c = 0.01;
+  double max_converged_std = 1.0;  // m
+  int max_iterations = 60;
+
+  // The array problem: every path's first segment starts at the array, so the
+  // array is where all rays meet. The filter function F is also zero where the
+  // foot of the perpendicular on a first segment lies within this distance of
+  // the array (its start), so the microphones attract no particles. Reflected
+  // segments are admissible everywhere, so a source nearer than this to the
+  // array is still found through its reflections. 1 m measured better than
+  // 0.5 m with 3-5 degree direction noise (at 0.5 m the cloud can settle just
+  // outside the near field, where 60 first segments still lie close together).
+  double near_field_radius = 1.0;  // m
+
+  // Along the rays is the default: on the same 60-path frames it converged in
+  // fewer iterations than uniform (5.7 vs 7.7 at 2 degrees of noise, 20.6 vs
+  // 22.8 at 5 degrees; 20 seeds, near_field_radius 1 m) with the same error
+  // (0.14 / 0.15 m and 0.49 / 0.49 m); uniform wastes the first iterations on
+  // particles far from every ray.
+  ParticleInit init = ParticleInit::kAlongRays;
+
+  // Empty if valid, else a message naming the first bad option and its value.
+  std::string Validate() const;
+};
+
+enum class FilterTermination {
+  kConverged,      // GV < sigma_c (and the largest std below max_converged_std)
+  kMaxIterations,  // not converged within max_iterations
+  kNoPaths,        // no ray path with a usable segment: nothing to localize from
+  kNoLikelihood,   // every particle had likelihood 0 even after re-spreading on the rays
+};
+
+std::string_view ToString(FilterTermination termination);
+
+// A 95% confidence ellipsoid: axes (unit columns) and radii (m) from the
+// eigen-decomposition of the covariance, radius_i = sqrt(7.815 lambda_i)
+// (7.815 = chi-square quantile at 0.95 with 3 degrees of freedom).
+struct Ellipsoid {
+  Eigen::Vector3d center = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d axes = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d radii = Eigen::Vector3d::Zero();
+};
+
+Ellipsoid ConfidenceEllipsoid(const Eigen::Vector3d& mean, const Eigen::Matrix3d& covariance);
+
+struct FilterSummary {
+  bool converged = false;
+  int iterations = 0;
+  int respreads = 0;  // times the cloud was re-spread on the rays (all weights 0)
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
+  double generalized_variance = 0.0;  // m^6
+  Ellipsoid ellipsoid;
+  FilterTermination termination = FilterTermination::kMaxIterations;
+
+  // One line: termination, iterations, mean, GV.
+  std::string BriefReport() const;
+};
+
+// The ray segments of a set of paths in structure-of-arrays form, with the
+// filter function's admissible range [lo, hi] of the foot parameter per segment
+// (lo = near_field_radius on a path's first segment, else 0; hi = length).
+struct SegmentSet {
+  std::vector<double> ox, oy, oz;  // origin
+  std::vector<double> dx, dy, dz;  // unit direction
+  std::vector<double> lo, hi;      // admissible foot parameter, m
+  std::vector<int> path_begin;     // segments of path n: [path_begin[n], path_begin[n+1])
+
+  size_t num_segments() const { return ox.size(); }
+  size_t num_paths() const { return path_begin.empty() ? 0 : path_begin.size() - 1; }
+};
+
+SegmentSet MakeSegmentSet(const std::vector<RayPath>& paths, double near_field_radius);
+
+// Particle positions in structure-of-arrays form. The arrays are padded to a
+// multiple of kParticleBlock (padding copies the last particle) so that the
+// weighting loops run over whole blocks; size() is the real count.
+class ParticleSet {
+ public:
+  static constexpr int kParticleBlock = 64;
+
+  ParticleSet() = default;
+  explicit ParticleSet(const std::vector<Eigen::Vector3d>& positions);
+
+  size_t size() const { return size_; }
+  size_t padded_size() const { return x_.size(); }
+  Eigen::Vector3d operator[](size_t i) const { return {x_[i], y_[i], z_[i]}; }
+  void Set(size_t i, const Eigen::Vector3d& p);
+  void Resize(size_t n);  // keeps the first min(n, size()) particles; re-pads
+
+  const double* x() const { return x_.data(); }
+  const double* y() const { return y_.data(); }
+  const double* z() const { return z_.data(); }
+
+  std::vector<Eigen::Vector3d> Positions() const;
+  Eigen::Vector3d Mean() const;
+  Eigen::Matrix3d Covariance(const Eigen::Vector3d& mean) const;  // 1/W normalisation
+
+ private:
+  void Pad();
+  size_t size_ = 0;
+  std::vector<double> x_, y_, z_;
+};
+
+// The paper's likelihood (Eq. 7) up to the constant factor of the normal pdf,
+// for every particle: w_i = sum_n max_k exp(-|x_i - foot_ik|^2 / (2 sigma_w^2)) F_ik,
+// computed as sum_n exp(-min_k d_ik^2 / (2 sigma_w^2)) over admissible feet. The
+// returned weights are not normalised (the 1/n_c of Eq. 7 is applied by the filter).
+std::vector<double> ParticleLikelihoods(const ParticleSet& particles, const SegmentSet& segments,
+                                        double sigma_w);
+
+// The same likelihood for one point, written plainly from the paper's formula
+// (a reference for tests).
+double ReferenceLikelihood(const Eigen::Vector3d& p, const std::vector<RayPath>& paths,
+                           double sigma_w, double near_field_radius);
+
+// Systematic resampling (Thrun et al., Table 4.4): W indices drawn with one
+// uniform offset. `weights` are normalised (sum 1).
+std::vector<int> SystematicResample(const std::vector<double>& weights, std::mt19937_64& rng);
+
+// What an observer of ParticleFilter::Run sees after each weighting step.
+struct IterationInfo {
+  int iteration = 0;
+  double sigma_w = 0.0;                          // m
+  const std::vector<double>* weights = nullptr;  // normalised, one per particle
+  const ParticleSet* particles = nullptr;        // the particles the weights belong to
+};
+
+class ParticleFilter {
+ public:
+  explicit ParticleFilter(const ParticleFilterOptions& options);
+
+  bool initialized() const { return particles_.size() > 0; }
+  const ParticleSet& particles() const { return particles_; }
+  const ParticleFilterOptions& options() const { return options_; }
+
+  // Spreads W particles uniformly over the box.
+  void InitializeUniform(const Eigen::AlignedBox3d& box, std::mt19937_64& rng);
+  // Spreads W particles uniformly along the admissible parts of the segments,
+  // by length. Returns false (and leaves the particles) if no segment has length.
+  bool InitializeAlongRays(const std::vector<RayPath>& paths, std::mt19937_64& rng);
+  // Replaces the particles (their count becomes the filter's W).
+  void SetParticles(const std::vector<Eigen::Vector3d>& positions);
+
+  // Adds N(0, std^2) per axis to every particle (process noise between frames).
+  void Diffuse(double std_per_axis, std::mt19937_64& rng);
+
+  // Runs predict / weight / resample until convergence or max_iterations, from
+  // the current particles (which must be initialized). The first iteration
+  // weights the particles as they are (no prediction) when `predict_first` is false.
+  // If every weight is exactly 0 (no particle within ~37 sigma_w of an admissible
+  // foot: the cloud is far from all rays, e.g. the source moved), the particles
+  // are re-spread along the rays once and the iteration continues; if that
+  // happens again the run stops with kNoLikelihood. Weights never silently reset.
+  FilterSummary Run(const std::vector<RayPath>& paths, std::mt19937_64& rng,
+                    bool predict_first = true,
+                    const std::function<void(const IterationInfo&)>& on_iteration = {});
+
+  // The cloud's current statistics (mean, covariance, GV, ellipsoid).
+  FilterSummary Statistics() const;
+
+ private:
+  void Predict(double sigma_s, std::mt19937_64& rng);
+  void Resample(const std::vector<double>& weights, std::mt19937_64& rng);
+
+  ParticleFilterOptions options_;
+  ParticleSet particles_;
+};
+
+}  // namespace rassl

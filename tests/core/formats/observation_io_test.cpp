@@ -1,0 +1,334 @@
+#include "core/formats/observation_io.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <random>
+#include <sstream>
+#include <string>
+
+#include "core/error.h"
+#include "core/formats/estimate_io.h"
+
+namespace rassl {
+namespace {
+
+using ::testing::HasSubstr;
+
+// A valid line; the tests break one thing at a time by substitution.
+const std::string kValid =
+    R"({"schema": "rassl.observation/1", "frame": 0, "time": 0.0,)"
+    R"( "array": {"position": [1.0, 2.0, 0.6], "orientation": [1, 0, 0, 0]},)"
+    R"( "signals": [)"
+    R"({"direction": [0.71, 0.70, 0.05], "energy": 0.82, "frequency": 3150.0},)"
+    R"( {"direction": [0.60, 0.55, 0.58], "energy": 0.31, "frequency": 3150.0},)"
+    R"( {"direction": [0.0, 0.0, 1.0], "energy": 0.1, "frequency": 500.0}]})";
+
+std::string Replace(std::string text, const std::string& from, const std::string& to) {
+  const size_t at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  if (at != std::string::npos) text.replace(at, from.size(), to);
+  return text;
+}
+
+// Reads every line of `text` as obs.jsonl and returns the error message
+// ("" if none was thrown).
+std::string ReadError(const std::string& text) {
+  std::istringstream in(text);
+  ObservationReader reader(in, "obs.jsonl");
+  try {
+    while (reader.Next()) {
+    }
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// The second line of a file whose first line is valid, so the line number is tested.
+std::string SecondLineError(const std::string& second) {
+  return ReadError(kValid + "\n" + second + "\n");
+}
+
+std::string Frame1(std::string line) {
+  return Replace(std::move(line), R"("frame": 0)", R"("frame": 1)");
+}
+
+TEST(ObservationReader, ReadsTheInterfaceExample) {
+  std::istringstream in(kValid + "\n");
+  ObservationReader reader(in, "obs.jsonl");
+  const auto observation = reader.Next();
+  ASSERT_TRUE(observation);
+  EXPECT_EQ(observation->frame, 0);
+  EXPECT_EQ(observation->world_T_array.position, Eigen::Vector3d(1.0, 2.0, 0.6));
+  ASSERT_EQ(observation->signals.size(), 3u);
+  EXPECT_EQ(observation->signals[1].energy, 0.31);
+  EXPECT_EQ(observation->signals[2].frequency, 500.0);
+  EXPECT_EQ(reader.line(), 1);
+  EXPECT_FALSE(reader.Next());
+}
+
+TEST(ObservationReader, NotJsonNamesFileAndLine) {
+  EXPECT_THAT(SecondLineError(R"({"schema": "rassl.observation/1", "frame": 1,)"),
+              HasSubstr("obs.jsonl:2: not JSON"));
+  EXPECT_THAT(SecondLineError("[1, 2, 3]"),
+              HasSubstr("obs.jsonl:2: the line must be a JSON object"));
+}
+
+TEST(ObservationReader, MissingRequiredKeyNamesTheKeyPath) {
+  const std::string line = Frame1(kValid);
+  const struct {
+    std::string from, to, key;
+  } cases[] = {
+      {R"("schema": "rassl.observation/1", )", "", "schema"},
+      {R"("frame": 1, )", "", "frame"},
+      {R"("time": 0.0,)", "", "time"},
+      {R"("position": [1.0, 2.0, 0.6], )", "", "array.position"},
+      {R"(, "orientation": [1, 0, 0, 0])", "", "array.orientation"},
+      {R"("direction": [0.60, 0.55, 0.58], )", "", "signals[1].direction"},
+      {R"("energy": 0.1, )", "", "signals[2].energy"},
+      {R"(, "frequency": 3150.0})", "}", "signals[0].frequency"},
+  };
+  for (const auto& c : cases) {
+    EXPECT_THAT(SecondLineError(Replace(line, c.from, c.to)),
+                HasSubstr("obs.jsonl:2: " + c.key + " is missing"))
+        << c.from;
+  }
+  // The array and signals objects themselves.
+  const std::string no_signals =
+      R"({"schema": "rassl.observation/1", "frame": 1, "time": 0.0,)"
+      R"( "array": {"position": [1, 2, 0.6], "orientation": [1, 0, 0, 0]}})";
+  EXPECT_THAT(SecondLineError(no_signals), HasSubstr("obs.jsonl:2: signals is missing"));
+  const std::string no_array =
+      R"({"schema": "rassl.observation/1", "frame": 1, "time": 0.0, "signals": []})";
+  EXPECT_THAT(SecondLineError(no_array), HasSubstr("obs.jsonl:2: array is missing"));
+}
+
+TEST(ObservationReader, WrongTypeNamesTheKeyPath) {
+  const std::string line = Frame1(kValid);
+  const struct {
+    std::string from, to, message;
+  } cases[] = {
+      {R"("frame": 1)", R"("frame": "1")", "frame must be an integer"},
+      {R"("frame": 1)", R"("frame": 1.5)", "frame must be an integer"},
+      {R"("time": 0.0)", R"("time": "now")", "time must be a number"},
+      {R"("schema": "rassl.observation/1")", R"("schema": 1)", "schema must be a string"},
+      {R"("position": [1.0, 2.0, 0.6])", R"("position": [1.0, 2.0])",
+       "array.position must be an array of 3"},
+      {R"("orientation": [1, 0, 0, 0])", R"("orientation": [1, 0, 0, "x"])",
+       "array.orientation must be an array of 4"},
+      {R"("direction": [0.71, 0.70, 0.05])", R"("direction": "up")",
+       "signals[0].direction must be an array of 3"},
+      {R"("energy": 0.31)", R"("energy": null)", "signals[1].energy must be a number"},
+      {R"("frequency": 500.0)", R"("frequency": [500])", "signals[2].frequency must be a number"},
+  };
+  for (const auto& c : cases) {
+    EXPECT_THAT(SecondLineError(Replace(line, c.from, c.to)),
+                HasSubstr("obs.jsonl:2: " + c.message))
+        << c.to;
+  }
+  EXPECT_THAT(SecondLineError(Replace(line, R"("signals": [)", R"("signals": 3, "x": [)")),
+              HasSubstr("obs.jsonl:2: signals must be an array"));
+  EXPECT_THAT(SecondLineError(Replace(line, R"("array": {)", R"("array": 7, "y": {)")),
+              HasSubstr("obs.jsonl:2: array must be an object"));
+}
+
+TEST(ObservationReader, DirectionZeroOrNotFiniteIsRefused) {
+  const std::string line = Frame1(kValid);
+  EXPECT_THAT(SecondLineError(Replace(line, "[0.60, 0.55, 0.58]", "[0, 0, 0]")),
+              HasSubstr("obs.jsonl:2: signals[1].direction is zero"));
+  // JSON has no NaN; a literal beyond the double range reads as infinity.
+  EXPECT_THAT(SecondLineError(Replace(line, "[0.60, 0.55, 0.58]", "[1e999, 0.55, 0.58]")),
+              HasSubstr("obs.jsonl:2: signals[1].direction is not finite"));
+  EXPECT_THAT(SecondLineError(Replace(line, "[0.60, 0.55, 0.58]", "[NaN, 0.55, 0.58]")),
+              HasSubstr("obs.jsonl:2: not JSON"));
+}
+
+TEST(ObservationReader, EnergyNotFiniteOrNotPositiveIsRefused) {
+  const std::string line = Frame1(kValid);
+  EXPECT_THAT(SecondLineError(Replace(line, R"("energy": 0.31)", R"("energy": 0)")),
+              HasSubstr("obs.jsonl:2: signals[1].energy must be > 0"));
+  EXPECT_THAT(SecondLineError(Replace(line, R"("energy": 0.31)", R"("energy": -2.5)")),
+              HasSubstr("obs.jsonl:2: signals[1].energy must be > 0"));
+  EXPECT_THAT(SecondLineError(Replace(line, R"("energy": 0.31)", R"("energy": -1e999)")),
+              HasSubstr("obs.jsonl:2: signals[1].energy is not finite"));
+}
+
+TEST(ObservationReader, FrequencyNotFiniteOrNotPositiveIsRefused) {
+  const std::string line = Frame1(kValid);
+  EXPECT_THAT(SecondLineError(Replace(line, R"("frequency": 500.0)", R"("frequency": 0.0)")),
+              HasSubstr("obs.jsonl:2: signals[2].frequency must be > 0"));
+  EXPECT_THAT(SecondLineError(Replace(line, R"("frequency": 500.0)", R"("frequency": 1e400)")),
+              HasSubstr("obs.jsonl:2: signals[2].frequency is not finite"));
+}
+
+TEST(ObservationReader, QuaternionZeroOrNotFiniteIsRefused) {
+  const std::string line = Frame1(kValid);
+  EXPECT_THAT(SecondLineError(Replace(line, "[1, 0, 0, 0]", "[0, 0, 0, 0]")),
+              HasSubstr("obs.jsonl:2: array.orientation is zero"));
+  EXPECT_THAT(SecondLineError(Replace(line, "[1, 0, 0, 0]", "[1, 0, 1e999, 0]")),
+              HasSubstr("obs.jsonl:2: array.orientation is not finite"));
+}
+
+TEST(ObservationReader, PositionOrTimeNotFiniteIsRefused) {
+  const std::string line = Frame1(kValid);
+  EXPECT_THAT(SecondLineError(Replace(line, "[1.0, 2.0, 0.6]", "[1.0, 2e999, 0.6]")),
+              HasSubstr("obs.jsonl:2: array.position is not finite"));
+  EXPECT_THAT(SecondLineError(Replace(line, R"("time": 0.0)", R"("time": 1e999)")),
+              HasSubstr("obs.jsonl:2: time is not finite"));
+}
+
+TEST(ObservationReader, OtherSchemaIsRefused) {
+  EXPECT_THAT(
+      SecondLineError(Replace(Frame1(kValid), "rassl.observation/1", "rassl.observation/2")),
+      HasSubstr("obs.jsonl:2: schema must be \"rassl.observation/1\""));
+}
+
+TEST(ObservationReader, FrameNotIncreasingIsRefused) {
+  EXPECT_THAT(SecondLineError(kValid), HasSubstr("obs.jsonl:2: frame must increase: 0 follows 0"));
+}
+
+TEST(ObservationReader, TimeGoingBackwardsIsRefused) {
+  const std::string first = Replace(kValid, R"("time": 0.0)", R"("time": 2.0)");
+  const std::string second = Replace(Frame1(kValid), R"("time": 0.0)", R"("time": 1.5)");
+  EXPECT_THAT(ReadError(first + "\n" + second + "\n"),
+              HasSubstr("obs.jsonl:2: time goes backwards"));
+  // Equal times are allowed (non-decreasing).
+  EXPECT_EQ(ReadError(kValid + "\n" + Frame1(kValid) + "\n"), "");
+}
+
+TEST(ObservationReader, UnknownKeysAndBlankLinesAreIgnored) {
+  const std::string extra = Replace(
+      Replace(kValid, R"("frame": 0,)", R"("frame": 0, "front_end": {"name": "manyears"},)"),
+      R"("energy": 0.82,)", R"("energy": 0.82, "confidence": 0.9,)");
+  std::istringstream in("\n" + extra + "\n\r\n");
+  ObservationReader reader(in, "obs.jsonl");
+  const auto observation = reader.Next();
+  ASSERT_TRUE(observation);
+  EXPECT_EQ(reader.line(), 2);
+  EXPECT_EQ(observation->signals[0].energy, 0.82);
+  EXPECT_FALSE(reader.Next());
+}
+
+TEST(ObservationReader, SilentFrameHasNoSignals) {
+  const std::string silent = R"({"schema": "rassl.observation/1", "frame": 3, "time": 0.3,)"
+                             R"( "array": {"position": [1, 2, 0.6], "orientation": [1, 0, 0, 0]},)"
+                             R"( "signals": []})";
+  std::istringstream in(silent);
+  ObservationReader reader(in, "obs.jsonl");
+  const auto observation = reader.Next();
+  ASSERT_TRUE(observation);
+  EXPECT_TRUE(observation->signals.empty());
+}
+
+TEST(ObservationReader, NormalisesDirectionsAndQuaternions) {
+  const std::string line = Replace(Replace(kValid, "[0.0, 0.0, 1.0]", "[0.0, 0.0, 4.0]"),
+                                   "[1, 0, 0, 0]", "[0, 0, 0, 3]");
+  std::istringstream in(line);
+  ObservationReader reader(in, "obs.jsonl");
+  const auto observation = reader.Next();
+  ASSERT_TRUE(observation);
+  constexpr double kUnitTolerance = 1e-15;  // one rounding of the division
+  for (const Signal& s : observation->signals) {
+    EXPECT_NEAR(s.direction_array.norm(), 1.0, kUnitTolerance);
+  }
+  EXPECT_EQ(observation->signals[2].direction_array, Eigen::Vector3d(0, 0, 1));
+  EXPECT_NEAR(observation->world_T_array.orientation.norm(), 1.0, kUnitTolerance);
+  EXPECT_EQ(observation->world_T_array.orientation.z(), 1.0);
+}
+
+TEST(ObservationReader, MissingFileIsAnError) {
+  EXPECT_THROW(ObservationReader("/nonexistent/obs.jsonl"), Error);
+}
+
+TEST(ObservationIo, WriteThenReadRoundTripsEveryBit) {
+  std::mt19937_64 rng(9);
+  std::normal_distribution<double> normal(0.0, 3.0);
+  std::uniform_real_distribution<double> positive(1e-9, 10.0);
+  std::ostringstream out;
+  std::vector<Observation> written;
+  for (int f = 0; f < 20; ++f) {
+    Observation o;
+    o.frame = 2 * f + 1;
+    o.time = 0.1 * f + positive(rng) * 1e-3;
+    o.world_T_array.position = Eigen::Vector3d(normal(rng), normal(rng), normal(rng));
+    o.world_T_array.orientation =
+        Eigen::Quaterniond(normal(rng), normal(rng), normal(rng), normal(rng)).normalized();
+    for (int s = 0; s < f % 4; ++s) {
+      o.signals.push_back({Eigen::Vector3d(normal(rng), normal(rng), normal(rng)).normalized(),
+                           positive(rng), positive(rng) * 1e3});
+    }
+    WriteObservationLine(out, o);
+    written.push_back(o);
+  }
+  std::istringstream in(out.str());
+  ObservationReader reader(in, "round_trip.jsonl");
+  for (const Observation& o : written) {
+    const auto r = reader.Next();
+    ASSERT_TRUE(r) << "frame " << o.frame;
+    EXPECT_EQ(r->frame, o.frame);
+    EXPECT_EQ(r->time, o.time);
+    EXPECT_EQ(r->world_T_array.position, o.world_T_array.position);
+    // The reader renormalises: a unit quaternion comes back within one rounding.
+    EXPECT_NEAR(
+        (r->world_T_array.orientation.coeffs() - o.world_T_array.orientation.coeffs()).norm(), 0.0,
+        1e-15);
+    ASSERT_EQ(r->signals.size(), o.signals.size());
+    for (size_t s = 0; s < o.signals.size(); ++s) {
+      EXPECT_NEAR((r->signals[s].direction_array - o.signals[s].direction_array).norm(), 0.0,
+                  1e-15);
+      EXPECT_EQ(r->signals[s].energy, o.signals[s].energy);
+      EXPECT_EQ(r->signals[s].frequency, o.signals[s].frequency);
+    }
+  }
+  EXPECT_FALSE(reader.Next());
+}
+
+TEST(EstimateIo, WriteThenReadRoundTripsWithNulls) {
+  Estimate with;
+  with.frame = 4;
+  with.time = 0.4000000000000001;
+  with.status = EstimateStatus::kConverged;
+  with.position = Eigen::Vector3d(4.1, 5.0, 1.0 / 3.0);
+  Eigen::Matrix3d c;
+  c << 0.02, 1e-3, 0, 1e-3, 0.03, 0, 0, 0, 0.01;
+  with.covariance = c;
+  with.generalized_variance = c.determinant();
+  with.iterations = 14;
+  with.paths = 4;
+  with.latency_ms = 1.9;
+  Estimate without;
+  without.frame = 5;
+  without.time = 0.5;
+  without.status = EstimateStatus::kNoSignal;
+
+  std::ostringstream out;
+  WriteEstimateLine(out, with);
+  WriteEstimateLine(out, without);
+  EXPECT_THAT(out.str(), HasSubstr(R"("position":null)"));
+  EXPECT_THAT(out.str(), HasSubstr(R"("covariance":null)"));
+  EXPECT_THAT(out.str(), HasSubstr(R"("schema":"rassl.estimate/1")"));
+
+  std::istringstream in(out.str());
+  EstimateReader reader(in, "est.jsonl");
+  const auto a = reader.Next();
+  const auto b = reader.Next();
+  ASSERT_TRUE(a && b);
+  EXPECT_EQ(a->time, with.time);
+  EXPECT_EQ(a->status, EstimateStatus::kConverged);
+  ASSERT_TRUE(a->position && a->covariance);
+  EXPECT_EQ(*a->position, *with.position);
+  EXPECT_EQ(*a->covariance, c);
+  EXPECT_EQ(a->generalized_variance, with.generalized_variance);
+  EXPECT_EQ(a->iterations, 14);
+  EXPECT_EQ(a->latency_ms, 1.9);
+  EXPECT_EQ(b->status, EstimateStatus::kNoSignal);
+  EXPECT_FALSE(b->position);
+  EXPECT_FALSE(b->covariance);
+  EXPECT_FALSE(reader.Next());
+}
+
+}  // namespace
+}  // namespace rassl

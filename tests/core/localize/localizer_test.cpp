@@ -1,0 +1,210 @@
+#include "core/localize/localizer.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "core/error.h"
+#include "tests/core/localize/shoebox_paths.h"
+
+namespace rassl {
+namespace {
+
+using testing::ShoeboxImages;
+
+const Eigen::Vector3d kRoom(7.0, 7.0, 3.0);
+constexpr double kResolution = 0.1;  // m
+
+VoxelMap BoxMap() { return testing::ShoeboxWallMap(kRoom, kResolution); }
+
+// A frame's signals from the closed-form image sources of the box, order
+// 0..max_order: each arrives from the direction of its image, with the energy
+// of spherical spreading over the image distance.
+Observation BoxFrame(int64_t frame, double time, const Pose& world_T_array,
+                     const Eigen::Vector3d& source, int max_order) {
+  Observation observation;
+  observation.frame = frame;
+  observation.time = time;
+  observation.world_T_array = world_T_array;
+  for (const auto& image : ShoeboxImages(kRoom, source, max_order)) {
+    const Eigen::Vector3d to_image = image.position - world_T_array.position;
+    observation.signals.push_back({world_T_array.DirectionToArray(to_image.normalized()),
+                                   1.0 / (4.0 * M_PI * to_image.squaredNorm()), 1000.0});
+  }
+  return observation;
+}
+
+Pose ArrayPose(const Eigen::Vector3d& position) {
+  Pose pose;
+  pose.position = position;
+  // Rotated, so a frame mix-up between array and world would show.
+  pose.orientation =
+      Eigen::Quaterniond(Eigen::AngleAxisd(0.5, Eigen::Vector3d(0.2, 0.3, 1.0).normalized()));
+  return pose;
+}
+
+// Options for a two-voxel claim: the paper's sigma_c = 0.01 m^6 stops once
+// the cloud's geometric std is below 0.46 m (4.6 voxels here), so a claim of
+// two voxels needs the cloud itself within two voxels: GV < (2 res)^6.
+LocalizerOptions TwoVoxelOptions() {
+  LocalizerOptions options;
+  options.filter.sigma_c = std::pow(2.0 * kResolution, 6);
+  return options;
+}
+
+constexpr double kTwoVoxels = 2.0 * kResolution;  // m
+
+TEST(Localizer, NoiseFreeFrameInABoxIsWithinTwoVoxelsOfTheSource) {
+  const VoxelMap map = BoxMap();
+  std::mt19937_64 rng(21);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int trial = 0; trial < 6; ++trial) {
+    const Eigen::Vector3d array(0.8 + 5.4 * u(rng), 0.8 + 5.4 * u(rng), 0.5 + 2.0 * u(rng));
+    Eigen::Vector3d source = array;
+    while ((source - array).norm() < 1.5) {
+      source = Eigen::Vector3d(0.8 + 5.4 * u(rng), 0.8 + 5.4 * u(rng), 0.5 + 2.0 * u(rng));
+    }
+    LocalizerOptions options = TwoVoxelOptions();
+    options.seed = trial;
+    Localizer localizer(map, options);
+    const Estimate e = localizer.ProcessFrame(BoxFrame(0, 0.0, ArrayPose(array), source, 2));
+    ASSERT_EQ(e.status, EstimateStatus::kConverged)
+        << "trial " << trial << " " << localizer.last_summary()->BriefReport();
+    ASSERT_TRUE(e.position);
+    EXPECT_LT((*e.position - source).norm(), kTwoVoxels)
+        << "trial " << trial << " array " << array.transpose() << " source " << source.transpose()
+        << " estimate " << e.position->transpose();
+    EXPECT_EQ(e.paths, 25);
+    EXPECT_GT(e.latency_ms, 0.0);
+  }
+}
+
+TEST(Localizer, SilentFramesReportTrackingWithGrowingCovariance) {
+  const VoxelMap map = BoxMap();
+  Localizer localizer(map, LocalizerOptions{});
+  const Pose pose = ArrayPose({1.5, 2.0, 0.6});
+  const Eigen::Vector3d source(4.2, 5.1, 1.2);
+
+  // Nothing yet: no_signal, no position.
+  Observation silent{0, 0.0, pose, {}};
+  const Estimate first = localizer.ProcessFrame(silent);
+  EXPECT_EQ(first.status, EstimateStatus::kNoSignal);
+  EXPECT_FALSE(first.position);
+  EXPECT_FALSE(first.covariance);
+
+  // A fix, then silence: the same position, covariance growing with time.
+  const Estimate fix = localizer.ProcessFrame(BoxFrame(1, 0.1, pose, source, 2));
+  ASSERT_EQ(fix.status, EstimateStatus::kConverged);
+  double last_trace = fix.covariance->trace();
+  double last_gv = fix.generalized_variance;
+  for (int f = 2; f < 6; ++f) {
+    const Estimate e = localizer.ProcessFrame(Observation{f, 0.1 * f, pose, {}});
+    EXPECT_EQ(e.status, EstimateStatus::kTracking) << "frame " << f;
+    ASSERT_TRUE(e.position && e.covariance);
+    EXPECT_EQ(*e.position, *fix.position) << "frame " << f;
+    EXPECT_EQ(e.iterations, 0);
+    // q^2 dt per axis: trace grows by 3 q^2 dt.
+    const double dt = 0.1 * f - 0.1;
+    constexpr double kRoundingTolerance = 1e-12;
+    const double q = LocalizerOptions{}.process_noise;
+    EXPECT_NEAR(e.covariance->trace(), fix.covariance->trace() + 3 * q * q * dt,
+                kRoundingTolerance);
+    EXPECT_GT(e.covariance->trace(), last_trace) << "frame " << f;
+    EXPECT_GT(e.generalized_variance, last_gv) << "frame " << f;
+    last_trace = e.covariance->trace();
+    last_gv = e.generalized_variance;
+  }
+}
+
+TEST(Localizer, ReConvergesWhenSoundReturnsFromAMovedSource) {
+  const VoxelMap map = BoxMap();
+  const Pose pose = ArrayPose({1.5, 2.0, 0.6});
+  const Eigen::Vector3d before(4.2, 5.1, 1.2), after(5.5, 3.0, 2.0);
+  Localizer localizer(map, TwoVoxelOptions());
+  ASSERT_EQ(localizer.ProcessFrame(BoxFrame(0, 0.0, pose, before, 2)).status,
+            EstimateStatus::kConverged);
+  for (int f = 1; f < 10; ++f) localizer.ProcessFrame(Observation{f, 0.1 * f, pose, {}});
+  const Estimate e = localizer.ProcessFrame(BoxFrame(10, 1.0, pose, after, 2));
+  ASSERT_EQ(e.status, EstimateStatus::kConverged) << localizer.last_summary()->BriefReport();
+  EXPECT_LT((*e.position - after).norm(), kTwoVoxels) << e.position->transpose();
+}
+
+TEST(Localizer, TracksAMovingSource) {
+  // 0.5 m/s at 10 frames per second: every frame's fix near that frame's source.
+  const VoxelMap map = BoxMap();
+  const Pose pose = ArrayPose({1.5, 2.0, 0.6});
+  Localizer localizer(map, TwoVoxelOptions());
+  for (int f = 0; f < 15; ++f) {
+    const Eigen::Vector3d source =
+        Eigen::Vector3d(2.5, 5.0, 1.2) + 0.05 * f * Eigen::Vector3d::UnitX();
+    const Estimate e = localizer.ProcessFrame(BoxFrame(f, 0.1 * f, pose, source, 2));
+    ASSERT_EQ(e.status, EstimateStatus::kConverged) << "frame " << f;
+    EXPECT_LT((*e.position - source).norm(), kTwoVoxels)
+        << "frame " << f << " source " << source.transpose() << " estimate "
+        << e.position->transpose();
+  }
+}
+
+TEST(Localizer, DirectOnlyBaselineRuns) {
+  // --max-order 0: one straight segment per signal. From one array pose the
+  // direct ray alone cannot fix the range, and the reflected arrivals' straight
+  // rays meet nowhere; the baseline must still run and report honestly.
+  const VoxelMap map = BoxMap();
+  LocalizerOptions options;
+  options.tracer.max_order = 0;
+  Localizer localizer(map, options);
+  const Estimate e =
+      localizer.ProcessFrame(BoxFrame(0, 0.0, ArrayPose({1.5, 2.0, 0.6}), {4.2, 5.1, 1.2}, 2));
+  EXPECT_EQ(e.paths, 25);
+  ASSERT_TRUE(e.position);
+  EXPECT_TRUE(e.position->allFinite());
+  EXPECT_TRUE(e.covariance->allFinite());
+  EXPECT_GT(e.iterations, 0);
+}
+
+TEST(Localizer, SameSeedGivesTheSameEstimates) {
+  const VoxelMap map = BoxMap();
+  const Pose pose = ArrayPose({1.5, 2.0, 0.6});
+  Estimate runs[2];
+  for (Estimate& run : runs) {
+    Localizer localizer(map, LocalizerOptions{});
+    localizer.ProcessFrame(BoxFrame(0, 0.0, pose, {4.2, 5.1, 1.2}, 2));
+    run = localizer.ProcessFrame(BoxFrame(1, 0.1, pose, {4.3, 5.1, 1.2}, 2));
+  }
+  ASSERT_TRUE(runs[0].position && runs[1].position);
+  EXPECT_EQ(std::memcmp(runs[0].position->data(), runs[1].position->data(), 3 * sizeof(double)), 0);
+  EXPECT_EQ(runs[0].iterations, runs[1].iterations);
+}
+
+TEST(Localizer, ArrayOutsideTheMapIsAnErrorNamingTheFrame) {
+  const VoxelMap map = BoxMap();
+  Localizer localizer(map, LocalizerOptions{});
+  try {
+    localizer.ProcessFrame(BoxFrame(17, 1.7, ArrayPose({9.0, 2.0, 0.6}), {4.2, 5.1, 1.2}, 1));
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("frame 17"));
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("outside the map"));
+  }
+}
+
+TEST(LocalizerOptions, ValidateNamesTheBadOption) {
+  LocalizerOptions options;
+  EXPECT_EQ(options.Validate(), "");
+  options.pool_frames = 0;
+  EXPECT_THAT(options.Validate(), ::testing::HasSubstr("pool_frames"));
+  options = {};
+  options.process_noise = std::nan("");
+  EXPECT_THAT(options.Validate(), ::testing::HasSubstr("process_noise"));
+  options = {};
+  options.filter.num_particles = 0;
+  EXPECT_THAT(options.Validate(), ::testing::HasSubstr("num_particles"));
+}
+
+}  // namespace
+}  // namespace rassl

@@ -1,0 +1,338 @@
+#include "tools/evaluate/evaluation.h"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <set>
+#include <tuple>
+
+#include "core/check.h"
+#include "sim/simulator.h"
+#include "sim/trajectory.h"
+#include "core/doa/doa_observations.h"
+
+namespace rassl::tools {
+namespace {
+
+// A rendered run of one scenario, seed and front end, shared by every order
+// that localizes it: observations and truth frame by frame.
+struct Rendered {
+  size_t scenario = 0;
+  uint64_t seed = 0;
+  std::string label;  // RunLabel
+  std::vector<Observation> observations;
+  std::vector<TruthFrame> truth;  // aligned with observations
+  std::shared_ptr<const VoxelMap> map;
+};
+
+// The audio chain of one seed: the rendered recording through rassl's
+// direction finder, framed as the scenario's frames (same rate, same start)
+// so that frame k lines up with truth frame k; the pose of each frame is
+// the true array pose of that frame.
+std::vector<Observation> AudioObservations(const sim::Scenario& scenario,
+                                           const sim::Simulator& simulator, uint64_t seed,
+                                           const DoaOptions& base,
+                                           const std::vector<TruthFrame>& truth) {
+  const sim::AudioRecording recording =
+      simulator.RenderAudio(seed, scenario.audio.value_or(sim::AudioSpec{}));
+  DoaOptions options = base;
+  options.frame_rate = scenario.frame_rate;
+  options.speed_of_sound = sim::SpeedOfSound(scenario.air);
+  const DirectionFinder finder(recording.array, options);
+  std::vector<DoaFrame> frames = finder.Run(recording.audio);
+  RASSL_CHECK_MSG(frames.size() >= truth.size(),
+                  frames.size() << " audio frames for " << truth.size() << " simulated frames");
+  frames.resize(truth.size());
+  return ToObservations(frames, [&](double time) {
+    const auto k = static_cast<size_t>(std::lround(time * scenario.frame_rate));
+    return truth[std::min(k, truth.size() - 1)].world_T_array;
+  });
+}
+
+// Localizes one rendered run at one maximum order and scores each frame.
+std::vector<FrameRecord> LocalizeRun(const sim::Scenario& scenario, const Rendered& rendered,
+                                     int order, const LocalizerOptions& base) {
+  LocalizerOptions options = base;
+  options.tracer.max_order = order;
+  options.seed = rendered.seed;
+  Localizer localizer(*rendered.map, options);
+
+  std::vector<FrameRecord> records;
+  records.reserve(rendered.observations.size());
+  for (size_t k = 0; k < rendered.observations.size(); ++k) {
+    const Observation& observation = rendered.observations[k];
+    const TruthFrame& truth = rendered.truth[k];
+    FrameRecord record;
+    record.scenario = rendered.label;
+    record.seed = rendered.seed;
+    record.order = order;
+    record.frame = observation.frame;
+    record.time = observation.time;
+    record.estimate = localizer.ProcessFrame(observation);
+    if (!truth.sources.empty()) {
+      record.truth = truth.sources.front().position;
+      record.active = truth.sources.front().active;
+    }
+    if (record.estimate.position) {
+      record.error = (*record.estimate.position - record.truth).norm();
+      record.inside_95 =
+          record.estimate.covariance &&
+          InsideEllipsoid95(*record.estimate.position, *record.estimate.covariance, record.truth);
+    }
+    for (const sim::TimeWindow& window : scenario.windows) {
+      if (record.time >= window.begin && record.time < window.end) {
+        record.windows.push_back(window.name);
+      }
+    }
+    records.push_back(std::move(record));
+  }
+  return records;
+}
+
+// Mean time from each onset of the source to the first converged frame
+// before the next onset.
+void ScoreOnsets(const std::vector<const FrameRecord*>& run, ScoreRow& row, double& total_delay) {
+  bool was_active = false;
+  std::optional<double> onset;
+  for (const FrameRecord* record : run) {
+    if (record->active && !was_active) {
+      ++row.onsets;
+      onset = record->time;
+    }
+    was_active = record->active;
+    if (onset && record->estimate.status == EstimateStatus::kConverged) {
+      ++row.onsets_fixed;
+      total_delay += record->time - *onset;
+      onset.reset();
+    }
+  }
+}
+
+// The angle between two unit vectors, degrees.
+double AngleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return std::atan2(a.cross(b).norm(), a.dot(b)) * 180.0 / M_PI;
+}
+
+double Mean(const std::vector<double>& values) {
+  double sum = 0.0;
+  for (double v : values) sum += v;
+  return values.empty() ? 0.0 : sum / values.size();
+}
+
+}  // namespace
+
+std::string RunLabel(const sim::Scenario& scenario, bool audio) {
+  return scenario.file.stem().string() + (audio ? ".audio" : "");
+}
+
+DirectionScoreRow ScoreDirections(const std::string& label,
+                                  const std::vector<std::vector<Observation>>& observations,
+                                  const std::vector<std::vector<TruthFrame>>& truth) {
+  RASSL_CHECK(observations.size() == truth.size());
+  DirectionScoreRow row;
+  row.scenario = label;
+  std::vector<double> errors;
+  std::vector<double> direct_errors;
+  int frames_with_direct = 0, direct_found = 0, first_is_direct = 0, matched = 0;
+  for (size_t run = 0; run < truth.size(); ++run) {
+    RASSL_CHECK(observations[run].size() == truth[run].size());
+    for (size_t k = 0; k < truth[run].size(); ++k) {
+      const TruthFrame& t = truth[run][k];
+      const Observation& o = observations[run][k];
+      if (t.sources.empty() || !t.sources.front().active || t.paths.empty()) continue;
+      ++row.frames;
+
+      // Each reported direction against its nearest true path.
+      for (const Signal& signal : o.signals) {
+        double nearest = 180.0;
+        for (const PathTruth& path : t.paths) {
+          nearest = std::min(nearest, AngleDeg(signal.direction_array, path.direction_array));
+        }
+        errors.push_back(nearest);
+        matched += nearest <= kMatchAngleDeg;
+      }
+
+      // The direct path (order 0), when there is one, against the reports.
+      const auto direct = std::find_if(t.paths.begin(), t.paths.end(),
+                                       [](const PathTruth& p) { return p.order == 0; });
+      if (direct == t.paths.end()) continue;
+      ++frames_with_direct;
+      double nearest = 180.0;
+      for (const Signal& signal : o.signals) {
+        nearest = std::min(nearest, AngleDeg(signal.direction_array, direct->direction_array));
+      }
+      if (!o.signals.empty()) direct_errors.push_back(nearest);
+      direct_found += nearest <= kMatchAngleDeg;
+      first_is_direct += !o.signals.empty() && AngleDeg(o.signals.front().direction_array,
+                                                        direct->direction_array) <= kMatchAngleDeg;
+    }
+  }
+  row.directions = static_cast<int>(errors.size());
+  if (!errors.empty()) {
+    row.error_mean_deg = Mean(errors);
+    row.error_median_deg = *Percentile(errors, 50.0);
+    row.error_p90_deg = *Percentile(errors, 90.0);
+    row.matched = static_cast<double>(matched) / errors.size();
+  }
+  if (frames_with_direct > 0) {
+    row.direct_found = static_cast<double>(direct_found) / frames_with_direct;
+    row.first_is_direct = static_cast<double>(first_is_direct) / frames_with_direct;
+  }
+  row.direct_error_mean_deg = Mean(direct_errors);
+  return row;
+}
+
+std::vector<ScoreRow> ScoreFrames(
+    const std::vector<FrameRecord>& frames,
+    const std::vector<std::pair<std::string, const sim::Scenario*>>& labels) {
+  std::vector<ScoreRow> rows;
+  std::set<int> orders;
+  for (const FrameRecord& record : frames) orders.insert(record.order);
+
+  for (const auto& [name, scenario] : labels) {
+    std::vector<std::string> windows = {"all"};
+    for (const sim::TimeWindow& window : scenario->windows) windows.push_back(window.name);
+
+    for (const std::string& window : windows) {
+      for (int order : orders) {
+        // The frames of this group, by seed in time order.
+        std::map<uint64_t, std::vector<const FrameRecord*>> runs;
+        for (const FrameRecord& record : frames) {
+          const bool in_window =
+              window == "all" || std::find(record.windows.begin(), record.windows.end(), window) !=
+                                     record.windows.end();
+          if (record.scenario == name && record.order == order && in_window) {
+            runs[record.seed].push_back(&record);
+          }
+        }
+        ScoreRow row;
+        row.scenario = name;
+        row.window = window;
+        row.order = order;
+
+        // Error, coverage and latency over frames with an estimate.
+        std::vector<double> errors;
+        std::vector<double> latencies;
+        int inside = 0;
+        double total_delay = 0.0;
+        for (const auto& [seed, run] : runs) {
+          for (const FrameRecord* record : run) {
+            ++row.frames;
+            latencies.push_back(record->estimate.latency_ms);
+            if (!record->estimate.position) {
+              ++row.frames_without_estimate;
+              continue;
+            }
+            errors.push_back(record->error);
+            inside += record->inside_95 ? 1 : 0;
+          }
+          ScoreOnsets(run, row, total_delay);
+        }
+        row.error = SummarizeErrors(errors);
+        row.ellipsoid_coverage = errors.empty() ? 0.0 : static_cast<double>(inside) / errors.size();
+        if (!latencies.empty()) {
+          double sum = 0.0;
+          for (double l : latencies) sum += l;
+          row.latency_mean_ms = sum / latencies.size();
+          row.latency_p99_ms = *Percentile(latencies, 99.0);
+        }
+        row.time_to_first_fix = row.onsets_fixed > 0 ? total_delay / row.onsets_fixed : 0.0;
+        rows.push_back(row);
+      }
+    }
+  }
+  return rows;
+}
+
+EvaluationResult RunEvaluation(const EvaluationOptions& options,
+                               const std::function<void(int, int)>& progress) {
+  RASSL_CHECK(options.directions || options.audio);
+  // Load every scenario first, so a bad one fails before any work.
+  std::vector<sim::Scenario> scenarios;
+  std::vector<std::unique_ptr<sim::Simulator>> simulators;
+  for (const auto& path : options.scenarios) {
+    scenarios.push_back(sim::LoadScenario(path));
+    simulators.push_back(std::make_unique<sim::Simulator>(scenarios.back()));
+  }
+
+  // Render every scenario x seed (each run is parallel inside), through each
+  // front end asked for; the map and truth are shared by both.
+  std::vector<Rendered> rendered;
+  std::vector<std::pair<std::string, const sim::Scenario*>> labels;
+  for (size_t s = 0; s < scenarios.size(); ++s) {
+    if (options.directions) labels.emplace_back(RunLabel(scenarios[s], false), &scenarios[s]);
+    if (options.audio) labels.emplace_back(RunLabel(scenarios[s], true), &scenarios[s]);
+    for (int i = 0; i < options.seeds; ++i) {
+      const uint64_t seed = scenarios[s].seed + static_cast<uint64_t>(i);
+      const std::vector<sim::SimulatedFrame> frames = simulators[s]->Run(seed);
+      Rendered run;
+      run.scenario = s;
+      run.seed = seed;
+      run.map = std::make_shared<const VoxelMap>(simulators[s]->RenderMap(seed));
+      for (const auto& frame : frames) run.truth.push_back(frame.truth);
+      if (options.audio) {
+        Rendered audio = run;
+        audio.label = RunLabel(scenarios[s], true);
+        audio.observations =
+            AudioObservations(scenarios[s], *simulators[s], seed, options.doa, run.truth);
+        rendered.push_back(std::move(audio));
+      }
+      if (options.directions) {
+        run.label = RunLabel(scenarios[s], false);
+        for (const auto& frame : frames) run.observations.push_back(frame.observation);
+        rendered.push_back(std::move(run));
+      }
+    }
+  }
+
+  // Localize every rendered run at every order, on all cores.
+  const int total = static_cast<int>(rendered.size() * options.orders.size());
+  std::vector<std::vector<FrameRecord>> results(static_cast<size_t>(total));
+  std::atomic<int> done{0};
+  std::mutex progress_mutex;
+  tbb::parallel_for(0, total, [&](int job) {
+    const Rendered& run = rendered[static_cast<size_t>(job) / options.orders.size()];
+    const int order = options.orders[static_cast<size_t>(job) % options.orders.size()];
+    results[static_cast<size_t>(job)] =
+        LocalizeRun(scenarios[run.scenario], run, order, options.localizer);
+    const int finished = ++done;
+    std::lock_guard<std::mutex> lock(progress_mutex);
+    if (progress) progress(finished, total);
+  });
+
+  // Collect in job order (deterministic), score, keep one sample each.
+  EvaluationResult result;
+  for (auto& records : results) {
+    for (auto& record : records) result.frames.push_back(std::move(record));
+  }
+  result.rows = ScoreFrames(result.frames, labels);
+  for (const auto& [label, scenario] : labels) {
+    std::vector<std::vector<Observation>> observations;
+    std::vector<std::vector<TruthFrame>> truth;
+    for (const Rendered& run : rendered) {
+      if (run.label != label) continue;
+      observations.push_back(run.observations);
+      truth.push_back(run.truth);
+    }
+    result.direction_rows.push_back(ScoreDirections(label, observations, truth));
+  }
+  for (const Rendered& run : rendered) {
+    if (run.seed != scenarios[run.scenario].seed) continue;
+    ScenarioSample sample;
+    sample.label = run.label;
+    sample.scenario = scenarios[run.scenario];
+    sample.observations = run.observations;
+    sample.truth = run.truth;
+    sample.map = *run.map;
+    result.samples.push_back(std::move(sample));
+  }
+  return result;
+}
+
+}  // namespace rassl::tools
