@@ -1,14 +1,12 @@
-// Scenario files: strict TOML reading (issue 2 section 2, bad-input.md row
-// "scenario file"). Every table is read through a KeyReader that knows the
-// table's allowed keys and refuses any other at once, and every value is
-// checked for type, finiteness and range where it is read, with the line
-// and column toml++ recorded for it. The format is documented, key by
-// key, in scenes/README.md. toml++ is included here only (it is slow to
-// compile and nobody else needs it).
+// Scenario files: their sections, read strictly (issue 2 section 2,
+// bad-input.md row "scenario file") with the reader of sim/strict_toml.h.
+// Every table is read through a KeyReader that knows the table's allowed keys
+// and refuses any other at once, and every value is checked for type,
+// finiteness and range where it is read, with the line and column toml++
+// recorded for it. The format is documented, key by key, in scenes/README.md.
 #include "sim/scenario.h"
 
 #include <fmt/format.h>
-#include <toml++/toml.h>
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -23,12 +21,11 @@
 #include "core/error.h"
 #include "core/formats/microphone_array.h"
 #include "sim/presets.h"
+#include "sim/strict_toml.h"
 
 namespace rassl::sim {
 namespace {
 
-// A quaternion shorter than this cannot be normalised meaningfully.
-constexpr double kMinQuaternionNorm = 1e-6;
 // Limits that keep a run finite and meaningful: a periodic schedule faster
 // than 100 Hz is far below any front end's frame; front ends run at up to
 // some hundred frames per second; a day of simulated time is more than any
@@ -45,224 +42,7 @@ constexpr double kMaxSampleRate = 192000.0;  // Hz
 constexpr double kMaxSnrDb = 200.0;
 constexpr double kMaxSoundLevel = 1e6;
 
-// The file name used in every error of one parse.
-struct Context {
-  std::string file;
-};
-
-// toml++'s name of a node's type with its article ("a string", "an integer").
-std::string TypeName(const toml::node& node) {
-  std::ostringstream out;
-  out << node.type();
-  const std::string name = out.str();
-  return (name.find_first_of("aeiou") == 0 ? "an " : "a ") + name;
-}
-
-// A short rendering of a value for error messages.
-std::string ValueText(const toml::node& node) {
-  std::ostringstream out;
-  if (const auto* v = node.as_floating_point()) {
-    out << v->get();
-  } else if (const auto* i = node.as_integer()) {
-    out << i->get();
-  } else if (const auto* b = node.as_boolean()) {
-    out << (b->get() ? "true" : "false");
-  } else if (const auto* s = node.as_string()) {
-    out << '"' << s->get() << '"';
-  } else {
-    out << TypeName(node);
-  }
-  return out.str();
-}
-
-[[noreturn]] void FailAt(const Context& ctx, const toml::source_region& where,
-                         const std::string& message) {
-  throw Error(ctx.file, static_cast<long>(where.begin.line), message,
-              static_cast<long>(where.begin.column));
-}
-
-// "path: what (value)".
-[[noreturn]] void Fail(const Context& ctx, const toml::node& node, const std::string& path,
-                       const std::string& what) {
-  FailAt(ctx, node.source(), path + ": " + what + " (" + ValueText(node) + ")");
-}
-
-// ---- Typed conversions: each refuses a wrong type or a non-finite number.
-
-double ToDouble(const Context& ctx, const toml::node& node, const std::string& path) {
-  double value = 0.0;
-  if (const auto* f = node.as_floating_point()) {
-    value = f->get();
-  } else if (const auto* i = node.as_integer()) {
-    value = static_cast<double>(i->get());
-  } else {
-    Fail(ctx, node, path, "expected a number, got " + TypeName(node));
-  }
-  if (!std::isfinite(value)) Fail(ctx, node, path, "must be finite");
-  return value;
-}
-
-int64_t ToInteger(const Context& ctx, const toml::node& node, const std::string& path) {
-  const auto* i = node.as_integer();
-  if (i == nullptr) {
-    Fail(ctx, node, path, "expected an integer, got " + TypeName(node));
-  }
-  return i->get();
-}
-
-bool ToBool(const Context& ctx, const toml::node& node, const std::string& path) {
-  const auto* b = node.as_boolean();
-  if (b == nullptr) {
-    Fail(ctx, node, path, "expected true or false, got " + TypeName(node));
-  }
-  return b->get();
-}
-
-std::string ToText(const Context& ctx, const toml::node& node, const std::string& path) {
-  const auto* s = node.as_string();
-  if (s == nullptr) {
-    Fail(ctx, node, path, "expected a string, got " + TypeName(node));
-  }
-  return s->get();
-}
-
-const toml::table& ToTable(const Context& ctx, const toml::node& node, const std::string& path) {
-  const auto* t = node.as_table();
-  if (t == nullptr) {
-    Fail(ctx, node, path, "expected a table, got " + TypeName(node));
-  }
-  return *t;
-}
-
-const toml::array& ToArray(const Context& ctx, const toml::node& node, const std::string& path,
-                           std::optional<size_t> size = std::nullopt) {
-  const auto* a = node.as_array();
-  if (a == nullptr) {
-    Fail(ctx, node, path, "expected an array, got " + TypeName(node));
-  }
-  if (size && a->size() != *size) {
-    Fail(ctx, node, path,
-         "expected " + std::to_string(*size) + " elements, got " + std::to_string(a->size()));
-  }
-  return *a;
-}
-
-std::string Index(const std::string& path, size_t i) {
-  return path + "[" + std::to_string(i) + "]";
-}
-
-Eigen::Vector3d ToVector3(const Context& ctx, const toml::node& node, const std::string& path) {
-  const toml::array& a = ToArray(ctx, node, path, 3);
-  Eigen::Vector3d v;
-  for (size_t i = 0; i < 3; ++i) v[static_cast<int>(i)] = ToDouble(ctx, a[i], Index(path, i));
-  return v;
-}
-
-// [qw, qx, qy, qz], non-zero, normalised.
-Eigen::Quaterniond ToQuaternion(const Context& ctx, const toml::node& node,
-                                const std::string& path) {
-  const toml::array& a = ToArray(ctx, node, path, 4);
-  double q[4];
-  for (size_t i = 0; i < 4; ++i) q[i] = ToDouble(ctx, a[i], Index(path, i));
-  Eigen::Quaterniond quaternion(q[0], q[1], q[2], q[3]);
-  if (!(quaternion.norm() >= kMinQuaternionNorm)) {
-    Fail(ctx, node, path, "quaternion [qw, qx, qy, qz] must not be zero");
-  }
-  return quaternion.normalized();
-}
-
-// ---- Range checks on a value already read from `node`.
-
-void CheckPositive(const Context& ctx, const toml::node& node, const std::string& path,
-                   double value) {
-  if (!(value > 0.0)) Fail(ctx, node, path, "must be > 0");
-}
-
-void CheckNonNegative(const Context& ctx, const toml::node& node, const std::string& path,
-                      double value) {
-  if (!(value >= 0.0)) Fail(ctx, node, path, "must be >= 0");
-}
-
-void CheckClosedRange(const Context& ctx, const toml::node& node, const std::string& path,
-                      double value, double lo, double hi) {
-  if (!(value >= lo && value <= hi)) {
-    std::ostringstream what;
-    what << "must be in [" << lo << ", " << hi << "]";
-    Fail(ctx, node, path, what.str());
-  }
-}
-
-// The keys of one table. The allowed keys are given up front and anything
-// else is refused at once, so a misspelt key is reported as unknown rather
-// than as the required key it was meant to be.
-class KeyReader {
- public:
-  KeyReader(const Context& ctx, const toml::table& table, std::string path,
-            std::initializer_list<std::string_view> allowed)
-      : ctx_(ctx), table_(table), path_(std::move(path)), allowed_(allowed) {
-    for (const auto& [key, node] : table_) {
-      if (std::find(allowed_.begin(), allowed_.end(), key.str()) == allowed_.end()) {
-        const toml::source_region& where =
-            key.source().begin.line > 0 ? key.source() : node.source();
-        FailAt(ctx_, where, Path(key.str()) + ": unknown key");
-      }
-    }
-  }
-
-  const Context& ctx() const { return ctx_; }
-
-  // "path.key" (or "key" at the top level).
-  std::string Path(std::string_view key) const {
-    return path_.empty() ? std::string(key) : path_ + "." + std::string(key);
-  }
-
-  // The value of `key`, or nullptr when absent.
-  const toml::node* Get(std::string_view key) const {
-    RASSL_CHECK_MSG(std::find(allowed_.begin(), allowed_.end(), key) != allowed_.end(),
-                    "key " << key << " not in the allowed list of " << path_);
-    return table_.get(key);
-  }
-
-  // The value of `key`; absent is an error at the table's own line.
-  const toml::node& Require(std::string_view key, const std::string& hint = {}) const {
-    const toml::node* node = Get(key);
-    if (node == nullptr) {
-      // At the line of the table that lacks it; the top level has no line.
-      const std::string what =
-          Path(key) + ": missing required key" + (hint.empty() ? "" : " (" + hint + ")");
-      if (path_.empty()) throw Error(ctx_.file, 0, what);
-      FailAt(ctx_, table_.source(), what);
-    }
-    return *node;
-  }
-
- private:
-  const Context& ctx_;
-  const toml::table& table_;
-  std::string path_;
-  std::vector<std::string_view> allowed_;
-};
-
-// A number read from an optional key with a range check, written to `out`.
-template <typename Check>
-bool ReadDouble(const KeyReader& reader, std::string_view key, double& out, Check check) {
-  const toml::node* node = reader.Get(key);
-  if (node == nullptr) return false;
-  const double value = ToDouble(reader.ctx(), *node, reader.Path(key));
-  check(reader.ctx(), *node, reader.Path(key), value);
-  out = value;
-  return true;
-}
-
-auto Positive() { return CheckPositive; }
-auto NonNegative() { return CheckNonNegative; }
-auto InRange(double lo, double hi) {
-  return [lo, hi](const Context& ctx, const toml::node& node, const std::string& path,
-                  double value) { CheckClosedRange(ctx, node, path, value, lo, hi); };
-}
-auto AnyFinite() {
-  return [](const Context&, const toml::node&, const std::string&, double) {};
-}
+using namespace strict_toml;  // the reader this file is written in
 
 // ---- Sections.
 
