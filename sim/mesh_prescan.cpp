@@ -1,0 +1,499 @@
+// The raw-text checks of mesh files before assimp reads them
+// (sim/mesh_prescan.h). assimp 5.2.5 hides bad data (it merges NaN vertices
+// away, clamps or reads past out-of-range indices, hangs on some broken
+// headers), so OBJ, OFF, ASCII PLY and ASCII STL text is checked here first,
+// naming the line and element of the first fault.
+#include "sim/mesh_prescan.h"
+
+#include <algorithm>
+#include <array>
+#include <cctype>
+#include <charconv>
+#include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <map>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "core/error.h"
+
+namespace rassl::sim {
+
+std::string LowerCase(std::string_view s) {
+  std::string out(s);
+  std::transform(out.begin(), out.end(), out.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return out;
+}
+
+// Text from a file made safe for a one-line message: at most 80 characters,
+// anything but printable ASCII shown as '?'.
+std::string Printable(std::string_view text) {
+  std::string out(text.substr(0, 80));
+  for (char& c : out) {
+    if (c < 0x20 || c > 0x7e) c = '?';
+  }
+  return out;
+}
+
+std::string FormatVector(double x, double y, double z) {
+  std::ostringstream out;
+  out.precision(17);
+  out << "(" << x << ", " << y << ", " << z << ")";
+  return out.str();
+}
+
+namespace {
+
+// A text file split into lines, each into whitespace-separated tokens, with
+// '#' comments removed; `line` is 1-based.
+struct TokenLine {
+  long line = 0;
+  std::vector<std::string_view> tokens;
+};
+
+std::vector<TokenLine> Tokenize(std::string_view text, bool hash_comments) {
+  std::vector<TokenLine> lines;
+  long number = 0;
+  size_t start = 0;
+  while (start <= text.size()) {
+    size_t end = text.find('\n', start);
+    if (end == std::string_view::npos) end = text.size();
+    std::string_view line = text.substr(start, end - start);
+    ++number;
+    if (hash_comments) line = line.substr(0, std::min(line.size(), line.find('#')));
+    TokenLine tokens{number, {}};
+    size_t i = 0;
+    while (i < line.size()) {
+      while (i < line.size() && std::isspace(static_cast<unsigned char>(line[i]))) ++i;
+      size_t j = i;
+      while (j < line.size() && !std::isspace(static_cast<unsigned char>(line[j]))) ++j;
+      if (j > i) tokens.tokens.push_back(line.substr(i, j - i));
+      i = j;
+    }
+    if (!tokens.tokens.empty()) lines.push_back(std::move(tokens));
+    start = end + 1;
+  }
+  return lines;
+}
+
+// The number a token spells, as strtod reads it (so "nan", "inf", "1e999"
+// come out non-finite, as a permissive reader would take them).
+double ParseReal(std::string_view token) {
+  const std::string s(token);
+  return std::strtod(s.c_str(), nullptr);
+}
+
+// The leading integer of a token ("12/3/4" -> 12), or nullopt.
+std::optional<long> ParseIndex(std::string_view token) {
+  long value = 0;
+  const auto result = std::from_chars(token.data(), token.data() + token.size(), value);
+  if (result.ec != std::errc() || result.ptr == token.data()) return std::nullopt;
+  return value;
+}
+
+// Refuses a vertex with a non-finite coordinate among its first three tokens.
+void CheckFiniteTokens(const std::string& file, const TokenLine& line, size_t first,
+                       const std::string& element) {
+  for (size_t k = first; k < first + 3 && k < line.tokens.size(); ++k) {
+    const double value = ParseReal(line.tokens[k]);
+    if (!std::isfinite(value)) {
+      throw Error(file, line.line,
+                  element + " has a non-finite coordinate '" + Printable(line.tokens[k]) + "'");
+    }
+  }
+}
+
+// OBJ: "v x y z" and "f i[/t[/n]] ..." with 1-based or negative (relative) indices.
+void ScanObj(const std::string& file, std::string_view text) {
+  const std::vector<TokenLine> lines = Tokenize(text, true);
+  long total_vertices = 0;
+  for (const TokenLine& line : lines) total_vertices += line.tokens[0] == "v";
+  long vertices = 0;
+  long faces = 0;
+  for (const TokenLine& line : lines) {
+    if (line.tokens[0] == "v") {
+      ++vertices;
+      CheckFiniteTokens(file, line, 1, "vertex " + std::to_string(vertices));
+    } else if (line.tokens[0] == "f") {
+      ++faces;
+      for (size_t k = 1; k < line.tokens.size(); ++k) {
+        const std::optional<long> index = ParseIndex(line.tokens[k]);
+        if (!index) continue;  // assimp judges malformed syntax
+        const long resolved = *index < 0 ? vertices + 1 + *index : *index;
+        if (*index == 0 || resolved < 1 || resolved > total_vertices) {
+          throw Error(file, line.line,
+                      "face " + std::to_string(faces) + ": vertex index " + std::to_string(*index) +
+                          " is out of range (the file has " + std::to_string(total_vertices) +
+                          " vertices)");
+        }
+      }
+    }
+  }
+}
+
+// Whether a token is a whole decimal integer (no sign unless allowed).
+std::optional<long> WholeInteger(std::string_view token) {
+  long value = 0;
+  const auto result = std::from_chars(token.data(), token.data() + token.size(), value);
+  if (result.ec != std::errc() || result.ptr != token.data() + token.size()) return std::nullopt;
+  return value;
+}
+
+// Whether a token is a whole number as strtod reads it.
+bool IsNumber(std::string_view token) {
+  const std::string s(token);
+  char* end = nullptr;
+  std::strtod(s.c_str(), &end);
+  return !s.empty() && end == s.c_str() + s.size();
+}
+
+// OFF, strictly, because assimp 5.2's OFF reader clamps out-of-range indices
+// and reads out of bounds on a face line shorter than its count (found by
+// fuzzing): "OFF" (or COFF, NOFF, ...), the counts "nv nf [ne]", nv vertex
+// lines of at least three finite numbers, nf face lines "n i0 .. in-1" with
+// every index in range (trailing colour values allowed).
+void ScanOff(const std::string& file, std::string_view text) {
+  const std::vector<TokenLine> lines = Tokenize(text, true);
+  const auto fail = [&](long line, const std::string& message) {
+    throw Error(file, line, "corrupt OFF: " + message);
+  };
+  if (lines.empty()) fail(0, "no header");
+  const std::string_view keyword = lines[0].tokens[0];
+  if (keyword.size() < 3 || keyword.size() > 6 || keyword.substr(keyword.size() - 3) != "OFF") {
+    fail(lines[0].line, "the first word is not OFF");
+  }
+  // The counts follow the keyword, on its line or the next.
+  size_t row = 0;
+  std::vector<std::string_view> counts(lines[0].tokens.begin() + 1, lines[0].tokens.end());
+  if (counts.empty()) {
+    if (lines.size() < 2) fail(lines[0].line, "no vertex and face counts");
+    counts = lines[1].tokens;
+    row = 1;
+  }
+  const long counts_line = lines[row].line;
+  if (counts.size() < 2 || counts.size() > 3) fail(counts_line, "expected 'vertices faces edges'");
+  const std::optional<long> num_vertices = WholeInteger(counts[0]);
+  const std::optional<long> num_faces = WholeInteger(counts[1]);
+  if (!num_vertices || !num_faces || *num_vertices < 0 || *num_faces < 0) {
+    fail(counts_line, "the counts are not whole numbers");
+  }
+  const size_t first_vertex = row + 1;
+  const size_t first_face = first_vertex + static_cast<size_t>(*num_vertices);
+  if (static_cast<size_t>(*num_vertices) > lines.size() ||
+      lines.size() - first_vertex < static_cast<size_t>(*num_vertices) + *num_faces) {
+    fail(lines.back().line, "the file ends before its " + std::to_string(*num_vertices) +
+                                " vertices and " + std::to_string(*num_faces) + " faces");
+  }
+  for (long v = 0; v < *num_vertices; ++v) {
+    const TokenLine& line = lines[first_vertex + v];
+    if (line.tokens.size() < 3 || !IsNumber(line.tokens[0]) || !IsNumber(line.tokens[1]) ||
+        !IsNumber(line.tokens[2])) {
+      fail(line.line, "vertex " + std::to_string(v) + " is not three numbers");
+    }
+    CheckFiniteTokens(file, line, 0, "vertex " + std::to_string(v));
+  }
+  for (long f = 0; f < *num_faces; ++f) {
+    const TokenLine& line = lines[first_face + f];
+    const std::optional<long> n = WholeInteger(line.tokens[0]);
+    if (!n || *n < 1 || static_cast<size_t>(*n) + 1 > line.tokens.size()) {
+      fail(line.line, "face " + std::to_string(f) + " does not list its vertex count of indices");
+    }
+    for (long k = 1; k <= *n; ++k) {
+      const std::optional<long> index = WholeInteger(line.tokens[k]);
+      if (!index || *index < 0 || *index >= *num_vertices) {
+        throw Error(file, line.line,
+                    "face " + std::to_string(f) + ": vertex index " + Printable(line.tokens[k]) +
+                        " is out of range (the file has " + std::to_string(*num_vertices) +
+                        " vertices)");
+      }
+    }
+  }
+}
+
+// The byte size of a PLY scalar type, or 0 if the name is not one.
+int PlyTypeSize(std::string_view type) {
+  if (type == "char" || type == "uchar" || type == "int8" || type == "uint8") return 1;
+  if (type == "short" || type == "ushort" || type == "int16" || type == "uint16") return 2;
+  if (type == "int" || type == "uint" || type == "int32" || type == "uint32") return 4;
+  if (type == "float" || type == "float32") return 4;
+  if (type == "double" || type == "float64") return 8;
+  return 0;
+}
+
+// PLY, strictly, because assimp 5.2's PLY reader loops forever on an unknown
+// header line or on binary data shorter than the header promises (measured).
+// The header must be well formed; the data must hold every element the header
+// declares; ASCII coordinates x/y/z must be finite and face vertex_indices
+// (or vertex_index) in range. Binary coordinates are checked after assimp.
+class PlyScanner {
+ public:
+  PlyScanner(const std::string& file, std::string_view bytes) : file_(file), bytes_(bytes) {}
+
+  void Scan() {
+    ReadHeader();
+    if (format_ == "ascii") {
+      ScanAscii();
+    } else {
+      ScanBinary();
+    }
+  }
+
+ private:
+  struct Property {
+    std::string name;
+    int size = 0;        // scalar, or a list's item
+    int count_size = 0;  // > 0 for a list
+  };
+  struct Element {
+    std::string name;
+    unsigned long long count = 0;
+    std::vector<Property> properties;
+  };
+
+  [[noreturn]] void Fail(long line, const std::string& message) const {
+    throw Error(file_, line, "corrupt PLY: " + message);
+  }
+
+  void ReadHeader() {
+    long line = 0;
+    size_t at = 0;
+    bool ended = false;
+    while (!ended) {
+      const size_t end = bytes_.find('\n', at);
+      if (end == std::string_view::npos) Fail(line + 1, "no end_header");
+      std::string_view text = bytes_.substr(at, end - at);
+      if (!text.empty() && text.back() == '\r') text.remove_suffix(1);
+      at = end + 1;
+      ++line;
+      const std::vector<TokenLine> tokens = Tokenize(text, false);
+      const std::vector<std::string_view> t =
+          tokens.empty() ? std::vector<std::string_view>{} : tokens[0].tokens;
+      if (line == 1) {
+        if (t.size() != 1 || t[0] != "ply") Fail(line, "the first line is not 'ply'");
+      } else if (t.empty() || t[0] == "comment" || t[0] == "obj_info") {
+        continue;
+      } else if (t[0] == "format" && t.size() == 3 && format_.empty()) {
+        format_ = std::string(t[1]);
+        if (format_ != "ascii" && format_ != "binary_little_endian" &&
+            format_ != "binary_big_endian") {
+          Fail(line, "unknown format '" + Printable(format_) + "'");
+        }
+      } else if (t[0] == "element" && t.size() == 3) {
+        unsigned long long count = 0;
+        const auto r = std::from_chars(t[2].data(), t[2].data() + t[2].size(), count);
+        if (r.ec != std::errc() || r.ptr != t[2].data() + t[2].size()) {
+          Fail(line, "element count '" + Printable(t[2]) + "'");
+        }
+        elements_.push_back({std::string(t[1]), count, {}});
+      } else if (t[0] == "property" && !elements_.empty() && t.size() == 3 &&
+                 PlyTypeSize(t[1]) > 0) {
+        elements_.back().properties.push_back({std::string(t[2]), PlyTypeSize(t[1]), 0});
+      } else if (t[0] == "property" && !elements_.empty() && t.size() == 5 && t[1] == "list" &&
+                 PlyTypeSize(t[2]) > 0 && t[2] != "float" && t[2] != "float32" &&
+                 t[2] != "double" && t[2] != "float64" && PlyTypeSize(t[3]) > 0) {
+        elements_.back().properties.push_back(
+            {std::string(t[4]), PlyTypeSize(t[3]), PlyTypeSize(t[2])});
+      } else if (t[0] == "end_header" && t.size() == 1) {
+        ended = true;
+      } else {
+        Fail(line, "unexpected header line '" + Printable(text) + "'");
+      }
+    }
+    if (format_.empty()) Fail(line, "no format line");
+    data_ = at;
+    header_lines_ = line;
+  }
+
+  unsigned long long VertexCount() const {
+    for (const Element& e : elements_) {
+      if (e.name == "vertex") return e.count;
+    }
+    return 0;
+  }
+
+  static bool IsIndexList(const Element& e, const Property& p) {
+    return e.name == "face" && (p.name == "vertex_indices" || p.name == "vertex_index");
+  }
+
+  void CheckIndex(long line, unsigned long long face, double index) const {
+    if (index < 0 || index >= static_cast<double>(VertexCount()) || index != std::floor(index)) {
+      std::ostringstream message;
+      message << "face " << face << ": vertex index " << index << " is out of range (the file has "
+              << VertexCount() << " vertices)";
+      throw Error(file_, line, message.str());
+    }
+  }
+
+  void ScanAscii() {
+    const std::vector<TokenLine> lines = Tokenize(bytes_.substr(data_), false);
+    size_t row = 0;
+    size_t column = 0;
+    // The next token as a number, with its line; truncation is an error.
+    const auto next = [&](std::string_view what) -> std::pair<double, long> {
+      while (row < lines.size() && column >= lines[row].tokens.size()) {
+        ++row;
+        column = 0;
+      }
+      if (row >= lines.size()) Fail(0, "the data ends before " + std::string(what));
+      const std::string_view token = lines[row].tokens[column++];
+      const long line = header_lines_ + lines[row].line;
+      const std::string s(token);
+      char* end = nullptr;
+      const double value = std::strtod(s.c_str(), &end);
+      if (end != s.c_str() + s.size()) Fail(line, "'" + Printable(s) + "' is not a number");
+      return {value, line};
+    };
+    for (const Element& e : elements_) {
+      for (unsigned long long i = 0; i < e.count && !e.properties.empty(); ++i) {
+        for (const Property& p : e.properties) {
+          const std::string what = e.name + " " + std::to_string(i);
+          if (p.count_size == 0) {
+            const auto [value, line] = next(what);
+            const bool coordinate = p.name == "x" || p.name == "y" || p.name == "z";
+            if (e.name == "vertex" && coordinate && !std::isfinite(value)) {
+              throw Error(file_, line,
+                          "vertex " + std::to_string(i) + " has a non-finite coordinate " +
+                              std::to_string(value));
+            }
+            continue;
+          }
+          const auto [n, n_line] = next(what);
+          if (n < 0 || n != std::floor(n)) Fail(n_line, "list length " + std::to_string(n));
+          for (double k = 0; k < n; ++k) {
+            const auto [index, line] = next(what);
+            if (IsIndexList(e, p)) CheckIndex(line, i, index);
+          }
+        }
+      }
+    }
+  }
+
+  // An unsigned integer of `size` bytes at `at`, in the file's byte order.
+  unsigned long long ReadUnsigned(size_t at, int size) const {
+    unsigned long long value = 0;
+    for (int k = 0; k < size; ++k) {
+      const int shift = format_ == "binary_little_endian" ? 8 * k : 8 * (size - 1 - k);
+      value |= static_cast<unsigned long long>(static_cast<unsigned char>(bytes_[at + k])) << shift;
+    }
+    return value;
+  }
+
+  void ScanBinary() {
+    size_t at = data_;
+    for (const Element& e : elements_) {
+      // Each instance takes at least one byte, so this loop ends within the file.
+      for (unsigned long long i = 0; i < e.count && !e.properties.empty(); ++i) {
+        for (const Property& p : e.properties) {
+          const int head = p.count_size > 0 ? p.count_size : p.size;
+          if (bytes_.size() - at < static_cast<size_t>(head)) {
+            Fail(0, "the data ends in " + e.name + " " + std::to_string(i));
+          }
+          if (p.count_size == 0) {
+            at += static_cast<size_t>(p.size);
+            continue;
+          }
+          const unsigned long long n = ReadUnsigned(at, p.count_size);
+          at += static_cast<size_t>(p.count_size);
+          if (n > (bytes_.size() - at) / static_cast<size_t>(p.size)) {
+            Fail(0, "the data ends in " + e.name + " " + std::to_string(i));
+          }
+          at += static_cast<size_t>(n) * static_cast<size_t>(p.size);
+        }
+      }
+    }
+  }
+
+  const std::string& file_;
+  std::string_view bytes_;
+  std::string format_;
+  std::vector<Element> elements_;
+  size_t data_ = 0;
+  long header_lines_ = 0;
+};
+
+// ASCII STL, strictly, because assimp 5.2's STL reader leaks memory on a
+// malformed vertex line (found by fuzzing): "solid [name]", then facets of
+// "facet normal x y z", "outer loop", three "vertex x y z" of finite
+// numbers, "endloop", "endfacet", and "endsolid [name]"; several solids may
+// follow one another.
+void ScanAsciiStl(const std::string& file, std::string_view text) {
+  const std::vector<TokenLine> lines = Tokenize(text, false);
+  size_t row = 0;
+  const auto fail = [&](const std::string& message) {
+    const long line =
+        row < lines.size() ? lines[row].line : (lines.empty() ? 0 : lines.back().line);
+    throw Error(file, line, "corrupt ASCII STL: " + message);
+  };
+  // The current line's tokens if its first is `keyword` and it has `size` tokens (-1: any).
+  const auto expect = [&](std::string_view keyword, int size) {
+    if (row >= lines.size()) fail("the file ends where '" + std::string(keyword) + "' belongs");
+    const std::vector<std::string_view>& t = lines[row].tokens;
+    if (t[0] != keyword || (size >= 0 && t.size() != static_cast<size_t>(size))) {
+      fail("expected '" + std::string(keyword) + "', found '" + Printable(t[0]) + "'");
+    }
+    return t;
+  };
+  long vertices = 0;
+  while (row < lines.size()) {
+    expect("solid", -1);
+    ++row;
+    while (row < lines.size() && lines[row].tokens[0] == "facet") {
+      const std::vector<std::string_view> normal = expect("facet", 5);
+      if (normal[1] != "normal" || !IsNumber(normal[2]) || !IsNumber(normal[3]) ||
+          !IsNumber(normal[4])) {
+        fail("expected 'facet normal x y z'");
+      }
+      ++row;
+      const std::vector<std::string_view> loop = expect("outer", 2);
+      if (loop[1] != "loop") fail("expected 'outer loop'");
+      ++row;
+      for (int k = 0; k < 3; ++k, ++row) {
+        const std::vector<std::string_view> v = expect("vertex", 4);
+        if (!IsNumber(v[1]) || !IsNumber(v[2]) || !IsNumber(v[3])) {
+          fail("vertex " + std::to_string(vertices) + " is not three numbers");
+        }
+        CheckFiniteTokens(file, lines[row], 1, "vertex " + std::to_string(vertices));
+        ++vertices;
+      }
+      expect("endloop", 1);
+      ++row;
+      expect("endfacet", 1);
+      ++row;
+    }
+    expect("endsolid", -1);
+    ++row;
+  }
+}
+
+}  // namespace
+
+void PrescanMeshText(const std::string& file, const std::string& extension, std::string_view text) {
+  const std::string head = LowerCase(text.substr(0, 64));
+  if (head.rfind("ply", 0) == 0 || extension == ".ply") {
+    PlyScanner(file, text).Scan();
+  } else if (extension == ".off" || head.rfind("off", 0) == 0 || head.rfind("coff", 0) == 0 ||
+             head.rfind("noff", 0) == 0) {
+    ScanOff(file, text);
+  } else if (extension == ".obj") {
+    ScanObj(file, text);
+  } else if (head.find_first_not_of(" \t\r\n") != std::string::npos &&
+             head.compare(head.find_first_not_of(" \t\r\n"), 5, "solid") == 0) {
+    // assimp reads an STL as binary when its size is 84 + 50 x (its facet count).
+    const bool binary =
+        text.size() >= 84 &&
+        text.size() ==
+            84 + 50 * static_cast<size_t>(
+                          static_cast<uint32_t>(static_cast<unsigned char>(text[80])) |
+                          static_cast<uint32_t>(static_cast<unsigned char>(text[81])) << 8 |
+                          static_cast<uint32_t>(static_cast<unsigned char>(text[82])) << 16 |
+                          static_cast<uint32_t>(static_cast<unsigned char>(text[83])) << 24);
+    if (!binary) ScanAsciiStl(file, text);
+  }
+}
+
+}  // namespace rassl::sim
