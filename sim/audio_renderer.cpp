@@ -64,6 +64,10 @@
 // (-6 dBFS), recorded in AudioSummary::gain. Frames render in parallel, each
 // with its own RNG streams, and are summed in frame order: the same seed
 // gives the same bits.
+//
+// Why over 600 lines: the first 65 are this comment, and emission, path
+// kernels, the late tail and the noise share one render's state (paths per
+// frame, the emitted signals, the RNG streams); apart they would pass it all.
 #include "sim/audio_renderer.h"
 
 #include <tbb/parallel_for.h>

@@ -121,6 +121,11 @@
 //
 // Run is single-threaded and deterministic: FFTW plans are made with
 // FFTW_ESTIMATE (core/fft.h) and every loop has a fixed order.
+//
+// Why over 600 lines: about 120 are this comment (the reason for every
+// choice), and the stages (cross-spectra, correlations, the bounded grid
+// search, refinement, peak subtraction) share one frame's state; the
+// time-resolved finder of issue 10 is the point to split them.
 #include "core/doa/doa.h"
 
 #include <Eigen/Geometry>
