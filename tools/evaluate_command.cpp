@@ -14,6 +14,7 @@
 #include "core/formats/atomic_file.h"
 #include "core/error.h"
 #include "tools/command.h"
+#include "tools/localizer_options.h"
 #include "tools/evaluate/evaluation.h"
 #include "tools/evaluate/evaluation_report.h"
 
@@ -26,6 +27,7 @@ struct EvaluateOptions {
   int seeds = 3;
   std::vector<int> orders = {0, 1, 2, 3, 4};
   std::string front_end = "model";
+  LocalizerCliOptions localizer;  // max_order is set per run from --orders
 };
 
 // A progress bar on a terminal; nothing when stderr is a file or a pipe.
@@ -44,6 +46,7 @@ int RunEvaluate(const EvaluateOptions& options) {
   for (const auto& s : options.scenarios) evaluation.scenarios.emplace_back(s);
   evaluation.seeds = options.seeds;
   evaluation.orders = options.orders;
+  evaluation.localizer = options.localizer.options;
   evaluation.directions = options.front_end != "audio";
   evaluation.audio = options.front_end != "model";
   const EvaluationResult result = RunEvaluation(evaluation, ShowProgress);
@@ -85,6 +88,11 @@ Command AddEvaluateCommand(CLI::App& parent) {
                   "direction finder (rassl doa, default options); or \"both\"")
       ->capture_default_str()
       ->check(CLI::IsMember({"model", "audio", "both"}));
+  // The localizer's options, as `rassl localize` takes them (--max-order is
+  // replaced by --orders).
+  AddLocalizerOptions(app, options->localizer);
+  app->remove_option(app->get_option("--max-order"));
+  app->callback([options]() { FinishLocalizerOptions("evaluate", options->localizer); });
   return {app, [options] { return RunEvaluate(*options); }};
 }
 

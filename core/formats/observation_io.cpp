@@ -48,6 +48,21 @@ Signal ParseSignal(const Json& value, const std::string& path, const Place& plac
   if (!(signal.frequency > 0.0)) {
     place.Fail(path + ".frequency", "must be > 0, got " + std::to_string(signal.frequency));
   }
+  // The optional keys, checked like the required ones where present.
+  if (value.contains("delay")) {
+    const double delay = RequireNumber(value.at("delay"), path + ".delay", place);
+    if (!(delay >= 0.0)) place.Fail(path + ".delay", "must be >= 0, got " + std::to_string(delay));
+    signal.delay = delay;
+  }
+  if (value.contains("direction_std_deg")) {
+    const double std_deg =
+        RequireNumber(value.at("direction_std_deg"), path + ".direction_std_deg", place);
+    if (!(std_deg > 0.0 && std_deg <= 180.0)) {
+      place.Fail(path + ".direction_std_deg",
+                 "must be in (0, 180], got " + std::to_string(std_deg));
+    }
+    signal.direction_std_deg = std_deg;
+  }
   return signal;
 }
 
@@ -154,6 +169,8 @@ void WriteObservationLine(std::ostream& out, const Observation& observation) {
     signal["direction"] = Vector(s.direction_array);
     signal["energy"] = s.energy;
     signal["frequency"] = s.frequency;
+    if (s.delay) signal["delay"] = *s.delay;
+    if (s.direction_std_deg) signal["direction_std_deg"] = *s.direction_std_deg;
     signals.push_back(std::move(signal));
   }
   root["signals"] = std::move(signals);

@@ -3,6 +3,7 @@
 // over the ray paths with particles that persist across frames.
 #include "core/localize/localizer.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <sstream>
@@ -19,10 +20,26 @@ double NowMs() {
   return std::chrono::duration<double, std::milli>(Clock::now().time_since_epoch()).count();
 }
 
+// The estimate's covariance: the cloud's, grown by the likelihood's spread
+// around the mean (zero for the paper's likelihood), see FilterSummary.
 void FillFromSummary(const FilterSummary& summary, Estimate& estimate) {
   estimate.position = summary.mean;
-  estimate.covariance = summary.covariance;
-  estimate.generalized_variance = summary.generalized_variance;
+  const Eigen::Matrix3d covariance = summary.covariance + summary.likelihood_covariance;
+  estimate.covariance = covariance;
+  estimate.generalized_variance = covariance.determinant();
+}
+
+// Each path's share of its frame's strongest energy, and the front end's
+// angular error where the observation gives one.
+void AttachSignalTerms(const Observation& observation, std::vector<RayPath>& paths) {
+  double strongest = 0.0;
+  for (const Signal& s : observation.signals) strongest = std::max(strongest, s.energy);
+  for (RayPath& path : paths) {
+    if (path.signal < 0 || path.signal >= static_cast<int>(observation.signals.size())) continue;
+    const Signal& signal = observation.signals[path.signal];
+    path.relative_energy = std::clamp(signal.energy / strongest, 1e-300, 1.0);
+    path.direction_std_deg = std::min(signal.direction_std_deg.value_or(0.0), 90.0);
+  }
 }
 
 }  // namespace
@@ -91,9 +108,13 @@ Estimate Localizer::Update(const Observation& observation, std::vector<RayPath> 
     if (last_fix_ && last_summary_) {
       const double dt =
           std::max(0.0, observation.time - last_update_time_.value_or(observation.time));
-      const Eigen::Matrix3d grown = last_summary_->covariance + options_.process_noise *
-                                                                    options_.process_noise * dt *
-                                                                    Eigen::Matrix3d::Identity();
+      // The walk's variance, at most the map's diagonal squared (the source
+      // is still in the map however long the silence).
+      const double walk_variance = std::min(options_.process_noise * options_.process_noise * dt,
+                                            bounds_.diagonal().squaredNorm());
+      const Eigen::Matrix3d grown = last_summary_->covariance +
+                                    last_summary_->likelihood_covariance +
+                                    walk_variance * Eigen::Matrix3d::Identity();
       estimate.status = EstimateStatus::kTracking;
       estimate.position = last_summary_->mean;
       estimate.covariance = grown;
@@ -106,6 +127,7 @@ Estimate Localizer::Update(const Observation& observation, std::vector<RayPath> 
   };
   // Pool the paths of the last K frames (a silent frame counts, with no
   // paths, so paths from before a silence never mix with new ones).
+  AttachSignalTerms(observation, paths);
   pool_.push_back(std::move(paths));
   while (static_cast<int>(pool_.size()) > options_.pool_frames) pool_.pop_front();
   if (observation.signals.empty()) return report_without_update();
@@ -122,8 +144,15 @@ Estimate Localizer::Update(const Observation& observation, std::vector<RayPath> 
                          filter_.InitializeAlongRays(pooled, rng_);
     if (!on_rays) filter_.InitializeUniform(bounds_, rng_);
   } else if (last_update_time_) {
+    // A walk wider than the map (a long silence, or a jump in the frame
+    // times) leaves nothing of the old cloud: start again on the rays.
     const double dt = std::max(0.0, observation.time - *last_update_time_);
-    filter_.Diffuse(options_.process_noise * std::sqrt(dt), rng_);
+    const double walk = options_.process_noise * std::sqrt(dt);
+    if (walk <= bounds_.diagonal().norm()) {
+      filter_.Diffuse(walk, rng_);
+    } else if (!filter_.InitializeAlongRays(pooled, rng_)) {
+      filter_.InitializeUniform(bounds_, rng_);
+    }
   }
 
   // Run the filter on the pooled paths.

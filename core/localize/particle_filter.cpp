@@ -27,6 +27,16 @@ std::string_view ToString(ParticleInit init) {
   return "rays";
 }
 
+std::string_view ToString(LikelihoodModel model) {
+  switch (model) {
+    case LikelihoodModel::kPaper:
+      return "paper";
+    case LikelihoodModel::kRobust:
+      return "robust";
+  }
+  return "robust";
+}
+
 std::string_view ToString(FilterTermination termination) {
   switch (termination) {
     case FilterTermination::kConverged:
@@ -66,6 +76,12 @@ std::string ParticleFilterOptions::Validate() const {
     out << "max_iterations must be >= 1, got " << max_iterations;
   } else if (!std::isfinite(near_field_radius) || near_field_radius < 0.0) {
     out << "near_field_radius must be finite and >= 0, got " << near_field_radius;
+  } else if (!(direction_std_deg >= 0.0 && direction_std_deg <= 90.0)) {
+    out << "direction_std_deg must be in [0, 90], got " << direction_std_deg;
+  } else if (!(outlier_share > 0.0 && outlier_share < 1.0)) {
+    out << "outlier_share must be in (0, 1), got " << outlier_share;
+  } else if (!(energy_exponent >= 0.0 && energy_exponent <= 4.0)) {
+    out << "energy_exponent must be in [0, 4], got " << energy_exponent;
   }
   return out.str();
 }
@@ -92,6 +108,11 @@ SegmentSet MakeSegmentSet(const std::vector<RayPath>& paths, double near_field_r
   SegmentSet set;
   set.path_begin.push_back(0);
   for (const RayPath& path : paths) {
+    RASSL_CHECK_MSG(path.relative_energy > 0.0 && path.relative_energy <= 1.0 &&
+                        path.direction_std_deg >= 0.0 && path.direction_std_deg <= 90.0,
+                    "signal " << path.signal << " relative energy " << path.relative_energy
+                              << " direction std " << path.direction_std_deg);
+    double travelled = 0.0;
     for (size_t k = 0; k < path.segments.size(); ++k) {
       const RaySegment& s = path.segments[k];
       RASSL_CHECK_MSG(s.origin.allFinite() && s.direction.allFinite() && std::isfinite(s.length),
@@ -107,8 +128,12 @@ SegmentSet MakeSegmentSet(const std::vector<RayPath>& paths, double near_field_r
       // F: the foot must lie on the segment, and not in the array's near field.
       set.lo.push_back(k == 0 ? near_field_radius : 0.0);
       set.hi.push_back(s.length);
+      set.s0.push_back(travelled);
+      travelled += s.length;
     }
     set.path_begin.push_back(static_cast<int>(set.ox.size()));
+    set.relative_energy.push_back(path.relative_energy);
+    set.direction_std_deg.push_back(path.direction_std_deg);
   }
   return set;
 }
@@ -213,11 +238,94 @@ inline double ExpNonPositive(double x) {
   return p * scale;
 }
 
+// log(x) for x in [DBL_MIN, 1e300], branch-free so it vectorises: x = 2^e m
+// with m in [sqrt(1/2), sqrt(2)), log m = 2 atanh(z), z = (m - 1) / (m + 1),
+// |z| <= 0.172, by its odd series to z^21 (truncation < 1e-17 relative).
+inline double LogPositive(double x) {
+  constexpr double kLn2 = 0.6931471805599453;
+  constexpr int64_t kMantissa = (int64_t{1} << 52) - 1;
+  // Split off the exponent, then move m from [1, 2) to [sqrt(1/2), sqrt(2)).
+  const int64_t bits = std::bit_cast<int64_t>(x);
+  int64_t e = ((bits >> 52) & 0x7ff) - 1023;
+  double m = std::bit_cast<double>((bits & kMantissa) | (int64_t{1023} << 52));
+  const int64_t high = -static_cast<int64_t>(m > 1.4142135623730951);  // all ones if high
+  m = std::bit_cast<double>(std::bit_cast<int64_t>(m) - ((int64_t{1} << 52) & high));
+  e += 1 & high;
+  const double z = (m - 1.0) / (m + 1.0);
+  const double z2 = z * z;
+  double p = 1.0 / 21.0;
+  p = p * z2 + 1.0 / 19.0;
+  p = p * z2 + 1.0 / 17.0;
+  p = p * z2 + 1.0 / 15.0;
+  p = p * z2 + 1.0 / 13.0;
+  p = p * z2 + 1.0 / 11.0;
+  p = p * z2 + 1.0 / 9.0;
+  p = p * z2 + 1.0 / 7.0;
+  p = p * z2 + 1.0 / 5.0;
+  p = p * z2 + 1.0 / 3.0;
+  p = p * z2 + 1.0;
+  return 2.0 * z * p + static_cast<double>(e) * kLn2;
+}
+
 struct SegmentArrays {
   const double *ox, *oy, *oz, *dx, *dy, *dz, *lo, *hi;
   const int* path_begin;
   size_t num_paths;
 };
+
+// What the robust kernel needs beyond the segments: per segment the length
+// travelled before it, per path the cone's variance per m^2 of travel and the
+// signal's weight.
+struct RobustArrays {
+  const double* s0;
+  const double* var_per_m2;  // sigma_theta,n^2, rad^2
+  const double* weight;      // w_n
+  double var_w;              // sigma_w^2, m^2
+  double eps;                // outlier floor
+};
+
+[[gnu::target_clones("arch=x86-64-v3", "default")]] void RobustLogLikelihoodBlocks(
+    const double* __restrict px, const double* __restrict py, const double* __restrict pz,
+    size_t num_blocks, const SegmentArrays& s, const RobustArrays& r, double* __restrict out) {
+  const double keep = 1.0 - r.eps;
+  for (size_t b = 0; b < num_blocks; ++b) {
+    // This block's particles, and the sum over paths of their log terms.
+    const size_t o = b * kBlock;
+    double x[kBlock], y[kBlock], z[kBlock], acc[kBlock];
+    for (int j = 0; j < kBlock; ++j) {
+      x[j] = px[o + j];
+      y[j] = py[o + j];
+      z[j] = pz[o + j];
+      acc[j] = 0.0;
+    }
+    for (size_t n = 0; n < s.num_paths; ++n) {
+      // The smallest squared distance over the cone's variance on path n.
+      const double var_theta = r.var_per_m2[n];
+      double m[kBlock];
+      for (int j = 0; j < kBlock; ++j) m[j] = std::numeric_limits<double>::infinity();
+      for (int k = s.path_begin[n]; k < s.path_begin[n + 1]; ++k) {
+        const double ox = s.ox[k], oy = s.oy[k], oz = s.oz[k];
+        const double dx = s.dx[k], dy = s.dy[k], dz = s.dz[k];
+        const double lo = s.lo[k], hi = s.hi[k], s0 = r.s0[k];
+        for (int j = 0; j < kBlock; ++j) {
+          const double vx = x[j] - ox, vy = y[j] - oy, vz = z[j] - oz;
+          const double t = vx * dx + vy * dy + vz * dz;
+          const double d2 = vx * vx + vy * vy + vz * vz - t * t;
+          const double travel = s0 + t;
+          const double q = d2 / (r.var_w + travel * travel * var_theta);
+          const bool closer = (t >= lo) & (t <= hi) & (q < m[j]);
+          m[j] = closer ? q : m[j];
+        }
+      }
+      // The signal's term: its weight times the log of the floored kernel.
+      const double w = r.weight[n];
+      for (int j = 0; j < kBlock; ++j) {
+        acc[j] += w * LogPositive(r.eps + keep * ExpNonPositive(-0.5 * m[j]));
+      }
+    }
+    for (int j = 0; j < kBlock; ++j) out[o + j] = acc[j];
+  }
+}
 
 [[gnu::target_clones("arch=x86-64-v3", "default")]] void LikelihoodBlocks(
     const double* __restrict px, const double* __restrict py, const double* __restrict pz,
@@ -289,6 +397,94 @@ double ReferenceLikelihood(const Eigen::Vector3d& p, const std::vector<RayPath>&
     sum += best;
   }
   return sum;
+}
+
+namespace {
+
+// Per path: the cone's variance per m^2 of travel (sigma_theta^2) and the
+// signal's weight (relative energy^gamma).
+void RobustPathTerms(const SegmentSet& segments, const ParticleFilterOptions& options,
+                     std::vector<double>& var_per_m2, std::vector<double>& weight) {
+  constexpr double kDegToRad = M_PI / 180.0;
+  var_per_m2.resize(segments.num_paths());
+  weight.resize(segments.num_paths());
+  for (size_t n = 0; n < segments.num_paths(); ++n) {
+    const double std_deg = segments.direction_std_deg[n] > 0.0 ? segments.direction_std_deg[n]
+                                                               : options.direction_std_deg;
+    var_per_m2[n] = std::pow(std_deg * kDegToRad, 2);
+    weight[n] = std::pow(segments.relative_energy[n], options.energy_exponent);
+  }
+}
+
+}  // namespace
+
+std::vector<double> RobustLogLikelihoods(const ParticleSet& particles, const SegmentSet& segments,
+                                         double sigma_w, const ParticleFilterOptions& options) {
+  RASSL_CHECK_MSG(std::isfinite(sigma_w) && sigma_w > 0.0, "sigma_w " << sigma_w);
+  std::vector<double> var_per_m2, weight;
+  RobustPathTerms(segments, options, var_per_m2, weight);
+  const SegmentArrays arrays{segments.ox.data(),  segments.oy.data(), segments.oz.data(),
+                             segments.dx.data(),  segments.dy.data(), segments.dz.data(),
+                             segments.lo.data(),  segments.hi.data(), segments.path_begin.data(),
+                             segments.num_paths()};
+  const RobustArrays robust{segments.s0.data(), var_per_m2.data(), weight.data(),
+                            sigma_w * sigma_w, options.outlier_share};
+  std::vector<double> out(particles.padded_size());
+  RobustLogLikelihoodBlocks(particles.x(), particles.y(), particles.z(),
+                            particles.padded_size() / kBlock, arrays, robust, out.data());
+  out.resize(particles.size());
+  return out;
+}
+
+double ReferenceRobustLogLikelihood(const Eigen::Vector3d& p, const SegmentSet& segments,
+                                    double sigma_w, const ParticleFilterOptions& options) {
+  // Per signal: the best admissible foot by distance over the cone's width.
+  std::vector<double> var_per_m2, weight;
+  RobustPathTerms(segments, options, var_per_m2, weight);
+  double sum = 0.0;
+  for (size_t n = 0; n < segments.num_paths(); ++n) {
+    double best = std::numeric_limits<double>::infinity();
+    for (int k = segments.path_begin[n]; k < segments.path_begin[n + 1]; ++k) {
+      const Eigen::Vector3d origin(segments.ox[k], segments.oy[k], segments.oz[k]);
+      const Eigen::Vector3d direction(segments.dx[k], segments.dy[k], segments.dz[k]);
+      const double t = (p - origin).dot(direction);
+      if (t < segments.lo[k] || t > segments.hi[k]) continue;  // F = 0
+      const double d2 = (p - origin - t * direction).squaredNorm();
+      const double travel = segments.s0[k] + t;
+      best = std::min(best, d2 / (sigma_w * sigma_w + travel * travel * var_per_m2[n]));
+    }
+    const double kernel = std::isfinite(best) ? std::exp(-0.5 * best) : 0.0;
+    sum += weight[n] * std::log(options.outlier_share + (1.0 - options.outlier_share) * kernel);
+  }
+  return sum;
+}
+
+Eigen::Matrix3d LikelihoodCovariance(const Eigen::Vector3d& p, const SegmentSet& segments,
+                                     double sigma_w, const ParticleFilterOptions& options,
+                                     double step, double max_std) {
+  RASSL_CHECK_MSG(step > 0.0 && max_std > 0.0, "step " << step << " max_std " << max_std);
+  auto f = [&](const Eigen::Vector3d& x) {
+    return ReferenceRobustLogLikelihood(x, segments, sigma_w, options);
+  };
+  // The Hessian of log L by central differences.
+  Eigen::Matrix3d hessian;
+  const double f0 = f(p);
+  for (int a = 0; a < 3; ++a) {
+    const Eigen::Vector3d ea = step * Eigen::Vector3d::Unit(a);
+    hessian(a, a) = (f(p + ea) - 2.0 * f0 + f(p - ea)) / (step * step);
+    for (int b = a + 1; b < 3; ++b) {
+      const Eigen::Vector3d eb = step * Eigen::Vector3d::Unit(b);
+      hessian(a, b) = hessian(b, a) =
+          (f(p + ea + eb) - f(p + ea - eb) - f(p - ea + eb) + f(p - ea - eb)) /
+          (4.0 * step * step);
+    }
+  }
+  // Invert -H on its eigenvectors, a flat or convex direction at max_std.
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(-hessian);
+  const double min_curvature = 1.0 / (max_std * max_std);
+  const Eigen::Vector3d variances =
+      solver.eigenvalues().unaryExpr([&](double c) { return 1.0 / std::max(c, min_curvature); });
+  return solver.eigenvectors() * variances.asDiagonal() * solver.eigenvectors().transpose();
 }
 
 std::vector<int> SystematicResample(const std::vector<double>& weights, std::mt19937_64& rng) {
@@ -365,6 +561,31 @@ void ParticleFilter::Diffuse(double std_per_axis, std::mt19937_64& rng) {
   particles_.Resize(particles_.size());  // re-pad
 }
 
+std::vector<double> ParticleFilter::Weights(const SegmentSet& segments, double sigma_w) const {
+  if (options_.likelihood == LikelihoodModel::kPaper) {
+    return ParticleLikelihoods(particles_, segments, sigma_w);
+  }
+  // exp(log L - max log L); all zero where no particle is an inlier of any
+  // signal (the best is the all-outlier value), as the paper's would be.
+  std::vector<double> log_l = RobustLogLikelihoods(particles_, segments, sigma_w, options_);
+  double floor = 0.0;
+  for (double r : segments.relative_energy) {
+    floor += std::pow(r, options_.energy_exponent) * std::log(options_.outlier_share);
+  }
+  const double best = *std::max_element(log_l.begin(), log_l.end());
+  if (!(best > floor + kInlierMargin)) return std::vector<double>(log_l.size(), 0.0);
+  for (double& v : log_l) v = std::exp(v - best);
+  return log_l;
+}
+
+void ParticleFilter::AddLikelihoodSpread(const SegmentSet& segments, double sigma_w,
+                                         FilterSummary& summary) const {
+  // The paper's method reports the cloud alone.
+  if (options_.likelihood == LikelihoodModel::kPaper) return;
+  summary.likelihood_covariance = LikelihoodCovariance(summary.mean, segments, sigma_w, options_,
+                                                       kCurvatureStep, kMaxLikelihoodStd);
+}
+
 void ParticleFilter::Predict(double sigma_s, std::mt19937_64& rng) {
   // Eqs. 5-6: x' = x + d u, u uniform on the sphere, d ~ N(0, sigma_s).
   std::normal_distribution<double> normal(0.0, 1.0);
@@ -431,9 +652,9 @@ FilterSummary ParticleFilter::Run(const std::vector<RayPath>& paths, std::mt1993
       spread = Spread(particles_.Covariance(particles_.Mean()));
     }
 
-    // Weights: the paper's likelihood, sigma_w from the cloud's GV.
+    // Weights from the likelihood, sigma_w from the cloud's GV.
     const double sigma_w = std::clamp(o.sigma_w_scale * spread, o.sigma_w_min, o.sigma_w_max);
-    std::vector<double> weights = ParticleLikelihoods(particles_, segments, sigma_w);
+    std::vector<double> weights = Weights(segments, sigma_w);
     double sum = 0.0;
     for (double w : weights) sum += w;
     RASSL_CHECK_MSG(std::isfinite(sum) && sum >= 0.0,
@@ -468,10 +689,12 @@ FilterSummary ParticleFilter::Run(const std::vector<RayPath>& paths, std::mt1993
     if (summary.generalized_variance < o.sigma_c && largest_std < o.max_converged_std) {
       summary.converged = true;
       summary.termination = FilterTermination::kConverged;
+      AddLikelihoodSpread(segments, sigma_w, summary);
       return summary;
     }
     if (iteration == o.max_iterations) {
       summary.termination = FilterTermination::kMaxIterations;
+      AddLikelihoodSpread(segments, sigma_w, summary);
       return summary;
     }
   }

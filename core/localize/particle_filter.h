@@ -27,6 +27,21 @@ enum class ParticleInit {
 
 std::string_view ToString(ParticleInit init);
 
+// How a particle is weighted by the ray paths.
+enum class LikelihoodModel {
+  // The paper's Eq. 7: the sum over signals of the Gaussian kernel of the
+  // distance to the nearest admissible foot, width sigma_w. One signal that a
+  // point explains scores as much as several, and a strong spurious direction
+  // pulls the cloud as hard as the true ones.
+  kPaper,
+  // A product over signals (a sum of logs) of a mixture with an outlier floor,
+  // each signal judged against a cone that widens with the length travelled,
+  // weighted by its energy: see RobustLikelihoods below.
+  kRobust,
+};
+
+std::string_view ToString(LikelihoodModel model);
+
 struct ParticleFilterOptions {
   // W, the number of particles.
   int num_particles = 2000;
@@ -64,6 +79,23 @@ struct ParticleFilterOptions {
   // 0.5 m with 3-5 degree direction noise (at 0.5 m the cloud can settle just
   // outside the near field, where 60 first segments still lie close together).
   double near_field_radius = 1.0;  // m
+
+  // The likelihood (see LikelihoodModel and RobustLikelihoods).
+  LikelihoodModel likelihood = LikelihoodModel::kRobust;
+  // The cone: a signal's path is a cone around its ray, not a line. A
+  // particle's distance d to a segment is judged against
+  // sigma(s)^2 = sigma_w^2 + (s sigma_theta)^2, s the path length travelled to
+  // the foot, sigma_theta the front end's angular error: this default, or a
+  // signal's own direction_std_deg where the observations give one.
+  double direction_std_deg = 5.0;
+  // The outlier floor: each signal's term is eps + (1 - eps) exp(-d^2 / 2 sigma^2),
+  // so a signal no point explains (a spurious direction, a reflection the map
+  // bends away) costs every particle the same and moves nothing.
+  double outlier_share = 0.1;
+  // A signal's weight in the product is (its energy / the frame's strongest)^gamma:
+  // strong arrivals (the direct sound, early reflections) count more than weak
+  // late ones. 0: every signal counts the same.
+  double energy_exponent = 0.5;
 
   // Along the rays is the default: on the same 60-path frames it converged in
   // fewer iterations than uniform (5.7 vs 7.7 at 2 degrees of noise, 20.6 vs
@@ -105,6 +137,11 @@ struct FilterSummary {
   double generalized_variance = 0.0;  // m^6
   Ellipsoid ellipsoid;
   FilterTermination termination = FilterTermination::kMaxIterations;
+  // The robust likelihood's spread around the mean (LikelihoodCovariance), and
+  // the reported covariance: the cloud's plus this. The cloud alone shrinks
+  // with every iteration whatever the rays' disagreement; the likelihood's
+  // curvature says how far the rays let the point move.
+  Eigen::Matrix3d likelihood_covariance = Eigen::Matrix3d::Zero();
 
   // One line: termination, iterations, mean, GV.
   std::string BriefReport() const;
@@ -117,7 +154,10 @@ struct SegmentSet {
   std::vector<double> ox, oy, oz;  // origin
   std::vector<double> dx, dy, dz;  // unit direction
   std::vector<double> lo, hi;      // admissible foot parameter, m
+  std::vector<double> s0;          // path length travelled before the segment's origin, m
   std::vector<int> path_begin;     // segments of path n: [path_begin[n], path_begin[n+1])
+  std::vector<double> relative_energy;    // per path, RayPath::relative_energy
+  std::vector<double> direction_std_deg;  // per path, RayPath::direction_std_deg (0: default)
 
   size_t num_segments() const { return ox.size(); }
   size_t num_paths() const { return path_begin.empty() ? 0 : path_begin.size() - 1; }
@@ -167,6 +207,29 @@ std::vector<double> ParticleLikelihoods(const ParticleSet& particles, const Segm
 double ReferenceLikelihood(const Eigen::Vector3d& p, const std::vector<RayPath>& paths,
                            double sigma_w, double near_field_radius);
 
+// The robust likelihood's logarithm for every particle:
+//   log L(x) = sum_n w_n log(eps + (1 - eps) exp(-q_n(x) / 2)),
+//   q_n(x) = min over admissible feet k of |x - foot_k|^2 / (sigma_w^2 + (s_k sigma_theta,n)^2),
+// s_k the path length from the array to the foot, w_n = relative_energy_n^gamma.
+// Each signal contributes its best-matching segment once, and the signals
+// multiply, so a point that explains several signals beats a point that
+// explains one very well.
+std::vector<double> RobustLogLikelihoods(const ParticleSet& particles, const SegmentSet& segments,
+                                         double sigma_w, const ParticleFilterOptions& options);
+
+// The same for one point, written plainly (a reference for tests, and the
+// function the likelihood's curvature is taken of).
+double ReferenceRobustLogLikelihood(const Eigen::Vector3d& p, const SegmentSet& segments,
+                                    double sigma_w, const ParticleFilterOptions& options);
+
+// The spread of the likelihood around a point, as a covariance: the inverse
+// of minus the Hessian of log L (the Laplace approximation), by central
+// differences of `step`. Directions in which log L is flat or convex get the
+// variance `max_std`^2.
+Eigen::Matrix3d LikelihoodCovariance(const Eigen::Vector3d& p, const SegmentSet& segments,
+                                     double sigma_w, const ParticleFilterOptions& options,
+                                     double step, double max_std);
+
 // Systematic resampling (Thrun et al., Table 4.4): W indices drawn with one
 // uniform offset. `weights` are normalised (sum 1).
 std::vector<int> SystematicResample(const std::vector<double>& weights, std::mt19937_64& rng);
@@ -213,6 +276,20 @@ class ParticleFilter {
   FilterSummary Statistics() const;
 
  private:
+  // A particle is an inlier of a signal where its term exceeds the floor by
+  // this (in log units: the kernel above about 1e-9 of its peak).
+  static constexpr double kInlierMargin = 1e-9;
+  // The likelihood's curvature is taken by central differences of 5 cm (a
+  // tenth of the cone's width at 6 m and 5 degrees); a direction the
+  // likelihood does not bound gets a standard deviation of 5 m (a room).
+  static constexpr double kCurvatureStep = 0.05;  // m
+  static constexpr double kMaxLikelihoodStd = 5.0;  // m
+
+  // Unnormalised weights of the current particles; all zero where no
+  // particle is near any admissible foot.
+  std::vector<double> Weights(const SegmentSet& segments, double sigma_w) const;
+  // Sets summary.likelihood_covariance (robust model only).
+  void AddLikelihoodSpread(const SegmentSet& segments, double sigma_w, FilterSummary& summary) const;
   void Predict(double sigma_s, std::mt19937_64& rng);
   void Resample(const std::vector<double>& weights, std::mt19937_64& rng);
 

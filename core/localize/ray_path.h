@@ -19,6 +19,12 @@ struct RaySegment {
 struct RayPath {
   int signal = 0;  // index of the signal in its observation
   std::vector<RaySegment> segments;
+  // The signal's energy over the strongest energy of its frame, in (0, 1]: the
+  // robust likelihood weights a signal by it (core/localize/particle_filter.h).
+  double relative_energy = 1.0;
+  // The front end's angular standard deviation for this signal, degrees, where
+  // the observation gives one (`direction_std_deg`); 0: the filter's default.
+  double direction_std_deg = 0.0;
 };
 
 }  // namespace rassl

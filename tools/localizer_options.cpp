@@ -1,0 +1,160 @@
+// The localizer's options on the command line (tools/localizer_options.h).
+#include "tools/localizer_options.h"
+
+#include "tools/option_checks.h"
+
+namespace rassl::tools {
+namespace {
+
+// The deepest reflection order accepted: beyond it the paths are longer than
+// any room's energy bound allows, and a typo (--max-order 400) is refused.
+constexpr int kMaxOrderCap = 16;
+
+void AddTracerOptions(CLI::App* app, InverseTracerOptions& t, bool& no_air_absorption) {
+  app->add_option("--max-order", t.max_order,
+                  "reflections traced per signal (0: direct rays only, the baseline), 0.." +
+                      std::to_string(kMaxOrderCap))
+      ->capture_default_str()
+      ->check(CLI::Range(0, kMaxOrderCap));
+  app->add_option("--energy-bound-db", t.energy_bound_db,
+                  "stop a path once its inverse energy exceeds the signal's own by this, dB (> 0)")
+      ->capture_default_str()
+      ->check(kFiniteNumber)
+      ->check(CLI::PositiveNumber);
+  app->add_option("--max-length", t.max_length, "longest path traced, m (> 0)")
+      ->capture_default_str()
+      ->check(kFiniteNumber)
+      ->check(CLI::PositiveNumber);
+  app->add_option("--normal-half-width", t.normal_half_width,
+                  "half width h of the SVD normal neighbourhood, a cube of 2h+1 voxels, 1..8")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 8));
+  app->add_option("--absorption", t.surface_absorption,
+                  "surface absorption alpha_s assumed at every reflection, in [0, 0.999] (the "
+                  "inverse model divides by 1 - alpha_s)")
+      ->capture_default_str()
+      ->check(kFiniteNumber)
+      ->check(CLI::Range(0.0, 0.999));
+  app->add_option("--temperature", t.air.temperature_c, "air temperature, degrees Celsius")
+      ->capture_default_str()
+      ->check(kFiniteNumber)
+      ->check(CLI::Range(-50.0, 60.0));
+  app->add_option("--humidity", t.air.relative_humidity, "relative humidity, percent in [0, 100]")
+      ->capture_default_str()
+      ->check(kFiniteNumber)
+      ->check(CLI::Range(0.0, 100.0));
+  app->add_flag("--no-air-absorption", no_air_absorption,
+                "do not amplify energies by the air's absorption along the rays (paper Eq. 2)");
+}
+
+void AddFilterOptions(CLI::App* app, ParticleFilterOptions& f, std::string& init,
+                      std::string& likelihood) {
+  app->add_option("--particles", f.num_particles, "particle count W (>= 1)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 10000000));
+  app->add_option("--sigma-s", f.sigma_s, "largest prediction step std, m (> 0; the paper's 1 m)")
+      ->capture_default_str()
+      ->check(kFiniteNumber)
+      ->check(CLI::PositiveNumber);
+  app->add_option("--sigma-s-scale", f.sigma_s_scale,
+                  "prediction step per unit of cloud spread GV^(1/6) (> 0)")
+      ->capture_default_str()
+      ->check(kFiniteNumber)
+      ->check(CLI::PositiveNumber);
+  app->add_option("--sigma-s-min", f.sigma_s_min, "smallest prediction step std, m (> 0)")
+      ->capture_default_str()
+      ->check(kFiniteNumber)
+      ->check(CLI::PositiveNumber);
+  app->add_option("--sigma-w-scale", f.sigma_w_scale,
+                  "likelihood width per unit of cloud spread: sigma_w = clamp(k GV^(1/6), min, "
+                  "max) (> 0)")
+      ->capture_default_str()
+      ->check(kFiniteNumber)
+      ->check(CLI::PositiveNumber);
+  app->add_option("--sigma-w-min", f.sigma_w_min, "smallest likelihood width, m (> 0)")
+      ->capture_default_str()
+      ->check(kFiniteNumber)
+      ->check(CLI::PositiveNumber);
+  app->add_option("--sigma-w-max", f.sigma_w_max, "largest likelihood width, m (> 0)")
+      ->capture_default_str()
+      ->check(kFiniteNumber)
+      ->check(CLI::PositiveNumber);
+  app->add_option("--sigma-c", f.sigma_c,
+                  "convergence threshold on the generalized variance det(covariance), m^6 (> 0; "
+                  "the paper's 0.01)")
+      ->capture_default_str()
+      ->check(kFiniteNumber)
+      ->check(CLI::PositiveNumber);
+  app->add_option("--max-converged-std", f.max_converged_std,
+                  "convergence also needs the largest std of the cloud below this, m (> 0)")
+      ->capture_default_str()
+      ->check(kFiniteNumber)
+      ->check(CLI::PositiveNumber);
+  app->add_option("--max-iterations", f.max_iterations, "filter iterations per frame (>= 1)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100000));
+  app->add_option("--near-field-radius", f.near_field_radius,
+                  "feet on a path's first segment nearer than this to the array are ignored, so "
+                  "the microphones (where all rays meet) attract no particles, m (>= 0)")
+      ->capture_default_str()
+      ->check(kFiniteNumber)
+      ->check(CLI::NonNegativeNumber);
+  app->add_option("--init", init,
+                  "particle initialisation: rays (along the first frame's rays) or uniform (over "
+                  "the map's bounds)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"rays", "uniform"}));
+  app->add_option("--likelihood", likelihood,
+                  "robust: a product over signals of a cone kernel with an outlier floor, weighted "
+                  "by energy; paper: the paper's Eq. 7, a sum over signals of a Gaussian of the "
+                  "distance to the nearest ray")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"robust", "paper"}));
+  app->add_option("--direction-std", f.direction_std_deg,
+                  "the front end's angular error sigma_theta, degrees in [0, 90]: the robust "
+                  "likelihood's cone widens by it with the length travelled (a signal's own "
+                  "direction_std_deg overrides it)")
+      ->capture_default_str()
+      ->check(kFiniteNumber)
+      ->check(CLI::Range(0.0, 90.0));
+  app->add_option("--outlier-share", f.outlier_share,
+                  "the robust likelihood's outlier floor per signal, in (0, 1)")
+      ->capture_default_str()
+      ->check(kFiniteNumber)
+      ->check(CLI::Range(1e-6, 0.999));
+  app->add_option("--energy-exponent", f.energy_exponent,
+                  "a signal's weight in the robust likelihood is (energy / the frame's "
+                  "strongest)^this, in [0, 4] (0: all signals count the same)")
+      ->capture_default_str()
+      ->check(kFiniteNumber)
+      ->check(CLI::Range(0.0, 4.0));
+}
+
+}  // namespace
+
+void AddLocalizerOptions(CLI::App* app, LocalizerCliOptions& cli) {
+  AddTracerOptions(app, cli.options.tracer, cli.no_air_absorption);
+  AddFilterOptions(app, cli.options.filter, cli.init, cli.likelihood);
+  app->add_option(
+         "--pool-frames", cli.options.pool_frames,
+         "paths of the last K frames (silent ones included) pooled into each update (>= 1)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000));
+  app->add_option("--process-noise", cli.options.process_noise,
+                  "random walk of the source between updates, m/sqrt(s) (>= 0): silent frames "
+                  "grow the covariance by its square per second")
+      ->capture_default_str()
+      ->check(kFiniteNumber)
+      ->check(CLI::NonNegativeNumber);
+}
+
+void FinishLocalizerOptions(const std::string& command, LocalizerCliOptions& cli) {
+  cli.options.tracer.air_absorption = !cli.no_air_absorption;
+  cli.options.filter.init = cli.init == "uniform" ? ParticleInit::kUniform : ParticleInit::kAlongRays;
+  cli.options.filter.likelihood =
+      cli.likelihood == "paper" ? LikelihoodModel::kPaper : LikelihoodModel::kRobust;
+  const std::string problem = cli.options.Validate();
+  if (!problem.empty()) throw CLI::ValidationError(command, problem);
+}
+
+}  // namespace rassl::tools
