@@ -548,3 +548,37 @@ TEST(InverseTracerOptions, ValidateNamesTheBadOption) {
 
 }  // namespace
 }  // namespace rassl
+
+namespace rassl {
+namespace {
+
+TEST(InverseRayTracer, LoweringTheEnergyBoundShortensThePaths) {
+  // The same rays at 20 dB and at 1 dB (alpha_s = 0.1 amplifies 0.46 dB per
+  // reflection, so 1 dB allows two): every path at 1 dB is a prefix of its
+  // 20 dB path, and the total length falls.
+  const Walls walls = LayerCentres();
+  InverseTracerOptions loose;
+  loose.max_order = 6;
+  InverseTracerOptions tight = loose;
+  tight.energy_bound_db = 1.0;
+  const InverseRayTracer a(BoxMap(walls), loose), b(BoxMap(walls), tight);
+  std::mt19937_64 rng(4);
+  double length_loose = 0.0, length_tight = 0.0;
+  for (int i = 0; i < 30; ++i) {
+    const Eigen::Vector3d o = RandomInside(walls, 0.3, rng), d = RandomUnit(rng);
+    const TraceResult ra = a.TraceWithSummary(o, d, 1.0, 2000.0);
+    const TraceResult rb = b.TraceWithSummary(o, d, 1.0, 2000.0);
+    EXPECT_EQ(rb.stop, TraceStop::kEnergyBound) << PathString(rb.path);
+    ASSERT_LE(rb.path.segments.size(), 3u);
+    ASSERT_LT(rb.path.segments.size(), ra.path.segments.size());
+    for (size_t k = 0; k < rb.path.segments.size(); ++k) {
+      EXPECT_EQ(rb.path.segments[k].length, ra.path.segments[k].length) << "segment " << k;
+      length_tight += rb.path.segments[k].length;
+    }
+    for (const RaySegment& s : ra.path.segments) length_loose += s.length;
+  }
+  EXPECT_LT(length_tight, 0.7 * length_loose);
+}
+
+}  // namespace
+}  // namespace rassl

@@ -122,16 +122,27 @@ TEST(Localizer, SilentFramesReportTrackingWithGrowingCovariance) {
 }
 
 TEST(Localizer, ReConvergesWhenSoundReturnsFromAMovedSource) {
+  // The paper's likelihood is exactly 0 around the old fix, so the cloud is
+  // re-spread on the new rays and lands within two voxels. The robust one is
+  // never 0: the diffused cloud walks to the new crossing and the fix ends
+  // short of it (0.35 m, measured), hence its looser bound.
+  constexpr double kRobustReturnTolerance = 0.5;  // m
   const VoxelMap map = BoxMap();
   const Pose pose = ArrayPose({1.5, 2.0, 0.6});
   const Eigen::Vector3d before(4.2, 5.1, 1.2), after(5.5, 3.0, 2.0);
-  Localizer localizer(map, TwoVoxelOptions());
-  ASSERT_EQ(localizer.ProcessFrame(BoxFrame(0, 0.0, pose, before, 2)).status,
-            EstimateStatus::kConverged);
-  for (int f = 1; f < 10; ++f) localizer.ProcessFrame(Observation{f, 0.1 * f, pose, {}});
-  const Estimate e = localizer.ProcessFrame(BoxFrame(10, 1.0, pose, after, 2));
-  ASSERT_EQ(e.status, EstimateStatus::kConverged) << localizer.last_summary()->BriefReport();
-  EXPECT_LT((*e.position - after).norm(), kTwoVoxels) << e.position->transpose();
+  for (LikelihoodModel model : {LikelihoodModel::kPaper, LikelihoodModel::kRobust}) {
+    LocalizerOptions options = TwoVoxelOptions();
+    options.filter.likelihood = model;
+    Localizer localizer(map, options);
+    ASSERT_EQ(localizer.ProcessFrame(BoxFrame(0, 0.0, pose, before, 2)).status,
+              EstimateStatus::kConverged);
+    for (int f = 1; f < 10; ++f) localizer.ProcessFrame(Observation{f, 0.1 * f, pose, {}});
+    const Estimate e = localizer.ProcessFrame(BoxFrame(10, 1.0, pose, after, 2));
+    ASSERT_EQ(e.status, EstimateStatus::kConverged) << localizer.last_summary()->BriefReport();
+    EXPECT_LT((*e.position - after).norm(),
+              model == LikelihoodModel::kPaper ? kTwoVoxels : kRobustReturnTolerance)
+        << ToString(model) << " " << e.position->transpose();
+  }
 }
 
 TEST(Localizer, TracksAMovingSource) {

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <numeric>
 #include <random>
 #include <vector>
@@ -227,7 +228,10 @@ TEST(ParticleFilter, NearFieldRadiusKeepsTheEstimateAwayFromTheArray) {
     while ((source - array).norm() < 1.5) source = RandomPointInRoom(rng, 0.5);
     const std::vector<RayPath> paths = NoisyFrame(array, source, kNoiseDeg, rng);
     for (double radius : {ParticleFilterOptions{}.near_field_radius, 0.0}) {
+      // The problem and its remedy as the paper's likelihood has them (the
+      // robust one, a product over signals, ends on the array less often).
       ParticleFilterOptions options;
+      options.likelihood = LikelihoodModel::kPaper;
       options.near_field_radius = radius;
       ParticleFilter filter(options);
       std::mt19937_64 run_rng(seed + 1000);
@@ -260,7 +264,9 @@ TEST(ParticleFilter, AlongRaysInitialisationConvergesFasterThanUniform) {
     while ((source - array).norm() < 1.5) source = RandomPointInRoom(rng, 0.5);
     const std::vector<RayPath> paths = NoisyFrame(array, source, 1.0, rng);
     for (int mode = 0; mode < 2; ++mode) {
-      ParticleFilter filter(ParticleFilterOptions{});
+      ParticleFilterOptions options;
+      options.likelihood = LikelihoodModel::kPaper;  // the model the measurement was made with
+      ParticleFilter filter(options);
       std::mt19937_64 run_rng(seed + 77);
       if (mode == 0) {
         ASSERT_TRUE(filter.InitializeAlongRays(paths, run_rng));
@@ -318,12 +324,15 @@ TEST(ParticleLikelihoods, FastWeightingEqualsThePapersFormula) {
 }
 
 TEST(ParticleFilter, CloudFarFromEveryRayIsReSpreadOnTheRays) {
-  // A tight cloud 3 m from every ray has likelihood exactly 0 everywhere: the
-  // filter re-spreads it on the rays (reported) and still converges.
+  // A tight cloud 3 m from every ray has the paper's likelihood exactly 0
+  // everywhere: the filter re-spreads it on the rays (reported) and still
+  // converges.
   const Eigen::Vector3d source(4.2, 5.1, 1.2);
   const auto paths = ShoeboxFrame({1.5, 2.0, 0.6}, source, 1, 1);
   std::mt19937_64 rng(5);
-  ParticleFilter filter(ParticleFilterOptions{});
+  ParticleFilterOptions options;
+  options.likelihood = LikelihoodModel::kPaper;
+  ParticleFilter filter(options);
   std::vector<Eigen::Vector3d> far(2000, Eigen::Vector3d(6.5, 0.5, 2.8));
   std::normal_distribution<double> tiny(0.0, 0.01);
   for (auto& p : far) p += Eigen::Vector3d(tiny(rng), tiny(rng), tiny(rng));
@@ -366,6 +375,149 @@ TEST(ConfidenceEllipsoid, RadiiAreTheChiSquareQuantileOfTheEigenvalues) {
   EXPECT_NEAR(e.radii[0], std::sqrt(kChiSquare3Dof95 * 0.25), 1e-12);
   EXPECT_NEAR(e.radii[2], std::sqrt(kChiSquare3Dof95 * 4.0), 1e-12);
   EXPECT_NEAR(std::abs(e.axes.col(2).x()), 1.0, 1e-12);
+}
+
+}  // namespace
+}  // namespace rassl
+
+namespace rassl {
+namespace {
+
+// One straight single-segment path from `origin` along `d`, `length` long.
+RayPath Straight(int signal, const Eigen::Vector3d& origin, const Eigen::Vector3d& d,
+                 double length, double relative_energy = 1.0) {
+  RayPath path{signal, {RaySegment{origin, d.normalized(), length, 1.0, 0}}};
+  path.relative_energy = relative_energy;
+  return path;
+}
+
+TEST(RobustLikelihood, FastKernelEqualsThePlainFormula) {
+  // The kernel's log is a series to z^21 and its exp a degree-13 polynomial
+  // (both ~1e-16 relative); d^2 = |v|^2 - t^2 cancels, as in the paper's
+  // kernel, by up to ~1e-13 m^2, i.e. ~1e-13 / sigma^2 in q.
+  constexpr double kTolerance = 1e-9;
+  std::mt19937_64 rng(21);
+  for (int trial = 0; trial < 20; ++trial) {
+    std::uniform_int_distribution<int> num_segments(1, 5);
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    std::normal_distribution<double> normal(0.0, 1.0);
+    const Eigen::Vector3d array = RandomPointInRoom(rng, 0.5);
+    std::vector<RayPath> paths;
+    for (int n = 0; n < 7; ++n) {
+      const Eigen::Vector3d d = Eigen::Vector3d(normal(rng), normal(rng), normal(rng)).normalized();
+      paths.push_back(TraceShoebox(kRoom, array, d, num_segments(rng) - 1, n));
+      paths.back().relative_energy = 0.05 + 0.95 * unit(rng);
+      paths.back().direction_std_deg = n % 3 == 0 ? 1.0 + 4.0 * unit(rng) : 0.0;
+    }
+    std::vector<Eigen::Vector3d> points;
+    for (int i = 0; i < 137; ++i) points.push_back(RandomPointInRoom(rng, -0.5));
+    ParticleFilterOptions options;
+    options.outlier_share = 0.01 + 0.5 * unit(rng);
+    options.energy_exponent = 2.0 * unit(rng);
+    const double sigma_w = 0.02 + unit(rng);
+    const SegmentSet segments = MakeSegmentSet(paths, trial % 2 == 0 ? 1.0 : 0.0);
+    const std::vector<double> fast =
+        RobustLogLikelihoods(ParticleSet(points), segments, sigma_w, options);
+    ASSERT_EQ(fast.size(), points.size());
+    for (size_t i = 0; i < points.size(); ++i) {
+      const double reference = ReferenceRobustLogLikelihood(points[i], segments, sigma_w, options);
+      EXPECT_NEAR(fast[i], reference, kTolerance * (1.0 + std::abs(reference)))
+          << "trial " << trial << " point " << points[i].transpose();
+    }
+  }
+}
+
+TEST(RobustLikelihood, ConeWidensWithTheLengthTravelled) {
+  // A point at distance d beside a ray, s along it: the term is
+  // log(eps + (1 - eps) exp(-d^2 / (2 (sigma_w^2 + (s sigma_theta)^2)))), and
+  // the same miss costs less the farther along the path it lies; a signal's
+  // own direction_std_deg replaces the option.
+  constexpr double kTolerance = 1e-12;
+  ParticleFilterOptions options;
+  const double sigma_w = 0.05, d = 0.3;
+  const Eigen::Vector3d origin(1, 1, 1), along(1, 0, 0), side(0, 1, 0);
+  for (double own_std : {0.0, 7.0}) {
+    RayPath path = Straight(0, origin, along, 10.0);
+    path.direction_std_deg = own_std;
+    const SegmentSet segments = MakeSegmentSet({path}, 0.0);
+    const double theta = (own_std > 0 ? own_std : options.direction_std_deg) * M_PI / 180.0;
+    double previous = -std::numeric_limits<double>::infinity();
+    for (double s : {1.0, 2.0, 4.0, 8.0}) {
+      const double var = sigma_w * sigma_w + s * s * theta * theta;
+      const double expected = std::log(options.outlier_share + (1.0 - options.outlier_share) *
+                                                                   std::exp(-0.5 * d * d / var));
+      const double got =
+          ReferenceRobustLogLikelihood(origin + s * along + d * side, segments, sigma_w, options);
+      EXPECT_NEAR(got, expected, kTolerance) << "s " << s << " own std " << own_std;
+      EXPECT_GT(got, previous) << "s " << s;
+      previous = got;
+    }
+  }
+}
+
+TEST(RobustLikelihood, ThreeConsistentSignalsBeatOneStrongSpuriousOne) {
+  // Three rays cross at the source; a fourth, the strongest, passes 2 m away
+  // through a point of its own. The product over signals converges on the
+  // crossing.
+  // Run to a cloud of 0.1 m geometric std (sigma_c = 1e-6 m^6), so the test
+  // judges where the likelihood peaks, not where the paper's 0.46 m rule stops.
+  constexpr double kSigmaC = 1e-6;    // m^6
+  constexpr double kTolerance = 0.15;  // m
+  for (uint64_t seed = 0; seed < 8; ++seed) {
+    std::mt19937_64 rng(seed);
+    const Eigen::Vector3d source = RandomPointInRoom(rng, 1.5);
+    std::vector<RayPath> paths;
+    for (int n = 0; n < 3; ++n) {
+      const Eigen::Vector3d origin = RandomPointInRoom(rng, 0.2);
+      paths.push_back(Straight(n, origin, source - origin, (source - origin).norm() + 2.0, 0.3));
+    }
+    const Eigen::Vector3d decoy = source + Eigen::Vector3d(0.0, 0.0, 2.0).cwiseMin(kRoom - source);
+    const Eigen::Vector3d origin = RandomPointInRoom(rng, 0.2);
+    paths.push_back(Straight(3, origin, decoy - origin, (decoy - origin).norm() + 2.0, 1.0));
+    ParticleFilterOptions options;
+    options.near_field_radius = 0.0;
+    options.sigma_c = kSigmaC;
+    ParticleFilter filter(options);
+    std::mt19937_64 run_rng(seed + 100);
+    ASSERT_TRUE(filter.InitializeAlongRays(paths, run_rng));
+    const FilterSummary summary = filter.Run(paths, run_rng);
+    ASSERT_TRUE(summary.converged) << summary.BriefReport() << " seed " << seed;
+    EXPECT_LT((summary.mean - source).norm(), kTolerance)
+        << "seed " << seed << " " << summary.BriefReport();
+  }
+}
+
+TEST(LikelihoodCovariance, ThreeOrthogonalRaysGiveTheClosedForm) {
+  // At the crossing of three orthogonal rays each axis is perpendicular to
+  // two of them, each of curvature (1 - eps) / sigma^2 there, so the Laplace
+  // variance is sigma^2 / (2 (1 - eps)) per axis, sigma^2 = sigma_w^2 +
+  // (s sigma_theta)^2. Central differences of 5 cm on a Gaussian of sigma
+  // ~0.2 m are within ~1% of the curvature.
+  constexpr double kRelativeTolerance = 0.03;
+  ParticleFilterOptions options;
+  const double sigma_w = 0.1, s = 3.0;
+  const Eigen::Vector3d p(3.5, 3.5, 1.5);
+  std::vector<RayPath> paths;
+  for (int a = 0; a < 3; ++a) {
+    const Eigen::Vector3d d = Eigen::Vector3d::Unit(a);
+    paths.push_back(Straight(a, p - s * d, d, 2 * s));
+  }
+  const SegmentSet segments = MakeSegmentSet(paths, 0.0);
+  const Eigen::Matrix3d covariance =
+      LikelihoodCovariance(p, segments, sigma_w, options, 0.05, 5.0);
+  const double theta = options.direction_std_deg * M_PI / 180.0;
+  const double expected =
+      (sigma_w * sigma_w + s * s * theta * theta) / (2.0 * (1.0 - options.outlier_share));
+  for (int a = 0; a < 3; ++a) {
+    EXPECT_NEAR(covariance(a, a), expected, kRelativeTolerance * expected) << "axis " << a;
+    for (int b = 0; b < 3; ++b) {
+      if (a != b) EXPECT_NEAR(covariance(a, b), 0.0, kRelativeTolerance * expected);
+    }
+  }
+  // One ray alone bounds nothing along itself: that axis gets max_std^2.
+  const Eigen::Matrix3d one = LikelihoodCovariance(p, MakeSegmentSet({paths[0]}, 0.0), sigma_w,
+                                                   options, 0.05, 5.0);
+  EXPECT_NEAR(one(0, 0), 25.0, 1e-9);
 }
 
 }  // namespace
