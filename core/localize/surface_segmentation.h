@@ -1,0 +1,119 @@
+// Planar surfaces of an occupancy map, segmented once per map by region
+// growing on local plane fits (after Rabbani et al., "Segmentation of point
+// clouds using smoothness constraint", ISPRS 2006, Sec. 3, on voxel centres,
+// with the plane test and the least-squares refit of Poppinga et al., "Fast
+// plane detection and polygonalization in noisy 3D range images", IROS 2008).
+// The inverse tracer's local (2h+1)^3 fit follows the voxel jitter of a
+// SLAM-like map; a ray that reflects off the plane of the whole surface it
+// enters does not.
+//
+// The method, in order (surface_segmentation.cpp):
+//   1. per voxel, the local plane by PCA over its (2h+1)^3 cube (FitSurface of
+//      core/localize/surface_normals.h) and its planarity (smallest over
+//      middle scatter eigenvalue);
+//   2. seeds in order of planarity, most planar first, ties by key (x, y, z),
+//      so the result does not depend on the map's hash order; only voxels with
+//      planarity <= max_seed_planarity seed (a voxel near an edge sees two
+//      walls, and a region grown from its diagonal normal would be a chamfer
+//      along the edge);
+//   3. breadth-first growth over 26-neighbours: a voxel joins if its local
+//      normal is within max_angle_deg of the region's plane normal and its
+//      centre within max_distance_voxels of the plane; the plane is refitted
+//      by least squares (SelfAdjointEigenSolver on the scatter) each time the
+//      region doubles; a region of fewer than min_voxels is given up (its
+//      voxels may join later regions but seed none);
+//   4. every plane refitted to its region, then passes in key order that give
+//      each voxel (members and unassigned voxels alike) to the nearest plane,
+//      within max_distance_voxels, among its own and its 26-neighbours'
+//      surfaces, until nothing changes: the strips along edges and corners,
+//      whose local normals mix two walls, go to the wall they lie on, and
+//      walls meeting at an edge split cleanly (each voxel has one surface);
+//   5. the planes refitted once more, regions below min_voxels dropped.
+//
+// Measured (tests/core/localize/surface_segmentation_test.cpp,
+// bench/surface_segmentation_benchmark.cpp): see the comments at the options
+// and SurfaceSegmentation::Segment.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <cstddef>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "core/voxel_map.h"
+
+namespace rassl {
+
+struct SegmentationOptions {
+  // Local PCA cube of 2h+1 voxels per side, for the per-voxel normals that
+  // seed and grow regions, 1..8.
+  int normal_half_width = 2;
+  // A voxel joins a region if its local normal is within this angle of the
+  // region's plane normal, (0, 90) degrees.
+  double max_angle_deg = 15.0;
+  // ... and its centre lies within this many voxels of the region's plane, > 0.
+  double max_distance_voxels = 1.5;
+  // Smaller regions are not surfaces (small or curved objects keep the local
+  // fit), >= 3.
+  int min_voxels = 30;
+  // Only voxels whose local fit has planarity (smallest over middle scatter
+  // eigenvalue, 0 for a plane) at most this seed regions, (0, 1].
+  double max_seed_planarity = 0.1;
+
+  // Empty if valid, else a message naming the first bad option and its value.
+  std::string Validate() const;
+};
+
+struct PlanarSurface {
+  Eigen::Vector3d normal;      // unit, least-squares plane normal (sign: see Segment)
+  Eigen::Vector3d centroid;    // world, mean of the inlier voxel centres
+  double rms = 0.0;            // m, RMS distance of the inliers' centres to the plane
+  int voxels = 0;              // inliers
+  Eigen::AlignedBox3d bounds;  // of the inliers' centres, grown by half a voxel
+};
+
+struct SegmentationSummary {
+  int surfaces = 0;
+  int voxels_in_surfaces = 0;
+  int voxels = 0;           // occupied voxels of the map
+  int unfit_voxels = 0;     // voxels without a local plane (fewer than 3 or collinear neighbours)
+  int dropped_regions = 0;  // grown regions of fewer than min_voxels
+  int reassign_passes = 0;  // passes of step 4 until no voxel changed surface
+  double seconds = 0.0;     // wall time of Segment
+  size_t bytes = 0;         // held by the segmentation (estimated for the hash table)
+
+  // One line, e.g. "6 surfaces, 18160 of 18160 voxels (100.0%), 0.021 s, 1.1 MB".
+  std::string BriefReport() const;
+};
+
+class SurfaceSegmentation {
+ public:
+  // The planar surfaces of the map's occupied voxels. Deterministic: the same
+  // keys give the same surfaces, in any insertion order. Surfaces are sorted
+  // by voxels, largest first; each normal's largest component is positive.
+  // Options must be valid (checked; validate user options with Validate()).
+  // An empty map gives no surfaces.
+  static SurfaceSegmentation Segment(const VoxelMap& map, const SegmentationOptions& options = {});
+
+  const std::vector<PlanarSurface>& surfaces() const { return surfaces_; }
+
+  // The surface an occupied voxel belongs to, or nullptr (not in any surface,
+  // or not occupied).
+  const PlanarSurface* SurfaceOf(const VoxelKey& key) const;
+
+  const SegmentationSummary& summary() const { return summary_; }
+  double resolution() const { return resolution_; }
+
+ private:
+  explicit SurfaceSegmentation(double resolution) : resolution_(resolution) {}
+
+  double resolution_;
+  std::vector<PlanarSurface> surfaces_;
+  // Only the voxels in a surface, to their index in surfaces_.
+  std::unordered_map<VoxelKey, int32_t, VoxelKeyHash> surface_of_;
+  SegmentationSummary summary_;
+};
+
+}  // namespace rassl
