@@ -58,6 +58,11 @@ struct Moments {
     sum += q;
     second.noalias() += q * q.transpose();
   }
+  void Add(const Moments& other) {
+    count += other.count;
+    sum += other.sum;
+    second += other.second;
+  }
 
   // The least-squares plane and the sum of squared distances to it (voxel^2),
   // or nullopt if the positions are collinear (or fewer than 3).
@@ -126,29 +131,49 @@ struct LocalFit {
   Eigen::Vector3d normal = Eigen::Vector3d::Zero();
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero();  // voxel units, table positions' frame
   double planarity = 1.0;
+  bool seed = false;  // may seed a region (step 2)
 };
 
-std::vector<LocalFit> LocalFits(const VoxelMap& map, const VoxelTable& table, int half_width) {
+// How much a plane's planarity must fall from cube half-width h to h + 1 for
+// its voxel to seed although it is above max_seed_planarity: halfway
+// between no fall (an edge or corner: two planes look alike at any scale)
+// and the fall of a thick wall or a noisy one, whose spread across the plane
+// is fixed while the spread along it grows as the cube, (h / (h + 1))^2.
+double SeedPlanarityFall(int h) {
+  const double thick = (double(h) / (h + 1)) * (double(h) / (h + 1));
+  return 0.5 * (1.0 + thick);
+}
+
+std::vector<LocalFit> LocalFits(const VoxelMap& map, const VoxelTable& table,
+                                const SegmentationOptions& options) {
   const VoxelGrid grid(map);
+  const int h = options.normal_half_width;
+  const double fall = SeedPlanarityFall(h);
   const Eigen::Vector3d origin_center = map.CenterOf(table.keys.front());
   std::vector<LocalFit> fits(table.keys.size());
   for (size_t i = 0; i < table.keys.size(); ++i) {
-    const std::optional<SurfaceFit> fit = FitSurface(grid, table.keys[i], half_width);
+    const std::optional<SurfaceFit> fit = FitSurface(grid, table.keys[i], h);
     if (!fit) continue;
-    fits[i].valid = true;
-    fits[i].normal = fit->normal;
-    fits[i].centroid = (fit->centroid - origin_center) / map.resolution();
-    fits[i].planarity = fit->planarity;
+    LocalFit& local = fits[i];
+    local.valid = true;
+    local.normal = fit->normal;
+    local.centroid = (fit->centroid - origin_center) / map.resolution();
+    local.planarity = fit->planarity;
+    local.seed = fit->planarity <= options.max_seed_planarity;
+    // A thick or noisy wall: the planarity falls with the cube's size.
+    if (!local.seed) {
+      const std::optional<SurfaceFit> wider = FitSurface(grid, table.keys[i], h + 1);
+      local.seed = wider && wider->planarity <= fall * fit->planarity;
+    }
   }
   return fits;
 }
 
 // Step 2: the seeds, most planar first, ties by key (the table's order).
-std::vector<int32_t> SeedOrder(const std::vector<LocalFit>& fits, double max_planarity) {
+std::vector<int32_t> SeedOrder(const std::vector<LocalFit>& fits) {
   std::vector<int32_t> seeds;
   for (size_t i = 0; i < fits.size(); ++i) {
-    if (fits[i].valid && fits[i].planarity <= max_planarity)
-      seeds.push_back(static_cast<int32_t>(i));
+    if (fits[i].seed) seeds.push_back(static_cast<int32_t>(i));
   }
   std::stable_sort(seeds.begin(), seeds.end(),
                    [&](int32_t a, int32_t b) { return fits[a].planarity < fits[b].planarity; });
@@ -203,7 +228,7 @@ Regions GrowRegions(const VoxelTable& table, const std::vector<LocalFit>& fits,
   Regions regions;
   regions.label.assign(table.keys.size(), kNoRegion);
   std::vector<bool> tried(table.keys.size(), false);
-  for (const int32_t seed : SeedOrder(fits, options.max_seed_planarity)) {
+  for (const int32_t seed : SeedOrder(fits)) {
     if (regions.label[seed] != kNoRegion || tried[seed]) continue;
     const int32_t region = static_cast<int32_t>(regions.planes.size());
     Plane plane;
@@ -223,21 +248,106 @@ Regions GrowRegions(const VoxelTable& table, const std::vector<LocalFit>& fits,
   return regions;
 }
 
-// Refits every region's plane to its current voxels; a region left with no
-// plane (too few or collinear voxels) keeps its previous one.
-void RefitPlanes(const VoxelTable& table, Regions& regions) {
+// The moments of every region's voxels.
+std::vector<Moments> RegionMoments(const VoxelTable& table, const Regions& regions) {
   std::vector<Moments> moments(regions.planes.size());
   for (size_t i = 0; i < table.keys.size(); ++i) {
     if (regions.label[i] != kNoRegion) moments[regions.label[i]].Add(table.positions[i]);
   }
+  return moments;
+}
+
+// Refits every region's plane to its current voxels; a region left with no
+// plane (too few or collinear voxels) keeps its previous one.
+void RefitPlanes(const VoxelTable& table, Regions& regions) {
+  const std::vector<Moments> moments = RegionMoments(table, regions);
   for (size_t r = 0; r < moments.size(); ++r) {
     if (const auto fit = moments[r].FitPlane()) regions.planes[r] = fit->plane;
   }
 }
 
+// Step 4b: merges adjacent regions that are one plane: normals within
+// max_angle_deg, and the smaller region's centroid within
+// max_distance_voxels of the larger one's plane (the better estimate: in the
+// slam classroom a 191-voxel strip's normal was 2.7 deg off its wall's, which
+// put the wall's centroid 1.8 voxels from the strip's plane). A wall that
+// crosses from one voxel layer to the next (a map rotated by its
+// registration error) grows as two parallel regions a voxel apart: the local
+// fits over the one-voxel step tilt by about atan(0.3) = 17 deg at h = 2, so
+// growth stops there, and step 4's first passes make the two adjacent. The
+// two faces of a 0.2 m panel, two voxels apart, stay apart. Pairs are
+// visited in order of their region indices, and a merged region keeps the
+// lower index (the earlier, more planar seed).
+int MergeRegions(const VoxelTable& table, const SegmentationOptions& options, Regions& regions) {
+  const double min_cos = std::cos(options.max_angle_deg * std::numbers::pi / 180.0);
+  // The pairs of regions with 26-neighbouring voxels, sorted.
+  std::vector<std::pair<int32_t, int32_t>> pairs;
+  for (size_t i = 0; i < table.keys.size(); ++i) {
+    const int32_t a = regions.label[i];
+    if (a == kNoRegion) continue;
+    for (int32_t e = table.row[i]; e < table.row[i + 1]; ++e) {
+      const int32_t b = regions.label[table.neighbours[e]];
+      if (b != kNoRegion && a < b) pairs.emplace_back(a, b);
+    }
+  }
+  std::sort(pairs.begin(), pairs.end());
+  pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
+
+  // Union-find over the regions, with the merged moments and plane at each root.
+  std::vector<int32_t> root(regions.planes.size());
+  std::iota(root.begin(), root.end(), 0);
+  const auto find = [&](int32_t r) {
+    while (root[r] != r) r = root[r] = root[root[r]];
+    return r;
+  };
+  std::vector<Moments> moments = RegionMoments(table, regions);
+  int merges = 0;
+  for (const auto& [a, b] : pairs) {
+    const int32_t ra = find(a), rb = find(b);
+    if (ra == rb) continue;
+    // The larger region's plane is the better estimate: the smaller one's
+    // centroid must lie near it.
+    const bool a_larger = moments[ra].count >= moments[rb].count;
+    const Plane& larger = regions.planes[a_larger ? ra : rb];
+    const Plane& smaller = regions.planes[a_larger ? rb : ra];
+    if (std::abs(larger.normal.dot(smaller.normal)) < min_cos ||
+        larger.Distance(smaller.point) > options.max_distance_voxels) {
+      continue;
+    }
+    const int32_t keep = std::min(ra, rb), gone = std::max(ra, rb);
+    root[gone] = keep;
+    moments[keep].Add(moments[gone]);
+    if (const auto fit = moments[keep].FitPlane()) regions.planes[keep] = fit->plane;
+    ++merges;
+  }
+
+  // The surviving regions renumbered in order, and the voxels relabelled.
+  std::vector<int32_t> index(regions.planes.size(), kNoRegion);
+  std::vector<Plane> planes;
+  for (size_t r = 0; r < regions.planes.size(); ++r) {
+    if (find(static_cast<int32_t>(r)) != static_cast<int32_t>(r)) continue;
+    index[r] = static_cast<int32_t>(planes.size());
+    planes.push_back(regions.planes[r]);
+  }
+  for (int32_t& label : regions.label) {
+    if (label != kNoRegion) label = index[find(label)];
+  }
+  regions.planes = std::move(planes);
+  return merges;
+}
+
 // Step 4: passes in key order that give each voxel the nearest plane, within
-// max_distance, among its own and its neighbours' regions (ties to the
-// lower region, the earlier and more planar seed); returns the passes run.
+// max_distance, among its own and its neighbours' regions; returns the passes
+// run. A voxel leaves its region only for a plane nearer by more than
+// kSwitchVoxels. On the line where two planes meet, voxels are equally near
+// both, and were near-ties decided by the distance alone one region would
+// creep along the whole line (in the exact classroom the obstacle's face,
+// an exact plane, took a 7 m row of the floor, whose plane was tilted by
+// 0.01 deg). A voxel that region growing took across an edge is a voxel
+// nearer the other wall, and unassigned voxels take the nearest plane, ties
+// to the lower region (the earlier, more planar seed).
+constexpr double kSwitchVoxels = 0.25;
+
 int Reassign(const VoxelTable& table, double max_distance, Regions& regions) {
   int passes = 0;
   bool changed = true;
@@ -246,23 +356,31 @@ int Reassign(const VoxelTable& table, double max_distance, Regions& regions) {
     ++passes;
     for (size_t i = 0; i < table.keys.size(); ++i) {
       const Eigen::Vector3d& q = table.positions[i];
+      const int32_t own = regions.label[i];
+      // The voxel's own region, if its plane is within reach.
       int32_t best = kNoRegion;
       double best_distance = 0.0;
-      // The candidates: the voxel's own region and its neighbours'.
-      const auto consider = [&](int32_t r) {
-        if (r == kNoRegion) return;
+      if (own != kNoRegion) {
+        const double d = regions.planes[own].Distance(q);
+        if (d <= max_distance) {
+          best = own;
+          best_distance = d;
+        }
+      }
+      // Its neighbours' regions.
+      for (int32_t e = table.row[i]; e < table.row[i + 1]; ++e) {
+        const int32_t r = regions.label[table.neighbours[e]];
+        if (r == kNoRegion || r == best) continue;
         const double d = regions.planes[r].Distance(q);
-        if (d > max_distance) return;
-        if (best == kNoRegion || d < best_distance || (d == best_distance && r < best)) {
+        if (d > max_distance) continue;
+        const bool better = best == own ? d < best_distance - kSwitchVoxels
+                                        : d < best_distance || (d == best_distance && r < best);
+        if (best == kNoRegion || better) {
           best = r;
           best_distance = d;
         }
-      };
-      consider(regions.label[i]);
-      for (int32_t e = table.row[i]; e < table.row[i + 1]; ++e) {
-        consider(regions.label[table.neighbours[e]]);
       }
-      if (best != regions.label[i]) {
+      if (best != own) {
         regions.label[i] = best;
         changed = true;
       }
@@ -321,12 +439,19 @@ SurfaceSegmentation SurfaceSegmentation::Segment(const VoxelMap& map,
 
   // Steps 1-3: local fits, seeds, growth.
   const VoxelTable table = BuildTable(map);
-  const std::vector<LocalFit> fits = LocalFits(map, table, options.normal_half_width);
+  const std::vector<LocalFit> fits = LocalFits(map, table, options);
   Regions regions = GrowRegions(table, fits, options);
 
-  // Steps 4-5: planes refitted, voxels to the nearest adjacent plane, refitted again.
+  // Step 4: voxels to the nearest adjacent plane; regions on one plane
+  // merged (the first passes make the parts of a stepped wall adjacent), the
+  // planes refitted and the voxels reassigned to them.
+  int passes = Reassign(table, options.max_distance_voxels, regions);
+  result.summary_.merged_regions = MergeRegions(table, options, regions);
   RefitPlanes(table, regions);
-  result.summary_.reassign_passes = Reassign(table, options.max_distance_voxels, regions);
+  passes += Reassign(table, options.max_distance_voxels, regions);
+  result.summary_.reassign_passes = passes;
+
+  // Step 5: each region's final moments and the box of its voxels.
   std::vector<Moments> moments(regions.planes.size());
   std::vector<Eigen::AlignedBox3d> boxes(regions.planes.size());
   for (size_t i = 0; i < table.keys.size(); ++i) {
@@ -371,7 +496,9 @@ SurfaceSegmentation SurfaceSegmentation::Segment(const VoxelMap& map,
     }
   }
 
-  // The summary. A hash node holds the next pointer, the value and the cached hash.
+  // The summary. A hash node holds the next pointer, the value and the cached
+  // hash (libstdc++ caches it for a hash that is not noexcept); the
+  // allocator's own overhead is not counted.
   SegmentationSummary& summary = result.summary_;
   summary.surfaces = static_cast<int>(result.surfaces_.size());
   summary.dropped_regions = regions.dropped;

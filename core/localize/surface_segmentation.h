@@ -1,38 +1,39 @@
 // Planar surfaces of an occupancy map, segmented once per map by region
 // growing on local plane fits (after Rabbani et al., "Segmentation of point
-// clouds using smoothness constraint", ISPRS 2006, Sec. 3, on voxel centres,
-// with the plane test and the least-squares refit of Poppinga et al., "Fast
-// plane detection and polygonalization in noisy 3D range images", IROS 2008).
-// The inverse tracer's local (2h+1)^3 fit follows the voxel jitter of a
-// SLAM-like map; a ray that reflects off the plane of the whole surface it
-// enters does not.
+// clouds using smoothness constraint", ISPRS 2006, on voxel centres, with the
+// incremental least-squares plane of Poppinga et al., "Fast plane detection
+// and polygonalization in noisy 3D range images", IROS 2008). The inverse
+// tracer's local (2h+1)^3 fit follows the voxel jitter of a SLAM-like map; a
+// ray that reflects off the plane of the whole surface it enters does not.
 //
 // The method, in order (surface_segmentation.cpp):
 //   1. per voxel, the local plane by PCA over its (2h+1)^3 cube (FitSurface of
 //      core/localize/surface_normals.h) and its planarity (smallest over
-//      middle scatter eigenvalue);
+//      middle scatter eigenvalue, 0 on a plane);
 //   2. seeds in order of planarity, most planar first, ties by key (x, y, z),
-//      so the result does not depend on the map's hash order; only voxels with
-//      planarity <= max_seed_planarity seed (a voxel near an edge sees two
-//      walls, and a region grown from its diagonal normal would be a chamfer
-//      along the edge);
+//      so the result does not depend on the map's hash order. A voxel seeds if
+//      its planarity is at most max_seed_planarity, or if it falls from h to
+//      h + 1 as a thick or noisy wall's does (its spread across the plane is
+//      fixed, its spread along it grows with the cube). A voxel near an edge
+//      sees two walls at every scale; a region grown from its diagonal normal
+//      would be a chamfer along the edge;
 //   3. breadth-first growth over 26-neighbours: a voxel joins if its local
 //      normal is within max_angle_deg of the region's plane normal and its
 //      centre within max_distance_voxels of the plane; the plane is refitted
 //      by least squares (SelfAdjointEigenSolver on the scatter) each time the
-//      region doubles; a region of fewer than min_voxels is given up (its
-//      voxels may join later regions but seed none);
-//   4. every plane refitted to its region, then passes in key order that give
-//      each voxel (members and unassigned voxels alike) to the nearest plane,
-//      within max_distance_voxels, among its own and its 26-neighbours'
-//      surfaces, until nothing changes: the strips along edges and corners,
-//      whose local normals mix two walls, go to the wall they lie on, and
-//      walls meeting at an edge split cleanly (each voxel has one surface);
-//   5. the planes refitted once more, regions below min_voxels dropped.
+//      region doubles, and at the end; a region of fewer than min_voxels is
+//      given up (its voxels may join later regions but seed none);
+//   4. passes in key order that give each voxel (members and unassigned
+//      voxels alike) the nearest plane, within max_distance_voxels, among its
+//      own and its 26-neighbours' regions, until nothing changes: the strips
+//      along edges and corners, whose local normals mix two walls, go to the
+//      wall they lie on, and walls meeting at an edge split cleanly (a voxel
+//      has one surface). Then adjacent regions on one plane are merged (a wall
+//      that steps from one voxel layer to the next grows as two), the planes
+//      refitted, and the passes run again;
+//   5. the planes refitted once more; regions below min_voxels dropped.
 //
-// Measured (tests/core/localize/surface_segmentation_test.cpp,
-// bench/surface_segmentation_benchmark.cpp): see the comments at the options
-// and SurfaceSegmentation::Segment.
+// Measured: see SurfaceSegmentation::Segment.
 #pragma once
 
 #include <Eigen/Core>
@@ -79,7 +80,8 @@ struct SegmentationSummary {
   int voxels_in_surfaces = 0;
   int voxels = 0;           // occupied voxels of the map
   int unfit_voxels = 0;     // voxels without a local plane (fewer than 3 or collinear neighbours)
-  int dropped_regions = 0;  // grown regions of fewer than min_voxels
+  int dropped_regions = 0;  // regions of fewer than min_voxels (steps 3 and 5)
+  int merged_regions = 0;   // regions merged into an adjacent one on the same plane
   int reassign_passes = 0;  // passes of step 4 until no voxel changed surface
   double seconds = 0.0;     // wall time of Segment
   size_t bytes = 0;         // held by the segmentation (estimated for the hash table)
