@@ -16,3 +16,6 @@ rassl_benchmark(image_sources rassl::sim)
 rassl_benchmark(inverse_tracer rassl::localize)
 rassl_benchmark(particle_filter rassl::localize)
 rassl_benchmark(voxelize rassl::sim)
+# The segmentation is localize's; sim voxelizes the classroom it segments.
+rassl_benchmark(surface_segmentation rassl::sim)
+target_link_libraries(surface_segmentation_benchmark PRIVATE rassl::localize)
