@@ -132,6 +132,7 @@ struct LocalFit {
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero();  // voxel units, table positions' frame
   double planarity = 1.0;
   bool seed = false;  // may seed a region (step 2)
+  double rank = 1.0;  // seeds go in increasing rank: the planarity that made it a seed
 };
 
 // How much a plane's planarity must fall from cube half-width h to h + 1 for
@@ -160,23 +161,27 @@ std::vector<LocalFit> LocalFits(const VoxelMap& map, const VoxelTable& table,
     local.centroid = (fit->centroid - origin_center) / map.resolution();
     local.planarity = fit->planarity;
     local.seed = fit->planarity <= options.max_seed_planarity;
-    // A thick or noisy wall: the planarity falls with the cube's size.
+    local.rank = fit->planarity;
+    // A thick or noisy wall: the planarity falls with the cube's size. Such
+    // seeds rank by the wider cube's planarity, which is lower away from edges
+    // (all voxels inside a thick wall tie at h).
     if (!local.seed) {
       const std::optional<SurfaceFit> wider = FitSurface(grid, table.keys[i], h + 1);
       local.seed = wider && wider->planarity <= fall * fit->planarity;
+      if (wider) local.rank = wider->planarity;
     }
   }
   return fits;
 }
 
-// Step 2: the seeds, most planar first, ties by key (the table's order).
+// Step 2: the seeds, most planar first (by rank), ties by key (the table's order).
 std::vector<int32_t> SeedOrder(const std::vector<LocalFit>& fits) {
   std::vector<int32_t> seeds;
   for (size_t i = 0; i < fits.size(); ++i) {
     if (fits[i].seed) seeds.push_back(static_cast<int32_t>(i));
   }
   std::stable_sort(seeds.begin(), seeds.end(),
-                   [&](int32_t a, int32_t b) { return fits[a].planarity < fits[b].planarity; });
+                   [&](int32_t a, int32_t b) { return fits[a].rank < fits[b].rank; });
   return seeds;
 }
 
@@ -199,6 +204,9 @@ std::vector<int32_t> GrowRegion(const VoxelTable& table, const std::vector<Local
   // The seed's plane stands for about one cube face of voxels; refit once
   // the region covers that much, then each time it doubles.
   int next_refit = cube_side * cube_side;
+  const auto refit = [&] {
+    if (const auto fit = moments.FitPlane()) plane = fit->plane;
+  };
   std::vector<int32_t> members{seed};
   label[seed] = region;
   moments.Add(table.positions[seed]);
@@ -214,12 +222,12 @@ std::vector<int32_t> GrowRegion(const VoxelTable& table, const std::vector<Local
       members.push_back(j);
       moments.Add(table.positions[j]);
       if (moments.count >= next_refit) {
-        if (const auto fit = moments.FitPlane()) plane = fit->plane;
+        refit();
         next_refit *= 2;
       }
     }
   }
-  if (const auto fit = moments.FitPlane()) plane = fit->plane;
+  refit();
   return members;
 }
 
