@@ -395,6 +395,104 @@ TEST(SurfaceSegmentation, NoisyMapsKeepTheirSurfaces) {
   }
 }
 
+// A shoebox [0, n) voxels whose walls are `thickness` voxel layers thick,
+// outside the room.
+VoxelMap ThickShoebox(const Eigen::Vector3i& n, int thickness) {
+  VoxelMap map(kRes);
+  for (int x = -thickness; x < n.x() + thickness; ++x)
+    for (int y = -thickness; y < n.y() + thickness; ++y)
+      for (int z = -thickness; z < n.z() + thickness; ++z) {
+        const bool inside = x >= 0 && x < n.x() && y >= 0 && y < n.y() && z >= 0 && z < n.z();
+        if (!inside) map.Insert({x, y, z});
+      }
+  return map;
+}
+
+// The surface whose normal is nearest the axis, and its angle to it.
+double AxisErrorDeg(const PlanarSurface& s) {
+  Eigen::Index axis = 0;
+  s.normal.cwiseAbs().maxCoeff(&axis);
+  return AngleDeg(s.normal, Eigen::Vector3d::Unit(axis));
+}
+
+TEST(SurfaceSegmentation, TwoLayerWallsAreOneSurfaceEach) {
+  // Walls two voxels thick: planarity at h = 2 is 0.125, above
+  // max_seed_planarity, so they seed through the fall of planarity from
+  // h = 2 to h = 3 (to 0.0625). Each layer of a wall belongs to that wall.
+  // (Three solid layers are not supported: at h = 2 they measured 9 surfaces
+  // for 6 walls, at h = 3 23.)
+  const Eigen::Vector3i n(40, 30, 25);
+  for (const int thickness : {1, 2}) {
+    const VoxelMap map = ThickShoebox(n, thickness);
+    const SurfaceSegmentation seg = SurfaceSegmentation::Segment(map);
+    std::cout << thickness << " layers: " << seg.summary().BriefReport() << "\n";
+    ASSERT_EQ(seg.surfaces().size(), 6u) << thickness << " layers";
+    for (const PlanarSurface& s : seg.surfaces()) {
+      EXPECT_LE(AxisErrorDeg(s), kAxisToleranceDeg);
+    }
+    // A voxel inside a wall's slab, away from the edges, is in that wall.
+    for (const VoxelKey& k : map.occupied()) {
+      const bool in_x = k.x < 0 || k.x >= n.x(), in_y = k.y < 0 || k.y >= n.y(),
+                 in_z = k.z < 0 || k.z >= n.z();
+      if (in_x + in_y + in_z != 1) continue;
+      const PlanarSurface* s = seg.SurfaceOf(k);
+      ASSERT_NE(s, nullptr) << k.x << " " << k.y << " " << k.z;
+      const int axis = in_x ? 0 : in_y ? 1 : 2;
+      EXPECT_GT(std::abs(s->normal[axis]), 0.99) << k.x << " " << k.y << " " << k.z;
+    }
+    ExpectConsistent(map, seg, {});
+  }
+}
+
+TEST(SurfaceSegmentation, SteppedWallIsOneSurface) {
+  // A map off the grid's axes by its registration error puts a wall in one
+  // voxel layer on one side of a line and in the next on the other. Growth
+  // stops at the step (the local fits over it tilt by 17 deg at h = 2); the
+  // two parts are merged.
+  const Eigen::Vector3d size(5, 4, 3);
+  VoxelMap map = testing::ShoeboxWallMap(size, kRes);
+  const int nx = 50;
+  for (int y = 20; y <= 40; ++y)
+    for (int z = 0; z < 30; ++z) {
+      map.Erase({nx, y, z});
+      map.Insert({nx + 1, y, z});
+    }
+  const SurfaceSegmentation seg = SurfaceSegmentation::Segment(map);
+  std::cout << "stepped wall: " << seg.summary().BriefReport() << ", merged "
+            << seg.summary().merged_regions << "\n";
+  ASSERT_EQ(seg.surfaces().size(), 6u);
+  const PlanarSurface* wall = seg.SurfaceOf({nx, 5, 15});
+  ASSERT_NE(wall, nullptr);
+  EXPECT_EQ(seg.SurfaceOf({nx + 1, 30, 15}), wall);
+  // The plane lies between the two layers.
+  EXPECT_GT(wall->centroid.x(), (nx + 0.5) * kRes);
+  EXPECT_LT(wall->centroid.x(), (nx + 1.5) * kRes);
+  ExpectConsistent(map, seg, {});
+}
+
+TEST(SurfaceSegmentation, PanelFacesTwoVoxelsApartStayApart) {
+  // A free-standing hollow panel 3 voxels thick inside a shoebox (as the
+  // classroom's 0.2 m obstacle voxelizes): its two broad faces are parallel
+  // and adjacent through the panel's rim, but two voxels apart, beyond
+  // max_distance_voxels, so they are two surfaces.
+  VoxelMap map = testing::ShoeboxWallMap({5, 5, 3}, kRes);
+  const int x0 = 20, x1 = 22, y0 = 10, y1 = 30, z1 = 20;
+  for (int x = x0; x <= x1; ++x)
+    for (int y = y0; y <= y1; ++y)
+      for (int z = 0; z <= z1; ++z) {
+        if (x == x0 || x == x1 || y == y0 || y == y1 || z == z1) map.Insert({x, y, z});
+      }
+  const SurfaceSegmentation seg = SurfaceSegmentation::Segment(map);
+  std::cout << "panel: " << seg.summary().BriefReport() << "\n";
+  EXPECT_EQ(seg.surfaces().size(), 8u);
+  const PlanarSurface *a = seg.SurfaceOf({x0, 20, 10}), *b = seg.SurfaceOf({x1, 20, 10});
+  ASSERT_TRUE(a != nullptr && b != nullptr);
+  EXPECT_NE(a, b);
+  EXPECT_LE(AxisErrorDeg(*a), kAxisToleranceDeg);
+  EXPECT_LE(AxisErrorDeg(*b), kAxisToleranceDeg);
+  ExpectConsistent(map, seg, {});
+}
+
 TEST(SurfaceSegmentation, SmallCubeIsNoSurface) {
   // A solid 3 x 3 x 3 voxel cube alone: 27 voxels, below min_voxels.
   VoxelMap cube(kRes);
