@@ -92,7 +92,7 @@ struct VoxelTable {
   std::vector<int32_t> neighbours;
 };
 
-VoxelTable BuildTable(const VoxelMap& map) {
+VoxelTable BuildTable(const VoxelMap& map, const VoxelGrid& grid) {
   VoxelTable table;
   // Keys in sorted order, the determinism of every later step.
   table.keys.assign(map.occupied().begin(), map.occupied().end());
@@ -109,16 +109,17 @@ VoxelTable BuildTable(const VoxelMap& map) {
     table.positions.emplace_back(k.x - origin.x, k.y - origin.y, k.z - origin.z);
   }
 
-  // Occupied 26-neighbours, in a fixed offset order.
+  // Occupied 26-neighbours, in a fixed offset order; the grid's bit test
+  // spares the hash lookup of the free ones (about two thirds on a wall).
   table.row.reserve(n + 1);
   table.row.push_back(0);
   for (const VoxelKey& k : table.keys) {
     for (int dx = -1; dx <= 1; ++dx)
       for (int dy = -1; dy <= 1; ++dy)
         for (int dz = -1; dz <= 1; ++dz) {
-          if (dx == 0 && dy == 0 && dz == 0) continue;
-          const auto it = index.find({k.x + dx, k.y + dy, k.z + dz});
-          if (it != index.end()) table.neighbours.push_back(it->second);
+          const VoxelKey q{k.x + dx, k.y + dy, k.z + dz};
+          if ((dx == 0 && dy == 0 && dz == 0) || !grid.Occupied(q)) continue;
+          table.neighbours.push_back(index.find(q)->second);
         }
     table.row.push_back(static_cast<int32_t>(table.neighbours.size()));
   }
@@ -145,9 +146,8 @@ double SeedPlanarityFall(int h) {
   return 0.5 * (1.0 + thick);
 }
 
-std::vector<LocalFit> LocalFits(const VoxelMap& map, const VoxelTable& table,
+std::vector<LocalFit> LocalFits(const VoxelMap& map, const VoxelGrid& grid, const VoxelTable& table,
                                 const SegmentationOptions& options) {
-  const VoxelGrid grid(map);
   const int h = options.normal_half_width;
   const double fall = SeedPlanarityFall(h);
   const Eigen::Vector3d origin_center = map.CenterOf(table.keys.front());
@@ -446,8 +446,9 @@ SurfaceSegmentation SurfaceSegmentation::Segment(const VoxelMap& map,
   if (map.empty()) return result;
 
   // Steps 1-3: local fits, seeds, growth.
-  const VoxelTable table = BuildTable(map);
-  const std::vector<LocalFit> fits = LocalFits(map, table, options);
+  const VoxelGrid grid(map);
+  const VoxelTable table = BuildTable(map, grid);
+  const std::vector<LocalFit> fits = LocalFits(map, grid, table, options);
   Regions regions = GrowRegions(table, fits, options);
 
   // Step 4: voxels to the nearest adjacent plane; regions on one plane
