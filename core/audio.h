@@ -14,6 +14,9 @@ namespace rassl {
 inline constexpr int kMaxAudioChannels = 64;
 inline constexpr double kMinAudioSampleRate = 1000.0;    // Hz
 inline constexpr double kMaxAudioSampleRate = 768000.0;  // Hz
+// Samples (frames x channels) in one recording: 2^29, 2 GiB as float; 70
+// minutes of 8 channels at 16 kHz, 23 minutes at 48 kHz.
+inline constexpr int64_t kMaxAudioSamples = int64_t{1} << 29;
 
 struct AudioBuffer {
   double sample_rate = 0.0;                  // Hz, > 0

@@ -10,7 +10,10 @@
 // what is there, so a file cut in half reads as a shorter recording without
 // an error. ParseWav therefore walks the RIFF chunks itself and refuses a
 // data chunk that runs past the end of the bytes. The same walk refuses
-// other containers and encodings before libsndfile decodes them.
+// other containers and encodings before libsndfile decodes them, and any
+// chunk whose id is garbage or whose size runs past the file (or, inside a
+// LIST, past the LIST): libsndfile 1.2.0 loops forever on some such headers
+// (issue 11; tests/fuzz/corpus/wav_reader/hang_list_garbage.wav).
 #include "core/formats/wav_io.h"
 
 #include <fmt/format.h>
@@ -40,6 +43,9 @@ namespace {
 constexpr int kMaxChannels = kMaxAudioChannels;
 constexpr double kMinSampleRate = kMinAudioSampleRate;
 constexpr double kMaxSampleRate = kMaxAudioSampleRate;
+// The largest file ReadWav takes into memory: kMaxAudioSamples samples of 8
+// bytes (64-bit float WAV) and a header of up to 1 MiB.
+constexpr uintmax_t kMaxWavFileBytes = uintmax_t{kMaxAudioSamples} * 8 + (uintmax_t{1} << 20);
 
 // A byte buffer seen by libsndfile as a seekable file.
 struct MemoryFile {
@@ -138,7 +144,6 @@ uint64_t ReadUnsigned(std::string_view bytes, size_t at, int width, bool big_end
 // sub-format of WAVE_FORMAT_EXTENSIBLE), and where the data chunk's bytes
 // start and how many it claims.
 struct RiffLayout {
-  bool is_wave = false;
   std::optional<uint64_t> format_tag;  // from the fmt chunk before the data
   std::optional<uint64_t> data_offset;
   std::optional<uint64_t> data_claimed_bytes;  // nullopt: "unknown" (streamed)
@@ -147,47 +152,140 @@ struct RiffLayout {
 constexpr uint64_t kFormatPcm = 0x0001;
 constexpr uint64_t kFormatFloat = 0x0003;
 constexpr uint64_t kFormatExtensible = 0xFFFE;
+constexpr uint64_t kUnknownSize = 0xFFFFFFFFu;  // RF64's pointer to ds64, or "streamed"
 
-RiffLayout ScanRiff(std::string_view bytes) {
-  RiffLayout layout;
-  if (bytes.size() < 12 || bytes.substr(8, 4) != "WAVE") return layout;
+// A chunk id is four printable ASCII characters ("fmt ", "LIST"); anything
+// else is garbage where a chunk should start.
+bool IsChunkId(std::string_view id) {
+  return std::all_of(id.begin(), id.end(), [](char c) { return c >= 0x20 && c <= 0x7E; });
+}
+
+std::string Printable(std::string_view id) {
+  std::string out;
+  for (char c : id) {
+    const auto byte = static_cast<unsigned char>(c);
+    out += byte >= 0x20 && byte <= 0x7E ? std::string(1, c) : fmt::format("\\x{:02x}", byte);
+  }
+  return out;
+}
+
+// The sub-chunks of a LIST body (after its 4-byte list type) must tile it:
+// each an id and a size that fits inside the LIST. libsndfile parses them
+// with sizes it does not bound, and loops forever on some garbage (a
+// 234-byte file, tests/fuzz/corpus/wav_reader/hang_list_garbage.wav).
+void CheckListBody(std::string_view bytes, uint64_t body, uint64_t size, bool big_endian,
+                   const std::string& name) {
+  if (size < 4 || !IsChunkId(bytes.substr(body, 4))) {
+    throw Error(name, 0, fmt::format("the LIST chunk at byte {} has no list type", body - 8));
+  }
+  const uint64_t end = body + size;
+  uint64_t at = body + 4;
+  while (at < end) {
+    if (end - at < 8) {
+      throw Error(name, 0, fmt::format("the LIST chunk at byte {} ends inside a sub-chunk header "
+                                       "at byte {}",
+                                       body - 8, at));
+    }
+    const std::string_view id = bytes.substr(at, 4);
+    if (!IsChunkId(id)) {
+      throw Error(name, 0, fmt::format("the LIST chunk at byte {} holds garbage at byte {} ('{}' "
+                                       "where a sub-chunk id should be)",
+                                       body - 8, at, Printable(id)));
+    }
+    const uint64_t sub = ReadUnsigned(bytes, at + 4, 4, big_endian);
+    if (sub > end - at - 8) {
+      throw Error(name, 0, fmt::format("the LIST chunk at byte {}: its sub-chunk '{}' at byte {} "
+                                       "claims {} bytes, the LIST holds {} after it",
+                                       body - 8, Printable(id), at, sub, end - at - 8));
+    }
+    at += 8 + sub + (sub & 1);
+  }
+}
+
+// Walks every chunk of the file, checking each size against the bytes that
+// are there, before libsndfile parses any of them (shared/spec/bad-input.md:
+// "a chunk whose size or content is garbage"). Throws rassl::Error naming the
+// chunk and its byte offset.
+RiffLayout WalkRiff(std::string_view bytes, const std::string& name) {
+  if (bytes.size() < 12 || bytes.substr(8, 4) != "WAVE") {
+    throw Error(name, 0, "not a WAV file (no RIFF/RF64 WAVE header)");
+  }
   const std::string_view magic = bytes.substr(0, 4);
   const bool big_endian = magic == "RIFX";
   const bool is_rf64 = magic == "RF64" || magic == "BW64";
-  if (magic != "RIFF" && !big_endian && !is_rf64) return layout;
-  layout.is_wave = true;
+  if (magic != "RIFF" && !big_endian && !is_rf64) {
+    throw Error(name, 0, "not a WAV file (no RIFF/RF64 WAVE header)");
+  }
 
-  // Walk the chunks up to the data: id (4 bytes), size (4), body padded to even.
+  // Chunks: id (4 bytes), size (4), body padded to an even length. A few
+  // trailing bytes too short for a chunk header are tolerated, as is a
+  // missing pad byte at the very end.
+  RiffLayout layout;
   std::optional<uint64_t> rf64_data_bytes;  // from the ds64 chunk
+  const uint64_t length = bytes.size();
   uint64_t at = 12;
-  while (at + 8 <= bytes.size()) {
-    const size_t body = static_cast<size_t>(at) + 8;
-    const std::string_view id = bytes.substr(static_cast<size_t>(at), 4);
-    const uint64_t size = ReadUnsigned(bytes, body - 4, 4, big_endian);
-    const uint64_t held = std::min<uint64_t>(size, bytes.size() - body);
-    if (is_rf64 && id == "ds64" && held >= 16) {
-      rf64_data_bytes = ReadUnsigned(bytes, body + 8, 8, false);
+  while (at + 8 <= length) {
+    const std::string_view id = bytes.substr(at, 4);
+    const uint64_t body = at + 8;
+    const uint64_t size = ReadUnsigned(bytes, at + 4, 4, big_endian);
+    if (!IsChunkId(id)) {
+      throw Error(name, 0, fmt::format("garbage at byte {} ('{}' where a chunk id should be)", at,
+                                       Printable(id)));
     }
-    if (id == "fmt " && held >= 2) {
-      layout.format_tag = ReadUnsigned(bytes, body, 2, big_endian);
-      if (*layout.format_tag == kFormatExtensible) {
-        layout.format_tag =
-            held >= 26 ? std::optional<uint64_t>(ReadUnsigned(bytes, body + 24, 2, big_endian))
-                       : std::nullopt;
-      }
-    }
+
+    // The data chunk: its claimed size is checked against the bytes by the
+    // caller (a truncated recording has a message of its own).
     if (id == "data") {
+      if (layout.data_offset) {
+        throw Error(name, 0, fmt::format("a second data chunk at byte {}", at));
+      }
+      if (!layout.format_tag) {
+        throw Error(name, 0, "not a WAV file libsndfile can read (no fmt chunk before the data)");
+      }
       layout.data_offset = body;
-      // 0xFFFFFFFF: RF64's pointer to ds64, or a streaming writer's "unknown".
-      if (size != 0xFFFFFFFFu) {
+      if (size != kUnknownSize) {
         layout.data_claimed_bytes = size;
       } else if (is_rf64) {
+        if (!rf64_data_bytes) throw Error(name, 0, "an RF64 file without a ds64 chunk");
         layout.data_claimed_bytes = rf64_data_bytes;
       }
-      return layout;
+      // A streamed data chunk of unknown size runs to the end of the file.
+      if (!layout.data_claimed_bytes) return layout;
+      const uint64_t claimed = *layout.data_claimed_bytes;
+      if (claimed >= length - body) return layout;  // to the end (or truncated)
+      at = body + claimed + (claimed & 1);
+      continue;
     }
-    at += 8 + size + (size & 1);
+
+    // Any other chunk must fit in the file.
+    if (size > length - body) {
+      throw Error(name, 0,
+                  fmt::format("the '{}' chunk at byte {} claims {} bytes, the file holds {} after "
+                              "its header",
+                              Printable(id), at, size, length - body));
+    }
+    if (is_rf64 && id == "ds64") {
+      if (size < 24) throw Error(name, 0, fmt::format("the ds64 chunk has {} bytes, not 24", size));
+      rf64_data_bytes = ReadUnsigned(bytes, body + 8, 8, false);
+    }
+    if (id == "fmt ") {
+      if (layout.format_tag) throw Error(name, 0, fmt::format("a second fmt chunk at byte {}", at));
+      if (size < 16) throw Error(name, 0, fmt::format("the fmt chunk has {} bytes, not 16", size));
+      layout.format_tag = ReadUnsigned(bytes, body, 2, big_endian);
+      if (*layout.format_tag == kFormatExtensible) {
+        layout.format_tag = size >= 26 ? std::optional<uint64_t>(
+                                             ReadUnsigned(bytes, body + 24, 2, big_endian))
+                                       : std::nullopt;
+      }
+      if (!layout.format_tag) {
+        throw Error(name, 0, "the fmt chunk is WAVE_FORMAT_EXTENSIBLE without its sub-format");
+      }
+    }
+    if (id == "LIST") CheckListBody(bytes, body, size, big_endian, name);
+    at = body + size + (size & 1);
   }
+  if (!layout.format_tag) throw Error(name, 0, "not a WAV file libsndfile can read (no fmt chunk)");
+  if (!layout.data_offset) throw Error(name, 0, "not a WAV file libsndfile can read (no data chunk)");
   return layout;
 }
 
@@ -200,9 +298,28 @@ using SndfileHandle = std::unique_ptr<SNDFILE, SndfileCloser>;
 
 AudioBuffer ReadWav(const std::filesystem::path& path) {
   const std::string name = path.string();
+  // A folder or a device opens as a stream and fails only when read, with a
+  // stream error that names no file: refuse anything but a regular file first.
+  std::error_code error;
+  const std::filesystem::file_status status = std::filesystem::status(path, error);
+  if (!std::filesystem::exists(status)) throw Error(name, 0, "cannot open the WAV file (missing)");
+  if (std::filesystem::is_directory(status)) throw Error(name, 0, "is a folder, not a WAV file");
+  if (!std::filesystem::is_regular_file(status)) {
+    throw Error(name, 0, "is not a regular file (a device or a FIFO?), not a WAV file");
+  }
+  const uintmax_t size = std::filesystem::file_size(path, error);
+  if (!error && size > kMaxWavFileBytes) {
+    throw Error(name, 0, fmt::format("{} bytes: larger than a WAV file may be ({} bytes, {} samples)",
+                                     size, kMaxWavFileBytes, kMaxAudioSamples));
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(name, 0, "cannot open the WAV file");
-  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::string bytes;
+  try {
+    bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  } catch (const std::exception& e) {
+    throw Error(name, 0, std::string("read error: ") + e.what());
+  }
   if (in.bad()) throw Error(name, 0, "read error");
   return ParseWav(bytes, name);
 }
@@ -210,12 +327,11 @@ AudioBuffer ReadWav(const std::filesystem::path& path) {
 AudioBuffer ParseWav(std::string_view bytes, const std::string& name) {
   if (bytes.empty()) throw Error(name, 0, "the WAV file is empty");
 
-  // The container and encoding, judged before libsndfile decodes anything:
-  // its other decoders (MPEG, FLAC, Vorbis, ADPCM...) are not wanted here,
-  // and libmpg123 prints to stderr on bad data.
-  const RiffLayout layout = ScanRiff(bytes);
-  if (!layout.is_wave) throw Error(name, 0, "not a WAV file (no RIFF/RF64 WAVE header)");
-  if (!layout.format_tag) throw Error(name, 0, "not a WAV file libsndfile can read (no fmt chunk)");
+  // The chunks, walked with their sizes checked, and the container and
+  // encoding, judged before libsndfile parses anything: its other decoders
+  // (MPEG, FLAC, Vorbis, ADPCM...) are not wanted here, and libmpg123 prints
+  // to stderr on bad data.
+  const RiffLayout layout = WalkRiff(bytes, name);
   if (*layout.format_tag != kFormatPcm && *layout.format_tag != kFormatFloat) {
     throw Error(name, 0,
                 fmt::format("WAV encoding 0x{:04x} is neither PCM nor float", *layout.format_tag));
@@ -260,6 +376,12 @@ AudioBuffer ParseWav(std::string_view bytes, const std::string& name) {
                             kMinSampleRate, kMaxSampleRate));
   }
   if (info.frames <= 0) throw Error(name, 0, "the WAV file has no samples");
+  if (info.frames > kMaxAudioSamples / info.channels) {
+    throw Error(name, 0,
+                fmt::format("{} frames of {} channels: more than the {} samples a recording may "
+                            "have",
+                            static_cast<int64_t>(info.frames), info.channels, kMaxAudioSamples));
+  }
 
   // Read interleaved, in blocks: the header's frame count is not trusted for
   // the allocation (a corrupt header may claim terabytes).

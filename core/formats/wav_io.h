@@ -13,9 +13,12 @@ namespace rassl {
 
 // Reads every channel of a WAV file (any PCM or float encoding libsndfile
 // reads), as floats in [-1, 1] for PCM. Throws rassl::Error naming the file
-// when it is missing, not a WAV file libsndfile can read, corrupt or
-// truncated, has no samples, more than 64 channels, an implausible sample
-// rate (outside 1 kHz .. 768 kHz), or a non-finite sample.
+// when it is missing, a folder or not a regular file, not a WAV file
+// libsndfile can read, has a chunk whose id is garbage or whose size runs
+// past the file (checked before libsndfile parses the header), is corrupt or
+// truncated, has no samples, more than 64 channels, more than
+// kMaxAudioSamples samples, an implausible sample rate (outside 1 kHz ..
+// 768 kHz), or a non-finite sample.
 AudioBuffer ReadWav(const std::filesystem::path& path);
 
 // The same from the bytes of a WAV file in memory (what ReadWav does once it

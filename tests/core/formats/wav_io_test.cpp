@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 #include <sndfile.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
@@ -234,6 +235,91 @@ TEST_F(WavIo, RefusesAWavWithNoSamples) {
   const fs::path path =
       WriteWithSndfile("silence.wav", SF_FORMAT_WAV | SF_FORMAT_FLOAT, 16000, 1, {});
   EXPECT_THAT(ReadError(path), HasSubstr("silence.wav: the WAV file has no samples"));
+}
+
+// A little-endian RIFF WAVE file from its chunks (each given whole: id, size,
+// body), with the RIFF size set to what follows it.
+std::string Le32(uint32_t v) {
+  std::string out(4, '\0');
+  for (int i = 0; i < 4; ++i) out[i] = static_cast<char>((v >> (8 * i)) & 0xFF);
+  return out;
+}
+std::string Chunk(const std::string& id, const std::string& body) {
+  return id + Le32(static_cast<uint32_t>(body.size())) + body +
+         (body.size() % 2 ? std::string(1, '\0') : "");
+}
+std::string Riff(const std::string& chunks) {
+  return "RIFF" + Le32(static_cast<uint32_t>(4 + chunks.size())) + "WAVE" + chunks;
+}
+// fmt of 16-bit mono PCM at 16 kHz, and 20 samples of data.
+const std::string kFmtMono16 =
+    Chunk("fmt ", std::string("\x01\x00\x01\x00", 4) + Le32(16000) + Le32(32000) +
+                      std::string("\x02\x00\x10\x00", 4));
+const std::string kData20 = Chunk("data", std::string(40, '\x01'));
+
+TEST_F(WavIo, HangOnAGarbageListChunkIsRefusedBeforeLibsndfile) {
+  // libsndfile 1.2.0 never returns from sf_open on these 234 bytes (found by
+  // fuzzing libsndfile alone): an adtl LIST of 0xFF bytes, then 0xDB bytes
+  // past the RIFF's end. rassl's chunk walk must refuse them, and at once.
+  const std::string list = Chunk("LIST", "adtl" + std::string(36, '\xff') + "\xdf" +
+                                             std::string(23, '\xff'));
+  std::string bytes = Riff(kFmtMono16 + kData20 + list);
+  bytes += std::string(234 - bytes.size(), '\xdb');
+  ASSERT_EQ(bytes.size(), 234u);
+  const auto start = std::chrono::steady_clock::now();
+  EXPECT_THAT(ReadError(WriteBytes("hang.wav", bytes)), HasSubstr("hang.wav: the LIST chunk at byte 84"));
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  EXPECT_LT(seconds, 1.0);
+}
+
+TEST_F(WavIo, HangGarbageWhereAChunkShouldStartIsRefused) {
+  // The same 0xDB bytes after a valid file: no chunk id, no chunk.
+  const std::string bytes = Riff(kFmtMono16 + kData20) + std::string(78, '\xdb');
+  EXPECT_THAT(ReadError(WriteBytes("tail.wav", bytes)),
+              HasSubstr("tail.wav: garbage at byte 84 ('\\xdb\\xdb\\xdb\\xdb' where a chunk id "
+                        "should be)"));
+}
+
+TEST_F(WavIo, HangAChunkClaimingMoreThanTheFileIsRefused) {
+  const std::string list = "LIST" + Le32(1000) + "INFOISFT" + Le32(4) + "rass";
+  EXPECT_THAT(ReadError(WriteBytes("long.wav", Riff(kFmtMono16 + kData20 + list))),
+              HasSubstr("long.wav: the 'LIST' chunk at byte 84 claims 1000 bytes, the file holds "
+                        "16 after its header"));
+  // A LIST whose sub-chunk runs past the LIST.
+  const std::string sub = Chunk("LIST", "INFOISFT" + Le32(400) + "rassl!");
+  EXPECT_THAT(ReadError(WriteBytes("sub.wav", Riff(kFmtMono16 + sub + kData20))),
+              HasSubstr("sub.wav: the LIST chunk at byte 36: its sub-chunk 'ISFT' at byte 48 "
+                        "claims 400 bytes"));
+}
+
+TEST_F(WavIo, HangCheckAcceptsTheListChunksLibsndfileWrites) {
+  // A title and a comment: libsndfile writes them as a LIST INFO chunk.
+  const fs::path path = Path("titled.wav");
+  SF_INFO info{};
+  info.samplerate = 16000;
+  info.channels = 2;
+  info.format = SF_FORMAT_WAV | SF_FORMAT_PCM_16;
+  SNDFILE* file = sf_open(path.c_str(), SFM_WRITE, &info);
+  ASSERT_NE(file, nullptr) << sf_strerror(nullptr);
+  sf_set_string(file, SF_STR_TITLE, "a title of odd length");
+  sf_set_string(file, SF_STR_COMMENT, "and a comment");
+  const std::vector<double> ramp = {0.0, 0.1, 0.2, 0.3, 0.4, 0.5};
+  ASSERT_EQ(sf_writef_double(file, ramp.data(), 3), 3);
+  sf_close(file);
+  ASSERT_NE(ReadBytes(path).find("LIST"), std::string::npos);
+  EXPECT_EQ(ReadError(path), "");
+  EXPECT_EQ(ReadWav(path).FrameCount(), 3);
+  // And the hand-built files above are valid without the garbage.
+  EXPECT_EQ(ReadError(WriteBytes("plain.wav", Riff(kFmtMono16 + kData20))), "");
+  const std::string list = Chunk("LIST", "INFO" + Chunk("ISFT", "rassl"));
+  EXPECT_EQ(ReadError(WriteBytes("info.wav", Riff(kFmtMono16 + list + kData20))), "");
+}
+
+TEST_F(WavIo, MessageAFolderGivenAsTheWavNamesTheFile) {
+  fs::create_directories(Path("recording.wav"));
+  EXPECT_THAT(ReadError(Path("recording.wav")),
+              HasSubstr("recording.wav: is a folder, not a WAV file"));
 }
 
 TEST_F(WavIo, WriteLeavesNoTemporaryFile) {
