@@ -7,12 +7,14 @@
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
+#include <cmath>
 #include <filesystem>
 #include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "core/error.h"
 #include "core/formats/atomic_file.h"
 #include "core/doa/doa.h"
 #include "core/formats/microphone_array.h"
@@ -37,10 +39,21 @@ struct DoaArgs {
 };
 
 int RunDoa(const DoaArgs& a) {
-  // Read and check every input before any work.
+  // Check the output and read and check every input before any work.
+  std::vector<std::filesystem::path> inputs = {a.recording, a.array};
+  if (a.poses) inputs.push_back(*a.poses);
+  CheckOutputFile(a.out, inputs);
   const MicrophoneArray array = ReadMicrophoneArray(a.array);
   const AudioBuffer recording = ReadWav(a.recording);
   CheckRecordingFitsArray(recording, a.recording.string(), array, a.array.string());
+  const double frame_count = std::ceil(recording.Duration() * a.options.frame_rate);
+  if (frame_count > static_cast<double>(kMaxDoaFrames)) {
+    throw Error(a.recording.string(), 0,
+                fmt::format("{:.1f} s at --frame-rate {:g} is {:.0f} frames, more than the {} "
+                            "frames one run may have",
+                            recording.Duration(), a.options.frame_rate, frame_count,
+                            kMaxDoaFrames));
+  }
   std::optional<PoseTrack> poses;
   if (a.poses) poses = ReadPoseTrack(*a.poses);
 
@@ -66,29 +79,33 @@ int RunDoa(const DoaArgs& a) {
 void AddFinderOptions(CLI::App* app, DoaOptions& o) {
   app->add_option("--frame-rate", o.frame_rate,
                   "frames per second; frame k starts at k / rate (use the scenario's frame_rate "
-                  "to align with truth.jsonl)")
+                  "to align with truth.jsonl), in (0, 1000]")
       ->capture_default_str()
-      ->check(kPositive);
-  app->add_option("--window", o.window, "audio analysed from each frame's start, s (> 0)")
+      ->check(FiniteIn(0.0, kMaxDoaFrameRate, true, "--frame-rate", "a rate in (0, 1000] Hz"));
+  app->add_option("--window", o.window, "audio analysed from each frame's start, s, in (0, 10]")
       ->capture_default_str()
-      ->check(kPositive);
-  app->add_option("--fft-size", o.fft_size, "STFT length, samples (a power of two, >= 64)")
+      ->check(FiniteIn(0.0, kMaxDoaWindow, true, "--window", "a duration in (0, 10] s"));
+  app->add_option("--fft-size", o.fft_size, "STFT length, samples (a power of two, 64 .. 65536)")
       ->capture_default_str()
-      ->check(CLI::Range(64, 1 << 16));
-  app->add_option("--max-directions", o.max_directions, "directions per frame at most (>= 1)")
+      ->check(CLI::Range(kMinDoaFftSize, kMaxDoaFftSize));
+  app->add_option("--max-directions", o.max_directions, "directions per frame at most, 1 .. 64")
       ->capture_default_str()
-      ->check(CLI::Range(1, 64));
-  app->add_option("--min-frequency", o.min_frequency, "lowest frequency used, Hz (>= 0)")
+      ->check(CLI::Range(1, kMaxDoaDirections));
+  app->add_option("--min-frequency", o.min_frequency, "lowest frequency used, Hz, in [0, 384000]")
       ->capture_default_str()
-      ->check(kNonNegative);
+      ->check(FiniteIn(0.0, kMaxDoaFrequency, false, "--min-frequency",
+                       "a frequency in [0, 384000] Hz"));
   app->add_option("--max-frequency", o.max_frequency,
-                  "highest frequency used, Hz (0: the Nyquist frequency)")
+                  "highest frequency used, Hz, in [0, 384000] (0: the Nyquist frequency)")
       ->capture_default_str()
-      ->check(kNonNegative);
+      ->check(FiniteIn(0.0, kMaxDoaFrequency, false, "--max-frequency",
+                       "a frequency in [0, 384000] Hz"));
   app->add_option("--activity-db", o.activity_db,
-                  "a frame is silent below the recording's noise floor plus this, dB")
+                  "a frame is silent below the recording's noise floor plus this, dB, in "
+                  "[-200, 200]")
       ->capture_default_str()
-      ->check(kFiniteNumber);
+      ->check(FiniteIn(-kMaxDoaActivityDb, kMaxDoaActivityDb, false, "--activity-db",
+                       "a level in [-200, 200] dB"));
   app->add_option("--min-peak-ratio", o.min_peak_ratio,
                   "a further direction needs this share of the first one's steered power, (0, 1]")
       ->capture_default_str()
@@ -97,9 +114,10 @@ void AddFinderOptions(CLI::App* app, DoaOptions& o) {
                   "directions closer than this to an earlier one are not reported, degrees")
       ->capture_default_str()
       ->check(FiniteIn(0.0, 180.0, false, "--min-separation-deg", "an angle in [0, 180]"));
-  app->add_option("--speed-of-sound", o.speed_of_sound, "m/s (> 0)")
+  app->add_option("--speed-of-sound", o.speed_of_sound, "m/s, in [100, 5000]")
       ->capture_default_str()
-      ->check(kPositive);
+      ->check(FiniteIn(kMinDoaSpeedOfSound, kMaxDoaSpeedOfSound, false, "--speed-of-sound",
+                       "a speed in [100, 5000] m/s"));
 }
 
 void AddWeightingOption(CLI::App* app, std::string& weighting) {

@@ -196,16 +196,19 @@ double CubicAt(const double* p, double t) {
 }  // namespace
 
 bool DoaOptions::IsValid() const {
-  auto positive = [](double v) { return std::isfinite(v) && v > 0.0; };
-  auto non_negative = [](double v) { return std::isfinite(v) && v >= 0.0; };
-  const bool power_of_two =
-      fft_size >= 64 && fft_size <= (1 << 20) && (fft_size & (fft_size - 1)) == 0;
-  return positive(frame_rate) && positive(window) && power_of_two && max_directions >= 1 &&
-         non_negative(min_frequency) && non_negative(max_frequency) &&
-         (max_frequency == 0.0 || max_frequency > min_frequency) && std::isfinite(activity_db) &&
-         non_negative(min_peak_ratio) && min_peak_ratio <= 1.0 &&
-         non_negative(min_separation_deg) && min_separation_deg < 180.0 &&
-         positive(speed_of_sound) &&
+  auto in = [](double v, double lo, double hi) { return std::isfinite(v) && v >= lo && v <= hi; };
+  auto in_open = [](double v, double lo, double hi) {
+    return std::isfinite(v) && v > lo && v <= hi;
+  };
+  const bool power_of_two = fft_size >= kMinDoaFftSize && fft_size <= kMaxDoaFftSize &&
+                            (fft_size & (fft_size - 1)) == 0;
+  return in_open(frame_rate, 0.0, kMaxDoaFrameRate) && in_open(window, 0.0, kMaxDoaWindow) &&
+         power_of_two && max_directions >= 1 && max_directions <= kMaxDoaDirections &&
+         in(min_frequency, 0.0, kMaxDoaFrequency) && in(max_frequency, 0.0, kMaxDoaFrequency) &&
+         (max_frequency == 0.0 || max_frequency > min_frequency) &&
+         in(activity_db, -kMaxDoaActivityDb, kMaxDoaActivityDb) && in(min_peak_ratio, 0.0, 1.0) &&
+         in(min_separation_deg, 0.0, 180.0) && min_separation_deg < 180.0 &&
+         in(speed_of_sound, kMinDoaSpeedOfSound, kMaxDoaSpeedOfSound) &&
          (weighting == DoaWeighting::kPhat || weighting == DoaWeighting::kWhitened) &&
          (peak_removal == DoaPeakRemoval::kSubtract || peak_removal == DoaPeakRemoval::kZero);
 }

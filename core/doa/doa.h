@@ -32,6 +32,23 @@ enum class DoaPeakRemoval {
   kZero,      // each pair zeroed around the peak's lag (ODAS)
 };
 
+// The documented range of every option (shared/spec/bad-input.md: a value
+// whose use would overflow an integer or a buffer is refused, not run): a
+// frame rate of 1e9 Hz or a window of 1e9 s overflow the sample counts, a
+// speed of sound near zero the lag range.
+inline constexpr double kMaxDoaFrameRate = 1000.0;    // Hz (frames per second)
+inline constexpr double kMaxDoaWindow = 10.0;         // s
+inline constexpr int kMinDoaFftSize = 64;             // samples
+inline constexpr int kMaxDoaFftSize = 1 << 16;        // samples
+inline constexpr int kMaxDoaDirections = 64;          // per frame
+inline constexpr double kMaxDoaFrequency = kMaxAudioSampleRate / 2;  // Hz
+inline constexpr double kMaxDoaActivityDb = 200.0;    // |activity_db|, dB
+inline constexpr double kMinDoaSpeedOfSound = 100.0;  // m/s
+inline constexpr double kMaxDoaSpeedOfSound = 5000.0; // m/s
+// Frames in one run (recording duration x frame rate): 10^7, a day at 100
+// frames per second.
+inline constexpr int64_t kMaxDoaFrames = 10000000;
+
 struct DoaOptions {
   double frame_rate = 10.0;        // frames per second; frame k starts at k / frame_rate
   double window = 0.064;           // s of audio analysed from each frame's start
@@ -46,11 +63,12 @@ struct DoaOptions {
   DoaWeighting weighting = DoaWeighting::kPhat;
   DoaPeakRemoval peak_removal = DoaPeakRemoval::kSubtract;
 
-  // Every value finite; frame_rate, window, speed_of_sound > 0; fft_size a
-  // power of two in 64 .. 2^20; max_directions >= 1; min_frequency >= 0 and
-  // max_frequency 0 or above it; min_peak_ratio in [0, 1]; min_separation_deg
-  // in [0, 180); activity_db any finite value (< 0 admits frames below the
-  // floor); a known weighting.
+  // Every value finite and in its range above: frame_rate in (0, 1000] Hz,
+  // window in (0, 10] s, speed_of_sound in [100, 5000] m/s; fft_size a power
+  // of two in 64 .. 2^16; max_directions in 1 .. 64; min_frequency and
+  // max_frequency in [0, 384 kHz], max_frequency 0 or above min_frequency;
+  // min_peak_ratio in [0, 1]; min_separation_deg in [0, 180); activity_db in
+  // [-200, 200] dB (< 0 admits frames below the floor); a known weighting.
   bool IsValid() const;
 };
 

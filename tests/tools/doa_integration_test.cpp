@@ -4,11 +4,14 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "cli_test_support.h"
 #include "core/audio.h"
@@ -167,6 +170,49 @@ TEST_F(DoaCommand, BadOptionsAreUsageErrors) {
                                  dir_);
     EXPECT_EQ(result.status, 2) << option << ": " << result.err;
   }
+}
+
+TEST_F(DoaCommand, HangOptionsOutsideTheirRangeAreUsageErrorsAtOnce) {
+  // --window 1e9 and --frame-rate 1e9 overflowed an int and never returned
+  // (issue 11); every option has a documented range and the message names it.
+  const auto wav = dir_ / "ok.wav";
+  WriteWav(NoiseRecording(8, 16000, 4000), wav);
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"--window 1e9", "(0, 10] s"},
+      {"--frame-rate 1e9", "(0, 1000] Hz"},
+      {"--speed-of-sound 1e-300", "[100, 5000] m/s"},
+      {"--min-frequency 1e30", "[0, 384000] Hz"},
+      {"--max-frequency 1e30", "[0, 384000] Hz"},
+      {"--activity-db 1e300", "[-200, 200] dB"},
+      {"--fft-size 131072", "131072"},
+      {"--max-directions 65", "65"}};
+  for (const auto& [option, range] : cases) {
+    const auto start = std::chrono::steady_clock::now();
+    const auto result = RunRassl(fmt::format("doa {} --array {} --out {} {}", Quote(wav),
+                                             Quote(array_), Quote(dir_ / "obs.jsonl"), option),
+                                 dir_);
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    EXPECT_EQ(result.status, 2) << option << ": " << result.err;
+    EXPECT_NE(result.err.find(range), std::string::npos) << option << ": " << result.err;
+    EXPECT_LT(seconds, 5.0) << option;
+    EXPECT_FALSE(std::filesystem::exists(dir_ / "obs.jsonl")) << option;
+  }
+}
+
+TEST_F(DoaCommand, HangGarbageListChunkIsRefusedAtOnce) {
+  // The 234 bytes on which libsndfile's sf_open never returns.
+  const auto wav = std::filesystem::path(RASSL_SOURCE_DIR) /
+                   "tests/fuzz/corpus/wav_reader/hang_list_garbage.wav";
+  const auto start = std::chrono::steady_clock::now();
+  ExpectRefused(wav, "hang_list_garbage.wav: the LIST chunk at byte 84", "a garbage LIST chunk");
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 5.0);
+}
+
+TEST_F(DoaCommand, MessageAFolderGivenAsTheRecordingNamesIt) {
+  const auto folder = dir_ / "takes.wav";
+  std::filesystem::create_directories(folder);
+  ExpectRefused(folder, "takes.wav: is a folder, not a WAV file", "a folder as the recording");
 }
 
 }  // namespace

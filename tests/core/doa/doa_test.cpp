@@ -75,6 +75,32 @@ TEST(DoaOptions, DefaultsAreValidAndEveryBadValueIsRefused) {
   EXPECT_TRUE(good.IsValid());
 }
 
+TEST(DoaOptions, HangValuesBeyondTheDocumentedRangesAreInvalid) {
+  // A window of 1e9 s or a frame rate of 1e9 Hz overflowed the sample counts
+  // (issue 11); each range's edge is valid, a step beyond it is not.
+  std::vector<DoaOptions> bad(10);
+  bad[0].frame_rate = 1e9;
+  bad[1].frame_rate = std::nextafter(kMaxDoaFrameRate, INFINITY);
+  bad[2].window = 1e9;
+  bad[3].window = std::nextafter(kMaxDoaWindow, INFINITY);
+  bad[4].fft_size = 2 * kMaxDoaFftSize;
+  bad[5].max_directions = kMaxDoaDirections + 1;
+  bad[6].speed_of_sound = 1e-300;
+  bad[7].speed_of_sound = kMaxDoaSpeedOfSound * 2;
+  bad[8].activity_db = 1e300;
+  bad[9].min_frequency = 1e9;
+  for (size_t i = 0; i < bad.size(); ++i) EXPECT_FALSE(bad[i].IsValid()) << "case " << i;
+  DoaOptions edge;
+  edge.frame_rate = kMaxDoaFrameRate;
+  edge.window = kMaxDoaWindow;
+  edge.fft_size = kMaxDoaFftSize;
+  edge.max_directions = kMaxDoaDirections;
+  edge.speed_of_sound = kMinDoaSpeedOfSound;
+  edge.activity_db = -kMaxDoaActivityDb;
+  edge.max_frequency = kMaxDoaFrequency;
+  EXPECT_TRUE(edge.IsValid());
+}
+
 TEST(DirectionFinder, FramesStartEveryPeriodWhileInsideTheRecording) {
   const MicrophoneArray array = CubeArray(0.2, kRate);
   const DirectionFinder finder(array, DoaOptions{});
