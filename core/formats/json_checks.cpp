@@ -82,4 +82,21 @@ Pose ParsePose(const Json& value, const std::string& path, const Place& place,
   return pose;
 }
 
+LineRead GetBoundedLine(std::istream& in, std::string& text, size_t max_bytes) {
+  text.clear();
+  std::streambuf* buffer = in.rdbuf();
+  bool any = false;
+  for (;;) {
+    const int c = buffer->sbumpc();
+    if (c == std::char_traits<char>::eof()) {
+      in.setstate(any ? std::ios::eofbit : std::ios::eofbit | std::ios::failbit);
+      return any ? LineRead::kLine : LineRead::kEnd;
+    }
+    any = true;
+    if (c == '\n') return LineRead::kLine;
+    if (text.size() >= max_bytes) return LineRead::kTooLong;
+    text.push_back(static_cast<char>(c));
+  }
+}
+
 }  // namespace rassl::internal

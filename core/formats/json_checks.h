@@ -11,6 +11,8 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstddef>
+#include <istream>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -85,5 +87,17 @@ Eigen::Matrix<double, N, 1> RequireVector(const Json& value, const std::string& 
 // qy, qz]}; the quaternion is normalised.
 Pose ParsePose(const Json& value, const std::string& path, const Place& place,
                const Wording& wording);
+
+// The longest line a JSON-lines reader takes into memory: 4 MiB, room for a
+// frame of kMaxSignalsPerFrame signals with every optional key and a front
+// end's own keys. A longer line is refused before it is held whole.
+inline constexpr size_t kMaxJsonLineBytes = size_t{4} << 20;
+
+enum class LineRead { kLine, kEnd, kTooLong };
+
+// std::getline with a bound: reads up to '\n' (not kept) into `text`, or
+// stops with kTooLong once the line exceeds `max_bytes` (the rest of the
+// input is not read). kEnd at the end of the input with nothing read.
+LineRead GetBoundedLine(std::istream& in, std::string& text, size_t max_bytes);
 
 }  // namespace rassl::internal

@@ -2,6 +2,8 @@
 // follow the "observations" row of shared/spec/bad-input.md.
 #include "core/formats/observation_io.h"
 
+#include <fmt/format.h>
+
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <string_view>
@@ -75,21 +77,40 @@ Observation ParseObservationLine(const std::string& text, const std::string& nam
   Observation observation;
   const Json& frame = Require(root, "frame", "frame", place);
   if (IsNonFiniteMarker(frame)) place.Fail("frame", "is not finite");
-  if (!frame.is_number_integer()) {
-    place.Fail("frame", "must be an integer, got " +
-                            std::string(frame.is_number() ? "a fraction" : TypeName(frame)));
+  if (frame.is_number_float()) {
+    // 1e30 is a number JSON holds as a double: out of range, not a fraction.
+    const double value = frame.get<double>();
+    if (std::abs(value) >= 0x1p63) {
+      place.Fail("frame", fmt::format("is out of range: {:g} (a frame number is an integer of "
+                                      "magnitude below 2^63)",
+                                      value));
+    }
+    place.Fail("frame", fmt::format("must be an integer, got {} ({:g})",
+                                    value == std::floor(value) ? "a number with an exponent or a "
+                                                                 "decimal point"
+                                                               : "a fraction",
+                                    value));
   }
+  if (!frame.is_number_integer()) place.Fail("frame", "must be an integer, got " + TypeName(frame));
   if (frame.is_number_unsigned() && frame.get<uint64_t>() > uint64_t{INT64_MAX}) {
-    place.Fail("frame", "is too large");
+    place.Fail("frame", "is out of range (a frame number is an integer below 2^63)");
   }
   observation.frame = frame.get<int64_t>();
   observation.time = RequireNumber(Require(root, "time", "time", place), "time", place);
+  if (std::abs(observation.time) > kMaxObservationTime) {
+    place.Fail("time", fmt::format("is out of range: {:g} s (at most 1e12 s in magnitude)",
+                                   observation.time));
+  }
 
   // The array's pose and the signals.
   observation.world_T_array =
       ParsePose(Require(root, "array", "array", place), "array", place, kWording);
   const Json& signals = Require(root, "signals", "signals", place);
   if (!signals.is_array()) place.Fail("signals", "must be an array, got " + TypeName(signals));
+  if (signals.size() > kMaxSignalsPerFrame) {
+    place.Fail("signals", fmt::format("has {} entries, more than the {} a frame may have",
+                                      signals.size(), kMaxSignalsPerFrame));
+  }
   for (size_t i = 0; i < signals.size(); ++i) {
     observation.signals.push_back(
         ParseSignal(signals[i], "signals[" + std::to_string(i) + "]", place));
@@ -100,6 +121,10 @@ Observation ParseObservationLine(const std::string& text, const std::string& nam
 ObservationReader::ObservationReader(const std::filesystem::path& path)
     : file_(std::make_unique<std::ifstream>(path)), in_(file_.get()), name_(path.string()) {
   if (!*file_) throw Error(name_, 0, "cannot open the observations file");
+  std::error_code error;
+  if (std::filesystem::is_directory(path, error)) {
+    throw Error(name_, 0, "is a folder, not an observations file");
+  }
 }
 
 ObservationReader::ObservationReader(std::istream& in, std::string name)
@@ -107,8 +132,21 @@ ObservationReader::ObservationReader(std::istream& in, std::string name)
 
 std::optional<Observation> ObservationReader::Next() {
   std::string text;
-  while (std::getline(*in_, text)) {
+  for (;;) {
+    internal::LineRead read = internal::LineRead::kEnd;
+    try {
+      read = internal::GetBoundedLine(*in_, text, internal::kMaxJsonLineBytes);
+    } catch (const std::exception& e) {
+      throw Error(name_, line_ + 1, std::string("read error: ") + e.what());
+    }
+    if (read == internal::LineRead::kEnd) break;
     ++line_;
+    if (read == internal::LineRead::kTooLong) {
+      throw Error(name_, line_,
+                  fmt::format("the line is longer than {} bytes (4 MiB), the most a frame's line "
+                              "may be (at most {} signals)",
+                              internal::kMaxJsonLineBytes, kMaxSignalsPerFrame));
+    }
     // Skip blank lines (a trailing newline, or "\r" from a Windows editor).
     if (text.find_first_not_of(" \t\r") == std::string::npos) continue;
     Observation observation = ParseObservationLine(text, name_, line_);
@@ -120,6 +158,11 @@ std::optional<Observation> ObservationReader::Next() {
     if (last_time_ && observation.time < *last_time_) {
       place.Fail("time", "goes backwards: " + std::to_string(observation.time) + " s follows " +
                              std::to_string(*last_time_) + " s");
+    }
+    if (++frames_ > kMaxObservationFrames) {
+      throw Error(name_, line_,
+                  fmt::format("more than {} frames, the most one file may have",
+                              kMaxObservationFrames));
     }
     last_frame_ = observation.frame;
     last_time_ = observation.time;

@@ -3,6 +3,7 @@
 // and the writer the simulator uses.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
@@ -18,13 +19,25 @@ namespace rassl {
 
 inline constexpr const char* kObservationSchema = "rassl.observation/1";
 
+// Documented caps (shared/spec/bad-input.md "sizes"): a front end reports a
+// handful of directions per frame (4 for ODAS and the `paper` model, about
+// 70 for the `ideal` one at order 4), so a frame of more than 1024 signals is
+// refused, as is a line longer than 4 MiB (read no further), a file of more
+// than 10^6 frames (28 hours at 10 frames per second; the localizer keeps
+// one estimate per frame), and a time beyond 10^12 s in magnitude (31,700
+// years: the localizer's random walk over a larger jump is not finite).
+inline constexpr size_t kMaxSignalsPerFrame = 1024;
+inline constexpr int64_t kMaxObservationFrames = 1000000;
+inline constexpr double kMaxObservationTime = 1e12;  // s
+
 // Reads one observation per line. Blank lines are skipped; unknown keys are
 // ignored. Next() throws rassl::Error "FILE:LINE: KEY.PATH: what is wrong" for
 // a line that is not JSON, lacks a required key or has one of the wrong type,
 // has a zero or non-finite direction or quaternion (both are normalised
 // otherwise), an energy or frequency not finite or <= 0, a non-finite time,
 // another schema, a frame not greater than the previous one, or a time before
-// the previous one.
+// the previous one; and one beyond the caps above (more signals, a longer
+// line, more frames, a larger time), naming the cap.
 class ObservationReader {
  public:
   // Reads the file at `path`; throws rassl::Error if it cannot be opened.
@@ -45,6 +58,7 @@ class ObservationReader {
   std::string name_;
   long line_ = 0;
   long observation_line_ = 0;
+  int64_t frames_ = 0;
   std::optional<int64_t> last_frame_;
   std::optional<double> last_time_;
 };

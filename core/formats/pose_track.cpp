@@ -86,12 +86,33 @@ PoseTrack ReadPoseTrack(const std::filesystem::path& path) {
   const std::string name = path.string();
   std::ifstream in(path);
   if (!in) throw Error(name, 0, "cannot open the pose file");
+  std::error_code error;
+  if (std::filesystem::is_directory(path, error)) {
+    throw Error(name, 0, "is a folder, not a pose file");
+  }
 
   std::vector<TimedPose> poses;
   std::string text;
   long line = 0;
-  while (std::getline(in, text)) {
+  for (;;) {
+    internal::LineRead read = internal::LineRead::kEnd;
+    try {
+      read = internal::GetBoundedLine(in, text, internal::kMaxJsonLineBytes);
+    } catch (const std::exception& e) {
+      throw Error(name, line + 1, std::string("read error: ") + e.what());
+    }
+    if (read == internal::LineRead::kEnd) break;
     ++line;
+    if (read == internal::LineRead::kTooLong) {
+      throw Error(name, line,
+                  fmt::format("the line is longer than {} bytes (4 MiB), the most a pose line "
+                              "may be",
+                              internal::kMaxJsonLineBytes));
+    }
+    if (poses.size() >= kMaxPoses) {
+      throw Error(name, line,
+                  fmt::format("more than {} poses, the most one file may have", kMaxPoses));
+    }
     // Skip blank lines (a trailing newline, or "\r" from a Windows editor).
     if (text.find_first_not_of(" \t\r") == std::string::npos) continue;
     const Place place{name, line};

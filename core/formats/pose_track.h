@@ -4,6 +4,7 @@
 // pose tracks as they are.
 #pragma once
 
+#include <cstddef>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -32,10 +33,15 @@ class PoseTrack {
   std::vector<TimedPose> poses_;
 };
 
+// The most poses one file may hold (shared/spec/bad-input.md "sizes"): 10^6,
+// as many as the frames of an observations file.
+inline constexpr size_t kMaxPoses = 1000000;
+
 // Reads a pose track; throws rassl::Error "FILE:LINE: what" for a line that
 // is not JSON, lacks `time` or `array` or has them ill-typed, a non-finite
 // time or position, a zero or non-finite quaternion, a time before the
-// previous line's, or a file with no pose. Blank lines are skipped.
+// previous line's, a file with no pose, a line longer than 4 MiB or more
+// than kMaxPoses poses. Blank lines are skipped.
 PoseTrack ReadPoseTrack(const std::filesystem::path& path);
 
 }  // namespace rassl

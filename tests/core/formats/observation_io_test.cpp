@@ -3,7 +3,9 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <cstring>
 #include <random>
 #include <sstream>
@@ -241,6 +243,70 @@ TEST(ObservationReader, NormalisesDirectionsAndQuaternions) {
 
 TEST(ObservationReader, MissingFileIsAnError) {
   EXPECT_THROW(ObservationReader("/nonexistent/obs.jsonl"), Error);
+}
+
+// A line of kValid's shape with `count` signals.
+std::string LineWithSignals(size_t count) {
+  std::string signals;
+  for (size_t i = 0; i < count; ++i) {
+    signals += std::string(i ? "," : "") +
+               R"({"direction": [0.6, 0.55, 0.58], "energy": 0.31, "frequency": 3150.0})";
+  }
+  return R"({"schema": "rassl.observation/1", "frame": 1, "time": 0.1,)"
+         R"( "array": {"position": [1.0, 2.0, 0.6], "orientation": [1, 0, 0, 0]},)"
+         R"( "signals": [)" +
+         signals + "]}";
+}
+
+TEST(ObservationReader, CapSignalsPerFrameIsRefusedWithTheCapNamed) {
+  // One frame of 1.4 million signals ran the localizer for more than 300 s
+  // (issue 11). The cap itself is read.
+  EXPECT_EQ(SecondLineError(LineWithSignals(kMaxSignalsPerFrame)), "");
+  EXPECT_THAT(SecondLineError(LineWithSignals(kMaxSignalsPerFrame + 1)),
+              HasSubstr("obs.jsonl:2: signals has 1025 entries, more than the 1024 a frame may "
+                        "have"));
+}
+
+TEST(ObservationReader, CapLineLengthStopsReadingALongLine) {
+  // 1.4 million signals on one line: refused at the line cap, without
+  // parsing the line, and quickly.
+  const std::string huge = LineWithSignals(40000) + std::string(100 << 20, ' ');
+  const auto start = std::chrono::steady_clock::now();
+  EXPECT_THAT(SecondLineError(huge),
+              HasSubstr("obs.jsonl:2: the line is longer than 4194304 bytes (4 MiB)"));
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 5.0);
+}
+
+TEST(ObservationReader, MessageAHugeFrameNumberIsOutOfRangeNotAFraction) {
+  const std::string line = Frame1(kValid);
+  EXPECT_THAT(SecondLineError(Replace(line, R"("frame": 1)", R"("frame": 1e30)")),
+              HasSubstr("obs.jsonl:2: frame is out of range: 1e+30"));
+  EXPECT_THAT(SecondLineError(Replace(line, R"("frame": 1)", R"("frame": -1e30)")),
+              HasSubstr("obs.jsonl:2: frame is out of range: -1e+30"));
+  EXPECT_THAT(SecondLineError(Replace(line, R"("frame": 1)", R"("frame": 18446744073709551615)")),
+              HasSubstr("obs.jsonl:2: frame is out of range"));
+  EXPECT_THAT(SecondLineError(Replace(line, R"("frame": 1)", R"("frame": 1.5)")),
+              HasSubstr("obs.jsonl:2: frame must be an integer, got a fraction (1.5)"));
+}
+
+TEST(ObservationReader, CapTimeBeyond1e12SecondsIsRefused) {
+  // Frame times 1e154 s apart made the localizer's random walk NaN (a
+  // SIGABRT, issue 11): such times are refused where they are read.
+  const std::string line = Frame1(kValid);
+  EXPECT_THAT(SecondLineError(Replace(line, R"("time": 0.0)", R"("time": 1e154)")),
+              HasSubstr("obs.jsonl:2: time is out of range: 1e+154 s"));
+  EXPECT_EQ(SecondLineError(Replace(line, R"("time": 0.0)", R"("time": 1e12)")), "");
+}
+
+TEST(ObservationReader, MessageAFolderIsNamed) {
+  const auto folder = std::filesystem::temp_directory_path();
+  try {
+    ObservationReader reader(folder);
+    reader.Next();
+    FAIL() << "a folder was read";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr(folder.string() + ": is a folder"));
+  }
 }
 
 TEST(ObservationIo, WriteThenReadRoundTripsEveryBit) {
