@@ -46,19 +46,21 @@ int RunEvaluate(const EvaluateOptions& options) {
   evaluation.orders = options.orders;
   evaluation.directions = options.front_end != "audio";
   evaluation.audio = options.front_end != "model";
+  // The output folder is checked and locked before the (long) evaluation.
+  const std::filesystem::path out_path(options.out);
+  OutputFolder out(out_path, evaluation.scenarios);
   const EvaluationResult result = RunEvaluation(evaluation, ShowProgress);
 
-  // Outputs.
-  const std::filesystem::path out(options.out);
-  CreateOutputFolder(out);
-  WriteMetricsJson(result, out / "metrics.json");
-  WriteMetricsCsv(result, out / "metrics.csv");
-  WriteFramesCsv(result, out / "frames.csv");
+  // Outputs, replacing the folder's as one set.
+  WriteMetricsJson(result, out.File("metrics.json"));
+  WriteMetricsCsv(result, out.File("metrics.csv"));
+  WriteFramesCsv(result, out.File("frames.csv"));
   const auto pictures = WritePictures(result, evaluation.localizer.tracer, out);
+  out.Commit();
 
   fmt::print("{}", FormatTable(result));
-  fmt::print("wrote {}/{{metrics.json, metrics.csv, frames.csv}} and {} pictures\n", out.string(),
-             pictures.size());
+  fmt::print("wrote {}/{{metrics.json, metrics.csv, frames.csv}} and {} pictures\n",
+             out_path.string(), pictures.size());
   return 0;
 }
 

@@ -53,6 +53,7 @@ VoxelMap LoadMap(const LocalizeArgs& a) {
 }
 
 int RunLocalize(const LocalizeArgs& a) {
+  CheckOutputFile(a.out, {a.observations, a.map});
   const VoxelMap map = LoadMap(a);
   Localizer localizer(map, a.options);
 

@@ -1,7 +1,8 @@
 // rassl simulate SCENARIO --out DIR [--seed N]: renders a scenario and
 // writes observations.jsonl, truth.jsonl, map.bt and a copy of the scenario;
 // when the scenario has an [audio] table, also recording.wav (one channel per
-// microphone) and array.json (rassl.array/1), the input of `rassl doa`.
+// microphone) and array.json (rassl.array/1), the input of `rassl doa`. The
+// files replace DIR's as one set (core/formats/atomic_file.h: OutputFolder).
 #include <fmt/format.h>
 
 #include <cstdio>
@@ -11,6 +12,7 @@
 #include <optional>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "core/formats/atomic_file.h"
 #include "core/error.h"
@@ -66,10 +68,27 @@ void PrintSummary(const sim::Scenario& scenario, const sim::SimulationSummary& s
              audio ? ", recording.wav, array.json" : "");
 }
 
+// The scenario's input files: the scenario, its mesh, and its sound files.
+std::vector<std::filesystem::path> ScenarioInputs(const sim::Scenario& scenario) {
+  std::vector<std::filesystem::path> inputs = {scenario.file, scenario.mesh};
+  for (const sim::SourceSpec& source : scenario.sources) {
+    if (source.sound.kind == sim::SoundSpec::Kind::kFile) inputs.push_back(source.sound.file);
+  }
+  return inputs;
+}
+
 int RunSimulate(const SimulateOptions& options) {
-  // Render everything in memory first: a failure writes nothing.
+  // Check the inputs and the folder, and lock it, before any work.
   const sim::Scenario scenario = sim::LoadScenario(options.scenario);
   const uint64_t seed = options.seed.value_or(scenario.seed);
+  const std::filesystem::path out_path(options.out);
+  const std::string scenario_copy = scenario.file.filename().string();
+  std::vector<std::string> names = {"observations.jsonl", "truth.jsonl", "map.bt", scenario_copy};
+  if (scenario.audio) names.insert(names.end(), {"recording.wav", "array.json"});
+  CheckOutputFolder(out_path, names, ScenarioInputs(scenario));
+  OutputFolder out(out_path, ScenarioInputs(scenario));
+
+  // Render everything in memory first: a failure writes nothing.
   const sim::Simulator simulator(scenario);
   sim::SimulationSummary summary;
   const std::vector<sim::SimulatedFrame> frames = simulator.Run(seed, &summary);
@@ -77,26 +96,25 @@ int RunSimulate(const SimulateOptions& options) {
   std::optional<sim::AudioRecording> audio;
   if (scenario.audio) audio = simulator.RenderAudio(seed);
 
-  // Write each output atomically.
-  const std::filesystem::path out(options.out);
-  CreateOutputFolder(out);
-  WriteFileAtomically(out / "observations.jsonl", [&](std::ostream& stream) {
+  // Write the set, then put it in the folder's place at once.
+  WriteFileAtomically(out.File("observations.jsonl"), [&](std::ostream& stream) {
     for (const auto& frame : frames) WriteObservationLine(stream, frame.observation);
   });
-  WriteFileAtomically(out / "truth.jsonl", [&](std::ostream& stream) {
+  WriteFileAtomically(out.File("truth.jsonl"), [&](std::ostream& stream) {
     for (const auto& frame : frames) WriteTruthLine(stream, frame.truth);
   });
-  WriteOccupancyMap(map, out / "map.bt");
-  WriteFileAtomically(out / scenario.file.filename(), [&](std::ostream& stream) {
+  WriteOccupancyMap(map, out.File("map.bt"));
+  WriteFileAtomically(out.File(scenario_copy), [&](std::ostream& stream) {
     std::ifstream in(scenario.file, std::ios::binary);
     stream << in.rdbuf();
   });
   if (audio) {
-    WriteWav(audio->audio, out / "recording.wav");
-    WriteFileAtomically(out / "array.json",
+    WriteWav(audio->audio, out.File("recording.wav"));
+    WriteFileAtomically(out.File("array.json"),
                         [&](std::ostream& stream) { WriteMicrophoneArray(stream, audio->array); });
   }
-  PrintSummary(scenario, summary, map, audio, seed, out);
+  out.Commit();
+  PrintSummary(scenario, summary, map, audio, seed, out_path);
   return 0;
 }
 

@@ -14,6 +14,7 @@
 #include <string>
 
 #include "core/error.h"
+#include "core/formats/atomic_file.h"
 #include "core/formats/octomap_io.h"
 #include "sim/map_model.h"
 #include "sim/mesh_loader.h"
@@ -54,6 +55,7 @@ sim::MapModelSpec ModelSpec(const VoxelizeOptions& o) {
 
 int RunVoxelize(const VoxelizeOptions& o) {
   // Load, voxelize exactly, then degrade with the map model.
+  CheckOutputFile(o.out, {o.mesh});
   const sim::TriangleMesh mesh = sim::LoadMesh(o.mesh);
   const VoxelMap exact = sim::Voxelize(mesh, o.resolution);
   std::mt19937_64 rng(o.seed);

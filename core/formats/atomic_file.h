@@ -1,22 +1,99 @@
-// Writes an output file so that a failed run never leaves it half-written:
-// the content goes to a temporary name beside it, which is renamed over the
-// target only after everything was written and flushed.
+// Where rassl writes, and how (shared/spec/interfaces.md, "no output file is
+// left half-written"; shared/spec/bad-input.md, "outputs"): every output
+// check and every write of an output file or folder goes through here.
+//
+// - An output file is written to a unique temporary name beside it and
+//   renamed over it only after everything was written, flushed and synced,
+//   so a failure or a kill leaves what was there before.
+// - An output path that is anything but a regular file or a path that does
+//   not exist yet (a device, a FIFO, a folder) is refused; a symlink is
+//   written through: its target is replaced, the link stays.
+// - An output that is the same file as one of the command's inputs (by file
+//   identity, device and inode, so another name or a link is caught) is
+//   refused before any work.
+// - A folder of outputs (simulate, evaluate) is written as a set: the files
+//   go into a temporary folder beside it, which then takes the folder's
+//   place in one atomic exchange (renameat2 RENAME_EXCHANGE), so after a
+//   failure or a kill at any moment the folder holds the whole old set or
+//   the whole new set. A lock file beside the folder (flock) makes a second
+//   writer of the same folder fail at once; temporaries of dead runs are
+//   removed by the next writer.
 #pragma once
 
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <ostream>
+#include <string>
+#include <vector>
 
 namespace rassl {
 
-// Calls write(stream) on a temporary file, then renames it to `path`.
-// Throws rassl::Error if the file cannot be written; an exception thrown by
-// `write` removes the temporary and propagates.
+// Refuses (throws rassl::Error naming it) an output file path that names
+// something other than a regular file or a path that does not exist yet, or
+// that is the same file as one of `inputs` (inputs that do not exist are
+// skipped: their readers refuse them).
+void CheckOutputFile(const std::filesystem::path& out,
+                     const std::vector<std::filesystem::path>& inputs);
+
+// Calls write(stream) on a temporary file beside `path` (after following
+// symlinks), then renames it over the target. Throws rassl::Error if `path`
+// is not a regular file or a new path, or if the file cannot be written; an
+// exception thrown by `write` removes the temporary and propagates.
 void WriteFileAtomically(const std::filesystem::path& path,
                          const std::function<void(std::ostream&)>& write);
 
-// Creates the folder (and its parents) that outputs go into; throws
-// rassl::Error naming it if that fails.
-void CreateOutputFolder(const std::filesystem::path& folder);
+// Refuses (throws rassl::Error) an output folder that exists and is not a
+// folder (after following symlinks), or whose file `name` for one of `names`
+// is the same file as one of `inputs`.
+void CheckOutputFolder(const std::filesystem::path& folder, const std::vector<std::string>& names,
+                       const std::vector<std::filesystem::path>& inputs);
+
+// A folder of outputs written as one set (see the top of this file).
+//
+//   OutputFolder out(dir, {scenario, mesh});  // lock; fail now if taken
+//   WriteFileAtomically(out.File("a.jsonl"), ...);
+//   WriteOccupancyMap(map, out.File("map.bt"));
+//   out.Commit();                             // the folder is now the new set
+//
+// Files of the old folder that rassl did not write there (not listed in its
+// set's manifest, `.rassl-set`) are kept: they are hard-linked into the new
+// set. A subfolder rassl did not write is refused (the folder is replaced as
+// a whole). Destroying an OutputFolder that was not committed removes its
+// temporary folder and leaves the old set as it was.
+class OutputFolder {
+ public:
+  // Checks the folder (CheckOutputFolder with the names known so far, none),
+  // creates its parents, takes the lock (rassl::Error "another rassl run is
+  // writing FOLDER" if a live run holds it), removes the temporaries of dead
+  // runs and creates this run's temporary folder.
+  OutputFolder(const std::filesystem::path& folder, std::vector<std::filesystem::path> inputs);
+  ~OutputFolder();
+  OutputFolder(const OutputFolder&) = delete;
+  OutputFolder& operator=(const OutputFolder&) = delete;
+
+  // The path to write the set's file `name` to (inside the temporary folder);
+  // `name` is a plain file name.
+  std::filesystem::path File(const std::string& name);
+
+  // Replaces the folder by the set, atomically. Throws rassl::Error if a file
+  // of the set is one of the inputs or the exchange fails (the old set stays).
+  void Commit();
+
+  // The folder as given, and the one written (symlinks followed).
+  const std::filesystem::path& folder() const { return folder_; }
+
+ private:
+  std::filesystem::path folder_;     // as given, for messages
+  std::filesystem::path target_;     // absolute, symlinks followed
+  std::filesystem::path temporary_;  // this run's set until Commit
+  std::vector<std::filesystem::path> inputs_;
+  std::vector<std::string> names_;
+  int lock_fd_ = -1;
+  bool committed_ = false;
+};
+
+// The name of the set's manifest inside an output folder.
+inline constexpr const char* kOutputSetManifest = ".rassl-set";
 
 }  // namespace rassl

@@ -421,13 +421,13 @@ std::string FormatTable(const EvaluationResult& result) {
 
 std::vector<std::filesystem::path> WritePictures(const EvaluationResult& result,
                                                  const InverseTracerOptions& tracer,
-                                                 const std::filesystem::path& dir) {
+                                                 OutputFolder& dir) {
   std::vector<std::filesystem::path> written;
   for (const ScenarioSample& sample : result.samples) {
     const std::string& name = sample.label;
-    const auto error_time = dir / ("error_time_" + name + ".svg");
-    const auto top_view = dir / ("top_view_" + name + ".svg");
-    const auto error_order = dir / ("error_vs_order_" + name + ".svg");
+    const auto error_time = dir.File("error_time_" + name + ".svg");
+    const auto top_view = dir.File("top_view_" + name + ".svg");
+    const auto error_order = dir.File("error_vs_order_" + name + ".svg");
     WriteText(error_time, ErrorTimePicture(result, sample));
     WriteText(top_view, TopViewPicture(result, sample, tracer));
     WriteText(error_order, ErrorOrderPicture(result, name));

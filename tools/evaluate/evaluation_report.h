@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <string>
 
+#include "core/formats/atomic_file.h"
 #include "core/localize/inverse_ray_tracer.h"
 #include "tools/evaluate/evaluation.h"
 
@@ -22,9 +23,9 @@ void WriteFramesCsv(const EvaluationResult& result, const std::filesystem::path&
 std::string FormatTable(const EvaluationResult& result);
 
 // Writes error_time_<s>.svg, top_view_<s>.svg and error_vs_order_<s>.svg for
-// each scenario into `dir`; returns the files written.
+// each scenario into the output set `dir`; returns the files written.
 std::vector<std::filesystem::path> WritePictures(const EvaluationResult& result,
                                                  const InverseTracerOptions& tracer,
-                                                 const std::filesystem::path& dir);
+                                                 OutputFolder& dir);
 
 }  // namespace rassl::tools
