@@ -453,6 +453,9 @@ void WriteWav(const AudioBuffer& audio, const std::filesystem::path& path) {
   {
     SndfileHandle handle(sf_open_virtual(&io, SFM_WRITE, &info, &file));
     RASSL_CHECK_MSG(handle != nullptr, "libsndfile cannot encode: " << sf_strerror(nullptr));
+    // No PEAK chunk: it holds the wall-clock time of writing, so the same
+    // seed would not give the same bytes.
+    sf_command(handle.get(), SFC_SET_ADD_PEAK_CHUNK, nullptr, SF_FALSE);
     const sf_count_t written = sf_writef_float(handle.get(), interleaved.data(), frames);
     RASSL_CHECK_MSG(written == frames, "libsndfile wrote " << written << " of " << frames);
   }  // sf_close finalises the header sizes

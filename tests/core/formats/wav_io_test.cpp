@@ -17,6 +17,7 @@
 #include <limits>
 #include <random>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "core/error.h"
@@ -95,6 +96,18 @@ TEST_F(WavIo, EightChannelFloatRoundTripIsBitExact) {
       ASSERT_EQ(back.channels[c][n], audio.channels[c][n]) << "channel " << c << " sample " << n;
     }
   }
+}
+
+TEST_F(WavIo, WriteGivesTheSameBytesAtAnotherTime) {
+  // libsndfile's PEAK chunk holds the time of writing: two writes a second
+  // apart differed in one header byte, so simulate's recording.wav was not
+  // the same bits for the same seed.
+  const AudioBuffer audio = EightChannelNoise(100);
+  WriteWav(audio, Path("first.wav"));
+  std::this_thread::sleep_for(std::chrono::milliseconds(1100));
+  WriteWav(audio, Path("second.wav"));
+  EXPECT_EQ(ReadBytes(Path("first.wav")), ReadBytes(Path("second.wav")));
+  EXPECT_EQ(ReadBytes(Path("first.wav")).find("PEAK"), std::string::npos);
 }
 
 TEST_F(WavIo, MonoAndStereoRoundTrip) {
