@@ -10,7 +10,8 @@ namespace {
 // any room's energy bound allows, and a typo (--max-order 400) is refused.
 constexpr int kMaxOrderCap = 16;
 
-void AddTracerOptions(CLI::App* app, InverseTracerOptions& t, bool& no_air_absorption) {
+void AddTracerOptions(CLI::App* app, InverseTracerOptions& t, bool& no_air_absorption,
+                      bool& no_planar_surfaces) {
   app->add_option("--max-order", t.max_order,
                   "reflections traced per signal (0: direct rays only, the baseline), 0.." +
                       std::to_string(kMaxOrderCap))
@@ -43,6 +44,9 @@ void AddTracerOptions(CLI::App* app, InverseTracerOptions& t, bool& no_air_absor
       ->capture_default_str()
       ->check(kFiniteNumber)
       ->check(CLI::Range(0.0, 100.0));
+  app->add_flag("--no-planar-surfaces", no_planar_surfaces,
+                "reflect off the local SVD fit at every hit voxel, not off the plane of the map's "
+                "segmented surface the voxel belongs to");
   app->add_flag("--no-air-absorption", no_air_absorption,
                 "do not amplify energies by the air's absorption along the rays (paper Eq. 2)");
 }
@@ -133,7 +137,7 @@ void AddFilterOptions(CLI::App* app, ParticleFilterOptions& f, std::string& init
 }  // namespace
 
 void AddLocalizerOptions(CLI::App* app, LocalizerCliOptions& cli) {
-  AddTracerOptions(app, cli.options.tracer, cli.no_air_absorption);
+  AddTracerOptions(app, cli.options.tracer, cli.no_air_absorption, cli.no_planar_surfaces);
   AddFilterOptions(app, cli.options.filter, cli.init, cli.likelihood);
   app->add_option(
          "--pool-frames", cli.options.pool_frames,
@@ -150,6 +154,7 @@ void AddLocalizerOptions(CLI::App* app, LocalizerCliOptions& cli) {
 
 void FinishLocalizerOptions(const std::string& command, LocalizerCliOptions& cli) {
   cli.options.tracer.air_absorption = !cli.no_air_absorption;
+  cli.options.tracer.planar_surfaces = !cli.no_planar_surfaces;
   cli.options.filter.init = cli.init == "uniform" ? ParticleInit::kUniform : ParticleInit::kAlongRays;
   cli.options.filter.likelihood =
       cli.likelihood == "paper" ? LikelihoodModel::kPaper : LikelihoodModel::kRobust;

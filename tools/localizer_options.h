@@ -17,6 +17,7 @@ struct LocalizerCliOptions {
   std::string init = "rays";
   std::string likelihood = "robust";
   bool no_air_absorption = false;
+  bool no_planar_surfaces = false;
 };
 
 // Adds the tracer, filter and tracking options (not --seed) to `app`.

@@ -36,6 +36,8 @@ std::string InverseTracerOptions::Validate() const {
     bad << "air.relative_humidity " << air.relative_humidity << " is outside [0, 100]";
   else if (!(std::isfinite(air.pressure_kpa) && air.pressure_kpa > 0.0))
     bad << "air.pressure_kpa " << air.pressure_kpa << " is not a finite number > 0";
+  else if (const std::string problem = segmentation.Validate(); !problem.empty())
+    bad << "segmentation: " << problem;
   return bad.str();
 }
 
@@ -45,12 +47,27 @@ struct InverseRayTracer::Impl {
   // Fitted planes per hit voxel, filled lazily by const Trace (single-threaded).
   mutable std::unordered_map<VoxelKey, std::optional<SurfaceFit>, VoxelKeyHash> fits;
 
-  Impl(const VoxelMap& map, const InverseTracerOptions& o) : options(o), grid(map) {}
+  // The map's planar surfaces, if asked for.
+  std::optional<SurfaceSegmentation> surfaces;
+
+  Impl(const VoxelMap& map, const InverseTracerOptions& o) : options(o), grid(map) {
+    if (o.planar_surfaces) surfaces = SurfaceSegmentation::Segment(map, o.segmentation);
+  }
 
   const std::optional<SurfaceFit>& Fit(const VoxelKey& key) const {
     auto it = fits.find(key);
-    if (it == fits.end()) it = fits.emplace(key, AdaptiveFit(key)).first;
+    if (it == fits.end()) it = fits.emplace(key, SurfaceOrLocalFit(key)).first;
     return it->second;
+  }
+
+  // The plane of the voxel's surface, else the local fit.
+  std::optional<SurfaceFit> SurfaceOrLocalFit(const VoxelKey& key) const {
+    if (surfaces) {
+      if (const PlanarSurface* surface = surfaces->SurfaceOf(key)) {
+        return SurfaceFit{surface->normal, surface->centroid, surface->voxels, 0.0};
+      }
+    }
+    return AdaptiveFit(key);
   }
 
   // The SVD fit, over a cube shrunk near edges if asked (core/localize/surface_normals.h).

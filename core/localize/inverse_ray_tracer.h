@@ -12,6 +12,7 @@
 #include "core/air.h"
 #include "core/observation.h"
 #include "core/localize/ray_path.h"
+#include "core/localize/surface_segmentation.h"
 #include "core/voxel_map.h"
 
 namespace rassl {
@@ -69,6 +70,13 @@ struct InverseTracerOptions {
   AirConditions air;
   bool air_absorption = true;  // amplify by exp(m(f) l) along the ray (Eq. 2)
   ReflectionPoint reflection_point = ReflectionPoint::kFittedPlane;
+  // Reflect off the plane of the segmented surface the hit voxel belongs to
+  // (core/localize/surface_segmentation.h, segmented once per map), and off the
+  // local SVD fit above only where the voxel is in no surface (small or curved
+  // objects, strips the segmentation leaves). The local fit follows the voxel
+  // jitter of a SLAM-built map; a wall's plane does not.
+  bool planar_surfaces = true;
+  SegmentationOptions segmentation;
 
   static constexpr int kMaxOrderCap = 64;
 

@@ -521,19 +521,22 @@ void ParticleFilter::InitializeUniform(const Eigen::AlignedBox3d& box, std::mt19
   particles_ = ParticleSet(positions);
 }
 
-bool ParticleFilter::InitializeAlongRays(const std::vector<RayPath>& paths, std::mt19937_64& rng) {
+namespace {
+
+// `count` points drawn uniformly along the admissible parts of the segments,
+// by length; none if no segment has an admissible part.
+std::vector<Eigen::Vector3d> SampleAlongRays(const SegmentSet& s, int count, std::mt19937_64& rng) {
   // The admissible part of every segment, weighted by its length.
-  const SegmentSet s = MakeSegmentSet(paths, options_.near_field_radius);
   std::vector<double> cumulative(s.num_segments());
   double total = 0.0;
   for (size_t k = 0; k < s.num_segments(); ++k) {
     total += std::max(0.0, s.hi[k] - s.lo[k]);
     cumulative[k] = total;
   }
-  if (!(total > 0.0)) return false;
-  // W points drawn uniformly along that total length.
+  if (!(total > 0.0)) return {};
+  // The points, uniform along that total length.
   std::uniform_real_distribution<double> along(0.0, total);
-  std::vector<Eigen::Vector3d> positions(options_.num_particles);
+  std::vector<Eigen::Vector3d> positions(count);
   for (Eigen::Vector3d& p : positions) {
     const double u = along(rng);
     const size_t k = std::min<size_t>(
@@ -542,6 +545,15 @@ bool ParticleFilter::InitializeAlongRays(const std::vector<RayPath>& paths, std:
     const double t = s.hi[k] - (cumulative[k] - u);
     p = Eigen::Vector3d(s.ox[k], s.oy[k], s.oz[k]) + t * Eigen::Vector3d(s.dx[k], s.dy[k], s.dz[k]);
   }
+  return positions;
+}
+
+}  // namespace
+
+bool ParticleFilter::InitializeAlongRays(const std::vector<RayPath>& paths, std::mt19937_64& rng) {
+  const std::vector<Eigen::Vector3d> positions = SampleAlongRays(
+      MakeSegmentSet(paths, options_.near_field_radius), options_.num_particles, rng);
+  if (positions.empty()) return false;
   particles_ = ParticleSet(positions);
   return true;
 }
