@@ -69,6 +69,10 @@ struct Moments {
   struct Fit {
     Plane plane;
     double sum_squares = 0.0;
+    // The width of a strip of voxels with the same spread along the plane's
+    // narrower in-plane axis, in voxels: w consecutive voxels have variance
+    // (w^2 - 1) / 12, so w = sqrt(12 lambda_1 / count + 1).
+    double width = 0.0;
   };
   std::optional<Fit> FitPlane() const {
     if (count < 3) return std::nullopt;
@@ -79,7 +83,8 @@ struct Moments {
       return std::nullopt;
     }
     return Fit{{solver.eigenvectors().col(0).normalized(), mean},
-               std::max(solver.eigenvalues()[0], 0.0)};
+               std::max(solver.eigenvalues()[0], 0.0),
+               std::sqrt(12.0 * solver.eigenvalues()[1] / count + 1.0)};
   }
 };
 
@@ -192,22 +197,31 @@ struct Regions {
   int dropped = 0;
 };
 
-// Step 3: grows one region from `seed` into unassigned voxels; returns its
-// voxels (already labelled `region`) and its plane.
-std::vector<int32_t> GrowRegion(const VoxelTable& table, const std::vector<LocalFit>& fits,
-                                const SegmentationOptions& options, int32_t seed, int32_t region,
-                                std::vector<int32_t>& label, Plane& plane) {
+// Step 3: a region grown from a seed.
+struct GrownRegion {
+  std::vector<int32_t> members;  // already labelled with the region
+  Plane plane;
+  double width = 0.0;  // voxels, Moments::Fit::width
+};
+
+// Grows one region from `seed` into unassigned voxels, labelling them `region`.
+GrownRegion GrowRegion(const VoxelTable& table, const std::vector<LocalFit>& fits,
+                       const SegmentationOptions& options, int32_t seed, int32_t region,
+                       std::vector<int32_t>& label) {
   const double min_cos = std::cos(options.max_angle_deg * std::numbers::pi / 180.0);
   const int cube_side = 2 * options.normal_half_width + 1;
-  plane = {fits[seed].normal, fits[seed].centroid};
+  GrownRegion grown{{seed}, {fits[seed].normal, fits[seed].centroid}, 0.0};
   Moments moments;
   // The seed's plane stands for about one cube face of voxels; refit once
   // the region covers that much, then each time it doubles.
   int next_refit = cube_side * cube_side;
   const auto refit = [&] {
-    if (const auto fit = moments.FitPlane()) plane = fit->plane;
+    if (const auto fit = moments.FitPlane()) {
+      grown.plane = fit->plane;
+      grown.width = fit->width;
+    }
   };
-  std::vector<int32_t> members{seed};
+  std::vector<int32_t>& members = grown.members;
   label[seed] = region;
   moments.Add(table.positions[seed]);
   for (size_t head = 0; head < members.size(); ++head) {
@@ -216,8 +230,8 @@ std::vector<int32_t> GrowRegion(const VoxelTable& table, const std::vector<Local
       const int32_t j = table.neighbours[e];
       // Unassigned, with a local plane, near the region's plane and parallel to it.
       if (label[j] != kNoRegion || !fits[j].valid) continue;
-      if (plane.Distance(table.positions[j]) > options.max_distance_voxels) continue;
-      if (std::abs(plane.normal.dot(fits[j].normal)) < min_cos) continue;
+      if (grown.plane.Distance(table.positions[j]) > options.max_distance_voxels) continue;
+      if (std::abs(grown.plane.normal.dot(fits[j].normal)) < min_cos) continue;
       label[j] = region;
       members.push_back(j);
       moments.Add(table.positions[j]);
@@ -228,7 +242,7 @@ std::vector<int32_t> GrowRegion(const VoxelTable& table, const std::vector<Local
     }
   }
   refit();
-  return members;
+  return grown;
 }
 
 Regions GrowRegions(const VoxelTable& table, const std::vector<LocalFit>& fits,
@@ -239,19 +253,19 @@ Regions GrowRegions(const VoxelTable& table, const std::vector<LocalFit>& fits,
   for (const int32_t seed : SeedOrder(fits)) {
     if (regions.label[seed] != kNoRegion || tried[seed]) continue;
     const int32_t region = static_cast<int32_t>(regions.planes.size());
-    Plane plane;
-    const std::vector<int32_t> members =
-        GrowRegion(table, fits, options, seed, region, regions.label, plane);
-    // Too small: free its voxels for later regions, but seed none of them again.
-    if (static_cast<int>(members.size()) < options.min_voxels) {
-      for (const int32_t i : members) {
+    const GrownRegion grown = GrowRegion(table, fits, options, seed, region, regions.label);
+    // Too small or too narrow: free its voxels for later regions, but seed
+    // none of them again.
+    if (static_cast<int>(grown.members.size()) < options.min_voxels ||
+        grown.width < options.min_width_voxels) {
+      for (const int32_t i : grown.members) {
         regions.label[i] = kNoRegion;
         tried[i] = true;
       }
       ++regions.dropped;
       continue;
     }
-    regions.planes.push_back(plane);
+    regions.planes.push_back(grown.plane);
   }
   return regions;
 }
@@ -418,6 +432,8 @@ std::string SegmentationOptions::Validate() const {
     bad << "min_voxels " << min_voxels << " is below 3 (a plane needs 3 voxels)";
   else if (!(max_seed_planarity > 0.0 && max_seed_planarity <= 1.0))
     bad << "max_seed_planarity " << max_seed_planarity << " is outside (0, 1]";
+  else if (!(std::isfinite(min_width_voxels) && min_width_voxels >= 0.0))
+    bad << "min_width_voxels " << min_width_voxels << " is not a finite number >= 0";
   return bad.str();
 }
 
@@ -479,7 +495,7 @@ SurfaceSegmentation SurfaceSegmentation::Segment(const VoxelMap& map,
   std::vector<int32_t> surface_of_region(regions.planes.size(), kNoRegion);
   for (const int32_t r : order) {
     const auto fit = moments[r].FitPlane();
-    if (moments[r].count < options.min_voxels || !fit) {
+    if (!fit || moments[r].count < options.min_voxels || fit->width < options.min_width_voxels) {
       ++regions.dropped;
       continue;
     }

@@ -59,6 +59,13 @@ struct SegmentationOptions {
   // Smaller regions are not surfaces (small or curved objects keep the local
   // fit), >= 3.
   int min_voxels = 30;
+  // Narrower regions are not surfaces either, >= 0: the width, in voxels, of
+  // a strip of voxels with the region's spread along its narrower in-plane
+  // axis, sqrt(12 lambda_1 / voxels + 1). Where two walls meet, the local
+  // fits see both over about two voxels on each side, and a region grown
+  // there is a chamfer a few voxels wide (measured: 50 voxels, 28 deg off
+  // both walls, at a convex corner of a noisy rotated L room).
+  double min_width_voxels = 5.0;
   // Only voxels whose local fit has planarity (smallest over middle scatter
   // eigenvalue, 0 for a plane) at most this seed regions, (0, 1].
   double max_seed_planarity = 0.1;

@@ -304,6 +304,7 @@ void ExpectConsistent(const VoxelMap& map, const SurfaceSegmentation& seg,
 // Segments a room, prints the measurement and checks it against the bounds.
 void ExpectWalls(const std::string& name, const TestRoom& room, double max_angle_deg,
                  double min_own_share) {
+  SCOPED_TRACE(name);
   const SegmentationOptions options;
   const SurfaceSegmentation seg = SurfaceSegmentation::Segment(room.map, options);
   const Match m = MatchWalls(room, seg);
@@ -312,6 +313,14 @@ void ExpectWalls(const std::string& name, const TestRoom& room, double max_angle
             << ", passes " << seg.summary().reassign_passes << ", dropped regions "
             << seg.summary().dropped_regions << "\n";
   EXPECT_EQ(m.surfaces, static_cast<int>(room.wall_normals.size())) << name;
+  if (m.surfaces != static_cast<int>(room.wall_normals.size())) {
+    for (const PlanarSurface& s : seg.surfaces()) {
+      std::cout << "  surface: normal " << s.normal.transpose() << ", centroid "
+                << s.centroid.transpose() << ", " << s.voxels << " voxels, rms " << s.rms
+                << " m, bounds " << s.bounds.min().transpose() << " to "
+                << s.bounds.max().transpose() << "\n";
+    }
+  }
   EXPECT_TRUE(m.one_to_one) << name;
   EXPECT_LE(m.max_angle_deg, max_angle_deg) << name;
   EXPECT_GE(m.own_share, min_own_share) << name;
@@ -388,10 +397,14 @@ TEST(SurfaceSegmentation, NoisyMapsKeepTheirSurfaces) {
   cases.push_back({"noisy L room", LRoom(Eigen::Isometry3d::Identity())});
   cases.push_back({"noisy L room rotated 20 deg", LRoom(Rotation(20, {0, 0, 1}))});
   cases.push_back({"noisy plane tilted 35 deg", TiltedPlane(35, 30)});
-  uint64_t seed = 20;
-  for (Case& c : cases) {
-    AddMapNoise(c.room, seed++);
-    ExpectWalls(c.name, c.room, kNoisyToleranceDeg, kMinOwnShareNoisy);
+  // Five noise seeds per room.
+  for (const Case& c : cases) {
+    for (const uint64_t seed : {20, 21, 22, 23, 24}) {
+      TestRoom room = c.room;
+      AddMapNoise(room, seed);
+      ExpectWalls(c.name + ", seed " + std::to_string(seed), room, kNoisyToleranceDeg,
+                  kMinOwnShareNoisy);
+    }
   }
 }
 
@@ -493,6 +506,20 @@ TEST(SurfaceSegmentation, PanelFacesTwoVoxelsApartStayApart) {
   ExpectConsistent(map, seg, {});
 }
 
+TEST(SurfaceSegmentation, NarrowStripIsNoSurface) {
+  // A flat strip 3 voxels wide and 60 long: 180 voxels, enough for
+  // min_voxels, but narrower than min_width_voxels (a ledge, or a chamfer
+  // along an edge); 5 wide is a surface.
+  for (const int width : {3, 5}) {
+    VoxelMap strip(kRes);
+    for (int x = 0; x < 60; ++x)
+      for (int y = 0; y < width; ++y) strip.Insert({x, y, 0});
+    const SurfaceSegmentation seg = SurfaceSegmentation::Segment(strip);
+    EXPECT_EQ(seg.surfaces().size(), width >= SegmentationOptions{}.min_width_voxels ? 1u : 0u)
+        << "width " << width;
+  }
+}
+
 TEST(SurfaceSegmentation, SmallCubeIsNoSurface) {
   // A solid 3 x 3 x 3 voxel cube alone: 27 voxels, below min_voxels.
   VoxelMap cube(kRes);
@@ -585,6 +612,10 @@ TEST(SegmentationOptions, ValidateRefusesEachBadOption) {
   for (const double p : {0.0, 1.5, nan}) {
     bad.push_back({"max_seed_planarity", {}});
     bad.back().options.max_seed_planarity = p;
+  }
+  for (const double w : {-1.0, nan, inf}) {
+    bad.push_back({"min_width_voxels", {}});
+    bad.back().options.min_width_voxels = w;
   }
   for (const Bad& b : bad) {
     const std::string message = b.options.Validate();
