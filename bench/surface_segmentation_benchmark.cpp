@@ -5,8 +5,9 @@
 // and as counters the surfaces found, the share of voxels in them, the bytes
 // the segmentation holds, and the normal error against the mesh (per
 // surface, the angle to the normal of the mesh triangle nearest its
-// centroid; mean weighted by voxels, and max). Also SurfaceOf lookups/s, the
-// query the inverse tracer makes per hit.
+// centroid; mean weighted by voxels, and max), beside the error of the
+// inverse tracer's local fits on the same voxels. Also SurfaceOf lookups/s,
+// the query the inverse tracer makes per hit.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -16,7 +17,10 @@
 #include <random>
 #include <vector>
 
+#include "core/localize/inverse_ray_tracer.h"
+#include "core/localize/surface_normals.h"
 #include "core/localize/surface_segmentation.h"
+#include "core/localize/voxel_grid.h"
 #include "sim/map_model.h"
 #include "sim/mesh_loader.h"
 #include "sim/presets.h"
@@ -75,35 +79,64 @@ Eigen::Vector3d ClosestPointOnTriangle(const Eigen::Vector3d& p, const Eigen::Ve
   return a + ab * (vb * denom) + ac * (vc * denom);
 }
 
+// The normal of the mesh triangle nearest p.
+Eigen::Vector3d NearestTriangleNormal(const Eigen::Vector3d& p, const sim::TriangleMesh& mesh) {
+  double best = std::numeric_limits<double>::infinity();
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
+  for (const Eigen::Vector3i& t : mesh.triangles) {
+    const Eigen::Vector3d &a = mesh.vertices[t[0]], &b = mesh.vertices[t[1]],
+                          &c = mesh.vertices[t[2]];
+    const double d = (ClosestPointOnTriangle(p, a, b, c) - p).norm();
+    if (d < best) {
+      best = d;
+      normal = (b - a).cross(c - a).normalized();
+    }
+  }
+  return normal;
+}
+
+double AngleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return std::acos(std::min(1.0, std::abs(a.dot(b)))) * 180.0 / std::numbers::pi;
+}
+
 struct NormalError {
   double mean_deg = 0.0;  // weighted by the surfaces' voxels
   double max_deg = 0.0;
+  // The same voxels' normals by the inverse tracer's local fit (adaptive
+  // cube of InverseTracerOptions' defaults) against the same triangles.
+  double local_mean_deg = 0.0;
+  double local_p95_deg = 0.0;
 };
 
-// Per surface, the angle between its normal and the nearest triangle's.
-NormalError MeshNormalError(const SurfaceSegmentation& seg, const sim::TriangleMesh& mesh) {
+// Per surface, the angle between its normal and the normal of the triangle
+// nearest its centroid; and per voxel in a surface, the local fit's angle to it.
+NormalError MeshNormalError(const VoxelMap& map, const SurfaceSegmentation& seg,
+                            const sim::TriangleMesh& mesh) {
   NormalError error;
   double weight = 0.0;
+  std::vector<Eigen::Vector3d> truth;
   for (const PlanarSurface& s : seg.surfaces()) {
-    // The triangle nearest the centroid.
-    double best = std::numeric_limits<double>::infinity();
-    Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
-    for (const Eigen::Vector3i& t : mesh.triangles) {
-      const Eigen::Vector3d &a = mesh.vertices[t[0]], &b = mesh.vertices[t[1]],
-                            &c = mesh.vertices[t[2]];
-      const double d = (ClosestPointOnTriangle(s.centroid, a, b, c) - s.centroid).norm();
-      if (d < best) {
-        best = d;
-        normal = (b - a).cross(c - a).normalized();
-      }
-    }
-    const double angle_deg =
-        std::acos(std::min(1.0, std::abs(normal.dot(s.normal)))) * 180.0 / std::numbers::pi;
+    truth.push_back(NearestTriangleNormal(s.centroid, mesh));
+    const double angle_deg = AngleDeg(truth.back(), s.normal);
     error.mean_deg += angle_deg * s.voxels;
     error.max_deg = std::max(error.max_deg, angle_deg);
     weight += s.voxels;
   }
   if (weight > 0.0) error.mean_deg /= weight;
+
+  // The local fits of the voxels in surfaces.
+  const InverseTracerOptions tracer;
+  const VoxelGrid grid(map);
+  std::vector<double> local;
+  for (const VoxelKey& key : map.occupied()) {
+    const PlanarSurface* s = seg.SurfaceOf(key);
+    if (s == nullptr) continue;
+    const auto fit = FitSurfaceAdaptive(grid, key, tracer.normal_half_width, tracer.max_planarity);
+    if (fit) local.push_back(AngleDeg(truth[s - seg.surfaces().data()], fit->normal));
+  }
+  std::sort(local.begin(), local.end());
+  for (const double e : local) error.local_mean_deg += e / local.size();
+  if (!local.empty()) error.local_p95_deg = local[static_cast<size_t>(0.95 * (local.size() - 1))];
   return error;
 }
 
@@ -117,7 +150,7 @@ void BM_SegmentClassroom(benchmark::State& state) {
   }
   // The counters, from one more run outside the timed loop.
   const SurfaceSegmentation seg = SurfaceSegmentation::Segment(map);
-  const NormalError error = MeshNormalError(seg, Classroom());
+  const NormalError error = MeshNormalError(map, seg, Classroom());
   state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(map.size()));
   state.counters["voxels/s"] =
       benchmark::Counter(static_cast<double>(map.size()) * static_cast<double>(state.iterations()),
@@ -129,6 +162,8 @@ void BM_SegmentClassroom(benchmark::State& state) {
   state.counters["bytes"] = static_cast<double>(summary.bytes);
   state.counters["normal_err_mean_deg"] = error.mean_deg;
   state.counters["normal_err_max_deg"] = error.max_deg;
+  state.counters["local_err_mean_deg"] = error.local_mean_deg;
+  state.counters["local_err_p95_deg"] = error.local_p95_deg;
   state.SetLabel(kMapNames[state.range(0)]);
 }
 BENCHMARK(BM_SegmentClassroom)

@@ -38,8 +38,8 @@ constexpr double kAxisToleranceDeg = 1.0;
 // tilt), 0.11 deg for whole rooms; 1 deg leaves room for other tilts.
 constexpr double kTiltedToleranceDeg = 1.0;
 // With 5% of the voxels shifted by one voxel along the wall normal, 2%
-// dropped and 0.5% stray voxels: measured at most 0.14 deg (printed), the
-// shifts average out over a wall as the staircase does.
+// dropped and 0.5% stray voxels: measured at most 0.18 deg over 5 rooms x 5
+// seeds (printed); the shifts average out over a wall as the staircase does.
 constexpr double kNoisyToleranceDeg = 1.0;
 // The share of voxels away from edges (AwayFromEdges) given to their own
 // wall's surface. Exact maps give all of them; on noisy maps a shifted voxel
