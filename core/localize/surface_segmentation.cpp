@@ -27,9 +27,11 @@ namespace {
 constexpr int32_t kNoRegion = -1;
 
 // Step 4 stops after this many passes even if a voxel still changes surface
-// (a voxel between two planes could in principle flip back and forth). Each
-// pass moves the assignment about one voxel into an unassigned strip, and the
-// strips along edges are about normal_half_width voxels wide on each wall.
+// (a voxel between two planes could in principle flip back and forth). A
+// pass in key order moves the assignment at least one voxel into an
+// unassigned strip, and the strips along edges are about normal_half_width
+// voxels wide on each wall (measured: at most 7 passes over both rounds in
+// the tests).
 constexpr int kMaxReassignPasses = 32;
 
 // Middle scatter eigenvalue (voxel^2) below which the voxels lie on a line

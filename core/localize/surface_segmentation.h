@@ -31,9 +31,25 @@
 //      has one surface). Then adjacent regions on one plane are merged (a wall
 //      that steps from one voxel layer to the next grows as two), the planes
 //      refitted, and the passes run again;
-//   5. the planes refitted once more; regions below min_voxels dropped.
+//   5. the planes refitted once more; regions below min_voxels or
+//      min_width_voxels dropped.
 //
-// Measured: see SurfaceSegmentation::Segment.
+// Measured (bench/surface_segmentation_benchmark.cpp: the classroom with its
+// obstacle, 7 x 7 x 3 m at 0.1 m, 19296 voxels; one core of a shared
+// machine): 30-47 ms per segmentation, local fits about 60% of it; 0.75 MB
+// (about 40 bytes per voxel, mostly the voxel-to-surface hash table);
+// SurfaceOf 56-95 M lookups/s. The 6 walls and the obstacle's two faces are
+// surfaces (98.9% of the voxels); the lectern is not (its faces are 6 and 7
+// voxels wide, so no voxel's 5^3 cube sees one face alone, and none seeds).
+// Normal error against the mesh, per surface weighted by voxels (mean /
+// max): exact map 0.02 / 0.6 deg; slam map model 1.2 / 2.1 deg, which is the
+// model's registration error (the map is rotated: without it 0.07 / 0.9
+// deg). On the same voxels the tracer's local fits (adaptive h <= 3) err by
+// 3.7 deg mean, 18 deg p95 (exact) and 6.7 / 35 deg (slam). Tests
+// (tests/core/localize/surface_segmentation_test.cpp): tilted planes and
+// rotated rooms within 0.26 deg, noisy rooms within 0.18 deg.
+// Not handled: solid walls three voxels thick (h = 2 found 9 surfaces for 6
+// walls), and surfaces narrower than min_width_voxels.
 #pragma once
 
 #include <Eigen/Core>
