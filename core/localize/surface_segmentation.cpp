@@ -1,7 +1,7 @@
 // Region growing of planar surfaces on local PCA fits (Rabbani et al., ISPRS
-// 2006, Sec. 3), with least-squares plane refits as a region grows (Poppinga
-// et al., IROS 2008) and a final nearest-plane reassignment. The steps are
-// numbered as in surface_segmentation.h. Positions are in voxel units
+// 2006), with least-squares plane refits as a region grows (Poppinga et al.,
+// IROS 2008) and a final nearest-plane reassignment. The steps are numbered
+// as in surface_segmentation.h. Positions are in voxel units
 // relative to the lowest key, so the moments of a region are sums of small
 // integers (exact in double before the scatter is formed).
 #include "core/localize/surface_segmentation.h"

@@ -21,8 +21,9 @@
 //      normal is within max_angle_deg of the region's plane normal and its
 //      centre within max_distance_voxels of the plane; the plane is refitted
 //      by least squares (SelfAdjointEigenSolver on the scatter) each time the
-//      region doubles, and at the end; a region of fewer than min_voxels is
-//      given up (its voxels may join later regions but seed none);
+//      region doubles, and at the end; a region of fewer than min_voxels, or
+//      narrower than min_width_voxels, is given up (its voxels may join later
+//      regions but seed none);
 //   4. passes in key order that give each voxel (members and unassigned
 //      voxels alike) the nearest plane, within max_distance_voxels, among its
 //      own and its 26-neighbours' regions, until nothing changes: the strips
@@ -82,8 +83,11 @@ struct SegmentationOptions {
   // there is a chamfer a few voxels wide (measured: 50 voxels, 28 deg off
   // both walls, at a convex corner of a noisy rotated L room).
   double min_width_voxels = 5.0;
-  // Only voxels whose local fit has planarity (smallest over middle scatter
-  // eigenvalue, 0 for a plane) at most this seed regions, (0, 1].
+  // Voxels whose local fit has planarity (smallest over middle scatter
+  // eigenvalue, 0 for a plane) at most this seed regions, (0, 1]; so do
+  // voxels whose planarity falls from h to h + 1 as a thick wall's does
+  // (two layers: 0.125 at h = 2, 0.0625 at h = 3). Measured at h = 2: exact
+  // and noisy walls 0 to 0.07, voxels where two walls meet 0.19 to 0.28.
   double max_seed_planarity = 0.1;
 
   // Empty if valid, else a message naming the first bad option and its value.
@@ -103,13 +107,13 @@ struct SegmentationSummary {
   int voxels_in_surfaces = 0;
   int voxels = 0;           // occupied voxels of the map
   int unfit_voxels = 0;     // voxels without a local plane (fewer than 3 or collinear neighbours)
-  int dropped_regions = 0;  // regions of fewer than min_voxels (steps 3 and 5)
+  int dropped_regions = 0;  // too small or too narrow (steps 3 and 5)
   int merged_regions = 0;   // regions merged into an adjacent one on the same plane
   int reassign_passes = 0;  // passes of step 4 until no voxel changed surface
   double seconds = 0.0;     // wall time of Segment
   size_t bytes = 0;         // held by the segmentation (estimated for the hash table)
 
-  // One line, e.g. "6 surfaces, 18160 of 18160 voxels (100.0%), 0.021 s, 1.1 MB".
+  // One line, e.g. "6 surfaces, 9888 of 9888 voxels (100.0%), 0.034 s, 0.40 MB".
   std::string BriefReport() const;
 };
 
