@@ -1,8 +1,10 @@
 // Tests of core/localize/surface_segmentation: voxelized rooms built in code
 // (a shoebox, tilted planes, rotated boxes, an L-shaped room), exact and
 // with seeded map noise, give one surface per wall with normals within
-// stated angles (the printed numbers are the measurements behind them); a
-// small object is no surface; the result is deterministic; bad options are
+// stated angles (the printed numbers are the measurements behind them);
+// walls two voxels thick and a wall stepping between voxel layers are one
+// surface each, the faces of a thin panel two; a small cube and a narrow
+// strip are no surface; the result is deterministic; bad options are
 // refused.
 #include "core/localize/surface_segmentation.h"
 
@@ -12,6 +14,7 @@
 #include <algorithm>
 #include <cmath>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <numbers>
 #include <random>
