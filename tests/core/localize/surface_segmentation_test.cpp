@@ -36,6 +36,10 @@ constexpr double kRadToDeg = 180.0 / std::numbers::pi;
 // Axis-aligned walls voxelize to exact layers: only rounding separates their
 // least-squares normal from the axis.
 constexpr double kAxisToleranceDeg = 1.0;
+// An exact layer of voxels: its plane and centroid are exact up to rounding (m).
+constexpr double kExactLayerTolerance = 1e-9;
+// A normalised double vector's norm differs from 1 by a few ulps.
+constexpr double kUnitTolerance = 1e-12;
 // Tilted walls voxelize to staircases; over a whole wall the steps average
 // out. Measured (printed below): at most 0.26 deg (a 3 x 2 m plane at 20 deg
 // tilt), 0.11 deg for whole rooms; 1 deg leaves room for other tilts.
@@ -225,6 +229,13 @@ double AngleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   return std::acos(std::min(1.0, std::abs(a.normalized().dot(b.normalized())))) * kRadToDeg;
 }
 
+// The angle between a surface's normal and the axis nearest it.
+double AxisErrorDeg(const PlanarSurface& s) {
+  Eigen::Index axis = 0;
+  s.normal.cwiseAbs().maxCoeff(&axis);
+  return AngleDeg(s.normal, Eigen::Vector3d::Unit(axis));
+}
+
 // How well a segmentation matches a room's walls.
 struct Match {
   int surfaces = 0;
@@ -296,7 +307,7 @@ void ExpectConsistent(const VoxelMap& map, const SurfaceSegmentation& seg,
   for (const PlanarSurface& s : seg.surfaces()) {
     EXPECT_EQ(counts[&s], s.voxels);
     EXPECT_GE(s.voxels, options.min_voxels);
-    EXPECT_NEAR(s.normal.norm(), 1.0, 1e-12);
+    EXPECT_NEAR(s.normal.norm(), 1.0, kUnitTolerance);
     total += s.voxels;
   }
   EXPECT_EQ(seg.summary().voxels_in_surfaces, total);
@@ -348,16 +359,11 @@ TEST(SurfaceSegmentation, ShoeboxGivesSixAxisAlignedWalls) {
     Eigen::Index axis = 0;
     s->normal.cwiseAbs().maxCoeff(&axis);
     EXPECT_TRUE(k[axis] == -1 || k[axis] == n[axis]) << key.x << " " << key.y << " " << key.z;
-    EXPECT_NEAR(s->centroid[axis], (k[axis] + 0.5) * kRes, 1e-9);
+    EXPECT_NEAR(s->centroid[axis], (k[axis] + 0.5) * kRes, kExactLayerTolerance);
   }
   for (const PlanarSurface& s : seg.surfaces()) {
-    EXPECT_LE(AngleDeg(s.normal, s.normal.cwiseAbs().maxCoeff() == std::abs(s.normal.x())
-                                     ? Eigen::Vector3d::UnitX()
-                                 : s.normal.cwiseAbs().maxCoeff() == std::abs(s.normal.y())
-                                     ? Eigen::Vector3d::UnitY()
-                                     : Eigen::Vector3d::UnitZ()),
-              kAxisToleranceDeg);
-    EXPECT_LT(s.rms, 1e-9);  // each wall is one exact layer
+    EXPECT_LE(AxisErrorDeg(s), kAxisToleranceDeg);
+    EXPECT_LT(s.rms, kExactLayerTolerance);  // each wall is one exact layer
   }
   EXPECT_EQ(seg.summary().voxels_in_surfaces, static_cast<int>(map.size()));
   ExpectConsistent(map, seg, {});
@@ -422,13 +428,6 @@ VoxelMap ThickShoebox(const Eigen::Vector3i& n, int thickness) {
         if (!inside) map.Insert({x, y, z});
       }
   return map;
-}
-
-// The surface whose normal is nearest the axis, and its angle to it.
-double AxisErrorDeg(const PlanarSurface& s) {
-  Eigen::Index axis = 0;
-  s.normal.cwiseAbs().maxCoeff(&axis);
-  return AngleDeg(s.normal, Eigen::Vector3d::Unit(axis));
 }
 
 TEST(SurfaceSegmentation, TwoLayerWallsAreOneSurfaceEach) {
