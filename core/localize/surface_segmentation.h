@@ -37,7 +37,8 @@
 //
 // Measured (bench/surface_segmentation_benchmark.cpp: the classroom with its
 // obstacle, 7 x 7 x 3 m at 0.1 m, 19296 voxels; one core of a shared
-// machine): 30-47 ms per segmentation, local fits about 60% of it; 0.75 MB
+// machine): 29-50 ms of CPU per segmentation (45-75 ms wall time at a load
+// of 3-7 on 2 cores), the local fits about 60% of it; 0.75 MB
 // (about 40 bytes per voxel, mostly the voxel-to-surface hash table);
 // SurfaceOf 56-95 M lookups/s. The 6 walls and the obstacle's two faces are
 // surfaces (98.9% of the voxels); the lectern is not (its faces are 6 and 7
