@@ -1,7 +1,7 @@
 // Region growing of planar surfaces on local PCA fits (Rabbani et al., ISPRS
-// 2006, Sec. 3), with least-squares plane refits as a region grows (Poppinga
-// et al., IROS 2008) and a final nearest-plane reassignment. The steps are
-// numbered as in surface_segmentation.h. Positions are in voxel units
+// 2006), with least-squares plane refits as a region grows (Poppinga et al.,
+// IROS 2008) and a final nearest-plane reassignment. The steps are numbered
+// as in surface_segmentation.h. Positions are in voxel units
 // relative to the lowest key, so the moments of a region are sums of small
 // integers (exact in double before the scatter is formed).
 #include "core/localize/surface_segmentation.h"
@@ -27,9 +27,11 @@ namespace {
 constexpr int32_t kNoRegion = -1;
 
 // Step 4 stops after this many passes even if a voxel still changes surface
-// (a voxel between two planes could in principle flip back and forth). Each
-// pass moves the assignment about one voxel into an unassigned strip, and the
-// strips along edges are about normal_half_width voxels wide on each wall.
+// (a voxel between two planes could in principle flip back and forth). A
+// pass in key order moves the assignment at least one voxel into an
+// unassigned strip, and the strips along edges are about normal_half_width
+// voxels wide on each wall (measured: at most 7 passes over both rounds in
+// the tests).
 constexpr int kMaxReassignPasses = 32;
 
 // Middle scatter eigenvalue (voxel^2) below which the voxels lie on a line
@@ -69,6 +71,10 @@ struct Moments {
   struct Fit {
     Plane plane;
     double sum_squares = 0.0;
+    // The width of a strip of voxels with the same spread along the plane's
+    // narrower in-plane axis, in voxels: w consecutive voxels have variance
+    // (w^2 - 1) / 12, so w = sqrt(12 lambda_1 / count + 1).
+    double width = 0.0;
   };
   std::optional<Fit> FitPlane() const {
     if (count < 3) return std::nullopt;
@@ -79,7 +85,8 @@ struct Moments {
       return std::nullopt;
     }
     return Fit{{solver.eigenvectors().col(0).normalized(), mean},
-               std::max(solver.eigenvalues()[0], 0.0)};
+               std::max(solver.eigenvalues()[0], 0.0),
+               std::sqrt(12.0 * solver.eigenvalues()[1] / count + 1.0)};
   }
 };
 
@@ -192,22 +199,31 @@ struct Regions {
   int dropped = 0;
 };
 
-// Step 3: grows one region from `seed` into unassigned voxels; returns its
-// voxels (already labelled `region`) and its plane.
-std::vector<int32_t> GrowRegion(const VoxelTable& table, const std::vector<LocalFit>& fits,
-                                const SegmentationOptions& options, int32_t seed, int32_t region,
-                                std::vector<int32_t>& label, Plane& plane) {
+// Step 3: a region grown from a seed.
+struct GrownRegion {
+  std::vector<int32_t> members;  // already labelled with the region
+  Plane plane;
+  double width = 0.0;  // voxels, Moments::Fit::width
+};
+
+// Grows one region from `seed` into unassigned voxels, labelling them `region`.
+GrownRegion GrowRegion(const VoxelTable& table, const std::vector<LocalFit>& fits,
+                       const SegmentationOptions& options, int32_t seed, int32_t region,
+                       std::vector<int32_t>& label) {
   const double min_cos = std::cos(options.max_angle_deg * std::numbers::pi / 180.0);
   const int cube_side = 2 * options.normal_half_width + 1;
-  plane = {fits[seed].normal, fits[seed].centroid};
+  GrownRegion grown{{seed}, {fits[seed].normal, fits[seed].centroid}, 0.0};
   Moments moments;
   // The seed's plane stands for about one cube face of voxels; refit once
   // the region covers that much, then each time it doubles.
   int next_refit = cube_side * cube_side;
   const auto refit = [&] {
-    if (const auto fit = moments.FitPlane()) plane = fit->plane;
+    if (const auto fit = moments.FitPlane()) {
+      grown.plane = fit->plane;
+      grown.width = fit->width;
+    }
   };
-  std::vector<int32_t> members{seed};
+  std::vector<int32_t>& members = grown.members;
   label[seed] = region;
   moments.Add(table.positions[seed]);
   for (size_t head = 0; head < members.size(); ++head) {
@@ -216,8 +232,8 @@ std::vector<int32_t> GrowRegion(const VoxelTable& table, const std::vector<Local
       const int32_t j = table.neighbours[e];
       // Unassigned, with a local plane, near the region's plane and parallel to it.
       if (label[j] != kNoRegion || !fits[j].valid) continue;
-      if (plane.Distance(table.positions[j]) > options.max_distance_voxels) continue;
-      if (std::abs(plane.normal.dot(fits[j].normal)) < min_cos) continue;
+      if (grown.plane.Distance(table.positions[j]) > options.max_distance_voxels) continue;
+      if (std::abs(grown.plane.normal.dot(fits[j].normal)) < min_cos) continue;
       label[j] = region;
       members.push_back(j);
       moments.Add(table.positions[j]);
@@ -228,7 +244,7 @@ std::vector<int32_t> GrowRegion(const VoxelTable& table, const std::vector<Local
     }
   }
   refit();
-  return members;
+  return grown;
 }
 
 Regions GrowRegions(const VoxelTable& table, const std::vector<LocalFit>& fits,
@@ -239,19 +255,19 @@ Regions GrowRegions(const VoxelTable& table, const std::vector<LocalFit>& fits,
   for (const int32_t seed : SeedOrder(fits)) {
     if (regions.label[seed] != kNoRegion || tried[seed]) continue;
     const int32_t region = static_cast<int32_t>(regions.planes.size());
-    Plane plane;
-    const std::vector<int32_t> members =
-        GrowRegion(table, fits, options, seed, region, regions.label, plane);
-    // Too small: free its voxels for later regions, but seed none of them again.
-    if (static_cast<int>(members.size()) < options.min_voxels) {
-      for (const int32_t i : members) {
+    const GrownRegion grown = GrowRegion(table, fits, options, seed, region, regions.label);
+    // Too small or too narrow: free its voxels for later regions, but seed
+    // none of them again.
+    if (static_cast<int>(grown.members.size()) < options.min_voxels ||
+        grown.width < options.min_width_voxels) {
+      for (const int32_t i : grown.members) {
         regions.label[i] = kNoRegion;
         tried[i] = true;
       }
       ++regions.dropped;
       continue;
     }
-    regions.planes.push_back(plane);
+    regions.planes.push_back(grown.plane);
   }
   return regions;
 }
@@ -418,6 +434,8 @@ std::string SegmentationOptions::Validate() const {
     bad << "min_voxels " << min_voxels << " is below 3 (a plane needs 3 voxels)";
   else if (!(max_seed_planarity > 0.0 && max_seed_planarity <= 1.0))
     bad << "max_seed_planarity " << max_seed_planarity << " is outside (0, 1]";
+  else if (!(std::isfinite(min_width_voxels) && min_width_voxels >= 0.0))
+    bad << "min_width_voxels " << min_width_voxels << " is not a finite number >= 0";
   return bad.str();
 }
 
@@ -479,7 +497,7 @@ SurfaceSegmentation SurfaceSegmentation::Segment(const VoxelMap& map,
   std::vector<int32_t> surface_of_region(regions.planes.size(), kNoRegion);
   for (const int32_t r : order) {
     const auto fit = moments[r].FitPlane();
-    if (moments[r].count < options.min_voxels || !fit) {
+    if (!fit || moments[r].count < options.min_voxels || fit->width < options.min_width_voxels) {
       ++regions.dropped;
       continue;
     }

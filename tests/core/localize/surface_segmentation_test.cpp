@@ -1,8 +1,10 @@
 // Tests of core/localize/surface_segmentation: voxelized rooms built in code
 // (a shoebox, tilted planes, rotated boxes, an L-shaped room), exact and
 // with seeded map noise, give one surface per wall with normals within
-// stated angles (the printed numbers are the measurements behind them); a
-// small object is no surface; the result is deterministic; bad options are
+// stated angles (the printed numbers are the measurements behind them);
+// walls two voxels thick and a wall stepping between voxel layers are one
+// surface each, the faces of a thin panel two; a small cube and a narrow
+// strip are no surface; the result is deterministic; bad options are
 // refused.
 #include "core/localize/surface_segmentation.h"
 
@@ -12,6 +14,7 @@
 #include <algorithm>
 #include <cmath>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <numbers>
 #include <random>
@@ -33,13 +36,17 @@ constexpr double kRadToDeg = 180.0 / std::numbers::pi;
 // Axis-aligned walls voxelize to exact layers: only rounding separates their
 // least-squares normal from the axis.
 constexpr double kAxisToleranceDeg = 1.0;
+// An exact layer of voxels: its plane and centroid are exact up to rounding (m).
+constexpr double kExactLayerTolerance = 1e-9;
+// A normalised double vector's norm differs from 1 by a few ulps.
+constexpr double kUnitTolerance = 1e-12;
 // Tilted walls voxelize to staircases; over a whole wall the steps average
 // out. Measured (printed below): at most 0.26 deg (a 3 x 2 m plane at 20 deg
 // tilt), 0.11 deg for whole rooms; 1 deg leaves room for other tilts.
 constexpr double kTiltedToleranceDeg = 1.0;
 // With 5% of the voxels shifted by one voxel along the wall normal, 2%
-// dropped and 0.5% stray voxels: measured at most 0.14 deg (printed), the
-// shifts average out over a wall as the staircase does.
+// dropped and 0.5% stray voxels: measured at most 0.18 deg over 5 rooms x 5
+// seeds (printed); the shifts average out over a wall as the staircase does.
 constexpr double kNoisyToleranceDeg = 1.0;
 // The share of voxels away from edges (AwayFromEdges) given to their own
 // wall's surface. Exact maps give all of them; on noisy maps a shifted voxel
@@ -222,6 +229,13 @@ double AngleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   return std::acos(std::min(1.0, std::abs(a.normalized().dot(b.normalized())))) * kRadToDeg;
 }
 
+// The angle between a surface's normal and the axis nearest it.
+double AxisErrorDeg(const PlanarSurface& s) {
+  Eigen::Index axis = 0;
+  s.normal.cwiseAbs().maxCoeff(&axis);
+  return AngleDeg(s.normal, Eigen::Vector3d::Unit(axis));
+}
+
 // How well a segmentation matches a room's walls.
 struct Match {
   int surfaces = 0;
@@ -293,7 +307,7 @@ void ExpectConsistent(const VoxelMap& map, const SurfaceSegmentation& seg,
   for (const PlanarSurface& s : seg.surfaces()) {
     EXPECT_EQ(counts[&s], s.voxels);
     EXPECT_GE(s.voxels, options.min_voxels);
-    EXPECT_NEAR(s.normal.norm(), 1.0, 1e-12);
+    EXPECT_NEAR(s.normal.norm(), 1.0, kUnitTolerance);
     total += s.voxels;
   }
   EXPECT_EQ(seg.summary().voxels_in_surfaces, total);
@@ -304,6 +318,7 @@ void ExpectConsistent(const VoxelMap& map, const SurfaceSegmentation& seg,
 // Segments a room, prints the measurement and checks it against the bounds.
 void ExpectWalls(const std::string& name, const TestRoom& room, double max_angle_deg,
                  double min_own_share) {
+  SCOPED_TRACE(name);
   const SegmentationOptions options;
   const SurfaceSegmentation seg = SurfaceSegmentation::Segment(room.map, options);
   const Match m = MatchWalls(room, seg);
@@ -312,6 +327,14 @@ void ExpectWalls(const std::string& name, const TestRoom& room, double max_angle
             << ", passes " << seg.summary().reassign_passes << ", dropped regions "
             << seg.summary().dropped_regions << "\n";
   EXPECT_EQ(m.surfaces, static_cast<int>(room.wall_normals.size())) << name;
+  if (m.surfaces != static_cast<int>(room.wall_normals.size())) {
+    for (const PlanarSurface& s : seg.surfaces()) {
+      std::cout << "  surface: normal " << s.normal.transpose() << ", centroid "
+                << s.centroid.transpose() << ", " << s.voxels << " voxels, rms " << s.rms
+                << " m, bounds " << s.bounds.min().transpose() << " to "
+                << s.bounds.max().transpose() << "\n";
+    }
+  }
   EXPECT_TRUE(m.one_to_one) << name;
   EXPECT_LE(m.max_angle_deg, max_angle_deg) << name;
   EXPECT_GE(m.own_share, min_own_share) << name;
@@ -336,16 +359,11 @@ TEST(SurfaceSegmentation, ShoeboxGivesSixAxisAlignedWalls) {
     Eigen::Index axis = 0;
     s->normal.cwiseAbs().maxCoeff(&axis);
     EXPECT_TRUE(k[axis] == -1 || k[axis] == n[axis]) << key.x << " " << key.y << " " << key.z;
-    EXPECT_NEAR(s->centroid[axis], (k[axis] + 0.5) * kRes, 1e-9);
+    EXPECT_NEAR(s->centroid[axis], (k[axis] + 0.5) * kRes, kExactLayerTolerance);
   }
   for (const PlanarSurface& s : seg.surfaces()) {
-    EXPECT_LE(AngleDeg(s.normal, s.normal.cwiseAbs().maxCoeff() == std::abs(s.normal.x())
-                                     ? Eigen::Vector3d::UnitX()
-                                 : s.normal.cwiseAbs().maxCoeff() == std::abs(s.normal.y())
-                                     ? Eigen::Vector3d::UnitY()
-                                     : Eigen::Vector3d::UnitZ()),
-              kAxisToleranceDeg);
-    EXPECT_LT(s.rms, 1e-9);  // each wall is one exact layer
+    EXPECT_LE(AxisErrorDeg(s), kAxisToleranceDeg);
+    EXPECT_LT(s.rms, kExactLayerTolerance);  // each wall is one exact layer
   }
   EXPECT_EQ(seg.summary().voxels_in_surfaces, static_cast<int>(map.size()));
   ExpectConsistent(map, seg, {});
@@ -388,10 +406,14 @@ TEST(SurfaceSegmentation, NoisyMapsKeepTheirSurfaces) {
   cases.push_back({"noisy L room", LRoom(Eigen::Isometry3d::Identity())});
   cases.push_back({"noisy L room rotated 20 deg", LRoom(Rotation(20, {0, 0, 1}))});
   cases.push_back({"noisy plane tilted 35 deg", TiltedPlane(35, 30)});
-  uint64_t seed = 20;
-  for (Case& c : cases) {
-    AddMapNoise(c.room, seed++);
-    ExpectWalls(c.name, c.room, kNoisyToleranceDeg, kMinOwnShareNoisy);
+  // Five noise seeds per room.
+  for (const Case& c : cases) {
+    for (const uint64_t seed : {20, 21, 22, 23, 24}) {
+      TestRoom room = c.room;
+      AddMapNoise(room, seed);
+      ExpectWalls(c.name + ", seed " + std::to_string(seed), room, kNoisyToleranceDeg,
+                  kMinOwnShareNoisy);
+    }
   }
 }
 
@@ -406,13 +428,6 @@ VoxelMap ThickShoebox(const Eigen::Vector3i& n, int thickness) {
         if (!inside) map.Insert({x, y, z});
       }
   return map;
-}
-
-// The surface whose normal is nearest the axis, and its angle to it.
-double AxisErrorDeg(const PlanarSurface& s) {
-  Eigen::Index axis = 0;
-  s.normal.cwiseAbs().maxCoeff(&axis);
-  return AngleDeg(s.normal, Eigen::Vector3d::Unit(axis));
 }
 
 TEST(SurfaceSegmentation, TwoLayerWallsAreOneSurfaceEach) {
@@ -491,6 +506,20 @@ TEST(SurfaceSegmentation, PanelFacesTwoVoxelsApartStayApart) {
   EXPECT_LE(AxisErrorDeg(*a), kAxisToleranceDeg);
   EXPECT_LE(AxisErrorDeg(*b), kAxisToleranceDeg);
   ExpectConsistent(map, seg, {});
+}
+
+TEST(SurfaceSegmentation, NarrowStripIsNoSurface) {
+  // A flat strip 3 voxels wide and 60 long: 180 voxels, enough for
+  // min_voxels, but narrower than min_width_voxels (a ledge, or a chamfer
+  // along an edge); 5 wide is a surface.
+  for (const int width : {3, 5}) {
+    VoxelMap strip(kRes);
+    for (int x = 0; x < 60; ++x)
+      for (int y = 0; y < width; ++y) strip.Insert({x, y, 0});
+    const SurfaceSegmentation seg = SurfaceSegmentation::Segment(strip);
+    EXPECT_EQ(seg.surfaces().size(), width >= SegmentationOptions{}.min_width_voxels ? 1u : 0u)
+        << "width " << width;
+  }
 }
 
 TEST(SurfaceSegmentation, SmallCubeIsNoSurface) {
@@ -585,6 +614,10 @@ TEST(SegmentationOptions, ValidateRefusesEachBadOption) {
   for (const double p : {0.0, 1.5, nan}) {
     bad.push_back({"max_seed_planarity", {}});
     bad.back().options.max_seed_planarity = p;
+  }
+  for (const double w : {-1.0, nan, inf}) {
+    bad.push_back({"min_width_voxels", {}});
+    bad.back().options.min_width_voxels = w;
   }
   for (const Bad& b : bad) {
     const std::string message = b.options.Validate();
