@@ -19,3 +19,6 @@ rassl_benchmark(voxelize rassl::sim)
 # The segmentation is localize's; sim voxelizes the classroom it segments.
 rassl_benchmark(surface_segmentation rassl::sim)
 target_link_libraries(surface_segmentation_benchmark PRIVATE rassl::localize)
+# The tracer's paths against the simulator's truth: localize traces what sim renders.
+rassl_benchmark(ray_accuracy rassl::sim)
+target_link_libraries(ray_accuracy_benchmark PRIVATE rassl::localize)

@@ -87,14 +87,17 @@ struct ParticleFilterOptions {
   // sigma(s)^2 = sigma_w^2 + (s sigma_theta)^2, s the path length travelled to
   // the foot, sigma_theta the front end's angular error: this default, or a
   // signal's own direction_std_deg where the observations give one.
-  // 3 degrees, measured (rassl evaluate, the six shipped scenarios, 2 seeds,
-  // order 4, mean error with the paper model / the audio chain): at 5 degrees
-  // the cones are too wide for the audio finder's sub-degree directions
-  // (stationary 0.35 / 1.67 m, hidden 0.85 / 1.42 m); at 2 degrees too narrow
-  // for 5-degree noise and merged directions (L-room audio 6.4 m); at 3
-  // degrees stationary 0.44 / 0.32 m, hidden 0.69 / 2.10 m, L-room 1.02 /
-  // 3.72 m. 4000 particles instead of 2000 changed nothing: the error is the
-  // likelihood's mode, not the search.
+  // 3 degrees, measured (rassl evaluate, the six shipped scenarios, 2-3 seeds,
+  // order 4, mean error with the paper model / the audio chain). With the
+  // local SVD normals: at 5 degrees the cones are too wide for the audio
+  // finder's sub-degree directions (stationary 0.35 / 1.67 m, hidden 0.85 /
+  // 1.42 m); at 2 degrees too narrow for 5-degree noise and merged directions
+  // (L-room audio 6.4 m); at 3 degrees 0.44 / 0.32, 0.69 / 2.10 and 1.02 /
+  // 3.72 m. With the segmented planes (the default): 3 degrees gives
+  // stationary 0.55 / 0.16 m, hidden 0.69 / 1.36 m, L-room 1.21 / 2.87 m;
+  // 4 degrees 0.49 / 0.99, 0.70 / 1.37, 1.24 / 2.86 m. 4000 particles instead
+  // of 2000 changed nothing: the error is the likelihood's mode, not the
+  // search. A front end that knows its precision should say so per signal.
   double direction_std_deg = 3.0;
   // The outlier floor: each signal's term is eps + (1 - eps) exp(-d^2 / 2 sigma^2),
   // so a signal no point explains (a spurious direction, a reflection the map
