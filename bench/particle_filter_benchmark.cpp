@@ -1,6 +1,7 @@
 // The particle filter's speed (core/localize/particle_filter.h):
 //  - BM_ParticleWeighting: the likelihood of 2000 particles against 60 paths
 //    of 5 segments, as particle x segment pairs per second.
+//  - BM_RobustWeighting: the same for the robust likelihood (the default).
 //  - BM_ClockEstimate: a chain of dependent integer adds (one per cycle on
 //    any x86 core since the Pentium Pro), so its adds/s is the core's clock.
 //    The weighting loop's arithmetic limit follows from it: per pair the
@@ -64,6 +65,27 @@ void BM_ParticleWeighting(benchmark::State& state) {
   state.counters["pairs"] = pairs;
 }
 BENCHMARK(BM_ParticleWeighting)->Arg(2000);
+
+// The robust likelihood's kernel on the same particles and paths: per pair it
+// adds a division for the cone (and per particle and path a log).
+void BM_RobustWeighting(benchmark::State& state) {
+  const std::vector<RayPath> paths = SixtyPaths();
+  const SegmentSet segments = MakeSegmentSet(paths, 1.0);
+  std::mt19937_64 rng(2);
+  ParticleFilterOptions options;
+  options.num_particles = static_cast<int>(state.range(0));
+  ParticleFilter filter(options);
+  filter.InitializeAlongRays(paths, rng);
+  const ParticleSet& particles = filter.particles();
+  for (auto _ : state) {
+    std::vector<double> w = RobustLogLikelihoods(particles, segments, 0.2, options);
+    benchmark::DoNotOptimize(w.data());
+  }
+  const double pairs = static_cast<double>(particles.size()) * segments.num_segments();
+  state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * pairs));
+  state.counters["pairs"] = pairs;
+}
+BENCHMARK(BM_RobustWeighting)->Arg(2000);
 
 void BM_ClockEstimate(benchmark::State& state) {
   uint64_t x = 0;

@@ -240,17 +240,23 @@ inline double ExpNonPositive(double x) {
 
 // log(x) for x in [DBL_MIN, 1e300], branch-free so it vectorises: x = 2^e m
 // with m in [sqrt(1/2), sqrt(2)), log m = 2 atanh(z), z = (m - 1) / (m + 1),
-// |z| <= 0.172, by its odd series to z^21 (truncation < 1e-17 relative).
+// |z| <= 0.172, by its odd series to z^21 (truncation < 1e-17 relative). Only
+// unsigned shifts, masks and double arithmetic, which AVX2 has for 64-bit
+// lanes: the exponent field becomes a double by the 2^52 trick, not by an
+// int64 -> double conversion (which AVX2 lacks).
 inline double LogPositive(double x) {
   constexpr double kLn2 = 0.6931471805599453;
-  constexpr int64_t kMantissa = (int64_t{1} << 52) - 1;
-  // Split off the exponent, then move m from [1, 2) to [sqrt(1/2), sqrt(2)).
-  const int64_t bits = std::bit_cast<int64_t>(x);
-  int64_t e = ((bits >> 52) & 0x7ff) - 1023;
-  double m = std::bit_cast<double>((bits & kMantissa) | (int64_t{1023} << 52));
-  const int64_t high = -static_cast<int64_t>(m > 1.4142135623730951);  // all ones if high
-  m = std::bit_cast<double>(std::bit_cast<int64_t>(m) - ((int64_t{1} << 52) & high));
-  e += 1 & high;
+  constexpr uint64_t kMantissa = (uint64_t{1} << 52) - 1;
+  constexpr uint64_t kExponentOne = uint64_t{1023} << 52;
+  constexpr double kTwo52 = 4503599627370496.0;
+  const uint64_t bits = std::bit_cast<uint64_t>(x);
+  // The exponent field (0..2047) as a double: its bits under the mantissa of 2^52.
+  const double field = std::bit_cast<double>((bits >> 52) | std::bit_cast<uint64_t>(kTwo52)) - kTwo52;
+  // m in [1, 2), halved (and e raised by 1) where above sqrt(2).
+  double m = std::bit_cast<double>((bits & kMantissa) | kExponentOne);
+  const uint64_t high = -static_cast<uint64_t>(m > 1.4142135623730951);  // all ones if high
+  m = std::bit_cast<double>(std::bit_cast<uint64_t>(m) - ((uint64_t{1} << 52) & high));
+  const double e = field - 1023.0 + std::bit_cast<double>(std::bit_cast<uint64_t>(1.0) & high);
   const double z = (m - 1.0) / (m + 1.0);
   const double z2 = z * z;
   double p = 1.0 / 21.0;
@@ -264,7 +270,7 @@ inline double LogPositive(double x) {
   p = p * z2 + 1.0 / 5.0;
   p = p * z2 + 1.0 / 3.0;
   p = p * z2 + 1.0;
-  return 2.0 * z * p + static_cast<double>(e) * kLn2;
+  return 2.0 * z * p + e * kLn2;
 }
 
 struct SegmentArrays {
@@ -299,7 +305,8 @@ struct RobustArrays {
       acc[j] = 0.0;
     }
     for (size_t n = 0; n < s.num_paths; ++n) {
-      // The smallest squared distance over the cone's variance on path n.
+      // The smallest squared distance over the cone's variance on path n (a
+      // division per pair measured as fast as comparing by cross-products).
       const double var_theta = r.var_per_m2[n];
       double m[kBlock];
       for (int j = 0; j < kBlock; ++j) m[j] = std::numeric_limits<double>::infinity();

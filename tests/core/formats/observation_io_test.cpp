@@ -268,9 +268,10 @@ TEST(ObservationReader, CapSignalsPerFrameIsRefusedWithTheCapNamed) {
 }
 
 TEST(ObservationReader, CapLineLengthStopsReadingALongLine) {
-  // 1.4 million signals on one line: refused at the line cap, without
-  // parsing the line, and quickly.
-  const std::string huge = LineWithSignals(40000) + std::string(100 << 20, ' ');
+  // A line twice the cap (40,000 signals, then padding): refused at the cap,
+  // without parsing the line, and quickly (a bound on time, not a speed
+  // measurement: the sanitizer build must pass it too).
+  const std::string huge = LineWithSignals(40000) + std::string(8 << 20, ' ');
   const auto start = std::chrono::steady_clock::now();
   EXPECT_THAT(SecondLineError(huge),
               HasSubstr("obs.jsonl:2: the line is longer than 4194304 bytes (4 MiB)"));

@@ -415,6 +415,9 @@ TEST(InverseRayTracer, StopsAtTheEnergyBound) {
   options.surface_absorption = 0.5;
   options.air_absorption = false;
   options.energy_bound_db = 7.0;
+  // The local fits: with the walls' planes a ray that meets a corner is
+  // trapped there (TraceStop::kTrapped) before the bound can act.
+  options.planar_surfaces = false;
   const InverseRayTracer tracer(BoxMap(walls), options);
   std::mt19937_64 rng(2);
   for (int i = 0; i < 50; ++i) {
@@ -559,6 +562,7 @@ TEST(InverseRayTracer, LoweringTheEnergyBoundShortensThePaths) {
   const Walls walls = LayerCentres();
   InverseTracerOptions loose;
   loose.max_order = 6;
+  loose.planar_surfaces = false;  // as in StopsAtTheEnergyBound: no corner traps
   InverseTracerOptions tight = loose;
   tight.energy_bound_db = 1.0;
   const InverseRayTracer a(BoxMap(walls), loose), b(BoxMap(walls), tight);

@@ -125,8 +125,9 @@ TEST(Localizer, ReConvergesWhenSoundReturnsFromAMovedSource) {
   // The paper's likelihood is exactly 0 around the old fix, so the cloud is
   // re-spread on the new rays and lands within two voxels. The robust one is
   // never 0: the diffused cloud walks to the new crossing and the fix ends
-  // short of it (0.35 m, measured), hence its looser bound.
-  constexpr double kRobustReturnTolerance = 0.5;  // m
+  // short of it (measured: 0.35 m with the local SVD normals, 0.53 m with the
+  // segmented planes), hence its looser bound.
+  constexpr double kRobustReturnTolerance = 0.6;  // m
   const VoxelMap map = BoxMap();
   const Pose pose = ArrayPose({1.5, 2.0, 0.6});
   const Eigen::Vector3d before(4.2, 5.1, 1.2), after(5.5, 3.0, 2.0);
