@@ -69,9 +69,11 @@ double ShareBetterThanDirect(const std::vector<RunError>& errors) {
 }
 
 TEST(LocalizerOnScenes, LineOfSightStationarySourceWithinBound) {
-  // Measured over seeds 1-10 (2026-12-14): per-run means 0.85-1.36 m at
-  // order 4, 2.42-2.51 m direct only; 1.5 m leaves room for one bad run.
-  constexpr double kBound = 1.5;  // m, mean error of one 30 s run
+  // Measured over seeds 1-10 (2026-12-16, robust likelihood and segmented
+  // planes): per-run means 0.50-0.73 m at order 4, 2.59-2.74 m direct only
+  // (2026-12-14, the paper's likelihood: 0.85-1.36 m); 0.8 m leaves room for
+  // one bad run.
+  constexpr double kBound = 0.8;  // m, mean error of one 30 s run
   const auto errors = RunScene("stationary.toml");
   EXPECT_GE(ShareBelow(errors, kBound), kRequiredShare);
   EXPECT_GE(ShareBetterThanDirect(errors), kRequiredShare);
@@ -79,12 +81,18 @@ TEST(LocalizerOnScenes, LineOfSightStationarySourceWithinBound) {
 
 TEST(LocalizerOnScenes, HiddenSourceWithinBoundAndBetterThanDirectOnly) {
   // No direct path reaches the array: only reflections locate the source.
-  // Measured over seeds 1-10 (2026-12-14): per-run means 0.97-1.84 m at
-  // order 4, 2.23-2.86 m direct only.
-  constexpr double kBound = 2.0;  // m, mean error of one 30 s run
+  // Measured over seeds 1-10 (2026-12-16): per-run means 0.52-0.87 m at
+  // order 4 (2026-12-14, the paper's likelihood: 0.97-1.84 m), 2.18-2.26 m
+  // direct only; their mean 0.655 m holds issue 9's target for hidden
+  // sources, 0.7 m.
+  constexpr double kBound = 0.95;  // m, mean error of one 30 s run
+  constexpr double kTarget = 0.7;  // m, issue 9: the mean over the runs
   const auto errors = RunScene("hidden.toml");
   EXPECT_GE(ShareBelow(errors, kBound), kRequiredShare);
   EXPECT_GE(ShareBetterThanDirect(errors), kRequiredShare);
+  double sum = 0.0;
+  for (const RunError& e : errors) sum += e.reflection_aware;
+  EXPECT_LE(sum / errors.size(), kTarget);
 }
 
 }  // namespace
