@@ -37,7 +37,7 @@ double Miss(const RayPath& path, const Eigen::Vector3d& p) {
 }
 
 struct Tally {
-  int paths = 0, near = 0;
+  int paths = 0, near = 0, trapped = 0;
   std::vector<double> misses;
 };
 
@@ -61,9 +61,10 @@ std::map<int, Tally> Measure(bool planar_surfaces) {
         for (const PathTruth& path : truth.paths) {
           if (path.order != order) continue;
           const Eigen::Vector3d d = truth.world_T_array.DirectionToWorld(path.direction_array);
-          const RayPath traced =
-              tracer.Trace(truth.world_T_array.position, d, 1.0, path.frequency);
-          const double miss = Miss(traced, path.points.back());
+          const TraceResult traced =
+              tracer.TraceWithSummary(truth.world_T_array.position, d, 1.0, path.frequency);
+          const double miss = Miss(traced.path, path.points.back());
+          tally.trapped += traced.stop == TraceStop::kTrapped;
           ++tally.paths;
           tally.near += miss <= kNearSource;
           tally.misses.push_back(miss);
@@ -78,7 +79,9 @@ void PrintTable() {
   const std::map<int, Tally> surfaces = Measure(true), local = Measure(false);
   std::printf("\nExact directions on the slam map (%zu scenes, seed 1, every 4th frame)\n",
               std::size(kScenes));
-  std::printf("order  paths   within 0.3 m: planes / local fit   median miss: planes / local\n");
+  std::printf(
+      "order  paths   within 0.3 m: planes / local fit   median miss: planes / local   "
+      "trapped at a corner: planes / local\n");
   for (const auto& [order, a] : surfaces) {
     const Tally& b = local.at(order);
     auto median = [](std::vector<double> v) {
@@ -86,9 +89,10 @@ void PrintTable() {
       std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
       return v[v.size() / 2];
     };
-    std::printf("%5d %6d   %15.1f%% / %5.1f%%   %14.3f m / %.3f m\n", order, a.paths,
-                100.0 * a.near / std::max(1, a.paths), 100.0 * b.near / std::max(1, b.paths),
-                median(a.misses), median(b.misses));
+    std::printf("%5d %6d   %15.1f%% / %5.1f%%   %14.3f m / %.3f m   %18.1f%% / %.1f%%\n", order,
+                a.paths, 100.0 * a.near / std::max(1, a.paths),
+                100.0 * b.near / std::max(1, b.paths), median(a.misses), median(b.misses),
+                100.0 * a.trapped / std::max(1, a.paths), 100.0 * b.trapped / std::max(1, b.paths));
   }
   std::printf("\n");
 }

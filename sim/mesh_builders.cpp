@@ -9,9 +9,9 @@
 #include <ostream>
 #include <utility>
 
-#include "core/formats/atomic_file.h"
 #include "core/check.h"
 #include "core/error.h"
+#include "core/formats/atomic_file.h"
 
 namespace rassl::sim {
 namespace {

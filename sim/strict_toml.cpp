@@ -163,8 +163,7 @@ KeyReader::KeyReader(const Context& ctx, const toml::table& table, std::string p
     : ctx_(ctx), table_(table), path_(std::move(path)), allowed_(allowed) {
   for (const auto& [key, node] : table_) {
     if (std::find(allowed_.begin(), allowed_.end(), key.str()) == allowed_.end()) {
-      const toml::source_region& where =
-          key.source().begin.line > 0 ? key.source() : node.source();
+      const toml::source_region& where = key.source().begin.line > 0 ? key.source() : node.source();
       FailAt(ctx_, where, Path(key.str()) + ": unknown key");
     }
   }

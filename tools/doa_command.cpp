@@ -14,15 +14,15 @@
 #include <string>
 #include <vector>
 
+#include "core/doa/doa.h"
+#include "core/doa/doa_observations.h"
 #include "core/error.h"
 #include "core/formats/atomic_file.h"
-#include "core/doa/doa.h"
 #include "core/formats/microphone_array.h"
 #include "core/formats/observation_io.h"
 #include "core/formats/pose_track.h"
 #include "core/formats/wav_io.h"
 #include "tools/command.h"
-#include "core/doa/doa_observations.h"
 #include "tools/option_checks.h"
 
 namespace rassl::tools {
@@ -48,11 +48,11 @@ int RunDoa(const DoaArgs& a) {
   CheckRecordingFitsArray(recording, a.recording.string(), array, a.array.string());
   const double frame_count = std::ceil(recording.Duration() * a.options.frame_rate);
   if (frame_count > static_cast<double>(kMaxDoaFrames)) {
-    throw Error(a.recording.string(), 0,
-                fmt::format("{:.1f} s at --frame-rate {:g} is {:.0f} frames, more than the {} "
-                            "frames one run may have",
-                            recording.Duration(), a.options.frame_rate, frame_count,
-                            kMaxDoaFrames));
+    throw Error(
+        a.recording.string(), 0,
+        fmt::format("{:.1f} s at --frame-rate {:g} is {:.0f} frames, more than the {} "
+                    "frames one run may have",
+                    recording.Duration(), a.options.frame_rate, frame_count, kMaxDoaFrames));
   }
   std::optional<PoseTrack> poses;
   if (a.poses) poses = ReadPoseTrack(*a.poses);

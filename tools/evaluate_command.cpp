@@ -11,12 +11,12 @@
 #include <string>
 #include <vector>
 
-#include "core/formats/atomic_file.h"
 #include "core/error.h"
+#include "core/formats/atomic_file.h"
 #include "tools/command.h"
-#include "tools/localizer_options.h"
 #include "tools/evaluate/evaluation.h"
 #include "tools/evaluate/evaluation_report.h"
+#include "tools/localizer_options.h"
 
 namespace rassl::tools {
 namespace {

@@ -11,12 +11,12 @@
 #include <string>
 #include <vector>
 
-#include "core/formats/atomic_file.h"
 #include "core/error.h"
+#include "core/formats/atomic_file.h"
 #include "core/formats/estimate_io.h"
-#include "core/localize/localizer.h"
 #include "core/formats/observation_io.h"
 #include "core/formats/octomap_io.h"
+#include "core/localize/localizer.h"
 #include "sim/mesh_loader.h"
 #include "sim/voxelizer.h"
 #include "tools/command.h"

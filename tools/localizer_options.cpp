@@ -155,7 +155,8 @@ void AddLocalizerOptions(CLI::App* app, LocalizerCliOptions& cli) {
 void FinishLocalizerOptions(const std::string& command, LocalizerCliOptions& cli) {
   cli.options.tracer.air_absorption = !cli.no_air_absorption;
   cli.options.tracer.planar_surfaces = !cli.no_planar_surfaces;
-  cli.options.filter.init = cli.init == "uniform" ? ParticleInit::kUniform : ParticleInit::kAlongRays;
+  cli.options.filter.init =
+      cli.init == "uniform" ? ParticleInit::kUniform : ParticleInit::kAlongRays;
   cli.options.filter.likelihood =
       cli.likelihood == "paper" ? LikelihoodModel::kPaper : LikelihoodModel::kRobust;
   const std::string problem = cli.options.Validate();

@@ -14,8 +14,8 @@
 #include <string>
 #include <vector>
 
-#include "core/formats/atomic_file.h"
 #include "core/error.h"
+#include "core/formats/atomic_file.h"
 #include "core/formats/microphone_array.h"
 #include "core/formats/observation_io.h"
 #include "core/formats/octomap_io.h"

@@ -139,8 +139,8 @@
 #include <optional>
 
 #include "core/check.h"
-#include "core/fft.h"
 #include "core/doa/sphere_grid.h"
+#include "core/fft.h"
 
 namespace rassl {
 namespace {
@@ -200,8 +200,8 @@ bool DoaOptions::IsValid() const {
   auto in_open = [](double v, double lo, double hi) {
     return std::isfinite(v) && v > lo && v <= hi;
   };
-  const bool power_of_two = fft_size >= kMinDoaFftSize && fft_size <= kMaxDoaFftSize &&
-                            (fft_size & (fft_size - 1)) == 0;
+  const bool power_of_two =
+      fft_size >= kMinDoaFftSize && fft_size <= kMaxDoaFftSize && (fft_size & (fft_size - 1)) == 0;
   return in_open(frame_rate, 0.0, kMaxDoaFrameRate) && in_open(window, 0.0, kMaxDoaWindow) &&
          power_of_two && max_directions >= 1 && max_directions <= kMaxDoaDirections &&
          in(min_frequency, 0.0, kMaxDoaFrequency) && in(max_frequency, 0.0, kMaxDoaFrequency) &&

@@ -36,15 +36,15 @@ enum class DoaPeakRemoval {
 // whose use would overflow an integer or a buffer is refused, not run): a
 // frame rate of 1e9 Hz or a window of 1e9 s overflow the sample counts, a
 // speed of sound near zero the lag range.
-inline constexpr double kMaxDoaFrameRate = 1000.0;    // Hz (frames per second)
-inline constexpr double kMaxDoaWindow = 10.0;         // s
-inline constexpr int kMinDoaFftSize = 64;             // samples
-inline constexpr int kMaxDoaFftSize = 1 << 16;        // samples
-inline constexpr int kMaxDoaDirections = 64;          // per frame
+inline constexpr double kMaxDoaFrameRate = 1000.0;                   // Hz (frames per second)
+inline constexpr double kMaxDoaWindow = 10.0;                        // s
+inline constexpr int kMinDoaFftSize = 64;                            // samples
+inline constexpr int kMaxDoaFftSize = 1 << 16;                       // samples
+inline constexpr int kMaxDoaDirections = 64;                         // per frame
 inline constexpr double kMaxDoaFrequency = kMaxAudioSampleRate / 2;  // Hz
-inline constexpr double kMaxDoaActivityDb = 200.0;    // |activity_db|, dB
-inline constexpr double kMinDoaSpeedOfSound = 100.0;  // m/s
-inline constexpr double kMaxDoaSpeedOfSound = 5000.0; // m/s
+inline constexpr double kMaxDoaActivityDb = 200.0;                   // |activity_db|, dB
+inline constexpr double kMinDoaSpeedOfSound = 100.0;                 // m/s
+inline constexpr double kMaxDoaSpeedOfSound = 5000.0;                // m/s
 // Frames in one run (recording duration x frame rate): 10^7, a day at 100
 // frames per second.
 inline constexpr int64_t kMaxDoaFrames = 10000000;

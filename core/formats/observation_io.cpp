@@ -175,9 +175,9 @@ std::optional<Observation> ObservationReader::Next() {
                              std::to_string(*last_time_) + " s");
     }
     if (++frames_ > kMaxObservationFrames) {
-      throw Error(name_, line_,
-                  fmt::format("more than {} frames, the most one file may have",
-                              kMaxObservationFrames));
+      throw Error(
+          name_, line_,
+          fmt::format("more than {} frames, the most one file may have", kMaxObservationFrames));
     }
     last_frame_ = observation.frame;
     last_time_ = observation.time;

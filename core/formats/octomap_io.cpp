@@ -32,8 +32,8 @@
 #include <string_view>
 #include <system_error>
 
-#include "core/formats/atomic_file.h"
 #include "core/error.h"
+#include "core/formats/atomic_file.h"
 
 namespace rassl {
 namespace {

@@ -31,9 +31,9 @@
 #include <string_view>
 #include <vector>
 
-#include "core/formats/atomic_file.h"
 #include "core/check.h"
 #include "core/error.h"
+#include "core/formats/atomic_file.h"
 
 namespace rassl {
 namespace {
@@ -182,21 +182,24 @@ void CheckListBody(std::string_view bytes, uint64_t body, uint64_t size, bool bi
   uint64_t at = body + 4;
   while (at < end) {
     if (end - at < 8) {
-      throw Error(name, 0, fmt::format("the LIST chunk at byte {} ends inside a sub-chunk header "
-                                       "at byte {}",
-                                       body - 8, at));
+      throw Error(name, 0,
+                  fmt::format("the LIST chunk at byte {} ends inside a sub-chunk header "
+                              "at byte {}",
+                              body - 8, at));
     }
     const std::string_view id = bytes.substr(at, 4);
     if (!IsChunkId(id)) {
-      throw Error(name, 0, fmt::format("the LIST chunk at byte {} holds garbage at byte {} ('{}' "
-                                       "where a sub-chunk id should be)",
-                                       body - 8, at, Printable(id)));
+      throw Error(name, 0,
+                  fmt::format("the LIST chunk at byte {} holds garbage at byte {} ('{}' "
+                              "where a sub-chunk id should be)",
+                              body - 8, at, Printable(id)));
     }
     const uint64_t sub = ReadUnsigned(bytes, at + 4, 4, big_endian);
     if (sub > end - at - 8) {
-      throw Error(name, 0, fmt::format("the LIST chunk at byte {}: its sub-chunk '{}' at byte {} "
-                                       "claims {} bytes, the LIST holds {} after it",
-                                       body - 8, Printable(id), at, sub, end - at - 8));
+      throw Error(name, 0,
+                  fmt::format("the LIST chunk at byte {}: its sub-chunk '{}' at byte {} "
+                              "claims {} bytes, the LIST holds {} after it",
+                              body - 8, Printable(id), at, sub, end - at - 8));
     }
     at += 8 + sub + (sub & 1);
   }
@@ -229,8 +232,9 @@ RiffLayout WalkRiff(std::string_view bytes, const std::string& name) {
     const uint64_t body = at + 8;
     const uint64_t size = ReadUnsigned(bytes, at + 4, 4, big_endian);
     if (!IsChunkId(id)) {
-      throw Error(name, 0, fmt::format("garbage at byte {} ('{}' where a chunk id should be)", at,
-                                       Printable(id)));
+      throw Error(
+          name, 0,
+          fmt::format("garbage at byte {} ('{}' where a chunk id should be)", at, Printable(id)));
     }
 
     // The data chunk: its claimed size is checked against the bytes by the
@@ -273,9 +277,9 @@ RiffLayout WalkRiff(std::string_view bytes, const std::string& name) {
       if (size < 16) throw Error(name, 0, fmt::format("the fmt chunk has {} bytes, not 16", size));
       layout.format_tag = ReadUnsigned(bytes, body, 2, big_endian);
       if (*layout.format_tag == kFormatExtensible) {
-        layout.format_tag = size >= 26 ? std::optional<uint64_t>(
-                                             ReadUnsigned(bytes, body + 24, 2, big_endian))
-                                       : std::nullopt;
+        layout.format_tag =
+            size >= 26 ? std::optional<uint64_t>(ReadUnsigned(bytes, body + 24, 2, big_endian))
+                       : std::nullopt;
       }
       if (!layout.format_tag) {
         throw Error(name, 0, "the fmt chunk is WAVE_FORMAT_EXTENSIBLE without its sub-format");
@@ -285,7 +289,8 @@ RiffLayout WalkRiff(std::string_view bytes, const std::string& name) {
     at = body + size + (size & 1);
   }
   if (!layout.format_tag) throw Error(name, 0, "not a WAV file libsndfile can read (no fmt chunk)");
-  if (!layout.data_offset) throw Error(name, 0, "not a WAV file libsndfile can read (no data chunk)");
+  if (!layout.data_offset)
+    throw Error(name, 0, "not a WAV file libsndfile can read (no data chunk)");
   return layout;
 }
 
@@ -309,8 +314,9 @@ AudioBuffer ReadWav(const std::filesystem::path& path) {
   }
   const uintmax_t size = std::filesystem::file_size(path, error);
   if (!error && size > kMaxWavFileBytes) {
-    throw Error(name, 0, fmt::format("{} bytes: larger than a WAV file may be ({} bytes, {} samples)",
-                                     size, kMaxWavFileBytes, kMaxAudioSamples));
+    throw Error(name, 0,
+                fmt::format("{} bytes: larger than a WAV file may be ({} bytes, {} samples)", size,
+                            kMaxWavFileBytes, kMaxAudioSamples));
   }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(name, 0, "cannot open the WAV file");

@@ -10,9 +10,9 @@
 #include <vector>
 
 #include "core/air.h"
-#include "core/observation.h"
 #include "core/localize/ray_path.h"
 #include "core/localize/surface_segmentation.h"
+#include "core/observation.h"
 #include "core/voxel_map.h"
 
 namespace rassl {

@@ -16,9 +16,9 @@
 
 #include "core/estimate.h"
 #include "core/localize/inverse_ray_tracer.h"
-#include "core/observation.h"
 #include "core/localize/particle_filter.h"
 #include "core/localize/ray_path.h"
+#include "core/observation.h"
 #include "core/voxel_map.h"
 
 namespace rassl {

@@ -251,7 +251,8 @@ inline double LogPositive(double x) {
   constexpr double kTwo52 = 4503599627370496.0;
   const uint64_t bits = std::bit_cast<uint64_t>(x);
   // The exponent field (0..2047) as a double: its bits under the mantissa of 2^52.
-  const double field = std::bit_cast<double>((bits >> 52) | std::bit_cast<uint64_t>(kTwo52)) - kTwo52;
+  const double field =
+      std::bit_cast<double>((bits >> 52) | std::bit_cast<uint64_t>(kTwo52)) - kTwo52;
   // m in [1, 2), halved (and e raised by 1) where above sqrt(2).
   double m = std::bit_cast<double>((bits & kMantissa) | kExponentOne);
   const uint64_t high = -static_cast<uint64_t>(m > 1.4142135623730951);  // all ones if high
@@ -434,8 +435,8 @@ std::vector<double> RobustLogLikelihoods(const ParticleSet& particles, const Seg
                              segments.dx.data(),  segments.dy.data(), segments.dz.data(),
                              segments.lo.data(),  segments.hi.data(), segments.path_begin.data(),
                              segments.num_paths()};
-  const RobustArrays robust{segments.s0.data(), var_per_m2.data(), weight.data(),
-                            sigma_w * sigma_w, options.outlier_share};
+  const RobustArrays robust{segments.s0.data(), var_per_m2.data(), weight.data(), sigma_w * sigma_w,
+                            options.outlier_share};
   std::vector<double> out(particles.padded_size());
   RobustLogLikelihoodBlocks(particles.x(), particles.y(), particles.z(),
                             particles.padded_size() / kBlock, arrays, robust, out.data());
@@ -482,8 +483,7 @@ Eigen::Matrix3d LikelihoodCovariance(const Eigen::Vector3d& p, const SegmentSet&
     for (int b = a + 1; b < 3; ++b) {
       const Eigen::Vector3d eb = step * Eigen::Vector3d::Unit(b);
       hessian(a, b) = hessian(b, a) =
-          (f(p + ea + eb) - f(p + ea - eb) - f(p - ea + eb) + f(p - ea - eb)) /
-          (4.0 * step * step);
+          (f(p + ea + eb) - f(p + ea - eb) - f(p - ea + eb) + f(p - ea - eb)) / (4.0 * step * step);
     }
   }
   // Invert -H on its eigenvectors, a flat or convex direction at max_std.

@@ -162,11 +162,11 @@ struct FilterSummary {
 // filter function's admissible range [lo, hi] of the foot parameter per segment
 // (lo = near_field_radius on a path's first segment, else 0; hi = length).
 struct SegmentSet {
-  std::vector<double> ox, oy, oz;  // origin
-  std::vector<double> dx, dy, dz;  // unit direction
-  std::vector<double> lo, hi;      // admissible foot parameter, m
-  std::vector<double> s0;          // path length travelled before the segment's origin, m
-  std::vector<int> path_begin;     // segments of path n: [path_begin[n], path_begin[n+1])
+  std::vector<double> ox, oy, oz;         // origin
+  std::vector<double> dx, dy, dz;         // unit direction
+  std::vector<double> lo, hi;             // admissible foot parameter, m
+  std::vector<double> s0;                 // path length travelled before the segment's origin, m
+  std::vector<int> path_begin;            // segments of path n: [path_begin[n], path_begin[n+1])
   std::vector<double> relative_energy;    // per path, RayPath::relative_energy
   std::vector<double> direction_std_deg;  // per path, RayPath::direction_std_deg (0: default)
 
@@ -293,14 +293,15 @@ class ParticleFilter {
   // The likelihood's curvature is taken by central differences of 5 cm (a
   // tenth of the cone's width at 6 m and 5 degrees); a direction the
   // likelihood does not bound gets a standard deviation of 5 m (a room).
-  static constexpr double kCurvatureStep = 0.05;  // m
+  static constexpr double kCurvatureStep = 0.05;    // m
   static constexpr double kMaxLikelihoodStd = 5.0;  // m
 
   // Unnormalised weights of the current particles; all zero where no
   // particle is near any admissible foot.
   std::vector<double> Weights(const SegmentSet& segments, double sigma_w) const;
   // Sets summary.likelihood_covariance (robust model only).
-  void AddLikelihoodSpread(const SegmentSet& segments, double sigma_w, FilterSummary& summary) const;
+  void AddLikelihoodSpread(const SegmentSet& segments, double sigma_w,
+                           FilterSummary& summary) const;
   void Predict(double sigma_s, std::mt19937_64& rng);
   void Resample(const std::vector<double>& weights, std::mt19937_64& rng);
 

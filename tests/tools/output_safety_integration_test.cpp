@@ -30,8 +30,8 @@ class OutputSafety : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     sim_dir_ = new fs::path(MakeTempDir("output-safety-sim"));
-    const auto result = RunRassl("simulate '" + kTiny + "' --out " + Quote(*sim_dir_ / "sim"),
-                                 *sim_dir_);
+    const auto result =
+        RunRassl("simulate '" + kTiny + "' --out " + Quote(*sim_dir_ / "sim"), *sim_dir_);
     ASSERT_EQ(result.status, 0) << result.err;
   }
   static void TearDownTestSuite() {
@@ -88,8 +88,7 @@ TEST_F(OutputSafety, OutputThatIsAnInputIsRefusedAndTheInputKept) {
   ExpectRefused(Doa(dir_ / "observations.jsonl") + " --poses " + Quote(dir_ / "observations.jsonl"),
                 same, dir_ / "observations.jsonl");
   // voxelize over its mesh.
-  fs::copy_file(fs::path(RASSL_SOURCE_DIR) / "scenes/classroom/classroom.obj",
-                dir_ / "room.obj");
+  fs::copy_file(fs::path(RASSL_SOURCE_DIR) / "scenes/classroom/classroom.obj", dir_ / "room.obj");
   ExpectRefused(fmt::format("voxelize {} --resolution 0.2 --out {}", Quote(dir_ / "room.obj"),
                             Quote(dir_ / "room.obj")),
                 same, dir_ / "room.obj");
@@ -120,9 +119,9 @@ TEST_F(OutputSafety, OutputSetScenarioInsideTheFolderIsRefused) {
   fs::copy(*sim_dir_ / "sim", dir_ / "sim", fs::copy_options::recursive);
   fs::copy_file(fs::path(RASSL_SOURCE_DIR) / "scenes/classroom/classroom.obj",
                 dir_ / "sim" / "classroom.obj");
-  ExpectRefused(fmt::format("simulate {} --out {}", Quote(dir_ / "sim" / "tiny.toml"),
-                            Quote(dir_ / "sim")),
-                "the output is the same file as the input", dir_ / "sim" / "tiny.toml");
+  ExpectRefused(
+      fmt::format("simulate {} --out {}", Quote(dir_ / "sim" / "tiny.toml"), Quote(dir_ / "sim")),
+      "the output is the same file as the input", dir_ / "sim" / "tiny.toml");
 }
 
 TEST_F(OutputSafety, OutputSetSecondWriterOfAFolderIsRefused) {

@@ -89,8 +89,8 @@ TEST(OutputSetKill, SimulateKilledAtTwentyRandomMomentsLeavesOneWholeSet) {
     const Snapshot now = Take(out);
     const bool old_set = now == sets[held];
     const bool new_set = now == sets[1 - held];
-    ASSERT_TRUE(old_set || new_set) << "kill " << kill << ": a mixed folder of " << now.size()
-                                    << " files";
+    ASSERT_TRUE(old_set || new_set)
+        << "kill " << kill << ": a mixed folder of " << now.size() << " files";
     if (new_set) {
       held = 1 - held;
       ++replaced;

@@ -13,9 +13,9 @@
 #include <tuple>
 
 #include "core/check.h"
+#include "core/doa/doa_observations.h"
 #include "sim/simulator.h"
 #include "sim/trajectory.h"
-#include "core/doa/doa_observations.h"
 
 namespace rassl::tools {
 namespace {

@@ -109,8 +109,8 @@ TEST_F(AtomicFile, OutputThatIsAnInputUnderAnotherNameIsRefused) {
   fs::create_symlink("../obs.jsonl", Path("sub/alias.jsonl"));
   fs::create_hard_link(Path("obs.jsonl"), Path("hard.jsonl"));
   const std::vector<fs::path> inputs = {Path("obs.jsonl"), Path("missing.bt")};
-  for (const fs::path& out : {Path("obs.jsonl"), Path("sub/../obs.jsonl"), Path("sub/alias.jsonl"),
-                              Path("hard.jsonl")}) {
+  for (const fs::path& out :
+       {Path("obs.jsonl"), Path("sub/../obs.jsonl"), Path("sub/alias.jsonl"), Path("hard.jsonl")}) {
     EXPECT_THAT(ErrorOf([&] { CheckOutputFile(out, inputs); }),
                 HasSubstr("the output is the same file as the input " + Path("obs.jsonl").string()))
         << out;
@@ -121,8 +121,8 @@ TEST_F(AtomicFile, OutputThatIsAnInputUnderAnotherNameIsRefused) {
 
 TEST_F(AtomicFile, OutputKeepsThePermissionsAndLeavesNoTemporary) {
   WriteText(Path("out.txt"), "one");
-  fs::permissions(Path("out.txt"), fs::perms::owner_read | fs::perms::owner_write |
-                                       fs::perms::group_read);
+  fs::permissions(Path("out.txt"),
+                  fs::perms::owner_read | fs::perms::owner_write | fs::perms::group_read);
   WriteText(Path("out.txt"), "two");
   EXPECT_EQ(ReadBytes(Path("out.txt")), "two");
   EXPECT_EQ(fs::status(Path("out.txt")).permissions() & fs::perms::all,
@@ -169,8 +169,7 @@ TEST_F(AtomicFile, OutputSetCommitReplacesTheWholeSetAndKeepsOtherFiles) {
     out.Commit();
   }
   // The new set, without the old set's b.txt, and the user's file kept.
-  EXPECT_EQ(Names(folder),
-            (std::vector<std::string>{".rassl-set", "a.txt", "c.txt", "notes.txt"}));
+  EXPECT_EQ(Names(folder), (std::vector<std::string>{".rassl-set", "a.txt", "c.txt", "notes.txt"}));
   EXPECT_EQ(ReadBytes(folder / "a.txt"), "a2");
   EXPECT_EQ(ReadBytes(folder / "notes.txt"), "mine");
   // Beside the folder only its lock file.

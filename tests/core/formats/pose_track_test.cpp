@@ -205,13 +205,13 @@ TEST_F(ReadPoseTrackTest, RefusesAMissingFile) {
 TEST_F(ReadPoseTrackTest, CapLineLengthIsRefusedWithTheCapNamed) {
   // A line of 5 MiB (one huge unknown key) is refused without being parsed.
   const std::string line = Line(1.0);
-  const std::string huge = line.substr(0, line.size() - 1) + ", \"pad\": \"" +
-                           std::string(5 << 20, 'x') + "\"}";
+  const std::string huge =
+      line.substr(0, line.size() - 1) + ", \"pad\": \"" + std::string(5 << 20, 'x') + "\"}";
   EXPECT_THAT(ReadError(Line(0.0) + "\n" + huge + "\n"),
               HasSubstr("poses.jsonl:2: the line is longer than 4194304 bytes (4 MiB)"));
   // Just under the cap is read.
-  const std::string big = line.substr(0, line.size() - 1) + ", \"pad\": \"" +
-                          std::string(4 << 19, 'x') + "\"}";
+  const std::string big =
+      line.substr(0, line.size() - 1) + ", \"pad\": \"" + std::string(4 << 19, 'x') + "\"}";
   EXPECT_EQ(ReadError(Line(0.0) + "\n" + big + "\n"), "");
 }
 

@@ -265,22 +265,22 @@ std::string Riff(const std::string& chunks) {
   return "RIFF" + Le32(static_cast<uint32_t>(4 + chunks.size())) + "WAVE" + chunks;
 }
 // fmt of 16-bit mono PCM at 16 kHz, and 20 samples of data.
-const std::string kFmtMono16 =
-    Chunk("fmt ", std::string("\x01\x00\x01\x00", 4) + Le32(16000) + Le32(32000) +
-                      std::string("\x02\x00\x10\x00", 4));
+const std::string kFmtMono16 = Chunk("fmt ", std::string("\x01\x00\x01\x00", 4) + Le32(16000) +
+                                                 Le32(32000) + std::string("\x02\x00\x10\x00", 4));
 const std::string kData20 = Chunk("data", std::string(40, '\x01'));
 
 TEST_F(WavIo, HangOnAGarbageListChunkIsRefusedBeforeLibsndfile) {
   // libsndfile 1.2.0 never returns from sf_open on these 234 bytes (found by
   // fuzzing libsndfile alone): an adtl LIST of 0xFF bytes, then 0xDB bytes
   // past the RIFF's end. rassl's chunk walk must refuse them, and at once.
-  const std::string list = Chunk("LIST", "adtl" + std::string(36, '\xff') + "\xdf" +
-                                             std::string(23, '\xff'));
+  const std::string list =
+      Chunk("LIST", "adtl" + std::string(36, '\xff') + "\xdf" + std::string(23, '\xff'));
   std::string bytes = Riff(kFmtMono16 + kData20 + list);
   bytes += std::string(234 - bytes.size(), '\xdb');
   ASSERT_EQ(bytes.size(), 234u);
   const auto start = std::chrono::steady_clock::now();
-  EXPECT_THAT(ReadError(WriteBytes("hang.wav", bytes)), HasSubstr("hang.wav: the LIST chunk at byte 84"));
+  EXPECT_THAT(ReadError(WriteBytes("hang.wav", bytes)),
+              HasSubstr("hang.wav: the LIST chunk at byte 84"));
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   EXPECT_LT(seconds, 1.0);

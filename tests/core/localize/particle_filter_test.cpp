@@ -384,8 +384,8 @@ namespace rassl {
 namespace {
 
 // One straight single-segment path from `origin` along `d`, `length` long.
-RayPath Straight(int signal, const Eigen::Vector3d& origin, const Eigen::Vector3d& d,
-                 double length, double relative_energy = 1.0) {
+RayPath Straight(int signal, const Eigen::Vector3d& origin, const Eigen::Vector3d& d, double length,
+                 double relative_energy = 1.0) {
   RayPath path{signal, {RaySegment{origin, d.normalized(), length, 1.0, 0}}};
   path.relative_energy = relative_energy;
   return path;
@@ -461,7 +461,7 @@ TEST(RobustLikelihood, ThreeConsistentSignalsBeatOneStrongSpuriousOne) {
   // crossing.
   // Run to a cloud of 0.1 m geometric std (sigma_c = 1e-6 m^6), so the test
   // judges where the likelihood peaks, not where the paper's 0.46 m rule stops.
-  constexpr double kSigmaC = 1e-6;    // m^6
+  constexpr double kSigmaC = 1e-6;     // m^6
   constexpr double kTolerance = 0.15;  // m
   for (uint64_t seed = 0; seed < 8; ++seed) {
     std::mt19937_64 rng(seed);
@@ -503,8 +503,7 @@ TEST(LikelihoodCovariance, ThreeOrthogonalRaysGiveTheClosedForm) {
     paths.push_back(Straight(a, p - s * d, d, 2 * s));
   }
   const SegmentSet segments = MakeSegmentSet(paths, 0.0);
-  const Eigen::Matrix3d covariance =
-      LikelihoodCovariance(p, segments, sigma_w, options, 0.05, 5.0);
+  const Eigen::Matrix3d covariance = LikelihoodCovariance(p, segments, sigma_w, options, 0.05, 5.0);
   const double theta = options.direction_std_deg * M_PI / 180.0;
   const double expected =
       (sigma_w * sigma_w + s * s * theta * theta) / (2.0 * (1.0 - options.outlier_share));
@@ -515,8 +514,8 @@ TEST(LikelihoodCovariance, ThreeOrthogonalRaysGiveTheClosedForm) {
     }
   }
   // One ray alone bounds nothing along itself: that axis gets max_std^2.
-  const Eigen::Matrix3d one = LikelihoodCovariance(p, MakeSegmentSet({paths[0]}, 0.0), sigma_w,
-                                                   options, 0.05, 5.0);
+  const Eigen::Matrix3d one =
+      LikelihoodCovariance(p, MakeSegmentSet({paths[0]}, 0.0), sigma_w, options, 0.05, 5.0);
   EXPECT_NEAR(one(0, 0), 25.0, 1e-9);
 }
 
