@@ -126,6 +126,14 @@ void AddFilterOptions(CLI::App* app, ParticleFilterOptions& f, std::string& init
       ->capture_default_str()
       ->check(kFiniteNumber)
       ->check(CLI::Range(1e-6, 0.999));
+  app->add_option("--energy-std-db", f.energy_std_db,
+                  "the energies' consistency term: the spread of the source levels a point "
+                  "implies through each signal (its energy, the inverse model's amplification and "
+                  "the spreading over the length travelled) costs spread / (2 sigma_E^2), sigma_E "
+                  "in dB in [0, 100] (0: off)")
+      ->capture_default_str()
+      ->check(kFiniteNumber)
+      ->check(CLI::Range(0.0, 100.0));
   app->add_option("--energy-exponent", f.energy_exponent,
                   "a signal's weight in the robust likelihood is (energy / the frame's "
                   "strongest)^this, in [0, 4] (0: all signals count the same)")

@@ -82,6 +82,8 @@ std::string ParticleFilterOptions::Validate() const {
     out << "outlier_share must be in (0, 1), got " << outlier_share;
   } else if (!(energy_exponent >= 0.0 && energy_exponent <= 4.0)) {
     out << "energy_exponent must be in [0, 4], got " << energy_exponent;
+  } else if (!(energy_std_db >= 0.0 && energy_std_db <= 100.0)) {
+    out << "energy_std_db must be in [0, 100], got " << energy_std_db;
   }
   return out.str();
 }
@@ -129,6 +131,8 @@ SegmentSet MakeSegmentSet(const std::vector<RayPath>& paths, double near_field_r
       set.lo.push_back(k == 0 ? near_field_radius : 0.0);
       set.hi.push_back(s.length);
       set.s0.push_back(travelled);
+      set.log_amp.push_back(std::log(path.relative_energy) +
+                            std::log(s.energy / path.segments.front().energy));
       travelled += s.length;
     }
     set.path_begin.push_back(static_cast<int>(set.ox.size()));
@@ -285,36 +289,48 @@ struct SegmentArrays {
 // signal's weight.
 struct RobustArrays {
   const double* s0;
+  const double* log_amp;     // per segment: ln(relative energy x i^k / i^0)
   const double* var_per_m2;  // sigma_theta,n^2, rad^2
   const double* weight;      // w_n
   double var_w;              // sigma_w^2, m^2
   double eps;                // outlier floor
+  double neg_inv_two_var_e;  // -1 / (2 sigma_E^2), ln units; 0: no energy term
 };
 
-[[gnu::target_clones("arch=x86-64-v3", "default")]] void RobustLogLikelihoodBlocks(
-    const double* __restrict px, const double* __restrict py, const double* __restrict pz,
-    size_t num_blocks, const SegmentArrays& s, const RobustArrays& r, double* __restrict out) {
+// The robust kernel; with kEnergy, also the energies' consistency term (it
+// tracks the best segment's travel and amplification, which costs 3.7x).
+template <bool kEnergy>
+[[gnu::always_inline]] inline void RobustBlocks(const double* __restrict px,
+                                                const double* __restrict py,
+                                                const double* __restrict pz, size_t num_blocks,
+                                                const SegmentArrays& s, const RobustArrays& r,
+                                                double* __restrict out) {
   const double keep = 1.0 - r.eps;
   for (size_t b = 0; b < num_blocks; ++b) {
     // This block's particles, and the sum over paths of their log terms.
     const size_t o = b * kBlock;
     double x[kBlock], y[kBlock], z[kBlock], acc[kBlock];
+    double sum_r[kBlock], sum_rl[kBlock], sum_rll[kBlock];
     for (int j = 0; j < kBlock; ++j) {
       x[j] = px[o + j];
       y[j] = py[o + j];
       z[j] = pz[o + j];
-      acc[j] = 0.0;
+      acc[j] = sum_r[j] = sum_rl[j] = sum_rll[j] = 0.0;
     }
     for (size_t n = 0; n < s.num_paths; ++n) {
       // The smallest squared distance over the cone's variance on path n (a
       // division per pair measured as fast as comparing by cross-products).
       const double var_theta = r.var_per_m2[n];
-      double m[kBlock];
-      for (int j = 0; j < kBlock; ++j) m[j] = std::numeric_limits<double>::infinity();
+      double m[kBlock], travel_best[kBlock], amp_best[kBlock];
+      for (int j = 0; j < kBlock; ++j) {
+        m[j] = std::numeric_limits<double>::infinity();
+        travel_best[j] = 1.0;
+        amp_best[j] = 0.0;
+      }
       for (int k = s.path_begin[n]; k < s.path_begin[n + 1]; ++k) {
         const double ox = s.ox[k], oy = s.oy[k], oz = s.oz[k];
         const double dx = s.dx[k], dy = s.dy[k], dz = s.dz[k];
-        const double lo = s.lo[k], hi = s.hi[k], s0 = r.s0[k];
+        const double lo = s.lo[k], hi = s.hi[k], s0 = r.s0[k], amp = r.log_amp[k];
         for (int j = 0; j < kBlock; ++j) {
           const double vx = x[j] - ox, vy = y[j] - oy, vz = z[j] - oz;
           const double t = vx * dx + vy * dy + vz * dz;
@@ -323,16 +339,51 @@ struct RobustArrays {
           const double q = d2 / (r.var_w + travel * travel * var_theta);
           const bool closer = (t >= lo) & (t <= hi) & (q < m[j]);
           m[j] = closer ? q : m[j];
+          if constexpr (kEnergy) {
+            travel_best[j] = closer ? travel : travel_best[j];
+            amp_best[j] = closer ? amp : amp_best[j];
+          }
         }
       }
-      // The signal's term: its weight times the log of the floored kernel.
+      // The signal's term: its weight times the log of the floored kernel;
+      // and, for the energy term, its responsibility and implied source level.
       const double w = r.weight[n];
       for (int j = 0; j < kBlock; ++j) {
-        acc[j] += w * LogPositive(r.eps + keep * ExpNonPositive(-0.5 * m[j]));
+        const double kernel = keep * ExpNonPositive(-0.5 * m[j]);
+        const double mixture = r.eps + kernel;
+        acc[j] += w * LogPositive(mixture);
+        if constexpr (kEnergy) {
+          const double resp = w * kernel / mixture;
+          const double level = amp_best[j] + 2.0 * LogPositive(std::max(travel_best[j], 0.1));
+          sum_r[j] += resp;
+          sum_rl[j] += resp * level;
+          sum_rll[j] += resp * level * level;
+        }
       }
     }
-    for (int j = 0; j < kBlock; ++j) out[o + j] = acc[j];
+    // The energy term: the responsibility-weighted spread of the implied
+    // source levels, -(S2 - S1^2 / R) / (2 sigma_E^2).
+    for (int j = 0; j < kBlock; ++j) {
+      if constexpr (kEnergy) {
+        const double spread = sum_rll[j] - sum_rl[j] * sum_rl[j] / std::max(sum_r[j], 1e-300);
+        out[o + j] = acc[j] + r.neg_inv_two_var_e * std::max(spread, 0.0);
+      } else {
+        out[o + j] = acc[j];
+      }
+    }
   }
+}
+
+[[gnu::target_clones("arch=x86-64-v3", "default")]] void RobustLogLikelihoodBlocks(
+    const double* __restrict px, const double* __restrict py, const double* __restrict pz,
+    size_t num_blocks, const SegmentArrays& s, const RobustArrays& r, double* __restrict out) {
+  RobustBlocks<false>(px, py, pz, num_blocks, s, r, out);
+}
+
+[[gnu::target_clones("arch=x86-64-v3", "default")]] void RobustEnergyLogLikelihoodBlocks(
+    const double* __restrict px, const double* __restrict py, const double* __restrict pz,
+    size_t num_blocks, const SegmentArrays& s, const RobustArrays& r, double* __restrict out) {
+  RobustBlocks<true>(px, py, pz, num_blocks, s, r, out);
 }
 
 [[gnu::target_clones("arch=x86-64-v3", "default")]] void LikelihoodBlocks(
@@ -435,11 +486,23 @@ std::vector<double> RobustLogLikelihoods(const ParticleSet& particles, const Seg
                              segments.dx.data(),  segments.dy.data(), segments.dz.data(),
                              segments.lo.data(),  segments.hi.data(), segments.path_begin.data(),
                              segments.num_paths()};
-  const RobustArrays robust{segments.s0.data(), var_per_m2.data(), weight.data(), sigma_w * sigma_w,
-                            options.outlier_share};
+  const double sigma_e = options.energy_std_db * std::log(10.0) / 10.0;  // ln units
+  const RobustArrays robust{segments.s0.data(),
+                            segments.log_amp.data(),
+                            var_per_m2.data(),
+                            weight.data(),
+                            sigma_w * sigma_w,
+                            options.outlier_share,
+                            sigma_e > 0.0 ? -0.5 / (sigma_e * sigma_e) : 0.0};
   std::vector<double> out(particles.padded_size());
-  RobustLogLikelihoodBlocks(particles.x(), particles.y(), particles.z(),
-                            particles.padded_size() / kBlock, arrays, robust, out.data());
+  const size_t num_blocks = particles.padded_size() / kBlock;
+  if (robust.neg_inv_two_var_e < 0.0) {
+    RobustEnergyLogLikelihoodBlocks(particles.x(), particles.y(), particles.z(), num_blocks, arrays,
+                                    robust, out.data());
+  } else {
+    RobustLogLikelihoodBlocks(particles.x(), particles.y(), particles.z(), num_blocks, arrays,
+                              robust, out.data());
+  }
   out.resize(particles.size());
   return out;
 }
@@ -449,9 +512,9 @@ double ReferenceRobustLogLikelihood(const Eigen::Vector3d& p, const SegmentSet& 
   // Per signal: the best admissible foot by distance over the cone's width.
   std::vector<double> var_per_m2, weight;
   RobustPathTerms(segments, options, var_per_m2, weight);
-  double sum = 0.0;
+  double sum = 0.0, sum_r = 0.0, sum_rl = 0.0, sum_rll = 0.0;
   for (size_t n = 0; n < segments.num_paths(); ++n) {
-    double best = std::numeric_limits<double>::infinity();
+    double best = std::numeric_limits<double>::infinity(), travel_best = 1.0, amp_best = 0.0;
     for (int k = segments.path_begin[n]; k < segments.path_begin[n + 1]; ++k) {
       const Eigen::Vector3d origin(segments.ox[k], segments.oy[k], segments.oz[k]);
       const Eigen::Vector3d direction(segments.dx[k], segments.dy[k], segments.dz[k]);
@@ -459,10 +522,27 @@ double ReferenceRobustLogLikelihood(const Eigen::Vector3d& p, const SegmentSet& 
       if (t < segments.lo[k] || t > segments.hi[k]) continue;  // F = 0
       const double d2 = (p - origin - t * direction).squaredNorm();
       const double travel = segments.s0[k] + t;
-      best = std::min(best, d2 / (sigma_w * sigma_w + travel * travel * var_per_m2[n]));
+      const double q = d2 / (sigma_w * sigma_w + travel * travel * var_per_m2[n]);
+      if (q < best) {
+        best = q;
+        travel_best = travel;
+        amp_best = segments.log_amp[k];
+      }
     }
-    const double kernel = std::isfinite(best) ? std::exp(-0.5 * best) : 0.0;
-    sum += weight[n] * std::log(options.outlier_share + (1.0 - options.outlier_share) * kernel);
+    const double kernel =
+        std::isfinite(best) ? (1.0 - options.outlier_share) * std::exp(-0.5 * best) : 0.0;
+    const double mixture = options.outlier_share + kernel;
+    sum += weight[n] * std::log(mixture);
+    // The implied source level, ln(E x amplification x s^2), and its responsibility.
+    const double resp = weight[n] * kernel / mixture;
+    const double level = amp_best + 2.0 * std::log(std::max(travel_best, 0.1));
+    sum_r += resp;
+    sum_rl += resp * level;
+    sum_rll += resp * level * level;
+  }
+  const double sigma_e = options.energy_std_db * std::log(10.0) / 10.0;
+  if (sigma_e > 0.0 && sum_r > 0.0) {
+    sum -= std::max(sum_rll - sum_rl * sum_rl / sum_r, 0.0) / (2.0 * sigma_e * sigma_e);
   }
   return sum;
 }

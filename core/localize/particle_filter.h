@@ -107,6 +107,20 @@ struct ParticleFilterOptions {
   // strong arrivals (the direct sound, early reflections) count more than weak
   // late ones. 0: every signal counts the same.
   double energy_exponent = 0.5;
+  // The energies' consistency: a source at x implies, through each signal's
+  // best segment, a source level ln(E_n / E_max x i^k / i^0 x s^2) (the
+  // inverse energy of Eqs. 2-3 with a point source's spreading, s the length
+  // travelled). The true source implies one level for all its arrivals, so the
+  // responsibility-weighted spread of these levels costs
+  // spread / (2 sigma_E^2); sigma_E in dB of energy. 0: off. Off by default,
+  // by measurement (rassl evaluate, six shipped scenes, 2 seeds, order 4,
+  // mean error `paper` model / audio chain, off -> 6 dB -> 10 dB): it helps
+  // the model's directions (stationary 0.55 -> 0.50 -> 0.52 m, moving left
+  // 0.92 -> 0.74 -> 0.83, hidden 0.69 -> 0.60 -> 0.62, L-room 1.21 -> 0.92 ->
+  // 1.09) and hurts the audio finder's, whose side lobes carry the direct
+  // sound's energy (stationary 0.16 -> 0.86 -> 0.19, hidden 1.36 -> 1.50 ->
+  // 1.82; but L-room 2.87 -> 1.05 -> 2.73). It costs 3.7x in the kernel.
+  double energy_std_db = 0.0;
 
   // Along the rays is the default: on the same 60-path frames it converged in
   // fewer iterations than uniform (5.7 vs 7.7 at 2 degrees of noise, 20.6 vs
@@ -166,6 +180,10 @@ struct SegmentSet {
   std::vector<double> dx, dy, dz;         // unit direction
   std::vector<double> lo, hi;             // admissible foot parameter, m
   std::vector<double> s0;                 // path length travelled before the segment's origin, m
+  // ln(relative energy x i^k / i^0): the signal's energy relative to its
+  // frame's strongest, amplified by the inverse model up to the segment (air,
+  // 1 / (1 - alpha_s) per reflection; Eqs. 2-3).
+  std::vector<double> log_amp;
   std::vector<int> path_begin;            // segments of path n: [path_begin[n], path_begin[n+1])
   std::vector<double> relative_energy;    // per path, RayPath::relative_energy
   std::vector<double> direction_std_deg;  // per path, RayPath::direction_std_deg (0: default)

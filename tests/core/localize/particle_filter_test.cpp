@@ -414,6 +414,7 @@ TEST(RobustLikelihood, FastKernelEqualsThePlainFormula) {
     ParticleFilterOptions options;
     options.outlier_share = 0.01 + 0.5 * unit(rng);
     options.energy_exponent = 2.0 * unit(rng);
+    options.energy_std_db = trial % 2 == 0 ? 0.0 : 2.0 + 8.0 * unit(rng);
     const double sigma_w = 0.02 + unit(rng);
     const SegmentSet segments = MakeSegmentSet(paths, trial % 2 == 0 ? 1.0 : 0.0);
     const std::vector<double> fast =
@@ -485,6 +486,35 @@ TEST(RobustLikelihood, ThreeConsistentSignalsBeatOneStrongSpuriousOne) {
     EXPECT_LT((summary.mean - source).norm(), kTolerance)
         << "seed " << seed << " " << summary.BriefReport();
   }
+}
+
+TEST(RobustLikelihood, EnergyTermCostsNothingWhereTheEnergiesAgreeAndActsWhereTheyDoNot) {
+  // Two rays from the array's neighbourhood cross at the source, 2 m and 4 m
+  // away. Energies falling as 1 / s^2 imply one source level there: the
+  // energy term adds nothing. The same rays with equal energies imply levels
+  // 6 dB apart (ln 4 in ln units): it costs w^2 r^2 spread / (2 sigma_E^2).
+  constexpr double kTolerance = 1e-9;
+  const Eigen::Vector3d source(4.0, 4.0, 1.5);
+  const Eigen::Vector3d a = source - Eigen::Vector3d(2.0, 0.0, 0.0);
+  const Eigen::Vector3d b = source - Eigen::Vector3d(0.0, 4.0, 0.0);
+  ParticleFilterOptions off, on;
+  on.energy_std_db = 6.0;
+  auto log_l = [&](double energy_b, const ParticleFilterOptions& options) {
+    const std::vector<RayPath> paths = {Straight(0, a, source - a, 3.0, 1.0),
+                                        Straight(1, b, source - b, 5.0, energy_b)};
+    return ReferenceRobustLogLikelihood(source, MakeSegmentSet(paths, 0.0), 0.05, options);
+  };
+  // 1 / s^2: the far ray's energy is a quarter of the near one's.
+  EXPECT_NEAR(log_l(0.25, on), log_l(0.25, off), kTolerance);
+  EXPECT_LT(log_l(1.0, on), log_l(1.0, off) - 0.1);
+  // And the inverse model's absorption enters through i^k: a path whose
+  // segment carries 1 / (1 - alpha_s) more energy implies a higher level.
+  std::vector<RayPath> paths = {Straight(0, a, source - a, 3.0, 1.0),
+                                Straight(1, b, source - b, 5.0, 0.25)};
+  paths[1].segments[0].energy = 1.0 / 0.9;  // as after one reflection at alpha_s = 0.1
+  paths[1].segments.insert(paths[1].segments.begin(), RaySegment{b, {0, 0, 1}, 0.0, 1.0, 0});
+  EXPECT_LT(ReferenceRobustLogLikelihood(source, MakeSegmentSet(paths, 0.0), 0.05, on),
+            log_l(0.25, on) - kTolerance);
 }
 
 TEST(LikelihoodCovariance, ThreeOrthogonalRaysGiveTheClosedForm) {
