@@ -31,6 +31,10 @@ namespace {
 // some hundred frames per second; a day of simulated time is more than any
 // experiment here needs.
 constexpr double kMinPeriod = 0.01;       // s
+// The finest map: a SLAM map's voxels are centimetres at best, and below
+// that the voxelizer's column cap refuses a classroom (issue 11: 0.001 m was
+// accepted here, then refused by the voxelizer without file or line).
+constexpr double kMinMapResolution = 0.01;  // m
 constexpr double kMaxFrameRate = 1000.0;  // frames/s
 constexpr double kMaxDuration = 86400.0;  // s
 constexpr double kMaxFrames = 1e7;        // duration x frame_rate
@@ -93,7 +97,9 @@ void ReadAir(const Context& ctx, const toml::node& node, AirSpec& air) {
   ReadDouble(r, "relative_humidity", air.conditions.relative_humidity, InRange(0.0, 100.0));
   ReadDouble(r, "pressure_kpa", air.conditions.pressure_kpa, Positive());
   double c = 0.0;
-  if (ReadDouble(r, "speed_of_sound", c, Positive())) air.speed_of_sound = c;
+  // The range the direction finder accepts (core/doa/doa.h), which
+  // `evaluate --front-end audio` hands it to.
+  if (ReadDouble(r, "speed_of_sound", c, InRange(100.0, 5000.0))) air.speed_of_sound = c;
   if (const toml::node* n = r.Get("absorption"))
     air.absorption = ToBool(ctx, *n, r.Path("absorption"));
 }
@@ -423,7 +429,10 @@ MapModelSpec ReadMap(const Context& ctx, const toml::node* node) {
   auto note = [&](bool set, const char* key) {
     if (set) spec->overrides.emplace_back(key);
   };
-  note(ReadDouble(r, "resolution", spec->resolution, InRange(1e-3, 10.0)), "resolution");
+  // 1 cm .. 10 m; the simulator also refuses, at this line, a resolution too
+  // fine for the mesh (the voxelizer's column cap, sim/voxelizer.h).
+  note(ReadDouble(r, "resolution", spec->resolution, InRange(kMinMapResolution, 10.0)),
+       "resolution");
   note(ReadDouble(r, "jitter", spec->jitter, InRange(0.0, 1.0)), "jitter");
   note(ReadDouble(r, "hole_rate", spec->hole_rate, InRange(0.0, 1.0)), "hole_rate");
   note(ReadDouble(r, "outlier_rate", spec->outlier_rate, InRange(0.0, 1.0)), "outlier_rate");
@@ -527,6 +536,11 @@ Scenario ReadScenario(const Context& ctx, const toml::table& root,
   scenario.array = ReadArray(ctx, r.Require("array", "an [array] table"), scenario.duration);
   scenario.front_end = ReadFrontEnd(ctx, r.Get("front_end"));
   scenario.map = ReadMap(ctx, r.Get("map"));
+  if (const toml::node* map = r.Get("map"); map != nullptr && map->is_table()) {
+    if (const toml::node* resolution = map->as_table()->get("resolution")) {
+      scenario.map_resolution_line = static_cast<long>(resolution->source().begin.line);
+    }
+  }
   if (const toml::node* n = r.Get("windows")) {
     scenario.windows = ReadWindows(ctx, *n, scenario.duration);
   }

@@ -133,6 +133,7 @@ struct Scenario {
   int max_order = 4;                // maximum reflection order of the rendered paths
   FrontEndSpec front_end;
   MapModelSpec map;
+  long map_resolution_line = 0;  // the line of [map] resolution (0: the preset's)
   uint64_t seed = 1;
   std::vector<TimeWindow> windows;
   std::optional<AudioSpec> audio;

@@ -152,6 +152,14 @@ Simulator::Simulator(const Scenario& scenario) : impl_(std::make_unique<Impl>())
   impl_->mesh = LoadMesh(scenario.mesh);
   CheckClosed(impl_->mesh, scenario.mesh.string());
   OrientTowardAir(impl_->mesh);
+  // The map's resolution must suit this mesh: refused here, at its line.
+  try {
+    CheckVoxelizable(impl_->mesh, scenario.map.resolution);
+  } catch (const Error& e) {
+    throw Error(scenario.file.string(), scenario.map_resolution_line,
+                fmt::format("map.resolution = {:g} m does not suit the mesh {}: {}",
+                            scenario.map.resolution, scenario.mesh.string(), e.what()));
+  }
   impl_->AssignMaterials();
   impl_->speed_of_sound = SpeedOfSound(scenario.air);
   // Frames at t = k / frame_rate for every such t < duration.

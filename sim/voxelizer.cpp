@@ -215,6 +215,11 @@ bool TriangleOverlapsBox(const Eigen::AlignedBox3d& box, const Eigen::Vector3d& 
   return true;
 }
 
+void CheckVoxelizable(const TriangleMesh& mesh, double resolution) {
+  CheckResolution(resolution);
+  Triangles(mesh, resolution);
+}
+
 VoxelMap Voxelize(const TriangleMesh& mesh, double resolution) {
   CheckResolution(resolution);
   const std::vector<Triangle> triangles = Triangles(mesh, resolution);

@@ -32,4 +32,9 @@ bool TriangleOverlapsBox(const Eigen::AlignedBox3d& box, const Eigen::Vector3d& 
 // Deterministic: the map's keys are inserted in sorted order.
 VoxelMap Voxelize(const TriangleMesh& mesh, double resolution);
 
+// Throws the rassl::Error that Voxelize would throw for this mesh and
+// resolution, without voxelizing (one pass over the triangles): so that a
+// scenario's resolution is refused where it is read, not after a run.
+void CheckVoxelizable(const TriangleMesh& mesh, double resolution);
+
 }  // namespace rassl::sim

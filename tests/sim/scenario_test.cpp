@@ -291,7 +291,13 @@ TEST(ScenarioBadInput, ImpossibleValuesAreRefused) {
                 {"front_end.miss_probability: must be in [0, 1]"});
   ExpectRefused(text + "[front_end]\npreset = \"fancy\"\n", 10, {"front_end.preset", "\"fancy\""});
   ExpectRefused(text + "[map]\nresolution = 0.0\n", 10, {"map.resolution: must be in"});
+  // 1 mm was inside the documented range, then refused by the voxelizer
+  // without file or line (issue 11): the range now starts at 1 cm.
+  ExpectRefused(text + "[map]\nresolution = 0.001\n", 10,
+                {"map.resolution: must be in [0.01, 10]", "(0.001)"});
   ExpectRefused(text + "[map]\nhole_rate = 2.0\n", 10, {"map.hole_rate: must be in [0, 1]"});
+  ExpectRefused(text + "[air]\nspeed_of_sound = 1e-3\n", 10,
+                {"air.speed_of_sound: must be in [100, 5000]"});
   ExpectRefused(text + "[air]\nrelative_humidity = 120.0\n", 10,
                 {"air.relative_humidity: must be in [0, 100]"});
   std::string with_frequency = text;

@@ -5,13 +5,16 @@
 // each frame, silent frames are empty, and the seed fixes every bit.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <string>
 
 #include "core/air.h"
 #include "core/error.h"
+#include "sim/mesh_builders.h"
 #include "sim/scenario.h"
 #include "sim/simulator.h"
 #include "sim/trajectory.h"
@@ -48,6 +51,33 @@ void ExpectRefused(const std::string& text, const std::string& fragment) {
 
 const std::string kArray = "position = [2.0, 2.0, 0.6]";
 const std::string kSource = "position = [4.5, 5.0, 1.2]";
+
+TEST(Simulator, MessageAResolutionTooFineForTheMeshNamesFileAndLine) {
+  // A 60 x 60 x 20 m hall at 1 cm needs 1.2e8 voxel columns, beyond the
+  // voxelizer's cap: refused when the simulator is made, at the key's line,
+  // not after the run without a place.
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("rassl_simulator_resolution_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  WriteObj(MakeBox(Eigen::Vector3d::Zero(), Eigen::Vector3d(60, 60, 20), "hall", Facing::kInward),
+           dir / "hall.obj");
+  const std::string text =
+      "mesh = \"hall.obj\"\nduration = 1.0\nframe_rate = 4.0\nmax_order = 1\nseed = 9\n"
+      "[materials]\ndefault = 0.1\n[map]\npreset = \"ideal\"\nresolution = 0.01\n"
+      "[[sources]]\nposition = [30.0, 30.0, 2.0]\n[array]\nposition = [10.0, 10.0, 1.0]\n";
+  try {
+    const Simulator simulator(ParseScenario(text, dir / "hall.toml"));
+    ADD_FAILURE() << "accepted";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.line(), 10) << e.what();
+    EXPECT_THAT(e.what(), HasSubstr("hall.toml:10: map.resolution = 0.01 m does not suit the mesh"));
+    EXPECT_THAT(e.what(), HasSubstr("voxel columns"));
+  }
+  // At 0.2 m the same hall is fine.
+  const std::string coarse = std::string(text).replace(text.find("0.01"), 4, "0.2");
+  EXPECT_NO_THROW(Simulator(ParseScenario(coarse, dir / "hall.toml")));
+  std::filesystem::remove_all(dir);
+}
 
 TEST(Simulator, SourceOutsideTheRoomIsRefused) {
   ExpectRefused(ScenarioText("position = [8.0, 3.0, 1.0]", kArray), "source");
