@@ -23,6 +23,8 @@
 // off; assimp 5.2 has no switch for Collada's <unit> scale, which it applies.
 #include "sim/mesh_loader.h"
 
+#include <fmt/format.h>
+
 #include <assimp/config.h>
 #include <assimp/material.h>
 #include <assimp/postprocess.h>
@@ -253,6 +255,12 @@ TriangleMesh LoadMesh(const std::filesystem::path& path) {
   if (!std::filesystem::is_regular_file(path, error)) {
     throw Error(file, 0, "the mesh path is not a regular file");
   }
+  const uintmax_t size = std::filesystem::file_size(path, error);
+  if (!error && size > kMaxMeshFileBytes) {
+    throw Error(file, 0,
+                fmt::format("{} bytes: larger than a mesh file may be ({} bytes)", size,
+                            kMaxMeshFileBytes));
+  }
   const std::string bytes = ReadAll(path);
   if (bytes.empty()) throw Error(file, 0, "the mesh file is empty");
 
@@ -273,7 +281,21 @@ TriangleMesh LoadMesh(const std::filesystem::path& path) {
     throw Error(file, 0, "not a mesh: the file holds no triangles");
   }
 
-  // 3. Raw mesh data, then 4. triangulation of polygons.
+  // 3. Raw mesh data, then 4. triangulation of polygons (at most
+  // kMaxMeshTriangles triangles, counted before they are made).
+  uint64_t triangles = 0;
+  for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
+    const aiMesh& mesh = *scene->mMeshes[m];
+    for (unsigned f = 0; f < mesh.mNumFaces; ++f) {
+      const unsigned corners = mesh.mFaces[f].mNumIndices;
+      triangles += corners >= 3 ? corners - 2 : 0;
+    }
+  }
+  if (triangles > kMaxMeshTriangles) {
+    throw Error(file, 0,
+                fmt::format("{} triangles, more than the {} a mesh may have", triangles,
+                            kMaxMeshTriangles));
+  }
   CheckRawMeshes(file, *scene);
   // The primitive-type flags the readers set may disagree with the faces
   // (a binary PLY can make assimp 5.2's Triangulate assert and abort, found by

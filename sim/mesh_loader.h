@@ -2,18 +2,27 @@
 // checks it as shared/spec/bad-input.md says.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 
 #include "sim/mesh.h"
 
 namespace rassl::sim {
 
+// Documented caps (shared/spec/bad-input.md "sizes"): a room model of more
+// than 2^21 (2.1 million) triangles, or a file of more than 128 MiB, is
+// refused before assimp builds it; the image-source search is out of reach
+// far below that anyway (README, "Limits").
+inline constexpr uint64_t kMaxMeshTriangles = uint64_t{1} << 21;
+inline constexpr uintmax_t kMaxMeshFileBytes = uintmax_t{128} << 20;
+
 // Loads any format assimp reads, in metres with no unit scaling or axis swap,
 // identical vertices joined. Surfaces are named by material name, else by
 // object (node) name. Degenerate triangles (relative to their own size) are
 // dropped. Throws rassl::Error naming the file (and the element and value)
-// if the file is missing, empty, not a mesh, has no triangles, a non-finite
-// vertex, a face index out of range, or an absurd size.
+// if the file is missing, empty, larger than kMaxMeshFileBytes, not a mesh,
+// has no triangles or more than kMaxMeshTriangles, a non-finite vertex, a
+// face index out of range, or an absurd size.
 //
 // Details: node transforms are applied; identical positions are joined across
 // meshes (so CheckClosed works on files that repeat vertices per face);

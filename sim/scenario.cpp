@@ -17,6 +17,7 @@
 #include <set>
 #include <sstream>
 
+#include "core/audio.h"
 #include "core/check.h"
 #include "core/error.h"
 #include "core/formats/microphone_array.h"
@@ -544,7 +545,23 @@ Scenario ReadScenario(const Context& ctx, const toml::table& root,
   if (const toml::node* n = r.Get("windows")) {
     scenario.windows = ReadWindows(ctx, *n, scenario.duration);
   }
-  if (const toml::node* n = r.Get("audio")) scenario.audio = ReadAudio(ctx, *n);
+  if (const toml::node* n = r.Get("audio")) {
+    scenario.audio = ReadAudio(ctx, *n);
+    // The recording is held in memory: at most kMaxAudioSamples samples
+    // (duration x sample rate x microphones; 8 for the default cube).
+    const double microphones =
+        scenario.audio->microphones.empty() ? 8.0
+                                            : static_cast<double>(scenario.audio->microphones.size());
+    const double samples =
+        std::ceil(scenario.duration * scenario.audio->sample_rate) * microphones;
+    if (samples > static_cast<double>(kMaxAudioSamples)) {
+      FailAt(ctx, n->source(),
+             fmt::format("audio: duration {:g} s x sample_rate {:g} Hz x {:g} microphones is {:.3g} "
+                         "samples, more than the {} a recording may have",
+                         scenario.duration, scenario.audio->sample_rate, microphones, samples,
+                         kMaxAudioSamples));
+    }
+  }
   return scenario;
 }
 

@@ -1,8 +1,10 @@
 #include "sim/mesh_loader.h"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
@@ -106,6 +108,29 @@ TEST_F(MeshLoaderTest, MissingFileIsRefused) {
 TEST_F(MeshLoaderTest, DirectoryIsRefused) { ExpectRefused(dir_, {"not a regular file"}); }
 
 TEST_F(MeshLoaderTest, EmptyFileIsRefused) { ExpectRefused(Write("empty.obj", ""), {"empty"}); }
+
+TEST_F(MeshLoaderTest, CapFileSizeIsRefusedBeforeReading) {
+  // A sparse file a byte over the cap: refused from its size alone.
+  const auto path = Write("huge.obj", "v 0 0 0\n");
+  std::filesystem::resize_file(path, kMaxMeshFileBytes + 1);
+  ExpectRefused(path, {"bytes: larger than a mesh file may be (134217728 bytes)"});
+}
+
+TEST_F(MeshLoaderTest, CapTrianglesCountsPolygonsAsTheirTriangles) {
+  // One polygon of kMaxMeshTriangles + 3 corners is kMaxMeshTriangles + 1
+  // triangles; refused before assimp triangulates it.
+  const uint64_t corners = kMaxMeshTriangles + 3;
+  std::string obj = "o fan\n";
+  obj.reserve(static_cast<size_t>(corners) * 24);
+  for (uint64_t i = 0; i < corners; ++i) {
+    const double a = 6.283185307179586 * static_cast<double>(i) / static_cast<double>(corners);
+    obj += fmt::format("v {:.9f} {:.9f} 0\n", std::cos(a), std::sin(a));
+  }
+  obj += "f";
+  for (uint64_t i = 1; i <= corners; ++i) obj += fmt::format(" {}", i);
+  obj += "\n";
+  ExpectRefused(Write("fan.obj", obj), {"2097153 triangles, more than the 2097152 a mesh may have"});
+}
 
 TEST_F(MeshLoaderTest, GarbageIsRefused) {
   std::mt19937_64 rng(99);
