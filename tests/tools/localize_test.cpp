@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <CLI/CLI.hpp>
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -107,6 +108,28 @@ TEST_F(LocalizeCommand, BadObservationNamesFileAndLineAndWritesNothing) {
   } catch (const Error& e) {
     EXPECT_THAT(e.what(), ::testing::HasSubstr("obs.jsonl:2: time goes backwards"));
   }
+  EXPECT_FALSE(fs::exists(out));
+}
+
+TEST_F(LocalizeCommand, CapSignalsPerFrameEndsTheRunAtOnceNamingTheLine) {
+  // One frame of 1.4 million signals ran for more than 300 s (issue 11); a
+  // frame over the cap now ends the run at its line, in well under a second.
+  const Eigen::Vector3d array(1.5, 2.0, 0.6), source(4.2, 5.1, 1.2);
+  Observation crowded = Frame(1, 0.1, array, source, false);
+  while (crowded.signals.size() <= kMaxSignalsPerFrame) {
+    crowded.signals.push_back(crowded.signals.front());
+  }
+  WriteObservations({Frame(0, 0.0, array, source, false), crowded}, "obs.jsonl");
+  const fs::path out = dir_ / "est.jsonl";
+  const auto start = std::chrono::steady_clock::now();
+  try {
+    Run("--observations " + (dir_ / "obs.jsonl").string() + " --out " + out.string());
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("obs.jsonl:2: signals has 1025 entries, more than "
+                                               "the 1024 a frame may have"));
+  }
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 5.0);
   EXPECT_FALSE(fs::exists(out));
 }
 
