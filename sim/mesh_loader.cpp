@@ -246,6 +246,11 @@ void CompactVertices(TriangleMesh& mesh) {
 
 }  // namespace
 
+namespace {
+TriangleMesh ReadMesh(std::string_view bytes, const std::filesystem::path& path,
+                      bool from_memory);
+}  // namespace
+
 TriangleMesh LoadMesh(const std::filesystem::path& path) {
   const std::string file = path.string();
 
@@ -261,18 +266,41 @@ TriangleMesh LoadMesh(const std::filesystem::path& path) {
                 fmt::format("{} bytes: larger than a mesh file may be ({} bytes)", size,
                             kMaxMeshFileBytes));
   }
-  const std::string bytes = ReadAll(path);
+  return ReadMesh(ReadAll(path), path, /*from_memory=*/false);
+}
+
+TriangleMesh ParseMesh(std::string_view bytes, const std::filesystem::path& name) {
+  if (bytes.size() > kMaxMeshFileBytes) {
+    throw Error(name.string(), 0,
+                fmt::format("{} bytes: larger than a mesh file may be ({} bytes)", bytes.size(),
+                            kMaxMeshFileBytes));
+  }
+  return ReadMesh(bytes, name, /*from_memory=*/true);
+}
+
+namespace {
+
+// LoadMesh and ParseMesh once the bytes are in memory: assimp reads the file
+// again by name (so an OBJ finds its .mtl) or, from_memory, these bytes
+// (with the name's extension as the format hint).
+TriangleMesh ReadMesh(std::string_view bytes, const std::filesystem::path& path,
+                      bool from_memory) {
+  const std::string file = path.string();
   if (bytes.empty()) throw Error(file, 0, "the mesh file is empty");
 
   // 1. Raw text checks, before assimp can hide a bad value.
-  PrescanMeshText(file, LowerCase(path.extension().string()), bytes);
+  const std::string extension = LowerCase(path.extension().string());
+  PrescanMeshText(file, extension, bytes);
 
   // 2. Read with no post-processing, no scaling, no axis conversion.
   Assimp::Importer importer;
   importer.SetPropertyBool(AI_CONFIG_IMPORT_COLLADA_IGNORE_UP_DIRECTION, true);
   importer.SetPropertyBool(AI_CONFIG_FBX_CONVERT_TO_M, false);
   importer.SetPropertyBool(AI_CONFIG_IMPORT_FBX_PRESERVE_PIVOTS, false);
-  const aiScene* scene = importer.ReadFile(file, 0);
+  const aiScene* scene =
+      from_memory ? importer.ReadFileFromMemory(bytes.data(), bytes.size(), 0,
+                                                extension.empty() ? "" : extension.c_str() + 1)
+                  : importer.ReadFile(file, 0);
   if (scene == nullptr) {
     throw Error(file, 0, std::string("not a mesh assimp can read: ") + importer.GetErrorString());
   }
@@ -347,4 +375,5 @@ TriangleMesh LoadMesh(const std::filesystem::path& path) {
   return mesh;
 }
 
+}  // namespace
 }  // namespace rassl::sim

@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <string_view>
 
 #include "sim/mesh.h"
 
@@ -37,5 +38,11 @@ inline constexpr uintmax_t kMaxMeshFileBytes = uintmax_t{128} << 20;
 // files); OFF, PLY and ASCII STL strictly, so an unusual but legal variant
 // (say, an upper-case STL keyword) is refused rather than risked.
 TriangleMesh LoadMesh(const std::filesystem::path& path);
+
+// The same from the bytes of a mesh file in memory (what the fuzzer drives:
+// no temporary file per input); `name` is used in messages and its
+// extension picks the format. An OBJ read this way finds no .mtl file, so
+// its surfaces are named by object.
+TriangleMesh ParseMesh(std::string_view bytes, const std::filesystem::path& name);
 
 }  // namespace rassl::sim

@@ -109,6 +109,24 @@ TEST_F(MeshLoaderTest, DirectoryIsRefused) { ExpectRefused(dir_, {"not a regular
 
 TEST_F(MeshLoaderTest, EmptyFileIsRefused) { ExpectRefused(Write("empty.obj", ""), {"empty"}); }
 
+TEST_F(MeshLoaderTest, ParseMeshReadsFromMemoryWhatLoadMeshReadsFromTheFile) {
+  // The fuzzer's path: the same checks on bytes in memory. Formats without a
+  // side file read the same; an OBJ's surfaces fall back to object names.
+  const std::string off =
+      "OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
+  const TriangleMesh from_file = LoadMesh(Write("tetra.off", off));
+  const TriangleMesh from_memory = ParseMesh(off, "tetra.off");
+  EXPECT_EQ(from_memory.vertices, from_file.vertices);
+  EXPECT_EQ(from_memory.triangles, from_file.triangles);
+  // Bad bytes are refused as from a file, with the name given.
+  try {
+    ParseMesh("OFF\n4 1 0\n0 0 0\n1 0 0\n0 1 0\nnan 0 1\n3 0 1 2\n", "bad.off");
+    ADD_FAILURE() << "accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("bad.off"), std::string::npos) << e.what();
+  }
+}
+
 TEST_F(MeshLoaderTest, CapFileSizeIsRefusedBeforeReading) {
   // A sparse file a byte over the cap: refused from its size alone.
   const auto path = Write("huge.obj", "v 0 0 0\n");
