@@ -13,4 +13,17 @@ if(RASSL_SANITIZE)
     -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   target_link_options(rassl_sanitizers INTERFACE -fsanitize=address,undefined)
 endif()
+# With RASSL_FUZZ (clang), every rassl target, not only the harnesses, is
+# built with libFuzzer's coverage instrumentation and ASan + UBSan, so the
+# fuzzer sees the branches inside core/, formats and sim/; only the
+# harnesses link libFuzzer's main (tests/fuzz/CMakeLists.txt).
+if(RASSL_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "RASSL_FUZZ needs clang (the fuzz preset sets it)")
+  endif()
+  target_compile_options(rassl_sanitizers INTERFACE
+    -fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+    -fno-sanitize-recover=undefined)
+  target_link_options(rassl_sanitizers INTERFACE -fsanitize=address,undefined)
+endif()
 target_link_libraries(rassl_warnings INTERFACE rassl_sanitizers)

@@ -90,7 +90,10 @@ PoseTrack ReadPoseTrack(const std::filesystem::path& path) {
   if (std::filesystem::is_directory(path, error)) {
     throw Error(name, 0, "is a folder, not a pose file");
   }
+  return ParsePoseTrack(in, name);
+}
 
+PoseTrack ParsePoseTrack(std::istream& in, const std::string& name) {
   std::vector<TimedPose> poses;
   std::string text;
   long line = 0;

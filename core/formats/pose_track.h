@@ -6,6 +6,7 @@
 
 #include <cstddef>
 #include <filesystem>
+#include <istream>
 #include <string>
 #include <vector>
 
@@ -43,5 +44,8 @@ inline constexpr size_t kMaxPoses = 1000000;
 // previous line's, a file with no pose, a line longer than 4 MiB or more
 // than kMaxPoses poses. Blank lines are skipped.
 PoseTrack ReadPoseTrack(const std::filesystem::path& path);
+
+// The same from a stream (what the fuzzer drives); `name` is used in messages.
+PoseTrack ParsePoseTrack(std::istream& in, const std::string& name);
 
 }  // namespace rassl
