@@ -108,6 +108,31 @@ void CheckFiniteTokens(const std::string& file, const TokenLine& line, size_t fi
   }
 }
 
+// Whether a token is a plain decimal number, [+-]digits[.[digits]][(e|E)[+-]digits]:
+// what assimp's OBJ reader parses correctly. It reads "0x1p3" as 0, fails on
+// ".5", and takes "abc" for a face index gone wrong (and leaks on it), so
+// such coordinates are refused first.
+bool IsDecimal(std::string_view token) {
+  size_t i = 0;
+  auto digits = [&] {
+    const size_t begin = i;
+    while (i < token.size() && token[i] >= '0' && token[i] <= '9') ++i;
+    return i - begin;
+  };
+  if (i < token.size() && (token[i] == '+' || token[i] == '-')) ++i;
+  if (digits() == 0) return false;  // assimp misreads ".5"
+  if (i < token.size() && token[i] == '.') {
+    ++i;
+    digits();
+  }
+  if (i < token.size() && (token[i] == 'e' || token[i] == 'E')) {
+    ++i;
+    if (i < token.size() && (token[i] == '+' || token[i] == '-')) ++i;
+    if (digits() == 0) return false;
+  }
+  return i == token.size();
+}
+
 // OBJ: "v x y z" and "f i[/t[/n]] ..." with 1-based or negative (relative) indices.
 void ScanObj(const std::string& file, std::string_view text) {
   const std::vector<TokenLine> lines = Tokenize(text, true);
@@ -119,6 +144,17 @@ void ScanObj(const std::string& file, std::string_view text) {
     if (line.tokens[0] == "v") {
       ++vertices;
       CheckFiniteTokens(file, line, 1, "vertex " + std::to_string(vertices));
+      if (line.tokens.size() < 4) {
+        throw Error(file, line.line,
+                    "vertex " + std::to_string(vertices) + " has fewer than three coordinates");
+      }
+      for (size_t k = 1; k < 4; ++k) {
+        if (!IsDecimal(line.tokens[k])) {
+          throw Error(file, line.line,
+                      "vertex " + std::to_string(vertices) + " has a coordinate '" +
+                          Printable(line.tokens[k]) + "' that is not a decimal number");
+        }
+      }
     } else if (line.tokens[0] == "f") {
       ++faces;
       for (size_t k = 1; k < line.tokens.size(); ++k) {

@@ -127,6 +127,22 @@ TEST_F(MeshLoaderTest, ParseMeshReadsFromMemoryWhatLoadMeshReadsFromTheFile) {
   }
 }
 
+TEST_F(MeshLoaderTest, ObjCoordinateThatIsNotADecimalNumberIsRefusedBeforeAssimp) {
+  // assimp read "0x1p3" as 0 (a silently wrong room) and leaked 1.5 kB on
+  // "abc" (found by fuzzing, issue 11).
+  for (const std::string& bad : {"abc", "0x1p3", "1.0.0", "1e", "--1", "1,5", ".5", "-.5"}) {
+    const std::string obj = "o a\nv 0 0 0\nv 1 " + bad + " 0\nv 0 1 0\nf 1 2 3\n";
+    ExpectRefused(Write("bad.obj", obj),
+                  {"bad.obj:3: vertex 2 has a coordinate '" + bad + "' that is not a decimal"});
+  }
+  ExpectRefused(Write("short.obj", "v 0 0 0\nv 1 0\nv 0 1 0\nf 1 2 3\n"),
+                {"short.obj:2: vertex 2 has fewer than three coordinates"});
+  // Every plain decimal form is read.
+  const TriangleMesh mesh = LoadMesh(Write(
+      "ok.obj", "o a\nv 0 0 0\nv +1.5 0. -0.\nv 0 1E0 2.5e-1\nv 1 1e+0 1 1.0\nf 1 2 3\nf 1 2 4\n"));
+  EXPECT_EQ(mesh.triangles.size(), 2u);
+}
+
 TEST_F(MeshLoaderTest, CapFileSizeIsRefusedBeforeReading) {
   // A sparse file a byte over the cap: refused from its size alone.
   const auto path = Write("huge.obj", "v 0 0 0\n");
