@@ -17,7 +17,6 @@
 #include <fstream>
 #include <random>
 #include <set>
-#include <sstream>
 #include <system_error>
 #include <utility>
 

@@ -80,7 +80,7 @@ class OutputFolder {
   // of the set is one of the inputs or the exchange fails (the old set stays).
   void Commit();
 
-  // The folder as given, and the one written (symlinks followed).
+  // The folder as given (for messages).
   const std::filesystem::path& folder() const { return folder_; }
 
  private:
