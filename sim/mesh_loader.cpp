@@ -293,7 +293,14 @@ TriangleMesh ReadMesh(std::string_view bytes, const std::filesystem::path& path,
   PrescanMeshText(file, extension, bytes);
 
   // 2. Read with no post-processing, no scaling, no axis conversion.
-  Assimp::Importer importer;
+  // One importer per thread, reused: making one registers every assimp
+  // reader and post-processing step, which took most of a small file's read
+  // time. Its scene is freed whenever this function returns.
+  thread_local Assimp::Importer importer;
+  struct FreeScene {
+    Assimp::Importer& importer;
+    ~FreeScene() { importer.FreeScene(); }
+  } free_scene{importer};
   importer.SetPropertyBool(AI_CONFIG_IMPORT_COLLADA_IGNORE_UP_DIRECTION, true);
   importer.SetPropertyBool(AI_CONFIG_FBX_CONVERT_TO_M, false);
   importer.SetPropertyBool(AI_CONFIG_IMPORT_FBX_PRESERVE_PIVOTS, false);
