@@ -23,6 +23,8 @@
 // off; assimp 5.2 has no switch for Collada's <unit> scale, which it applies.
 #include "sim/mesh_loader.h"
 
+#include <fmt/format.h>
+
 #include <assimp/config.h>
 #include <assimp/material.h>
 #include <assimp/postprocess.h>
@@ -244,6 +246,11 @@ void CompactVertices(TriangleMesh& mesh) {
 
 }  // namespace
 
+namespace {
+TriangleMesh ReadMesh(std::string_view bytes, const std::filesystem::path& path,
+                      bool from_memory);
+}  // namespace
+
 TriangleMesh LoadMesh(const std::filesystem::path& path) {
   const std::string file = path.string();
 
@@ -253,18 +260,54 @@ TriangleMesh LoadMesh(const std::filesystem::path& path) {
   if (!std::filesystem::is_regular_file(path, error)) {
     throw Error(file, 0, "the mesh path is not a regular file");
   }
-  const std::string bytes = ReadAll(path);
+  const uintmax_t size = std::filesystem::file_size(path, error);
+  if (!error && size > kMaxMeshFileBytes) {
+    throw Error(file, 0,
+                fmt::format("{} bytes: larger than a mesh file may be ({} bytes)", size,
+                            kMaxMeshFileBytes));
+  }
+  return ReadMesh(ReadAll(path), path, /*from_memory=*/false);
+}
+
+TriangleMesh ParseMesh(std::string_view bytes, const std::filesystem::path& name) {
+  if (bytes.size() > kMaxMeshFileBytes) {
+    throw Error(name.string(), 0,
+                fmt::format("{} bytes: larger than a mesh file may be ({} bytes)", bytes.size(),
+                            kMaxMeshFileBytes));
+  }
+  return ReadMesh(bytes, name, /*from_memory=*/true);
+}
+
+namespace {
+
+// LoadMesh and ParseMesh once the bytes are in memory: assimp reads the file
+// again by name (so an OBJ finds its .mtl) or, from_memory, these bytes
+// (with the name's extension as the format hint).
+TriangleMesh ReadMesh(std::string_view bytes, const std::filesystem::path& path,
+                      bool from_memory) {
+  const std::string file = path.string();
   if (bytes.empty()) throw Error(file, 0, "the mesh file is empty");
 
   // 1. Raw text checks, before assimp can hide a bad value.
-  PrescanMeshText(file, LowerCase(path.extension().string()), bytes);
+  const std::string extension = LowerCase(path.extension().string());
+  PrescanMeshText(file, extension, bytes);
 
   // 2. Read with no post-processing, no scaling, no axis conversion.
-  Assimp::Importer importer;
+  // One importer per thread, reused: making one registers every assimp
+  // reader and post-processing step, which took most of a small file's read
+  // time. Its scene is freed whenever this function returns.
+  thread_local Assimp::Importer importer;
+  struct FreeScene {
+    Assimp::Importer& importer;
+    ~FreeScene() { importer.FreeScene(); }
+  } free_scene{importer};
   importer.SetPropertyBool(AI_CONFIG_IMPORT_COLLADA_IGNORE_UP_DIRECTION, true);
   importer.SetPropertyBool(AI_CONFIG_FBX_CONVERT_TO_M, false);
   importer.SetPropertyBool(AI_CONFIG_IMPORT_FBX_PRESERVE_PIVOTS, false);
-  const aiScene* scene = importer.ReadFile(file, 0);
+  const aiScene* scene =
+      from_memory ? importer.ReadFileFromMemory(bytes.data(), bytes.size(), 0,
+                                                extension.empty() ? "" : extension.c_str() + 1)
+                  : importer.ReadFile(file, 0);
   if (scene == nullptr) {
     throw Error(file, 0, std::string("not a mesh assimp can read: ") + importer.GetErrorString());
   }
@@ -273,7 +316,21 @@ TriangleMesh LoadMesh(const std::filesystem::path& path) {
     throw Error(file, 0, "not a mesh: the file holds no triangles");
   }
 
-  // 3. Raw mesh data, then 4. triangulation of polygons.
+  // 3. Raw mesh data, then 4. triangulation of polygons (at most
+  // kMaxMeshTriangles triangles, counted before they are made).
+  uint64_t triangles = 0;
+  for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
+    const aiMesh& mesh = *scene->mMeshes[m];
+    for (unsigned f = 0; f < mesh.mNumFaces; ++f) {
+      const unsigned corners = mesh.mFaces[f].mNumIndices;
+      triangles += corners >= 3 ? corners - 2 : 0;
+    }
+  }
+  if (triangles > kMaxMeshTriangles) {
+    throw Error(file, 0,
+                fmt::format("{} triangles, more than the {} a mesh may have", triangles,
+                            kMaxMeshTriangles));
+  }
   CheckRawMeshes(file, *scene);
   // The primitive-type flags the readers set may disagree with the faces
   // (a binary PLY can make assimp 5.2's Triangulate assert and abort, found by
@@ -325,4 +382,5 @@ TriangleMesh LoadMesh(const std::filesystem::path& path) {
   return mesh;
 }
 
+}  // namespace
 }  // namespace rassl::sim

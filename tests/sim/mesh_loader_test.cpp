@@ -1,8 +1,10 @@
 #include "sim/mesh_loader.h"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
@@ -106,6 +108,63 @@ TEST_F(MeshLoaderTest, MissingFileIsRefused) {
 TEST_F(MeshLoaderTest, DirectoryIsRefused) { ExpectRefused(dir_, {"not a regular file"}); }
 
 TEST_F(MeshLoaderTest, EmptyFileIsRefused) { ExpectRefused(Write("empty.obj", ""), {"empty"}); }
+
+TEST_F(MeshLoaderTest, ParseMeshReadsFromMemoryWhatLoadMeshReadsFromTheFile) {
+  // The fuzzer's path: the same checks on bytes in memory. Formats without a
+  // side file read the same; an OBJ's surfaces fall back to object names.
+  const std::string off =
+      "OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
+  const TriangleMesh from_file = LoadMesh(Write("tetra.off", off));
+  const TriangleMesh from_memory = ParseMesh(off, "tetra.off");
+  EXPECT_EQ(from_memory.vertices, from_file.vertices);
+  EXPECT_EQ(from_memory.triangles, from_file.triangles);
+  // Bad bytes are refused as from a file, with the name given.
+  try {
+    ParseMesh("OFF\n4 1 0\n0 0 0\n1 0 0\n0 1 0\nnan 0 1\n3 0 1 2\n", "bad.off");
+    ADD_FAILURE() << "accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("bad.off"), std::string::npos) << e.what();
+  }
+}
+
+TEST_F(MeshLoaderTest, ObjCoordinateThatIsNotADecimalNumberIsRefusedBeforeAssimp) {
+  // assimp read "0x1p3" as 0 (a silently wrong room) and leaked 1.5 kB on
+  // "abc" (found by fuzzing, issue 11).
+  for (const std::string& bad : {"abc", "0x1p3", "1.0.0", "1e", "--1", "1,5", ".5", "-.5"}) {
+    const std::string obj = "o a\nv 0 0 0\nv 1 " + bad + " 0\nv 0 1 0\nf 1 2 3\n";
+    ExpectRefused(Write("bad.obj", obj),
+                  {"bad.obj:3: vertex 2 has a coordinate '" + bad + "' that is not a decimal"});
+  }
+  ExpectRefused(Write("short.obj", "v 0 0 0\nv 1 0\nv 0 1 0\nf 1 2 3\n"),
+                {"short.obj:2: vertex 2 has fewer than three coordinates"});
+  // Every plain decimal form is read.
+  const TriangleMesh mesh = LoadMesh(Write(
+      "ok.obj", "o a\nv 0 0 0\nv +1.5 0. -0.\nv 0 1E0 2.5e-1\nv 1 1e+0 1 1.0\nf 1 2 3\nf 1 2 4\n"));
+  EXPECT_EQ(mesh.triangles.size(), 2u);
+}
+
+TEST_F(MeshLoaderTest, CapFileSizeIsRefusedBeforeReading) {
+  // A sparse file a byte over the cap: refused from its size alone.
+  const auto path = Write("huge.obj", "v 0 0 0\n");
+  std::filesystem::resize_file(path, kMaxMeshFileBytes + 1);
+  ExpectRefused(path, {"bytes: larger than a mesh file may be (134217728 bytes)"});
+}
+
+TEST_F(MeshLoaderTest, CapTrianglesCountsPolygonsAsTheirTriangles) {
+  // One polygon of kMaxMeshTriangles + 3 corners is kMaxMeshTriangles + 1
+  // triangles; refused before assimp triangulates it.
+  const uint64_t corners = kMaxMeshTriangles + 3;
+  std::string obj = "o fan\n";
+  obj.reserve(static_cast<size_t>(corners) * 24);
+  for (uint64_t i = 0; i < corners; ++i) {
+    const double a = 6.283185307179586 * static_cast<double>(i) / static_cast<double>(corners);
+    obj += fmt::format("v {:.9f} {:.9f} 0\n", std::cos(a), std::sin(a));
+  }
+  obj += "f";
+  for (uint64_t i = 1; i <= corners; ++i) obj += fmt::format(" {}", i);
+  obj += "\n";
+  ExpectRefused(Write("fan.obj", obj), {"2097153 triangles, more than the 2097152 a mesh may have"});
+}
 
 TEST_F(MeshLoaderTest, GarbageIsRefused) {
   std::mt19937_64 rng(99);

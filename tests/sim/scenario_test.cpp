@@ -291,7 +291,13 @@ TEST(ScenarioBadInput, ImpossibleValuesAreRefused) {
                 {"front_end.miss_probability: must be in [0, 1]"});
   ExpectRefused(text + "[front_end]\npreset = \"fancy\"\n", 10, {"front_end.preset", "\"fancy\""});
   ExpectRefused(text + "[map]\nresolution = 0.0\n", 10, {"map.resolution: must be in"});
+  // 1 mm was inside the documented range, then refused by the voxelizer
+  // without file or line (issue 11): the range now starts at 1 cm.
+  ExpectRefused(text + "[map]\nresolution = 0.001\n", 10,
+                {"map.resolution: must be in [0.01, 10]", "(0.001)"});
   ExpectRefused(text + "[map]\nhole_rate = 2.0\n", 10, {"map.hole_rate: must be in [0, 1]"});
+  ExpectRefused(text + "[air]\nspeed_of_sound = 1e-3\n", 10,
+                {"air.speed_of_sound: must be in [100, 5000]"});
   ExpectRefused(text + "[air]\nrelative_humidity = 120.0\n", 10,
                 {"air.relative_humidity: must be in [0, 100]"});
   std::string with_frequency = text;
@@ -377,6 +383,19 @@ TEST(ScenarioAudio, EveryKeyIsRead) {
   const Scenario clap = ParseScenario(
       std::string(kMinimal) + "[sources.sound]\nkind = \"clap\"\nduration = 0.02\n", kFile, false);
   EXPECT_EQ(clap.sources[0].sound.duration, 0.02);
+}
+
+TEST(ScenarioBadInput, CapAudioSamplesIsRefusedWithTheCapNamed) {
+  // A day at 192 kHz on 8 microphones is 1.3e11 samples: refused where it
+  // is read, not by running out of memory.
+  std::string day = std::string(kMinimal) + "[audio]\nsample_rate = 192000\n";
+  day.replace(day.find("duration = 2.0"), 14, "duration = 86400");
+  ExpectRefused(day, 9, {"audio: duration 86400 s x sample_rate 192000 Hz x 8 microphones",
+                         "more than the 536870912 a recording may have"});
+  // 60 s at 48 kHz on 8 is 2.3e7 samples: fine.
+  std::string minute = std::string(kMinimal) + "[audio]\nsample_rate = 48000\n";
+  minute.replace(minute.find("duration = 2.0"), 14, "duration = 60");
+  EXPECT_NO_THROW(ParseScenario(minute, kFile, false));
 }
 
 TEST(ScenarioBadInput, BadAudioTablesAreRefused) {
