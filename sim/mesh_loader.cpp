@@ -23,12 +23,11 @@
 // off; assimp 5.2 has no switch for Collada's <unit> scale, which it applies.
 #include "sim/mesh_loader.h"
 
-#include <fmt/format.h>
-
 #include <assimp/config.h>
 #include <assimp/material.h>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
+#include <fmt/format.h>
 
 #include <algorithm>
 #include <array>
@@ -247,8 +246,7 @@ void CompactVertices(TriangleMesh& mesh) {
 }  // namespace
 
 namespace {
-TriangleMesh ReadMesh(std::string_view bytes, const std::filesystem::path& path,
-                      bool from_memory);
+TriangleMesh ReadMesh(std::string_view bytes, const std::filesystem::path& path, bool from_memory);
 }  // namespace
 
 TriangleMesh LoadMesh(const std::filesystem::path& path) {
@@ -283,8 +281,7 @@ namespace {
 // LoadMesh and ParseMesh once the bytes are in memory: assimp reads the file
 // again by name (so an OBJ finds its .mtl) or, from_memory, these bytes
 // (with the name's extension as the format hint).
-TriangleMesh ReadMesh(std::string_view bytes, const std::filesystem::path& path,
-                      bool from_memory) {
+TriangleMesh ReadMesh(std::string_view bytes, const std::filesystem::path& path, bool from_memory) {
   const std::string file = path.string();
   if (bytes.empty()) throw Error(file, 0, "the mesh file is empty");
 

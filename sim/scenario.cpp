@@ -31,14 +31,14 @@ namespace {
 // than 100 Hz is far below any front end's frame; front ends run at up to
 // some hundred frames per second; a day of simulated time is more than any
 // experiment here needs.
-constexpr double kMinPeriod = 0.01;       // s
+constexpr double kMinPeriod = 0.01;  // s
 // The finest map: a SLAM map's voxels are centimetres at best, and below
 // that the voxelizer's column cap refuses a classroom (issue 11: 0.001 m was
 // accepted here, then refused by the voxelizer without file or line).
 constexpr double kMinMapResolution = 0.01;  // m
-constexpr double kMaxFrameRate = 1000.0;  // frames/s
-constexpr double kMaxDuration = 86400.0;  // s
-constexpr double kMaxFrames = 1e7;        // duration x frame_rate
+constexpr double kMaxFrameRate = 1000.0;    // frames/s
+constexpr double kMaxDuration = 86400.0;    // s
+constexpr double kMaxFrames = 1e7;          // duration x frame_rate
 // Audio: telephone band to studio rates; an SNR beyond 200 dB is below
 // float resolution anyway; the microphones obey the array file's limits
 // (core/formats/microphone_array.h).
@@ -549,17 +549,17 @@ Scenario ReadScenario(const Context& ctx, const toml::table& root,
     scenario.audio = ReadAudio(ctx, *n);
     // The recording is held in memory: at most kMaxAudioSamples samples
     // (duration x sample rate x microphones; 8 for the default cube).
-    const double microphones =
-        scenario.audio->microphones.empty() ? 8.0
-                                            : static_cast<double>(scenario.audio->microphones.size());
-    const double samples =
-        std::ceil(scenario.duration * scenario.audio->sample_rate) * microphones;
+    const double microphones = scenario.audio->microphones.empty()
+                                   ? 8.0
+                                   : static_cast<double>(scenario.audio->microphones.size());
+    const double samples = std::ceil(scenario.duration * scenario.audio->sample_rate) * microphones;
     if (samples > static_cast<double>(kMaxAudioSamples)) {
-      FailAt(ctx, n->source(),
-             fmt::format("audio: duration {:g} s x sample_rate {:g} Hz x {:g} microphones is {:.3g} "
-                         "samples, more than the {} a recording may have",
-                         scenario.duration, scenario.audio->sample_rate, microphones, samples,
-                         kMaxAudioSamples));
+      FailAt(
+          ctx, n->source(),
+          fmt::format("audio: duration {:g} s x sample_rate {:g} Hz x {:g} microphones is {:.3g} "
+                      "samples, more than the {} a recording may have",
+                      scenario.duration, scenario.audio->sample_rate, microphones, samples,
+                      kMaxAudioSamples));
     }
   }
   return scenario;

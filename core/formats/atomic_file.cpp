@@ -160,9 +160,9 @@ std::set<std::string> ReadManifest(const fs::path& folder) {
 void CheckOutputFile(const fs::path& out, const std::vector<fs::path>& inputs) {
   const fs::path target = FollowSymlinks(out);
   if (const auto info = Stat(target); info && !S_ISREG(info->st_mode)) {
-    throw Error(out.string(), 0,
-                fmt::format("is {}, not a regular file; refusing to write an output there",
-                            KindOf(*info)));
+    throw Error(
+        out.string(), 0,
+        fmt::format("is {}, not a regular file; refusing to write an output there", KindOf(*info)));
   }
   CheckNotAnInput(target, out.string(), inputs);
 }
@@ -216,9 +216,9 @@ void CheckOutputFolder(const fs::path& folder, const std::vector<std::string>& n
   const fs::path target = FollowSymlinks(folder);
   const auto info = Stat(target);
   if (info && !S_ISDIR(info->st_mode)) {
-    throw Error(folder.string(), 0,
-                fmt::format("is {}, not a folder; refusing to write the outputs there",
-                            KindOf(*info)));
+    throw Error(
+        folder.string(), 0,
+        fmt::format("is {}, not a folder; refusing to write the outputs there", KindOf(*info)));
   }
   if (!info) return;
   for (const std::string& name : names) {
@@ -260,7 +260,8 @@ OutputFolder::OutputFolder(const fs::path& folder, std::vector<fs::path> inputs)
   const fs::path lock = parent / ("." + target_.filename().string() + ".rassl-lock");
   lock_fd_ = ::open(lock.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
   if (lock_fd_ < 0) {
-    throw Error(folder_.string(), 0, "cannot create the lock file " + lock.string() + ": " + Errno());
+    throw Error(folder_.string(), 0,
+                "cannot create the lock file " + lock.string() + ": " + Errno());
   }
   if (::flock(lock_fd_, LOCK_EX | LOCK_NB) != 0) {
     const bool busy = errno == EWOULDBLOCK;
@@ -269,12 +270,13 @@ OutputFolder::OutputFolder(const fs::path& folder, std::vector<fs::path> inputs)
     ::close(lock_fd_);
     lock_fd_ = -1;
     if (busy) {
-      throw Error(folder_.string(), 0,
-                  fmt::format("another rassl run{} is writing this folder (lock {}); wait for it "
-                              "or choose another --out",
-                              got > 0 ? " (pid " + std::string(holder, static_cast<size_t>(got)) + ")"
-                                      : std::string(),
-                              lock.string()));
+      throw Error(
+          folder_.string(), 0,
+          fmt::format("another rassl run{} is writing this folder (lock {}); wait for it "
+                      "or choose another --out",
+                      got > 0 ? " (pid " + std::string(holder, static_cast<size_t>(got)) + ")"
+                              : std::string(),
+                      lock.string()));
     }
     throw Error(folder_.string(), 0, "cannot lock " + lock.string() + ": " + Errno());
   }

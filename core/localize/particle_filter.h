@@ -176,10 +176,10 @@ struct FilterSummary {
 // filter function's admissible range [lo, hi] of the foot parameter per segment
 // (lo = near_field_radius on a path's first segment, else 0; hi = length).
 struct SegmentSet {
-  std::vector<double> ox, oy, oz;         // origin
-  std::vector<double> dx, dy, dz;         // unit direction
-  std::vector<double> lo, hi;             // admissible foot parameter, m
-  std::vector<double> s0;                 // path length travelled before the segment's origin, m
+  std::vector<double> ox, oy, oz;  // origin
+  std::vector<double> dx, dy, dz;  // unit direction
+  std::vector<double> lo, hi;      // admissible foot parameter, m
+  std::vector<double> s0;          // path length travelled before the segment's origin, m
   // ln(relative energy x i^k / i^0): the signal's energy relative to its
   // frame's strongest, amplified by the inverse model up to the segment (air,
   // 1 / (1 - alpha_s) per reflection; Eqs. 2-3).

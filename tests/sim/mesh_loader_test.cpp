@@ -163,7 +163,8 @@ TEST_F(MeshLoaderTest, CapTrianglesCountsPolygonsAsTheirTriangles) {
   obj += "f";
   for (uint64_t i = 1; i <= corners; ++i) obj += fmt::format(" {}", i);
   obj += "\n";
-  ExpectRefused(Write("fan.obj", obj), {"2097153 triangles, more than the 2097152 a mesh may have"});
+  ExpectRefused(Write("fan.obj", obj),
+                {"2097153 triangles, more than the 2097152 a mesh may have"});
 }
 
 TEST_F(MeshLoaderTest, GarbageIsRefused) {

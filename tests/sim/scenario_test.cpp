@@ -390,8 +390,9 @@ TEST(ScenarioBadInput, CapAudioSamplesIsRefusedWithTheCapNamed) {
   // is read, not by running out of memory.
   std::string day = std::string(kMinimal) + "[audio]\nsample_rate = 192000\n";
   day.replace(day.find("duration = 2.0"), 14, "duration = 86400");
-  ExpectRefused(day, 9, {"audio: duration 86400 s x sample_rate 192000 Hz x 8 microphones",
-                         "more than the 536870912 a recording may have"});
+  ExpectRefused(day, 9,
+                {"audio: duration 86400 s x sample_rate 192000 Hz x 8 microphones",
+                 "more than the 536870912 a recording may have"});
   // 60 s at 48 kHz on 8 is 2.3e7 samples: fine.
   std::string minute = std::string(kMinimal) + "[audio]\nsample_rate = 48000\n";
   minute.replace(minute.find("duration = 2.0"), 14, "duration = 60");

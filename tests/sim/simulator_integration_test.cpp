@@ -70,7 +70,8 @@ TEST(Simulator, MessageAResolutionTooFineForTheMeshNamesFileAndLine) {
     ADD_FAILURE() << "accepted";
   } catch (const Error& e) {
     EXPECT_EQ(e.line(), 10) << e.what();
-    EXPECT_THAT(e.what(), HasSubstr("hall.toml:10: map.resolution = 0.01 m does not suit the mesh"));
+    EXPECT_THAT(e.what(),
+                HasSubstr("hall.toml:10: map.resolution = 0.01 m does not suit the mesh"));
     EXPECT_THAT(e.what(), HasSubstr("voxel columns"));
   }
   // At 0.2 m the same hall is fine.
