@@ -47,7 +47,10 @@ std::vector<RayPath> SixtyPaths() {
   return paths;
 }
 
-void BM_ParticleWeighting(benchmark::State& state) {
+// Particle x segment pairs per second of one weighting kernel, over W
+// particles along the sixty paths (W = the benchmark's argument).
+template <typename Weigh>
+void WeighParticles(benchmark::State& state, const Weigh& weigh) {
   const std::vector<RayPath> paths = SixtyPaths();
   const SegmentSet segments = MakeSegmentSet(paths, 1.0);
   std::mt19937_64 rng(2);
@@ -57,35 +60,39 @@ void BM_ParticleWeighting(benchmark::State& state) {
   filter.InitializeAlongRays(paths, rng);
   const ParticleSet& particles = filter.particles();
   for (auto _ : state) {
-    std::vector<double> w = ParticleLikelihoods(particles, segments, 0.2);
+    std::vector<double> w = weigh(particles, segments, options);
     benchmark::DoNotOptimize(w.data());
   }
   const double pairs = static_cast<double>(particles.size()) * segments.num_segments();
   state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * pairs));
   state.counters["pairs"] = pairs;
+}
+
+void BM_ParticleWeighting(benchmark::State& state) {
+  WeighParticles(state,
+                 [](const ParticleSet& p, const SegmentSet& s, const ParticleFilterOptions&) {
+                   return ParticleLikelihoods(p, s, 0.2);
+                 });
 }
 BENCHMARK(BM_ParticleWeighting)->Arg(2000);
 
 // The robust likelihood's kernel on the same particles and paths: per pair it
-// adds a division for the cone (and per particle and path a log).
+// adds a division for the cone (and per particle and path a log); with the
+// energies' consistency term it also tracks the best segment's travel.
 void BM_RobustWeighting(benchmark::State& state) {
-  const std::vector<RayPath> paths = SixtyPaths();
-  const SegmentSet segments = MakeSegmentSet(paths, 1.0);
-  std::mt19937_64 rng(2);
-  ParticleFilterOptions options;
-  options.num_particles = static_cast<int>(state.range(0));
-  ParticleFilter filter(options);
-  filter.InitializeAlongRays(paths, rng);
-  const ParticleSet& particles = filter.particles();
-  for (auto _ : state) {
-    std::vector<double> w = RobustLogLikelihoods(particles, segments, 0.2, options);
-    benchmark::DoNotOptimize(w.data());
-  }
-  const double pairs = static_cast<double>(particles.size()) * segments.num_segments();
-  state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * pairs));
-  state.counters["pairs"] = pairs;
+  WeighParticles(state, [](const ParticleSet& p, const SegmentSet& s, ParticleFilterOptions o) {
+    return RobustLogLikelihoods(p, s, 0.2, o);
+  });
 }
 BENCHMARK(BM_RobustWeighting)->Arg(2000);
+
+void BM_RobustWeightingWithEnergies(benchmark::State& state) {
+  WeighParticles(state, [](const ParticleSet& p, const SegmentSet& s, ParticleFilterOptions o) {
+    o.energy_std_db = 6.0;
+    return RobustLogLikelihoods(p, s, 0.2, o);
+  });
+}
+BENCHMARK(BM_RobustWeightingWithEnergies)->Arg(2000);
 
 void BM_ClockEstimate(benchmark::State& state) {
   uint64_t x = 0;
