@@ -188,6 +188,9 @@ PointError MeasureReflectionPoints(ReflectionPoint mode, uint64_t seed) {
                                 kNz * kRes + offset(rng))};
     InverseTracerOptions options;
     options.reflection_point = mode;
+    // The local fit's plane against the voxel entry point (the segmented
+    // planes would replace the first by the wall's own plane).
+    options.planar_surfaces = false;
     const InverseRayTracer tracer(BoxMap(walls), options);
     for (int ray = 0; ray < 100; ++ray) {
       const Eigen::Vector3d o = RandomInside(walls, 0.3, rng), d = RandomUnit(rng);
@@ -350,6 +353,7 @@ TEST(InverseRayTracer, NormalHalfWidthChoiceByRoundTrip) {
       InverseTracerOptions options;
       options.normal_half_width = h;
       options.adaptive_normal_width = which >= 2;
+      options.planar_surfaces = false;  // the choice of h is the local fit's
       int paths = 0, reached = 0;
       for (size_t i = 0; i < sources.size(); ++i) {
         const RoundTrip r = RunRoundTrip(which % 2 == 0 ? exact : noisy, walls, options, sources[i],
