@@ -1,11 +1,14 @@
 // `rassl localize --map MAP --observations OBS.jsonl --out EST.jsonl [--seed N]`
 // plus an option for every localizer parameter: runs the reflection-aware
 // localizer (core/localize/localizer.h) frame by frame and writes one estimate line per
-// frame (rassl.estimate/1), atomically, only after every frame succeeded.
+// frame (rassl.estimate/1) as soon as the frame is done: into a file that
+// replaces the old one only after every frame succeeded, or, with `--out -`,
+// flushed to standard output. `--observations -` reads a live stream.
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <iostream>
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -47,43 +50,65 @@ VoxelMap LoadMap(const LocalizeArgs& a) {
   return sim::Voxelize(sim::LoadMesh(a.map), a.resolution);
 }
 
+// What the run did, for its one-line summary: counts and a mean, so that it
+// takes no memory per frame however long a stream runs.
+struct RunSummary {
+  long frames = 0;
+  long converged = 0;
+  double latency_sum_ms = 0.0;
+  double latency_max_ms = 0.0;
+
+  void Add(const Estimate& e) {
+    ++frames;
+    converged += e.status == EstimateStatus::kConverged;
+    latency_sum_ms += e.latency_ms;
+    latency_max_ms = std::max(latency_max_ms, e.latency_ms);
+  }
+};
+
 int RunLocalize(const LocalizeArgs& a) {
-  CheckOutputFile(a.out, {a.observations, a.map});
+  const bool stream_in = IsStandardStream(a.observations);
+  const bool stream_out = IsStandardStream(a.out);
+  CheckOutputFile(a.out, {stream_in ? std::filesystem::path() : a.observations, a.map});
   const VoxelMap map = LoadMap(a);
   Localizer localizer(map, a.localizer.options);
 
-  // Every frame, in order; an error names the observation file and line.
-  ObservationReader reader(a.observations);
-  std::vector<Estimate> estimates;
-  while (true) {
-    std::optional<Observation> observation = reader.Next();
-    if (!observation) break;
-    try {
-      estimates.push_back(localizer.ProcessFrame(*observation));
-    } catch (const Error& e) {
-      throw Error(reader.name(), reader.line(), e.what());
+  // Every frame, in order, each estimate written as soon as its frame is
+  // done (nothing is kept per frame). To a file, the lines go to its
+  // temporary, which replaces the file only once every frame succeeded; to
+  // standard output, each line is flushed at once, so a reader downstream
+  // sees it before the next frame arrives. An error names the observation
+  // file (or stdin) and line.
+  if (stream_in) std::ios::sync_with_stdio(false);
+  std::unique_ptr<ObservationReader> reader =
+      stream_in ? std::make_unique<ObservationReader>(std::cin, "stdin")
+                : std::make_unique<ObservationReader>(a.observations);
+  if (stream_in) reader->LiftFrameCap();
+  RunSummary summary;
+  WriteLineOutput(a.out, [&](std::ostream& out) {
+    while (true) {
+      std::optional<Observation> observation = reader->Next();
+      if (!observation) break;
+      Estimate estimate;
+      try {
+        estimate = localizer.ProcessFrame(*observation);
+      } catch (const Error& e) {
+        throw Error(reader->name(), reader->line(), e.what());
+      }
+      WriteEstimateLine(out, estimate);
+      if (stream_out) out.flush();
+      summary.Add(estimate);
     }
-  }
-
-  // Written only now that every frame succeeded.
-  WriteFileAtomically(a.out, [&](std::ostream& out) {
-    for (const Estimate& e : estimates) WriteEstimateLine(out, e);
   });
 
-  // One line: how it went.
-  int converged = 0;
-  std::vector<double> latencies;
-  for (const Estimate& e : estimates) {
-    converged += e.status == EstimateStatus::kConverged;
-    latencies.push_back(e.latency_ms);
-  }
-  double median = 0.0;
-  if (!latencies.empty()) {
-    std::nth_element(latencies.begin(), latencies.begin() + latencies.size() / 2, latencies.end());
-    median = latencies[latencies.size() / 2];
-  }
-  std::printf("localize: %zu frames, %d converged, median latency %.2f ms, wrote %s\n",
-              estimates.size(), converged, median, a.out.string().c_str());
+  // One line: how it went (to standard error when standard output is the
+  // estimates' stream).
+  std::FILE* report = stream_out ? stderr : stdout;
+  std::fprintf(report,
+               "localize: %ld frames, %ld converged, mean latency %.2f ms (max %.2f), wrote %s\n",
+               summary.frames, summary.converged,
+               summary.frames > 0 ? summary.latency_sum_ms / summary.frames : 0.0,
+               summary.latency_max_ms, stream_out ? "standard output" : a.out.string().c_str());
   return 0;
 }
 
@@ -104,10 +129,15 @@ Command AddLocalizeCommand(CLI::App& parent) {
                   "metres), voxelized on the fly")
       ->required()
       ->check(CLI::ExistingFile);
-  app->add_option("--observations", a.observations, "observations, rassl.observation/1 JSON lines")
+  app->add_option("--observations", a.observations,
+                  "observations, rassl.observation/1 JSON lines; - reads standard input as a "
+                  "live stream, frame by frame")
       ->required()
-      ->check(CLI::ExistingFile);
-  app->add_option("--out", a.out, "estimates to write, rassl.estimate/1 JSON lines")->required();
+      ->check(CLI::ExistingFile | CLI::IsMember({std::string(kStandardStream)}));
+  app->add_option("--out", a.out,
+                  "estimates to write, rassl.estimate/1 JSON lines; - writes standard output, "
+                  "each line flushed as soon as its frame is done")
+      ->required();
   app->add_option("--seed", a.localizer.options.seed, "seed of the filter's random numbers")
       ->capture_default_str();
   app->add_option("--resolution", a.resolution, "voxel edge length when --map is a mesh, m (> 0)")

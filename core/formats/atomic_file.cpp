@@ -15,6 +15,7 @@
 #include <cerrno>
 #include <cstring>
 #include <fstream>
+#include <iostream>
 #include <random>
 #include <set>
 #include <system_error>
@@ -158,6 +159,7 @@ std::set<std::string> ReadManifest(const fs::path& folder) {
 }  // namespace
 
 void CheckOutputFile(const fs::path& out, const std::vector<fs::path>& inputs) {
+  if (IsStandardStream(out)) return;  // standard output: nothing to replace
   const fs::path target = FollowSymlinks(out);
   if (const auto info = Stat(target); info && !S_ISREG(info->st_mode)) {
     throw Error(
@@ -165,6 +167,16 @@ void CheckOutputFile(const fs::path& out, const std::vector<fs::path>& inputs) {
         fmt::format("is {}, not a regular file; refusing to write an output there", KindOf(*info)));
   }
   CheckNotAnInput(target, out.string(), inputs);
+}
+
+void WriteLineOutput(const fs::path& path, const std::function<void(std::ostream&)>& write) {
+  if (!IsStandardStream(path)) {
+    WriteFileAtomically(path, write);
+    return;
+  }
+  write(std::cout);
+  std::cout.flush();
+  if (!std::cout) throw Error("standard output", 0, "write failed");
 }
 
 void WriteFileAtomically(const fs::path& path, const std::function<void(std::ostream&)>& write) {

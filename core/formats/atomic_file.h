@@ -29,10 +29,15 @@
 
 namespace rassl {
 
+// The name that stands for standard input or output in place of a JSON-lines
+// file (shared/spec/interfaces.md, "Streams").
+inline constexpr const char* kStandardStream = "-";
+inline bool IsStandardStream(const std::filesystem::path& path) { return path == kStandardStream; }
+
 // Refuses (throws rassl::Error naming it) an output file path that names
 // something other than a regular file or a path that does not exist yet, or
 // that is the same file as one of `inputs` (inputs that do not exist are
-// skipped: their readers refuse them).
+// skipped: their readers refuse them). "-" (standard output) passes.
 void CheckOutputFile(const std::filesystem::path& out,
                      const std::vector<std::filesystem::path>& inputs);
 
@@ -42,6 +47,13 @@ void CheckOutputFile(const std::filesystem::path& out,
 // exception thrown by `write` removes the temporary and propagates.
 void WriteFileAtomically(const std::filesystem::path& path,
                          const std::function<void(std::ostream&)>& write);
+
+// A JSON-lines output: standard output when `path` is "-" (the writer
+// flushes each line itself, as a stream needs), else the file, written
+// atomically as WriteFileAtomically does. On standard output a failure after
+// some lines leaves those lines, each of them complete.
+void WriteLineOutput(const std::filesystem::path& path,
+                     const std::function<void(std::ostream&)>& write);
 
 // Refuses (throws rassl::Error) an output folder that exists and is not a
 // folder (after following symlinks), or whose file `name` for one of `names`

@@ -174,7 +174,7 @@ std::optional<Observation> ObservationReader::Next() {
       place.Fail("time", "goes backwards: " + std::to_string(observation.time) + " s follows " +
                              std::to_string(*last_time_) + " s");
     }
-    if (++frames_ > kMaxObservationFrames) {
+    if (++frames_ > kMaxObservationFrames && frame_cap_) {
       throw Error(
           name_, line_,
           fmt::format("more than {} frames, the most one file may have", kMaxObservationFrames));

@@ -23,8 +23,9 @@ inline constexpr const char* kObservationSchema = "rassl.observation/1";
 // handful of directions per frame (4 for ODAS and the `paper` model, about
 // 70 for the `ideal` one at order 4), so a frame of more than 1024 signals is
 // refused, as is a line longer than 4 MiB (read no further), a file of more
-// than 10^6 frames (28 hours at 10 frames per second; the localizer keeps
-// one estimate per frame), and a time beyond 10^12 s in magnitude (31,700
+// than 10^6 frames (28 hours at 10 frames per second: what the evaluation,
+// which holds a run's frames, is sized for; a live stream has none, see
+// LiftFrameCap), and a time beyond 10^12 s in magnitude (31,700
 // years: the localizer's random walk over a larger jump is not finite).
 inline constexpr size_t kMaxSignalsPerFrame = 1024;
 inline constexpr int64_t kMaxObservationFrames = 1000000;
@@ -45,6 +46,11 @@ class ObservationReader {
   // Reads `in` (which must outlive the reader); `name` is used in messages.
   ObservationReader(std::istream& in, std::string name);
 
+  // A live stream ("-", standard input) has no frame cap: its reader keeps
+  // nothing per frame, and a robot's stream runs as long as the robot does.
+  // Every other cap stays.
+  void LiftFrameCap() { frame_cap_ = false; }
+
   // The next observation, or nullopt at the end of the input.
   std::optional<Observation> Next();
 
@@ -59,6 +65,7 @@ class ObservationReader {
   long line_ = 0;
   long observation_line_ = 0;
   int64_t frames_ = 0;
+  bool frame_cap_ = true;
   std::optional<int64_t> last_frame_;
   std::optional<double> last_time_;
 };
