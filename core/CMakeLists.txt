@@ -9,6 +9,8 @@
 #                    SVD normals, inverse ray tracing, particle filter, localizer)
 #                    and the scores of its estimates.
 #   rassl::doa       core/doa/: direction finding from audio (STFT, SRP-PHAT).
+#   rassl::odas      core/odas/: ODAS's output read into observations, and an
+#                    ODAS configuration written for an array file.
 # FFTW, OctoMap and libsndfile are linked PRIVATE, each included by one file:
 # core/fft.cpp, core/formats/octomap_io.cpp and core/formats/wav_io.cpp.
 add_library(rassl_core STATIC air.cpp check.cpp estimate.cpp fft.cpp)
@@ -21,3 +23,4 @@ target_link_libraries(rassl_core
 add_subdirectory(formats)
 add_subdirectory(localize)
 add_subdirectory(doa)
+add_subdirectory(odas)

@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Installs rassl's build dependencies from Debian 12's packages, only those
 # that are missing (so a machine that has them all needs no network).
+# libconfig-dev is for the tests only: they read the ODAS configurations that
+# `rassl odas-config` writes with the library ODAS reads them with.
 set -euo pipefail
 
 packages=(
@@ -9,6 +11,7 @@ packages=(
   nlohmann-json3-dev libtomlplusplus-dev libcli11-dev libfmt-dev libtbb-dev
   libsndfile1-dev libfftw3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  libconfig-dev
 )
 
 missing=()

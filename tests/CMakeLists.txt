@@ -19,11 +19,14 @@ target_link_libraries(rassl_test_support INTERFACE
   GTest::gtest GTest::gtest_main GTest::gmock nlohmann_json::nlohmann_json fmt::fmt)
 target_include_directories(rassl_test_support INTERFACE ${PROJECT_SOURCE_DIR})
 
+pkg_check_modules(LIBCONFIG REQUIRED IMPORTED_TARGET libconfig)
+
 # The library each test folder tests.
 set(rassl_test_library_core rassl::core)
 set(rassl_test_library_core/formats rassl::formats)
 set(rassl_test_library_core/localize rassl::localize)
 set(rassl_test_library_core/doa rassl::doa)
+set(rassl_test_library_core/odas rassl::odas)
 set(rassl_test_library_sim rassl::sim)
 set(rassl_test_library_tools rassl::tools)
 
@@ -50,6 +53,10 @@ function(rassl_test source)
     # their tests.
     target_link_libraries(${target} PRIVATE octomap octomath PkgConfig::SNDFILE)
     target_include_directories(${target} SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
+  endif()
+  if(module STREQUAL "core/odas")
+    # The ODAS configuration is read back with libconfig, as ODAS reads it.
+    target_link_libraries(${target} PRIVATE PkgConfig::LIBCONFIG)
   endif()
   if(module STREQUAL "tools")
     # Tools tests drive the real program, to check exit statuses and files.

@@ -7,7 +7,7 @@ list(FILTER RASSL_TOOL_SOURCES EXCLUDE REGEX ".*/main\\.cpp$")
 add_library(rassl_tools STATIC ${RASSL_TOOL_SOURCES} ${CMAKE_CURRENT_SOURCE_DIR}/command.h)
 add_library(rassl::tools ALIAS rassl_tools)
 target_link_libraries(rassl_tools
-  PUBLIC rassl::evaluation rassl::sim rassl::localize rassl::doa rassl::formats rassl::core
+  PUBLIC rassl::evaluation rassl::sim rassl::localize rassl::doa rassl::odas rassl::formats rassl::core
          CLI11::CLI11 rassl::warnings
   PRIVATE nlohmann_json::nlohmann_json fmt::fmt TBB::tbb Threads::Threads)
 

@@ -18,5 +18,7 @@ Command AddVoxelizeCommand(CLI::App& parent);
 Command AddLocalizeCommand(CLI::App& parent);
 Command AddEvaluateCommand(CLI::App& parent);
 Command AddDoaCommand(CLI::App& parent);
+Command AddImportOdasCommand(CLI::App& parent);
+Command AddOdasConfigCommand(CLI::App& parent);
 
 }  // namespace rassl::tools
