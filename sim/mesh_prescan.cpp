@@ -19,6 +19,8 @@
 #include <string_view>
 #include <vector>
 
+#include <fmt/format.h>
+
 #include "core/error.h"
 
 namespace rassl::sim {
@@ -133,8 +135,25 @@ bool IsDecimal(std::string_view token) {
   return i == token.size();
 }
 
+// OBJ is text: a control character (other than tab, CR, LF, form feed and
+// vertical tab) means a binary or corrupt file. assimp's OBJ reader takes any
+// line that starts with 'f' for a face, so "f\x01\x00 6 8" reached it as a
+// face with a broken index, on which it leaks (found by fuzzing).
+void CheckObjIsText(const std::string& file, std::string_view text) {
+  long line = 1;
+  for (size_t i = 0; i < text.size(); ++i) {
+    const auto c = static_cast<unsigned char>(text[i]);
+    if (c == '\n') ++line;
+    if ((c < 0x20 && c != '\t' && c != '\r' && c != '\n' && c != '\f' && c != '\v') || c == 0x7f) {
+      throw Error(file, line,
+                  fmt::format("control character 0x{:02x}: an OBJ file is text", c));
+    }
+  }
+}
+
 // OBJ: "v x y z" and "f i[/t[/n]] ..." with 1-based or negative (relative) indices.
 void ScanObj(const std::string& file, std::string_view text) {
+  CheckObjIsText(file, text);
   const std::vector<TokenLine> lines = Tokenize(text, true);
   long total_vertices = 0;
   for (const TokenLine& line : lines) total_vertices += line.tokens[0] == "v";

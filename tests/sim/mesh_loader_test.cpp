@@ -143,6 +143,17 @@ TEST_F(MeshLoaderTest, ObjCoordinateThatIsNotADecimalNumberIsRefusedBeforeAssimp
   EXPECT_EQ(mesh.triangles.size(), 2u);
 }
 
+TEST_F(MeshLoaderTest, ObjControlCharacterIsRefusedBeforeAssimp) {
+  // assimp took "f\x01\x00 6 8" for a face and leaked on it (found by
+  // fuzzing, tests/fuzz/corpus/mesh_loader/leak_obj_control_character.obj).
+  const std::string obj = std::string("v 0 0 0\nv 1 0 0\nv 0 1 0\nf\x01") + '\0' + " 2 3\n";
+  ExpectRefused(Write("binary.obj", obj), {"binary.obj:4: control character 0x01"});
+  // Tabs, CR line ends and form feeds are white space, not refused.
+  const TriangleMesh mesh = LoadMesh(
+      Write("tabs.obj", "o a\r\nv\t0 0 0\r\nv 1 0 0\r\n\fv 0 1 0\r\nv 0 0 1\r\nf 1 2 3\r\nf 1 2 4\r\n"));
+  EXPECT_EQ(mesh.triangles.size(), 2u);
+}
+
 TEST_F(MeshLoaderTest, CapFileSizeIsRefusedBeforeReading) {
   // A sparse file a byte over the cap: refused from its size alone.
   const auto path = Write("huge.obj", "v 0 0 0\n");
