@@ -22,3 +22,4 @@ target_link_libraries(surface_segmentation_benchmark PRIVATE rassl::localize)
 # The tracer's paths against the simulator's truth: localize traces what sim renders.
 rassl_benchmark(ray_accuracy rassl::sim)
 target_link_libraries(ray_accuracy_benchmark PRIVATE rassl::localize)
+rassl_benchmark(odas_import rassl::odas)
