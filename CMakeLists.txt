@@ -16,6 +16,17 @@ option(RASSL_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(RASSL_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(RASSL_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(RASSL_FUZZ "Build libFuzzer harnesses (needs clang)" OFF)
+# The Python module (`import rassl`, python/) is not built under the
+# sanitizers or for fuzzing: an instrumented module cannot be loaded into an
+# uninstrumented interpreter without preloading the sanitizer runtime.
+if(RASSL_SANITIZE OR RASSL_FUZZ)
+  set(rassl_python_default OFF)
+else()
+  set(rassl_python_default ON)
+endif()
+option(RASSL_PYTHON "Build the Python module (pybind11, Debian's python3)" ${rassl_python_default})
+# The libraries are static; the Python module links them into a shared object.
+set(CMAKE_POSITION_INDEPENDENT_CODE ${RASSL_PYTHON})
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(RasslWarnings)
@@ -39,6 +50,9 @@ pkg_check_modules(SNDFILE REQUIRED IMPORTED_TARGET sndfile)
 add_subdirectory(core)
 add_subdirectory(sim)
 add_subdirectory(tools)
+if(RASSL_PYTHON)
+  add_subdirectory(python)
+endif()
 
 if(RASSL_BUILD_TESTS)
   enable_testing()

@@ -2,7 +2,8 @@
 # Installs rassl's build dependencies from Debian 12's packages, only those
 # that are missing (so a machine that has them all needs no network).
 # libconfig-dev is for the tests only: they read the ODAS configurations that
-# `rassl odas-config` writes with the library ODAS reads them with.
+# `rassl odas-config` writes with the library ODAS reads them with. The
+# Python module is built for Debian's python3, with Debian's numpy and pytest.
 set -euo pipefail
 
 packages=(
@@ -12,6 +13,7 @@ packages=(
   libsndfile1-dev libfftw3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libconfig-dev
+  python3-dev pybind11-dev python3-numpy python3-pytest
 )
 
 missing=()

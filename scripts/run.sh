@@ -6,10 +6,12 @@
 # simulate + localize + score for 3 seeds and maximum orders 0-4, printing
 # the table and writing metrics and pictures to out/evaluation/. Both front
 # ends run: the direction-level `paper` model, and the audio chain (rendered
-# microphone signals through rassl's own direction finder).
+# microphone signals through rassl's own direction finder). It also installs
+# the Python module for Debian's python3.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/build.sh release
+scripts/install-python.sh release  # `import rassl` for /usr/bin/python3
 build/release/tools/rassl evaluate \
   scenes/classroom/stationary.toml scenes/classroom/intermittent.toml \
   scenes/classroom/moving.toml scenes/classroom/hidden.toml \

@@ -88,3 +88,6 @@ foreach(source ${RASSL_TEST_SOURCES})
 endforeach()
 
 add_subdirectory(fuzz)
+if(RASSL_PYTHON)
+  add_subdirectory(python)
+endif()

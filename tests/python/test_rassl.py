@@ -1,0 +1,121 @@
+"""`import rassl` (python/): every file format read and written, a scenario
+simulated into numpy arrays and dicts, the localizer frame by frame, the
+direction finder on a numpy recording. Run by ctest with PYTHONPATH set to
+the build's python/ folder (tests/python/CMakeLists.txt)."""
+import json
+import math
+import os
+import pathlib
+
+import numpy as np
+import pytest
+
+import rassl
+
+SCENES = pathlib.Path(os.environ.get("RASSL_SOURCE_DIR", ".")) / "scenes"
+TINY = SCENES / "classroom" / "tiny.toml"
+
+
+def assert_close(a, b, path="record"):
+    """Records equal up to the readers' normalisation of unit vectors."""
+    if isinstance(a, dict):
+        assert isinstance(b, dict) and a.keys() == b.keys(), path
+        for key in a:
+            assert_close(a[key], b[key], f"{path}.{key}")
+    elif isinstance(a, list):
+        assert isinstance(b, list) and len(a) == len(b), path
+        for i, (x, y) in enumerate(zip(a, b)):
+            assert_close(x, y, f"{path}[{i}]")
+    elif isinstance(a, float) or isinstance(b, float):
+        assert a == pytest.approx(b, rel=1e-12, abs=1e-15), path
+    else:
+        assert a == b, path
+
+
+@pytest.fixture(scope="module")
+def world():
+    return rassl.simulate(str(TINY), seed=1)
+
+
+def test_simulate_gives_records_a_map_and_a_recording(world):
+    assert len(world["observations"]) == len(world["truth"]) > 0
+    frame = world["observations"][0]
+    assert frame["schema"] == "rassl.observation/1"
+    assert frame["frame"] == 0 and frame["signals"]
+    assert abs(np.linalg.norm(frame["signals"][0]["direction"]) - 1.0) < 1e-9
+    assert world["truth"][0]["paths"][0]["order"] == 0
+    assert len(world["map"]) > 1000 and world["map"].resolution > 0
+    recording = world["recording"]
+    assert recording.dtype == np.float32 and recording.flags["C_CONTIGUOUS"]
+    assert recording.shape[0] == len(world["array"]["microphones"]) == 8
+    assert np.isfinite(recording).all() and np.abs(recording).max() > 0
+    # The same seed, the same world.
+    again = rassl.simulate(str(TINY), seed=1)
+    assert again["observations"] == world["observations"]
+    assert np.array_equal(again["recording"], recording)
+
+
+def test_the_localizer_finds_the_source_frame_by_frame(world):
+    localizer = rassl.Localizer(world["map"], seed=3)
+    errors = []
+    for frame, truth in zip(world["observations"], world["truth"]):
+        estimate = localizer.process(frame)
+        assert estimate["schema"] == "rassl.estimate/1" and estimate["frame"] == frame["frame"]
+        source = truth["sources"][0]["position"]
+        errors.append(math.dist(estimate["position"], source))
+    # The tiny scenario's three frames: the first has the least to go on.
+    assert sorted(errors)[len(errors) // 2] < 0.5, errors
+
+
+def test_the_localizer_refuses_a_bad_frame(world):
+    localizer = rassl.Localizer(world["map"])
+    bad = dict(world["observations"][0])
+    bad["signals"] = [{"direction": [0, 0, 0], "energy": 1.0, "frequency": 1000.0}]
+    with pytest.raises(rassl.Error, match="direction"):
+        localizer.process(bad)
+    with pytest.raises(rassl.Error):
+        rassl.Localizer(world["map"], particles=0)
+
+
+def test_doa_on_a_numpy_recording_finds_the_direct_sound(world):
+    frames = rassl.doa(world["recording"], world["array"], frame_rate=4.0)
+    assert len(frames) == len(world["truth"])
+    truth = world["truth"][0]["paths"][0]["direction"]
+    found = frames[0]["signals"]
+    assert found
+    best = max(np.dot(s["direction"], truth) for s in found)
+    assert math.degrees(math.acos(min(1.0, best))) < 10.0
+
+
+def test_every_format_round_trips(world, tmp_path):
+    rassl.write_observations(tmp_path / "o.jsonl", world["observations"])
+    assert_close(rassl.read_observations(tmp_path / "o.jsonl"), world["observations"])
+    rassl.write_truth(tmp_path / "t.jsonl", world["truth"])
+    assert_close(rassl.read_truth(tmp_path / "t.jsonl"), world["truth"])
+    localizer = rassl.Localizer(world["map"], seed=1)
+    estimates = [localizer.process(f) for f in world["observations"]]
+    rassl.write_estimates(tmp_path / "e.jsonl", estimates)
+    assert_close(rassl.read_estimates(tmp_path / "e.jsonl"), estimates)
+    rassl.write_map(world["map"], tmp_path / "m.bt")
+    again = rassl.read_map(tmp_path / "m.bt")
+    assert len(again) == len(world["map"])
+    assert np.allclose(np.sort(again.centers(), axis=0), np.sort(world["map"].centers(), axis=0))
+    rassl.write_array(tmp_path / "a.json", world["array"])
+    array = rassl.read_array(tmp_path / "a.json")
+    assert np.allclose(array["microphones"], world["array"]["microphones"])
+    rassl.write_wav(tmp_path / "r.wav", world["recording"], world["sample_rate"])
+    samples, rate = rassl.read_wav(tmp_path / "r.wav")
+    assert rate == world["sample_rate"] and np.array_equal(samples, world["recording"])
+    poses = rassl.read_poses(tmp_path / "o.jsonl")
+    assert len(poses) == len(world["observations"])
+    assert poses[0]["array"]["position"] == world["observations"][0]["array"]["position"]
+
+
+def test_bad_records_are_refused_naming_the_record(tmp_path):
+    with pytest.raises(rassl.Error, match="record"):
+        rassl.write_observations(tmp_path / "o.jsonl", [{"schema": "rassl.observation/1"}])
+    assert not (tmp_path / "o.jsonl").exists()
+    with pytest.raises(rassl.Error):
+        rassl.read_observations(tmp_path / "missing.jsonl")
+    with pytest.raises(rassl.Error, match="2-D"):
+        rassl.write_wav(tmp_path / "r.wav", np.zeros(10, dtype=np.float32), 16000.0)
