@@ -18,5 +18,6 @@ Command AddVoxelizeCommand(CLI::App& parent);
 Command AddLocalizeCommand(CLI::App& parent);
 Command AddEvaluateCommand(CLI::App& parent);
 Command AddDoaCommand(CLI::App& parent);
+Command AddGenerateCommand(CLI::App& parent);
 
 }  // namespace rassl::tools
