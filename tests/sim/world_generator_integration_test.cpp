@@ -1,0 +1,153 @@
+// The worlds of the shipped smoke suite (scenes/suites/smoke.toml): each is
+// a room the simulator accepts (its OBJ read back through the mesh loader,
+// closed, every surface with a material, source and array in the air at
+// every frame), its category holds at every frame by the image sources, and
+// it is the same bytes however often and in whatever order it is drawn.
+#include "sim/world_generator.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+
+#include "sim/mesh_checks.h"
+#include "sim/mesh_builders.h"
+#include "sim/mesh_loader.h"
+#include "sim/simulator.h"
+#include "sim/trajectory.h"
+#include "sim/world_scenario.h"
+
+namespace rassl::sim {
+namespace {
+
+SuiteSpec Smoke() { return LoadSuite(std::string(RASSL_SOURCE_DIR) + "/scenes/suites/smoke.toml"); }
+
+std::string ReadAll(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// A scratch folder for one test.
+std::filesystem::path Scratch(const std::string& tag) {
+  std::random_device device;
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("rassl-world-" + tag + "-" + std::to_string(device()));
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+TEST(WorldGenerator, ShippedSuitesAreRead) {
+  EXPECT_EQ(Smoke().worlds, 9);
+  const SuiteSpec standard =
+      LoadSuite(std::string(RASSL_SOURCE_DIR) + "/scenes/suites/standard.toml");
+  EXPECT_GE(standard.worlds, 200);
+  EXPECT_EQ(standard.placements.size() * standard.motions.size(), 9u);
+}
+
+TEST(WorldGenerator, EverySmokeWorldIsARoomTheSimulatorAccepts) {
+  const SuiteSpec suite = Smoke();
+  const auto dir = Scratch("accept");
+  for (int64_t i = 0; i < suite.worlds; ++i) {
+    const GeneratedWorld world = GenerateWorld(suite, i);
+    SCOPED_TRACE(world.name);
+    // Written and read back as any mesh file is: closed, watertight.
+    const auto obj = dir / (world.name + ".obj");
+    WriteObj(world.mesh, obj);
+    const TriangleMesh loaded = LoadMesh(obj);
+    EXPECT_EQ(loaded.triangles.size(), world.mesh.triangles.size());
+    EXPECT_NO_THROW(CheckClosed(loaded, obj.string()));
+    // The scenario as written, with the mesh beside it: the simulator's own
+    // checks (materials for every surface, points in the air) pass.
+    const auto toml = dir / (world.name + ".toml");
+    std::ofstream(toml) << WorldScenarioToml(world, suite, obj.filename().string());
+    const Scenario scenario = LoadScenario(toml);
+    EXPECT_NO_THROW(Simulator simulator(scenario));
+    EXPECT_EQ(scenario.front_end.preset, suite.front_end);
+    EXPECT_EQ(scenario.max_order, suite.max_order);
+  }
+  std::filesystem::remove_all(dir);
+}
+
+TEST(WorldGenerator, CategoriesHoldAtEveryFrame) {
+  const SuiteSpec suite = Smoke();
+  const std::vector<double> times = SuiteFrameTimes(suite);
+  for (int64_t i = 0; i < suite.worlds; ++i) {
+    const GeneratedWorld world = GenerateWorld(suite, i);
+    SCOPED_TRACE(world.name + " " + std::string(PlacementName(world.placement)));
+    const ImageSourceSolver full(world.mesh);
+    const ImageSourceSolver shell(world.shell);
+    for (double t : times) {
+      const Eigen::Vector3d source = PositionAt(world.source_trajectory, t);
+      const bool direct = HasDirectPath(full, source, world.array_position);
+      const bool shell_direct = HasDirectPath(shell, source, world.array_position);
+      switch (world.placement) {
+        case Placement::kLineOfSight: EXPECT_TRUE(direct) << "t " << t; break;
+        case Placement::kOccluded:
+          EXPECT_FALSE(direct) << "t " << t;
+          EXPECT_TRUE(shell_direct) << "t " << t;  // an obstacle, not the room, blocks it
+          break;
+        case Placement::kAroundCorner:
+          EXPECT_FALSE(direct) << "t " << t;
+          EXPECT_FALSE(shell_direct) << "t " << t;  // the room's walls block it
+          break;
+      }
+    }
+    // The motion is the one asked for.
+    EXPECT_EQ(world.source_trajectory.size() > 1, world.motion == Motion::kMoving);
+    EXPECT_EQ(world.schedule.kind == SignalSchedule::Kind::kPeriodic,
+              world.motion == Motion::kIntermittent);
+    if (world.placement == Placement::kAroundCorner) {
+      EXPECT_NE(world.shape, RoomShape::kBox);
+    }
+  }
+}
+
+TEST(WorldGenerator, AWorldDependsOnSeedAndIndexAlone) {
+  const SuiteSpec suite = Smoke();
+  SuiteSpec bigger = suite;
+  bigger.worlds = 5000;  // more worlds in the suite must not change world 4
+  const auto dir = Scratch("determinism");
+  const GeneratedWorld a = GenerateWorld(suite, 4);
+  GenerateWorld(suite, 7);  // drawing others in between changes nothing
+  const GeneratedWorld b = GenerateWorld(bigger, 4);
+  EXPECT_EQ(WorldScenarioToml(a, suite, "room.obj"), WorldScenarioToml(b, suite, "room.obj"));
+  std::filesystem::create_directories(dir / "a");
+  std::filesystem::create_directories(dir / "b");
+  WriteObj(a.mesh, dir / "a" / "room.obj");
+  WriteObj(b.mesh, dir / "b" / "room.obj");
+  EXPECT_EQ(ReadAll(dir / "a" / "room.obj"), ReadAll(dir / "b" / "room.obj"));
+  EXPECT_EQ(ReadAll(dir / "a" / "room.mtl"), ReadAll(dir / "b" / "room.mtl"));
+  // Another seed gives another world.
+  SuiteSpec reseeded = suite;
+  reseeded.seed += 1;
+  EXPECT_NE(WorldScenarioToml(GenerateWorld(reseeded, 4), suite, "room.obj"),
+            WorldScenarioToml(a, suite, "room.obj"));
+  std::filesystem::remove_all(dir);
+}
+
+TEST(WorldGenerator, ObstaclesKeepClearOfOneAnotherAndOfThePoints) {
+  SuiteSpec suite = Smoke();
+  suite.furniture = {3, 6};  // crowded rooms, where overlaps would show
+  suite.pillars = {1, 3};
+  for (int64_t i = 0; i < suite.worlds; ++i) {
+    const GeneratedWorld world = GenerateWorld(suite, i);
+    SCOPED_TRACE(world.name);
+    for (size_t a = 0; a < world.obstacles.size(); ++a) {
+      for (size_t b = a + 1; b < world.obstacles.size(); ++b) {
+        EXPECT_FALSE(world.obstacles[a].box.intersects(world.obstacles[b].box));
+      }
+      EXPECT_FALSE(world.obstacles[a].box.contains(world.array_position));
+    }
+    TriangleMesh mesh = world.mesh;
+    OrientTowardAir(mesh);
+    EXPECT_TRUE(IsInAir(mesh, world.array_position, 0.3));
+    EXPECT_TRUE(IsInAir(mesh, world.source_trajectory.front().position, 0.3));
+  }
+}
+
+}  // namespace
+}  // namespace rassl::sim
