@@ -45,7 +45,7 @@ std::optional<double> GainOverDirect(const EvaluationResult& result, const Score
   return 1.0 - row.error.mean / direct->error.mean;
 }
 
-ordered_json RowJson(const EvaluationResult& result, const ScoreRow& row) {
+ordered_json RowJson(const EvaluationResult& result, const ScoreRow& row, bool timings) {
   ordered_json j;
   j["scenario"] = row.scenario;
   j["window"] = row.window;
@@ -63,8 +63,10 @@ ordered_json RowJson(const EvaluationResult& result, const ScoreRow& row) {
   j["onsets"] = row.onsets;
   j["onsets_fixed"] = row.onsets_fixed;
   j["time_to_first_fix"] = row.time_to_first_fix;
-  j["latency_mean_ms"] = row.latency_mean_ms;
-  j["latency_p99_ms"] = row.latency_p99_ms;
+  if (timings) {
+    j["latency_mean_ms"] = row.latency_mean_ms;
+    j["latency_p99_ms"] = row.latency_p99_ms;
+  }
   const auto gain = GainOverDirect(result, row);
   j["gain_over_direct"] = gain ? ordered_json(*gain) : ordered_json(nullptr);
   return j;
@@ -323,11 +325,16 @@ void WriteText(const std::filesystem::path& path, const std::string& text) {
 
 }  // namespace
 
-void WriteMetricsJson(const EvaluationResult& result, const std::filesystem::path& path) {
+void WriteMetricsJson(const EvaluationResult& result, const std::filesystem::path& path,
+                      bool timings) {
+  WriteText(path, MetricsJsonText(result, timings));
+}
+
+std::string MetricsJsonText(const EvaluationResult& result, bool timings) {
   ordered_json j;
   j["schema"] = "rassl.metrics/1";
   j["rows"] = ordered_json::array();
-  for (const ScoreRow& row : result.rows) j["rows"].push_back(RowJson(result, row));
+  for (const ScoreRow& row : result.rows) j["rows"].push_back(RowJson(result, row, timings));
   j["directions"] = ordered_json::array();
   for (const DirectionScoreRow& row : result.direction_rows) {
     ordered_json d;
@@ -344,26 +351,35 @@ void WriteMetricsJson(const EvaluationResult& result, const std::filesystem::pat
     d["direct_error_mean_deg"] = row.direct_error_mean_deg;
     j["directions"].push_back(d);
   }
-  WriteText(path, j.dump(2) + "\n");
+  return j.dump(2) + "\n";
 }
 
-void WriteMetricsCsv(const EvaluationResult& result, const std::filesystem::path& path) {
+void WriteMetricsCsv(const EvaluationResult& result, const std::filesystem::path& path,
+                     bool timings) {
+  WriteText(path, MetricsCsvText(result, timings));
+}
+
+std::string MetricsCsvText(const EvaluationResult& result, bool timings) {
   std::string csv =
       "scenario,window,order,frames,frames_with_estimate,frames_without_estimate,error_mean,"
       "error_median,error_p90,error_std,within_0_5m,within_1m,ellipsoid_95_coverage,onsets,"
-      "onsets_fixed,time_to_first_fix,latency_mean_ms,latency_p99_ms,gain_over_direct\n";
+      "onsets_fixed,time_to_first_fix,";
+  csv += timings ? "latency_mean_ms,latency_p99_ms,gain_over_direct\n" : "gain_over_direct\n";
   for (const ScoreRow& row : result.rows) {
     const auto gain = GainOverDirect(result, row);
     csv += fmt::format(
-        "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", row.scenario, row.window,
-        row.order, row.frames, row.error.count, row.frames_without_estimate,
-        CsvNumber(row.error.mean), CsvNumber(row.error.median), CsvNumber(row.error.p90),
-        CsvNumber(row.error.stddev), CsvNumber(row.error.within_0_5), CsvNumber(row.error.within_1),
+        "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},", row.scenario, row.window, row.order,
+        row.frames, row.error.count, row.frames_without_estimate, CsvNumber(row.error.mean),
+        CsvNumber(row.error.median), CsvNumber(row.error.p90), CsvNumber(row.error.stddev),
+        CsvNumber(row.error.within_0_5), CsvNumber(row.error.within_1),
         CsvNumber(row.ellipsoid_coverage), row.onsets, row.onsets_fixed,
-        CsvNumber(row.time_to_first_fix), CsvNumber(row.latency_mean_ms),
-        CsvNumber(row.latency_p99_ms), gain ? CsvNumber(*gain) : "");
+        CsvNumber(row.time_to_first_fix));
+    if (timings) {
+      csv += fmt::format("{},{},", CsvNumber(row.latency_mean_ms), CsvNumber(row.latency_p99_ms));
+    }
+    csv += (gain ? CsvNumber(*gain) : "") + "\n";
   }
-  WriteText(path, csv);
+  return csv;
 }
 
 void WriteFramesCsv(const EvaluationResult& result, const std::filesystem::path& path) {

@@ -14,8 +14,15 @@
 
 namespace rassl::tools {
 
-void WriteMetricsJson(const EvaluationResult& result, const std::filesystem::path& path);
-void WriteMetricsCsv(const EvaluationResult& result, const std::filesystem::path& path);
+// With `timings` false the latency fields (wall time, which differs from run
+// to run) are left out, so the files are a function of the inputs and seeds
+// alone (the suite outputs, which must be the same bytes however sharded).
+void WriteMetricsJson(const EvaluationResult& result, const std::filesystem::path& path,
+                      bool timings = true);
+std::string MetricsJsonText(const EvaluationResult& result, bool timings = true);
+std::string MetricsCsvText(const EvaluationResult& result, bool timings = true);
+void WriteMetricsCsv(const EvaluationResult& result, const std::filesystem::path& path,
+                     bool timings = true);
 void WriteFramesCsv(const EvaluationResult& result, const std::filesystem::path& path);
 
 // One line per scenario x window x order, then the gain of the highest order
