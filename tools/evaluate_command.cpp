@@ -2,12 +2,22 @@
 // [--front-end model|audio|both]: simulates, localizes and scores every
 // scenario x seed x order through the chosen front ends, writes
 // metrics.json, metrics.csv, frames.csv and SVG pictures, prints a table.
+//
+// rassl evaluate --suite DIR [--shard I/N] --out OUT: the same for the worlds
+// of a generated suite (`rassl generate`), one world at a time: with a shard,
+// only worlds I, I + N, ..., and OUT is a part (shard.json, worlds.csv, each
+// world's files); without, OUT is the whole result (the parts' files plus the
+// category summary). rassl evaluate --merge PART... --out OUT joins the parts
+// of every shard 0..N-1 into the same whole result, byte for byte. A world
+// that fails is listed as failed in worlds.csv, the others finish, and the
+// exit status is 1.
 #include <fmt/format.h>
 #include <unistd.h>
 
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -16,6 +26,8 @@
 #include "tools/command.h"
 #include "tools/evaluate/evaluation.h"
 #include "tools/evaluate/evaluation_report.h"
+#include "tools/evaluate/suite_evaluation.h"
+#include "tools/evaluate/suite_report.h"
 #include "tools/localizer_options.h"
 
 namespace rassl::tools {
@@ -28,6 +40,11 @@ struct EvaluateOptions {
   std::vector<int> orders = {0, 1, 2, 3, 4};
   std::string front_end = "model";
   LocalizerCliOptions localizer;  // max_order is set per run from --orders
+  std::string suite;               // --suite DIR
+  std::string shard;               // --shard I/N
+  std::vector<std::string> merge;  // --merge PART...
+  bool seeds_given = false;
+  bool orders_given = false;
 };
 
 // A progress bar on a terminal; nothing when stderr is a file or a pipe.
@@ -41,14 +58,153 @@ void ShowProgress(int done, int total) {
   std::fflush(stderr);
 }
 
-int RunEvaluate(const EvaluateOptions& options) {
+// Names every failed world on stderr; 1 if any failed.
+int ReportFailures(const std::vector<WorldResult>& results) {
+  int failed = 0;
+  for (const WorldResult& r : results) {
+    if (r.ok) continue;
+    ++failed;
+    std::fprintf(stderr, "rassl: error: %s (%s): %s\n", r.world.name.c_str(),
+                 r.world.scenario.string().c_str(), r.message.c_str());
+  }
+  if (failed > 0) {
+    std::fprintf(stderr, "rassl: error: %d of %zu worlds failed; the others were evaluated\n",
+                 failed, results.size());
+  }
+  return failed > 0 ? 1 : 0;
+}
+
+// The evaluation's settings from the options; `suite_order` is the suite's
+// max_order (suites default to one seed and orders 0 and max_order).
+EvaluationOptions ToEvaluation(const EvaluateOptions& options, std::optional<int> suite_order) {
   EvaluationOptions evaluation;
   for (const auto& s : options.scenarios) evaluation.scenarios.emplace_back(s);
   evaluation.seeds = options.seeds;
   evaluation.orders = options.orders;
+  if (suite_order) {
+    if (!options.seeds_given) evaluation.seeds = 1;
+    if (!options.orders_given) evaluation.orders = {0, *suite_order};
+    if (*suite_order == 0 && !options.orders_given) evaluation.orders = {0};
+  }
   evaluation.localizer = options.localizer.options;
   evaluation.directions = options.front_end != "audio";
   evaluation.audio = options.front_end != "model";
+  return evaluation;
+}
+
+// Writes the whole result of a suite (every world's files, worlds.csv, the
+// category summary and pictures) into the output set; prints the table and
+// names the failed worlds. Returns the exit status.
+int WriteSuiteResult(const std::vector<WorldResult>& results, const std::filesystem::path& out_path,
+                     OutputFolder& out) {
+  for (const WorldResult& r : results) {
+    if (!r.ok) continue;
+    WriteFileAtomically(out.File(WorldMetricsJsonName(r.world)),
+                        [&](std::ostream& s) { s << r.metrics_json; });
+    WriteFileAtomically(out.File(WorldMetricsCsvName(r.world)),
+                        [&](std::ostream& s) { s << r.metrics_csv; });
+    WriteFileAtomically(out.File(WorldErrorsName(r.world)),
+                        [&](std::ostream& s) { s << r.errors_csv; });
+  }
+  WriteFileAtomically(out.File("worlds.csv"), [&](std::ostream& s) { s << WorldStatusCsv(results); });
+  const std::vector<CategoryRow> rows = SummarizeSuite(results);
+  WriteFileAtomically(out.File("categories.csv"), [&](std::ostream& s) { s << CategoriesCsv(rows); });
+  WriteFileAtomically(out.File("categories.json"),
+                      [&](std::ostream& s) { s << CategoriesJson(rows); });
+  for (const auto& [name, svg] : CdfPictures(rows)) {
+    WriteFileAtomically(out.File(name), [&](std::ostream& s) { s << svg; });
+  }
+  out.Commit();
+  fmt::print("{}", FormatCategoryTable(rows));
+  fmt::print("wrote {}/{{worlds.csv, categories.csv, categories.json, cdf_*.svg, world-*}}\n",
+             out_path.string());
+  return ReportFailures(results);
+}
+
+// --suite DIR [--shard I/N]: a part, or the whole result.
+int RunSuite(const EvaluateOptions& options) {
+  const SuiteIndex suite = ReadSuiteIndex(options.suite);
+  const EvaluationOptions evaluation = ToEvaluation(options, suite.max_order);
+  Shard shard;
+  if (!options.shard.empty()) shard = *ParseShard(options.shard);  // checked at parse
+  const std::filesystem::path out_path(options.out);
+  std::vector<std::filesystem::path> inputs = {suite.dir / "worlds.csv"};
+  OutputFolder out(out_path, inputs);
+  const std::vector<WorldResult> results = EvaluateSuite(suite, shard, evaluation, ShowProgress);
+  if (options.shard.empty()) return WriteSuiteResult(results, out_path, out);
+
+  // A part: the worlds' files, their status and which shard this is.
+  for (const WorldResult& r : results) {
+    if (!r.ok) continue;
+    WriteFileAtomically(out.File(WorldMetricsJsonName(r.world)),
+                        [&](std::ostream& s) { s << r.metrics_json; });
+    WriteFileAtomically(out.File(WorldMetricsCsvName(r.world)),
+                        [&](std::ostream& s) { s << r.metrics_csv; });
+    WriteFileAtomically(out.File(WorldErrorsName(r.world)),
+                        [&](std::ostream& s) { s << r.errors_csv; });
+  }
+  WriteFileAtomically(out.File("worlds.csv"), [&](std::ostream& s) { s << WorldStatusCsv(results); });
+  WriteFileAtomically(out.File("shard.json"), [&](std::ostream& s) {
+    s << ShardJson(shard, suite.fingerprint, results.size());
+  });
+  out.Commit();
+  fmt::print("rassl evaluate: shard {}/{} of {}: {} worlds, wrote {}\n", shard.index, shard.count,
+             suite.dir.string(), results.size(), out_path.string());
+  return ReportFailures(results);
+}
+
+// --merge PART...: every shard 0..N-1 of one suite, once each.
+int RunMerge(const EvaluateOptions& options) {
+  std::vector<ShardPart> parts;
+  std::vector<std::filesystem::path> inputs;
+  for (const std::string& dir : options.merge) {
+    parts.push_back(ReadShardPart(dir));
+    inputs.push_back(std::filesystem::path(dir) / "worlds.csv");
+  }
+  const int64_t count = parts.front().shard.count;
+  std::vector<const ShardPart*> by_index(static_cast<size_t>(count), nullptr);
+  for (size_t k = 0; k < parts.size(); ++k) {
+    const ShardPart& part = parts[k];
+    if (part.shard.count != count || part.fingerprint != parts.front().fingerprint) {
+      throw Error(options.merge[k] + "/shard.json", 0,
+                  fmt::format("shard {}/{} of another suite or split than {} (shard {}/{})",
+                              part.shard.index, part.shard.count, options.merge.front(),
+                              parts.front().shard.index, count));
+    }
+    if (by_index[static_cast<size_t>(part.shard.index)] != nullptr) {
+      throw Error(options.merge[k] + "/shard.json", 0,
+                  fmt::format("shard {}/{} given twice", part.shard.index, count));
+    }
+    by_index[static_cast<size_t>(part.shard.index)] = &part;
+  }
+  for (int64_t i = 0; i < count; ++i) {
+    if (by_index[static_cast<size_t>(i)] == nullptr) {
+      throw Error(fmt::format("merge: shard {}/{} is missing", i, count));
+    }
+  }
+  // Interleave back into index order: world k is in shard k mod N.
+  std::vector<WorldResult> results;
+  for (size_t position = 0;; ++position) {
+    const ShardPart& part = *by_index[position % static_cast<size_t>(count)];
+    const size_t within = position / static_cast<size_t>(count);
+    if (within >= part.results.size()) break;
+    results.push_back(part.results[within]);
+  }
+  size_t total = 0;
+  for (const ShardPart& part : parts) total += part.results.size();
+  if (results.size() != total) {
+    throw Error(fmt::format("merge: the shards' world counts do not interleave ({} of {} worlds)",
+                            results.size(), total));
+  }
+  const std::filesystem::path out_path(options.out);
+  OutputFolder out(out_path, inputs);
+  return WriteSuiteResult(results, out_path, out);
+}
+
+int RunEvaluate(const EvaluateOptions& options) {
+  if (!options.merge.empty()) return RunMerge(options);
+  if (!options.suite.empty()) return RunSuite(options);
+  const EvaluationOptions evaluation = ToEvaluation(options, std::nullopt);
   // The output folder is checked and locked before the (long) evaluation.
   const std::filesystem::path out_path(options.out);
   OutputFolder out(out_path, evaluation.scenarios);
@@ -73,7 +229,16 @@ Command AddEvaluateCommand(CLI::App& parent) {
   auto options = std::make_shared<EvaluateOptions>();
   CLI::App* app = parent.add_subcommand(
       "evaluate", "Simulate, localize and score scenarios; write metrics and pictures to --out");
-  app->add_option("scenarios", options->scenarios, "Scenario files (TOML)")->required();
+  app->add_option("scenarios", options->scenarios, "Scenario files (TOML)");
+  app->add_option("--suite", options->suite,
+                  "A suite folder written by `rassl generate`: evaluate its worlds (default "
+                  "--seeds 1 --orders 0,MAX with MAX the suite's max_order)");
+  app->add_option("--shard", options->shard,
+                  "With --suite: evaluate only worlds I, I+N, I+2N, ... and write a part for "
+                  "--merge (I/N, 0 <= I < N)");
+  app->add_option("--merge", options->merge,
+                  "Join the parts of every shard of one suite into the whole result")
+      ->expected(1, -1);
   app->add_option("--out", options->out, "Output folder (created if missing)")->required();
   app->add_option("--seeds", options->seeds,
                   "Seeds per scenario: the scenario's seed, seed + 1, ...")
@@ -94,7 +259,23 @@ Command AddEvaluateCommand(CLI::App& parent) {
   // replaced by --orders).
   AddLocalizerOptions(app, options->localizer);
   app->remove_option(app->get_option("--max-order"));
-  app->callback([options]() { FinishLocalizerOptions("evaluate", options->localizer); });
+  app->callback([options, app]() {
+    FinishLocalizerOptions("evaluate", options->localizer);
+    // Exactly one of scenarios, --suite, --merge; --shard only with --suite.
+    const int modes = !options->scenarios.empty() + !options->suite.empty() +
+                      !options->merge.empty();
+    if (modes != 1) {
+      throw CLI::ValidationError("evaluate", "give scenario files, --suite DIR or --merge PART...");
+    }
+    if (!options->shard.empty()) {
+      if (options->suite.empty()) throw CLI::ValidationError("--shard", "only with --suite");
+      if (!ParseShard(options->shard)) {
+        throw CLI::ValidationError("--shard", "expected I/N with 0 <= I < N (" + options->shard + ")");
+      }
+    }
+    options->seeds_given = app->count("--seeds") > 0;
+    options->orders_given = app->count("--orders") > 0;
+  });
   return {app, [options] { return RunEvaluate(*options); }};
 }
 
