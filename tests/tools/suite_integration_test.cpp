@@ -1,0 +1,161 @@
+// `rassl generate` and `rassl evaluate --suite / --shard / --merge` as a user
+// runs them: generation is the same bytes twice; merged shards are the same
+// bytes as the unsharded run; a failing world is named and the others
+// finish; bad suite files and bad usage get their exit statuses.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <string>
+
+#include "tests/tools/cli_test_support.h"
+
+namespace rassl::testing {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+
+// A suite small enough for a test: five worlds (an odd count, so shards
+// differ in size), 1 s runs at order 2.
+const char* const kTinySuite =
+    "seed = 11\n"
+    "worlds = 5\n"
+    "duration = 1.0\n"
+    "frame_rate = 4.0\n"
+    "max_order = 2\n"
+    "[rooms]\n"
+    "size = [5.0, 8.0]\n"
+    "height = [2.6, 3.0]\n";
+
+// Every regular file under `dir` (relative path -> bytes), but the lock
+// files beside output folders (they hold the writer's process id).
+std::map<std::string, std::string> Files(const fs::path& dir) {
+  std::map<std::string, std::string> files;
+  for (const auto& entry : fs::recursive_directory_iterator(dir)) {
+    if (!entry.is_regular_file()) continue;
+    const std::string name = entry.path().filename().string();
+    if (name.size() > 11 && name.substr(name.size() - 11) == ".rassl-lock") continue;
+    files[fs::relative(entry.path(), dir).string()] = ReadAll(entry.path());
+  }
+  return files;
+}
+
+void ExpectSameFiles(const fs::path& a, const fs::path& b) {
+  const auto fa = Files(a);
+  const auto fb = Files(b);
+  ASSERT_FALSE(fa.empty());
+  std::vector<std::string> na, nb;
+  for (const auto& [name, bytes] : fa) na.push_back(name);
+  for (const auto& [name, bytes] : fb) nb.push_back(name);
+  ASSERT_EQ(na, nb);
+  for (const auto& [name, bytes] : fa) EXPECT_EQ(bytes, fb.at(name)) << name << " differs";
+}
+
+class Suite : public ::testing::Test {
+ protected:
+  // One generated tiny suite for every test of the fixture.
+  static void SetUpTestSuite() {
+    scratch_ = new fs::path(MakeTempDir("suite"));
+    std::ofstream(*scratch_ / "tiny.toml") << kTinySuite;
+    const RunResult r = RunRassl("generate '" + (*scratch_ / "tiny.toml").string() + "' --out '" +
+                                     (*scratch_ / "tiny").string() + "'",
+                                 *scratch_);
+    ASSERT_EQ(r.status, 0) << r.err;
+  }
+  static void TearDownTestSuite() {
+    fs::remove_all(*scratch_);
+    delete scratch_;
+  }
+  static fs::path Dir(const std::string& name) { return *scratch_ / name; }
+  static RunResult Rassl(const std::string& arguments) { return RunRassl(arguments, *scratch_); }
+
+  static fs::path* scratch_;
+};
+fs::path* Suite::scratch_ = nullptr;
+
+TEST_F(Suite, GeneratingTheSmokeSuiteTwiceGivesTheSameBytes) {
+  const std::string smoke = std::string(RASSL_SOURCE_DIR) + "/scenes/suites/smoke.toml";
+  ASSERT_EQ(Rassl("generate '" + smoke + "' --out '" + Dir("smoke_a").string() + "'").status, 0);
+  ASSERT_EQ(Rassl("generate '" + smoke + "' --out '" + Dir("smoke_b").string() + "'").status, 0);
+  ExpectSameFiles(Dir("smoke_a"), Dir("smoke_b"));
+  // Nine worlds, each a scenario, a mesh and its materials.
+  EXPECT_EQ(Files(Dir("smoke_a")).count("world-0008/world-0008.toml"), 1u);
+  EXPECT_EQ(Files(Dir("smoke_a")).count("world-0008/room.obj"), 1u);
+  EXPECT_EQ(Files(Dir("smoke_a")).count("world-0008/room.mtl"), 1u);
+}
+
+TEST_F(Suite, MergedShardsAreTheUnshardedResultByteForByte) {
+  const std::string suite = "'" + Dir("tiny").string() + "'";
+  const RunResult full = Rassl("evaluate --suite " + suite + " --out '" + Dir("full").string() + "'");
+  ASSERT_EQ(full.status, 0) << full.err;
+  EXPECT_THAT(full.out, HasSubstr("line_of_sight"));
+  for (int i = 0; i < 3; ++i) {
+    const RunResult part =
+        Rassl("evaluate --suite " + suite + " --shard " + std::to_string(i) + "/3 --out '" +
+              Dir("part" + std::to_string(i)).string() + "'");
+    ASSERT_EQ(part.status, 0) << part.err;
+  }
+  // The parts in any order.
+  const RunResult merged = Rassl("evaluate --merge '" + Dir("part2").string() + "' '" +
+                                 Dir("part0").string() + "' '" + Dir("part1").string() +
+                                 "' --out '" + Dir("merged").string() + "'");
+  ASSERT_EQ(merged.status, 0) << merged.err;
+  ExpectSameFiles(Dir("full"), Dir("merged"));
+  EXPECT_EQ(Files(Dir("full")).count("categories.csv"), 1u);
+  EXPECT_EQ(Files(Dir("full")).count("cdf_all_all.svg"), 1u);
+  EXPECT_EQ(Files(Dir("full")).count("world-0004.metrics.json"), 1u);
+
+  // A missing shard or one given twice is refused, naming it.
+  const RunResult missing = Rassl("evaluate --merge '" + Dir("part0").string() + "' '" +
+                                  Dir("part1").string() + "' --out '" + Dir("m2").string() + "'");
+  EXPECT_EQ(missing.status, 1);
+  EXPECT_THAT(missing.err, HasSubstr("shard 2/3 is missing"));
+  const RunResult twice =
+      Rassl("evaluate --merge '" + Dir("part0").string() + "' '" + Dir("part0").string() + "' '" +
+            Dir("part1").string() + "' --out '" + Dir("m3").string() + "'");
+  EXPECT_EQ(twice.status, 1);
+  EXPECT_THAT(twice.err, HasSubstr("given twice"));
+}
+
+TEST_F(Suite, AFailingWorldIsNamedAndTheOthersFinish) {
+  // A copy of the suite with world 1's scenario broken.
+  fs::copy(Dir("tiny"), Dir("broken"), fs::copy_options::recursive);
+  std::ofstream(Dir("broken") / "world-0001" / "world-0001.toml", std::ios::app) << "bogus = 1\n";
+  const RunResult r = Rassl("evaluate --suite '" + Dir("broken").string() + "' --out '" +
+                            Dir("broken_out").string() + "'");
+  EXPECT_EQ(r.status, 1);
+  EXPECT_THAT(r.err, HasSubstr("world-0001"));
+  EXPECT_THAT(r.err, HasSubstr("bogus: unknown key"));
+  const auto files = Files(Dir("broken_out"));
+  EXPECT_THAT(files.at("worlds.csv"), HasSubstr("1,world-0001,"));
+  EXPECT_THAT(files.at("worlds.csv"), HasSubstr(",failed,"));
+  EXPECT_EQ(files.count("world-0001.metrics.json"), 0u);
+  for (const char* other : {"world-0000", "world-0002", "world-0003", "world-0004"}) {
+    EXPECT_EQ(files.count(std::string(other) + ".metrics.json"), 1u) << other;
+  }
+}
+
+TEST_F(Suite, BadSuiteFilesAndUsageAreRefused) {
+  std::ofstream(Dir("bad.toml")) << "seed = 1\nworlds = 3\n[rooms]\nshapes = [\"dome\"]\n";
+  const RunResult bad =
+      Rassl("generate '" + Dir("bad.toml").string() + "' --out '" + Dir("bad").string() + "'");
+  EXPECT_EQ(bad.status, 1);
+  EXPECT_THAT(bad.err, HasSubstr("bad.toml:4:"));
+  EXPECT_THAT(bad.err, HasSubstr("rooms.shapes[0]"));
+  EXPECT_FALSE(fs::exists(Dir("bad") / "worlds.csv"));
+
+  const std::string suite = "'" + Dir("tiny").string() + "'";
+  EXPECT_EQ(Rassl("evaluate --suite " + suite + " --shard 3/3 --out x").status, 2);
+  EXPECT_EQ(Rassl("evaluate --suite " + suite + " --shard one --out x").status, 2);
+  EXPECT_EQ(Rassl("evaluate --shard 0/2 --out x").status, 2);
+  EXPECT_EQ(Rassl("evaluate --suite " + suite + " --merge " + suite + " --out x").status, 2);
+  const RunResult no_suite = Rassl("evaluate --suite '" + Dir("nowhere").string() + "' --out x");
+  EXPECT_EQ(no_suite.status, 1);
+  EXPECT_THAT(no_suite.err, HasSubstr("worlds.csv"));
+}
+
+}  // namespace
+}  // namespace rassl::testing
