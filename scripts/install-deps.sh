@@ -9,6 +9,7 @@ packages=(
   nlohmann-json3-dev libtomlplusplus-dev libcli11-dev libfmt-dev libtbb-dev
   libsndfile1-dev libfftw3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  parallel  # scripts/suite-parallel.sh (GNU parallel)
 )
 
 missing=()
