@@ -92,11 +92,8 @@ EvaluationOptions ToEvaluation(const EvaluateOptions& options, std::optional<int
   return evaluation;
 }
 
-// Writes the whole result of a suite (every world's files, worlds.csv, the
-// category summary and pictures) into the output set; prints the table and
-// names the failed worlds. Returns the exit status.
-int WriteSuiteResult(const std::vector<WorldResult>& results, const std::filesystem::path& out_path,
-                     OutputFolder& out) {
+// Every evaluated world's files and worlds.csv into the output set.
+void WriteWorldFiles(const std::vector<WorldResult>& results, OutputFolder& out) {
   for (const WorldResult& r : results) {
     if (!r.ok) continue;
     WriteFileAtomically(out.File(WorldMetricsJsonName(r.world)),
@@ -107,6 +104,14 @@ int WriteSuiteResult(const std::vector<WorldResult>& results, const std::filesys
                         [&](std::ostream& s) { s << r.errors_csv; });
   }
   WriteFileAtomically(out.File("worlds.csv"), [&](std::ostream& s) { s << WorldStatusCsv(results); });
+}
+
+// Writes the whole result of a suite (every world's files, worlds.csv, the
+// category summary and pictures) into the output set; prints the table and
+// names the failed worlds. Returns the exit status.
+int WriteSuiteResult(const std::vector<WorldResult>& results, const std::filesystem::path& out_path,
+                     OutputFolder& out) {
+  WriteWorldFiles(results, out);
   const std::vector<CategoryRow> rows = SummarizeSuite(results);
   WriteFileAtomically(out.File("categories.csv"), [&](std::ostream& s) { s << CategoriesCsv(rows); });
   WriteFileAtomically(out.File("categories.json"),
@@ -134,16 +139,7 @@ int RunSuite(const EvaluateOptions& options) {
   if (options.shard.empty()) return WriteSuiteResult(results, out_path, out);
 
   // A part: the worlds' files, their status and which shard this is.
-  for (const WorldResult& r : results) {
-    if (!r.ok) continue;
-    WriteFileAtomically(out.File(WorldMetricsJsonName(r.world)),
-                        [&](std::ostream& s) { s << r.metrics_json; });
-    WriteFileAtomically(out.File(WorldMetricsCsvName(r.world)),
-                        [&](std::ostream& s) { s << r.metrics_csv; });
-    WriteFileAtomically(out.File(WorldErrorsName(r.world)),
-                        [&](std::ostream& s) { s << r.errors_csv; });
-  }
-  WriteFileAtomically(out.File("worlds.csv"), [&](std::ostream& s) { s << WorldStatusCsv(results); });
+  WriteWorldFiles(results, out);
   WriteFileAtomically(out.File("shard.json"), [&](std::ostream& s) {
     s << ShardJson(shard, suite.fingerprint, results.size());
   });
@@ -161,41 +157,7 @@ int RunMerge(const EvaluateOptions& options) {
     parts.push_back(ReadShardPart(dir));
     inputs.push_back(std::filesystem::path(dir) / "worlds.csv");
   }
-  const int64_t count = parts.front().shard.count;
-  std::vector<const ShardPart*> by_index(static_cast<size_t>(count), nullptr);
-  for (size_t k = 0; k < parts.size(); ++k) {
-    const ShardPart& part = parts[k];
-    if (part.shard.count != count || part.fingerprint != parts.front().fingerprint) {
-      throw Error(options.merge[k] + "/shard.json", 0,
-                  fmt::format("shard {}/{} of another suite or split than {} (shard {}/{})",
-                              part.shard.index, part.shard.count, options.merge.front(),
-                              parts.front().shard.index, count));
-    }
-    if (by_index[static_cast<size_t>(part.shard.index)] != nullptr) {
-      throw Error(options.merge[k] + "/shard.json", 0,
-                  fmt::format("shard {}/{} given twice", part.shard.index, count));
-    }
-    by_index[static_cast<size_t>(part.shard.index)] = &part;
-  }
-  for (int64_t i = 0; i < count; ++i) {
-    if (by_index[static_cast<size_t>(i)] == nullptr) {
-      throw Error(fmt::format("merge: shard {}/{} is missing", i, count));
-    }
-  }
-  // Interleave back into index order: world k is in shard k mod N.
-  std::vector<WorldResult> results;
-  for (size_t position = 0;; ++position) {
-    const ShardPart& part = *by_index[position % static_cast<size_t>(count)];
-    const size_t within = position / static_cast<size_t>(count);
-    if (within >= part.results.size()) break;
-    results.push_back(part.results[within]);
-  }
-  size_t total = 0;
-  for (const ShardPart& part : parts) total += part.results.size();
-  if (results.size() != total) {
-    throw Error(fmt::format("merge: the shards' world counts do not interleave ({} of {} worlds)",
-                            results.size(), total));
-  }
+  const std::vector<WorldResult> results = MergeShards(parts, options.merge);
   const std::filesystem::path out_path(options.out);
   OutputFolder out(out_path, inputs);
   return WriteSuiteResult(results, out_path, out);

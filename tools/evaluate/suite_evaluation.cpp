@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "core/check.h"
 #include "core/error.h"
 #include "sim/suite_file.h"
 #include "tools/evaluate/evaluation_report.h"
@@ -237,6 +238,53 @@ ShardPart ReadShardPart(const std::filesystem::path& dir) {
     part.results.push_back(std::move(r));
   }
   return part;
+}
+
+std::vector<WorldResult> MergeShards(const std::vector<ShardPart>& parts,
+                                     const std::vector<std::string>& names) {
+  RASSL_CHECK(!parts.empty() && parts.size() == names.size());
+  // Each shard 0..N-1 of one suite, once.
+  const int64_t count = parts.front().shard.count;
+  std::vector<const ShardPart*> by_index(static_cast<size_t>(count), nullptr);
+  for (size_t k = 0; k < parts.size(); ++k) {
+    const ShardPart& part = parts[k];
+    if (part.shard.count != count || part.fingerprint != parts.front().fingerprint) {
+      throw Error(names[k] + "/shard.json", 0,
+                  fmt::format("shard {}/{} of another suite or split than {} (shard {}/{})",
+                              part.shard.index, part.shard.count, names.front(),
+                              parts.front().shard.index, count));
+    }
+    if (by_index[static_cast<size_t>(part.shard.index)] != nullptr) {
+      throw Error(names[k] + "/shard.json", 0,
+                  fmt::format("shard {}/{} given twice", part.shard.index, count));
+    }
+    by_index[static_cast<size_t>(part.shard.index)] = &part;
+  }
+  for (int64_t i = 0; i < count; ++i) {
+    if (by_index[static_cast<size_t>(i)] == nullptr) {
+      throw Error(fmt::format("merge: shard {}/{} is missing", i, count));
+    }
+  }
+  // Interleave back into index order: world k is in shard k mod N.
+  std::vector<WorldResult> results;
+  for (size_t position = 0;; ++position) {
+    const ShardPart& part = *by_index[position % static_cast<size_t>(count)];
+    const size_t within = position / static_cast<size_t>(count);
+    if (within >= part.results.size()) break;
+    if (part.results[within].world.index != static_cast<int64_t>(position)) {
+      throw Error(names[position % static_cast<size_t>(count)] + "/worlds.csv", 0,
+                  fmt::format("world {} where world {} belongs", part.results[within].world.index,
+                              position));
+    }
+    results.push_back(part.results[within]);
+  }
+  size_t total = 0;
+  for (const ShardPart& part : parts) total += part.results.size();
+  if (results.size() != total) {
+    throw Error(fmt::format("merge: the shards' world counts do not interleave ({} of {} worlds)",
+                            results.size(), total));
+  }
+  return results;
 }
 
 }  // namespace rassl::tools

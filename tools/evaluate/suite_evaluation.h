@@ -83,6 +83,13 @@ struct ShardPart {
   std::vector<WorldResult> results;
 };
 ShardPart ReadShardPart(const std::filesystem::path& dir);
+
+// The worlds of every shard 0..N-1 of one suite, back in index order (world
+// k from shard k mod N). Throws rassl::Error naming the part (`names[i]` is
+// where parts[i] was read) if a shard is of another suite or split, given
+// twice, or missing.
+std::vector<WorldResult> MergeShards(const std::vector<ShardPart>& parts,
+                                     const std::vector<std::string>& names);
 std::string ShardJson(const Shard& shard, uint64_t fingerprint, size_t worlds);
 
 }  // namespace rassl::tools
