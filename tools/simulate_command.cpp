@@ -16,15 +16,11 @@
 
 #include "core/error.h"
 #include "core/formats/atomic_file.h"
-#include "core/formats/microphone_array.h"
-#include "core/formats/observation_io.h"
-#include "core/formats/octomap_io.h"
-#include "core/formats/truth_io.h"
-#include "core/formats/wav_io.h"
 #include "sim/scenario.h"
 #include "sim/simulator.h"
 #include "tools/command.h"
 #include "tools/option_checks.h"
+#include "tools/scenario_outputs.h"
 
 namespace rassl::tools {
 namespace {
@@ -83,38 +79,21 @@ int RunSimulate(const SimulateOptions& options) {
   const uint64_t seed = options.seed.value_or(scenario.seed);
   const std::filesystem::path out_path(options.out);
   const std::string scenario_copy = scenario.file.filename().string();
-  std::vector<std::string> names = {"observations.jsonl", "truth.jsonl", "map.bt", scenario_copy};
-  if (scenario.audio) names.insert(names.end(), {"recording.wav", "array.json"});
+  // The set's names in their manifest order: the scenario copy after the map.
+  std::vector<std::string> names = RenderedFileNames(scenario);
+  names.insert(names.begin() + 3, scenario_copy);
   CheckOutputFolder(out_path, names, ScenarioInputs(scenario));
   OutputFolder out(out_path, ScenarioInputs(scenario));
+  for (const std::string& name : names) out.File(name);
 
-  // Render everything in memory first: a failure writes nothing.
-  const sim::Simulator simulator(scenario);
-  sim::SimulationSummary summary;
-  const std::vector<sim::SimulatedFrame> frames = simulator.Run(seed, &summary);
-  const VoxelMap map = simulator.RenderMap(seed);
-  std::optional<sim::AudioRecording> audio;
-  if (scenario.audio) audio = simulator.RenderAudio(seed);
-
-  // Write the set, then put it in the folder's place at once.
-  WriteFileAtomically(out.File("observations.jsonl"), [&](std::ostream& stream) {
-    for (const auto& frame : frames) WriteObservationLine(stream, frame.observation);
-  });
-  WriteFileAtomically(out.File("truth.jsonl"), [&](std::ostream& stream) {
-    for (const auto& frame : frames) WriteTruthLine(stream, frame.truth);
-  });
-  WriteOccupancyMap(map, out.File("map.bt"));
+  // Render and write the set (tools/scenario_outputs.h), then the copy.
+  const RenderedScenario rendered = RenderScenarioInto(scenario, seed, out);
   WriteFileAtomically(out.File(scenario_copy), [&](std::ostream& stream) {
     std::ifstream in(scenario.file, std::ios::binary);
     stream << in.rdbuf();
   });
-  if (audio) {
-    WriteWav(audio->audio, out.File("recording.wav"));
-    WriteFileAtomically(out.File("array.json"),
-                        [&](std::ostream& stream) { WriteMicrophoneArray(stream, audio->array); });
-  }
   out.Commit();
-  PrintSummary(scenario, summary, map, audio, seed, out_path);
+  PrintSummary(scenario, rendered.summary, rendered.map, rendered.audio, seed, out_path);
   return 0;
 }
 
