@@ -4,7 +4,11 @@
 // --suite` reads: each world's category and scenario) and DIR/suite.toml (a
 // copy of the suite file). Each world folder is replaced as a set
 // (core/formats/atomic_file.h: OutputFolder); the index is written last, so
-// it names only worlds whose folders are complete.
+// it names only worlds whose folders are complete. With --render each world
+// folder also holds what `rassl simulate` writes for it at the scenario's
+// seed (observations.jsonl, truth.jsonl, map.bt; recording.wav and
+// array.json when the suite has audio = true): a dataset, the same bytes for
+// the same suite file.
 #include <fmt/format.h>
 #include <tbb/parallel_for.h>
 
@@ -25,6 +29,7 @@
 #include "sim/world_generator.h"
 #include "sim/world_scenario.h"
 #include "tools/command.h"
+#include "tools/scenario_outputs.h"
 
 namespace rassl::tools {
 namespace {
@@ -32,6 +37,7 @@ namespace {
 struct GenerateOptions {
   std::string suite;
   std::string out;
+  bool render = false;
 };
 
 // Worlds drawn in memory at a time (in parallel), then written.
@@ -39,7 +45,7 @@ constexpr int64_t kBatch = 64;
 
 // Writes one world's folder as a set.
 void WriteWorld(const sim::GeneratedWorld& world, const sim::SuiteSpec& suite,
-                const std::filesystem::path& out) {
+                const std::filesystem::path& out, bool render) {
   const std::filesystem::path dir = out / world.name;
   const std::string scenario_name = world.name + ".toml";
   const std::string text = WorldScenarioToml(world, suite, "room.obj");
@@ -49,6 +55,12 @@ void WriteWorld(const sim::GeneratedWorld& world, const sim::SuiteSpec& suite,
   sim::WriteObj(world.mesh, folder.File("room.obj"));
   folder.File("room.mtl");  // written beside room.obj by WriteObj; part of the set
   WriteFileAtomically(folder.File(scenario_name), [&](std::ostream& s) { s << text; });
+  if (render) {
+    // The scenario as written (its mesh beside it in the set), rendered as
+    // `rassl simulate` renders it.
+    const sim::Scenario scenario = sim::LoadScenario(folder.File(scenario_name));
+    RenderScenarioInto(scenario, scenario.seed, folder);
+  }
   folder.Commit();
 }
 
@@ -69,7 +81,7 @@ int RunGenerate(const GenerateOptions& options) {
       worlds[static_cast<size_t>(i - begin)] = sim::GenerateWorld(suite, i);
     });
     for (const sim::GeneratedWorld& world : worlds) {
-      WriteWorld(world, suite, out);
+      WriteWorld(world, suite, out, options.render);
       const std::string placement(sim::PlacementName(world.placement));
       const std::string motion(sim::MotionName(world.motion));
       index += fmt::format("{},{},{},{},{},{}/{}.toml\n", world.index, world.name, placement,
@@ -105,6 +117,9 @@ Command AddGenerateCommand(CLI::App& parent) {
       "scenes/suites/standard.toml for the suite file's keys");
   app->add_option("suite", options->suite, "Suite file (TOML)")->required();
   app->add_option("--out", options->out, "Output folder (created if missing)")->required();
+  app->add_flag("--render", options->render,
+                "Also render each world as `rassl simulate` does (observations, truth, map; "
+                "recording and array file when the suite has audio = true)");
   return {app, [options] { return RunGenerate(*options); }};
 }
 

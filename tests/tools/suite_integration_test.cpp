@@ -138,6 +138,27 @@ TEST_F(Suite, AFailingWorldIsNamedAndTheOthersFinish) {
   }
 }
 
+TEST_F(Suite, RenderedWorldsAreTheSameBytesTwiceAndAsSimulate) {
+  std::ofstream(Dir("audio.toml")) << "seed = 3\nworlds = 2\nduration = 0.5\nframe_rate = 4.0\n"
+                                      "max_order = 1\naudio = true\nplacements = [\"occluded\"]\n";
+  for (const char* out : {"render_a", "render_b"}) {
+    const RunResult r = Rassl("generate '" + Dir("audio.toml").string() + "' --render --out '" +
+                              Dir(out).string() + "'");
+    ASSERT_EQ(r.status, 0) << r.err;
+  }
+  ExpectSameFiles(Dir("render_a"), Dir("render_b"));
+  // What `rassl simulate` writes for the world's scenario at its seed.
+  const fs::path world = Dir("render_a") / "world-0001";
+  const RunResult sim = Rassl("simulate '" + (world / "world-0001.toml").string() + "' --out '" +
+                              Dir("simulated").string() + "'");
+  ASSERT_EQ(sim.status, 0) << sim.err;
+  for (const char* name :
+       {"observations.jsonl", "truth.jsonl", "map.bt", "recording.wav", "array.json"}) {
+    ASSERT_TRUE(fs::exists(world / name)) << name;
+    EXPECT_EQ(ReadAll(world / name), ReadAll(Dir("simulated") / name)) << name;
+  }
+}
+
 TEST_F(Suite, BadSuiteFilesAndUsageAreRefused) {
   std::ofstream(Dir("bad.toml")) << "seed = 1\nworlds = 3\n[rooms]\nshapes = [\"dome\"]\n";
   const RunResult bad =
