@@ -43,11 +43,16 @@ std::vector<FrameError> ParseErrors(const WorldResult& world) {
     if (!line.empty() && line.back() == ',') f.emplace_back();
     if (f.size() != 7) throw Error(WorldErrorsName(world.world), number, "expected 7 fields");
     FrameError e;
-    e.order = std::stoi(f[0]);
+    const auto order = std::from_chars(f[0].data(), f[0].data() + f[0].size(), e.order);
+    if (order.ec != std::errc() || order.ptr != f[0].data() + f[0].size() || e.order < 0) {
+      throw Error(WorldErrorsName(world.world), number, "bad order (" + f[0] + ")");
+    }
     e.estimate = f[4] == "1";
     if (e.estimate) {
       const auto [ptr, ec] = std::from_chars(f[5].data(), f[5].data() + f[5].size(), e.error);
-      if (ec != std::errc()) throw Error(WorldErrorsName(world.world), number, "bad error value");
+      if (ec != std::errc() || ptr != f[5].data() + f[5].size() || !(e.error >= 0.0)) {
+        throw Error(WorldErrorsName(world.world), number, "bad error value (" + f[5] + ")");
+      }
     }
     e.inside = f[6] == "1";
     frames.push_back(e);
