@@ -168,6 +168,17 @@ TEST_F(Suite, BadSuiteFilesAndUsageAreRefused) {
   EXPECT_THAT(bad.err, HasSubstr("rooms.shapes[0]"));
   EXPECT_FALSE(fs::exists(Dir("bad") / "worlds.csv"));
 
+  // A suite whose ranges leave no room: refused naming the world, no index.
+  std::ofstream(Dir("cramped.toml"))
+      << "seed = 1\nworlds = 1\nplacements = [\"around_corner\"]\nmotions = [\"moving\"]\n"
+         "[rooms]\nshapes = [\"l\"]\nsize = [3.0, 3.0]\n"
+         "[obstacles]\nfurniture = [12, 12]\npillars = [12, 12]\npartitions = [12, 12]\n";
+  const RunResult cramped = Rassl("generate '" + Dir("cramped.toml").string() + "' --out '" +
+                                  Dir("cramped").string() + "'");
+  EXPECT_EQ(cramped.status, 1);
+  EXPECT_THAT(cramped.err, HasSubstr("cramped.toml: world 0: no around_corner / moving world"));
+  EXPECT_FALSE(fs::exists(Dir("cramped") / "worlds.csv"));
+
   const std::string suite = "'" + Dir("tiny").string() + "'";
   EXPECT_EQ(Rassl("evaluate --suite " + suite + " --shard 3/3 --out x").status, 2);
   EXPECT_EQ(Rassl("evaluate --suite " + suite + " --shard one --out x").status, 2);
