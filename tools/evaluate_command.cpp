@@ -134,6 +134,8 @@ int RunSuite(const EvaluateOptions& options) {
   if (!options.shard.empty()) shard = *ParseShard(options.shard);  // checked at parse
   const std::filesystem::path out_path(options.out);
   std::vector<std::filesystem::path> inputs = {suite.dir / "worlds.csv"};
+  // Refused before the (long) evaluation: an --out that is the suite or a part.
+  CheckOutputFolder(out_path, {"worlds.csv"}, inputs);
   OutputFolder out(out_path, inputs);
   const std::vector<WorldResult> results = EvaluateSuite(suite, shard, evaluation, ShowProgress);
   if (options.shard.empty()) return WriteSuiteResult(results, out_path, out);
@@ -159,6 +161,7 @@ int RunMerge(const EvaluateOptions& options) {
   }
   const std::vector<WorldResult> results = MergeShards(parts, options.merge);
   const std::filesystem::path out_path(options.out);
+  CheckOutputFolder(out_path, {"worlds.csv"}, inputs);
   OutputFolder out(out_path, inputs);
   return WriteSuiteResult(results, out_path, out);
 }

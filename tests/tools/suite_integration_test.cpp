@@ -184,6 +184,11 @@ TEST_F(Suite, BadSuiteFilesAndUsageAreRefused) {
   EXPECT_EQ(Rassl("evaluate --suite " + suite + " --shard one --out x").status, 2);
   EXPECT_EQ(Rassl("evaluate --shard 0/2 --out x").status, 2);
   EXPECT_EQ(Rassl("evaluate --suite " + suite + " --merge " + suite + " --out x").status, 2);
+  // An --out that is one of the inputs is refused before any work.
+  const RunResult into_suite =
+      Rassl("evaluate --suite " + suite + " --out " + suite);
+  EXPECT_EQ(into_suite.status, 1);
+  EXPECT_THAT(into_suite.err, HasSubstr("worlds.csv"));
   const RunResult no_suite = Rassl("evaluate --suite '" + Dir("nowhere").string() + "' --out x");
   EXPECT_EQ(no_suite.status, 1);
   EXPECT_THAT(no_suite.err, HasSubstr("worlds.csv"));
