@@ -31,35 +31,63 @@ constexpr std::string_view kClassroomTile =
 
 // 125, 250, 500, 1k, 2k, 4k, 8k (= 4k) Hz.
 constexpr MaterialRow kRows[] = {
-    {"brick_unglazed", "brick, unglazed", {0.03, 0.03, 0.03, 0.04, 0.05, 0.07, 0.07},
+    {"brick_unglazed",
+     "brick, unglazed",
+     {0.03, 0.03, 0.03, 0.04, 0.05, 0.07, 0.07},
      kClassicTable},
-    {"brick_painted", "brick, unglazed, painted", {0.01, 0.01, 0.02, 0.02, 0.02, 0.03, 0.03},
+    {"brick_painted",
+     "brick, unglazed, painted",
+     {0.01, 0.01, 0.02, 0.02, 0.02, 0.03, 0.03},
      kClassicTable},
-    {"concrete_block_coarse", "concrete block, coarse", {0.36, 0.44, 0.31, 0.29, 0.39, 0.25, 0.25},
+    {"concrete_block_coarse",
+     "concrete block, coarse",
+     {0.36, 0.44, 0.31, 0.29, 0.39, 0.25, 0.25},
      kClassicTable},
-    {"concrete_block_painted", "concrete block, painted",
-     {0.10, 0.05, 0.06, 0.07, 0.09, 0.08, 0.08}, kBarron},
-    {"gypsum_board", "gypsum board, 1/2 in, nailed to 2 x 4 studs 16 in o.c.",
-     {0.29, 0.10, 0.05, 0.04, 0.07, 0.09, 0.09}, kClassicTable},
-    {"plaster_smooth", "plaster, gypsum or lime, smooth finish on tile or brick",
-     {0.013, 0.015, 0.02, 0.03, 0.04, 0.05, 0.05}, kClassicTable},
-    {"plaster_on_lath", "plaster, gypsum or lime, rough finish on lath",
-     {0.14, 0.10, 0.06, 0.05, 0.04, 0.03, 0.03}, kClassicTable},
-    {"plywood_panel", "plywood paneling, 3/8 in thick", {0.28, 0.22, 0.17, 0.09, 0.10, 0.11, 0.11},
+    {"concrete_block_painted",
+     "concrete block, painted",
+     {0.10, 0.05, 0.06, 0.07, 0.09, 0.08, 0.08},
+     kBarron},
+    {"gypsum_board",
+     "gypsum board, 1/2 in, nailed to 2 x 4 studs 16 in o.c.",
+     {0.29, 0.10, 0.05, 0.04, 0.07, 0.09, 0.09},
      kClassicTable},
-    {"glass_heavy", "glass, large panes of heavy plate glass",
-     {0.18, 0.06, 0.04, 0.03, 0.02, 0.02, 0.02}, kClassicTable},
-    {"concrete_floor", "concrete or terrazzo floor", {0.01, 0.01, 0.015, 0.02, 0.02, 0.02, 0.02},
+    {"plaster_smooth",
+     "plaster, gypsum or lime, smooth finish on tile or brick",
+     {0.013, 0.015, 0.02, 0.03, 0.04, 0.05, 0.05},
      kClassicTable},
-    {"linoleum_on_concrete", "linoleum, asphalt, rubber or cork tile on concrete",
-     {0.02, 0.03, 0.03, 0.03, 0.03, 0.02, 0.02}, kClassicTable},
+    {"plaster_on_lath",
+     "plaster, gypsum or lime, rough finish on lath",
+     {0.14, 0.10, 0.06, 0.05, 0.04, 0.03, 0.03},
+     kClassicTable},
+    {"plywood_panel",
+     "plywood paneling, 3/8 in thick",
+     {0.28, 0.22, 0.17, 0.09, 0.10, 0.11, 0.11},
+     kClassicTable},
+    {"glass_heavy",
+     "glass, large panes of heavy plate glass",
+     {0.18, 0.06, 0.04, 0.03, 0.02, 0.02, 0.02},
+     kClassicTable},
+    {"concrete_floor",
+     "concrete or terrazzo floor",
+     {0.01, 0.01, 0.015, 0.02, 0.02, 0.02, 0.02},
+     kClassicTable},
+    {"linoleum_on_concrete",
+     "linoleum, asphalt, rubber or cork tile on concrete",
+     {0.02, 0.03, 0.03, 0.03, 0.03, 0.02, 0.02},
+     kClassicTable},
     {"wood_floor", "wood floor", {0.15, 0.11, 0.10, 0.07, 0.06, 0.07, 0.07}, kClassicTable},
-    {"carpet_on_concrete", "carpet, heavy, on concrete", {0.02, 0.06, 0.14, 0.37, 0.60, 0.65, 0.65},
+    {"carpet_on_concrete",
+     "carpet, heavy, on concrete",
+     {0.02, 0.06, 0.14, 0.37, 0.60, 0.65, 0.65},
      kClassicTable},
-    {"carpet_on_pad", "carpet, heavy, on 40 oz hairfelt or foam rubber",
-     {0.08, 0.24, 0.57, 0.69, 0.71, 0.73, 0.73}, kClassicTable},
-    {"mineral_tile", "suspended mineral-fibre acoustic tile, NRC 0.55",
-     {0.32, 0.31, 0.52, 0.68, 0.73, 0.68, 0.68}, kClassroomTile},
+    {"carpet_on_pad",
+     "carpet, heavy, on 40 oz hairfelt or foam rubber",
+     {0.08, 0.24, 0.57, 0.69, 0.71, 0.73, 0.73},
+     kClassicTable},
+    {"mineral_tile",
+     "suspended mineral-fibre acoustic tile, NRC 0.55",
+     {0.32, 0.31, 0.52, 0.68, 0.73, 0.68, 0.68},
+     kClassroomTile},
     {"solid_wood", "door, solid wood panel", {0.10, 0.07, 0.05, 0.04, 0.04, 0.04, 0.04}, kBarron},
 };
 
@@ -97,12 +125,18 @@ std::span<const MaterialRow* const> MaterialsFor(MaterialUse use) {
   static const std::vector<const MaterialRow*> pillars =
       Rows({"concrete_block_painted", "plaster_smooth", "brick_painted"});
   switch (use) {
-    case MaterialUse::kWall: return walls;
-    case MaterialUse::kFloor: return floors;
-    case MaterialUse::kCeiling: return ceilings;
-    case MaterialUse::kFurniture: return furniture;
-    case MaterialUse::kPartition: return partitions;
-    case MaterialUse::kPillar: return pillars;
+    case MaterialUse::kWall:
+      return walls;
+    case MaterialUse::kFloor:
+      return floors;
+    case MaterialUse::kCeiling:
+      return ceilings;
+    case MaterialUse::kFurniture:
+      return furniture;
+    case MaterialUse::kPartition:
+      return partitions;
+    case MaterialUse::kPillar:
+      return pillars;
   }
   return walls;
 }

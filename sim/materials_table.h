@@ -15,10 +15,10 @@ namespace rassl::sim {
 enum class MaterialUse { kWall, kFloor, kCeiling, kFurniture, kPartition, kPillar };
 
 struct MaterialRow {
-  std::string_view name;              // short identifier, e.g. "painted_concrete_block"
-  std::string_view description;       // what it is, as the source names it
-  std::array<double, 7> absorption;   // 125 Hz .. 8 kHz (kOctaveBandsHz)
-  std::string_view source;            // where the numbers come from
+  std::string_view name;             // short identifier, e.g. "painted_concrete_block"
+  std::string_view description;      // what it is, as the source names it
+  std::array<double, 7> absorption;  // 125 Hz .. 8 kHz (kOctaveBandsHz)
+  std::string_view source;           // where the numbers come from
 };
 
 // The rows usable for `use`, in a fixed order (the generator draws an index).

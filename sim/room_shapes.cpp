@@ -108,18 +108,23 @@ std::vector<double> DrawEdges(int n, double lo, double hi, WorldRandom& random) 
 
 std::string_view RoomShapeName(RoomShape shape) {
   switch (shape) {
-    case RoomShape::kBox: return "box";
-    case RoomShape::kL: return "l";
-    case RoomShape::kU: return "u";
-    case RoomShape::kT: return "t";
-    case RoomShape::kOrthogonal: return "orthogonal";
+    case RoomShape::kBox:
+      return "box";
+    case RoomShape::kL:
+      return "l";
+    case RoomShape::kU:
+      return "u";
+    case RoomShape::kT:
+      return "t";
+    case RoomShape::kOrthogonal:
+      return "orthogonal";
   }
   return "box";
 }
 
 std::optional<RoomShape> ParseRoomShape(std::string_view name) {
-  for (RoomShape shape : {RoomShape::kBox, RoomShape::kL, RoomShape::kU, RoomShape::kT,
-                          RoomShape::kOrthogonal}) {
+  for (RoomShape shape :
+       {RoomShape::kBox, RoomShape::kL, RoomShape::kU, RoomShape::kT, RoomShape::kOrthogonal}) {
     if (RoomShapeName(shape) == name) return shape;
   }
   return std::nullopt;
@@ -214,11 +219,21 @@ FloorPlan DrawFloorPlan(RoomShape shape, double size_min, double size_max, World
   // The cell mask of the shape, in one of its eight orientations.
   Mask mask;
   switch (shape) {
-    case RoomShape::kBox: mask = MaskWithout(1, 1, {}); break;
-    case RoomShape::kL: mask = MaskWithout(2, 2, {{1, 1}}); break;
-    case RoomShape::kU: mask = MaskWithout(3, 2, {{1, 1}}); break;
-    case RoomShape::kT: mask = MaskWithout(3, 2, {{0, 0}, {2, 0}}); break;
-    case RoomShape::kOrthogonal: mask = GrowOrthogonalMask(random); break;
+    case RoomShape::kBox:
+      mask = MaskWithout(1, 1, {});
+      break;
+    case RoomShape::kL:
+      mask = MaskWithout(2, 2, {{1, 1}});
+      break;
+    case RoomShape::kU:
+      mask = MaskWithout(3, 2, {{1, 1}});
+      break;
+    case RoomShape::kT:
+      mask = MaskWithout(3, 2, {{0, 0}, {2, 0}});
+      break;
+    case RoomShape::kOrthogonal:
+      mask = GrowOrthogonalMask(random);
+      break;
   }
   const bool transpose = random.Chance(0.5);
   const bool flip_x = random.Chance(0.5);

@@ -70,8 +70,8 @@ TriangleMesh BuildShell(const FloorPlan& plan, const Ceiling& ceiling);
 // The outline of a cell mask, or nullopt if the floor cells are not one
 // simply connected polygon (a hole, two pieces, or cells touching only at
 // a corner). Exposed for tests.
-std::optional<std::vector<Eigen::Vector2d>> TraceOutline(const std::vector<double>& xs,
-                                                         const std::vector<double>& ys,
-                                                         const std::vector<std::vector<bool>>& floor);
+std::optional<std::vector<Eigen::Vector2d>> TraceOutline(
+    const std::vector<double>& xs, const std::vector<double>& ys,
+    const std::vector<std::vector<bool>>& floor);
 
 }  // namespace rassl::sim

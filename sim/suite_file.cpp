@@ -104,7 +104,8 @@ void ReadObstacles(const Context& ctx, const toml::node& node, SuiteSpec& suite)
   if (r.Get("pillars")) suite.pillars = ReadCounts(r, "pillars");
 }
 
-SuiteSpec ReadSuite(const Context& ctx, const toml::table& root, const std::filesystem::path& file) {
+SuiteSpec ReadSuite(const Context& ctx, const toml::table& root,
+                    const std::filesystem::path& file) {
   KeyReader r(ctx, root, "",
               {"name", "seed", "worlds", "duration", "frame_rate", "max_order", "front_end", "map",
                "audio", "placements", "motions", "rooms", "obstacles"});
@@ -140,7 +141,8 @@ SuiteSpec ReadSuite(const Context& ctx, const toml::table& root, const std::file
   }
   if (const toml::node* n = r.Get("front_end")) {
     suite.front_end = ToText(ctx, *n, "front_end");
-    if (!FrontEndPreset(suite.front_end)) Fail(ctx, *n, "front_end", "expected \"ideal\" or \"paper\"");
+    if (!FrontEndPreset(suite.front_end))
+      Fail(ctx, *n, "front_end", "expected \"ideal\" or \"paper\"");
   }
   if (const toml::node* n = r.Get("map")) {
     suite.map = ToText(ctx, *n, "map");
@@ -154,16 +156,15 @@ SuiteSpec ReadSuite(const Context& ctx, const toml::table& root, const std::file
                                             "\"line_of_sight\", \"occluded\", \"around_corner\"");
   }
   if (r.Get("motions")) {
-    suite.motions = ReadNames<Motion>(r, "motions", ParseMotion,
-                                      "\"static\", \"moving\", \"intermittent\"");
+    suite.motions =
+        ReadNames<Motion>(r, "motions", ParseMotion, "\"static\", \"moving\", \"intermittent\"");
   }
   if (const toml::node* n = r.Get("rooms")) ReadRooms(ctx, *n, suite);
   if (const toml::node* n = r.Get("obstacles")) ReadObstacles(ctx, *n, suite);
 
   // Around a corner needs a room with a corner: a shape other than a box.
-  const bool around_corner =
-      std::find(suite.placements.begin(), suite.placements.end(), Placement::kAroundCorner) !=
-      suite.placements.end();
+  const bool around_corner = std::find(suite.placements.begin(), suite.placements.end(),
+                                       Placement::kAroundCorner) != suite.placements.end();
   const bool non_convex = std::any_of(suite.shapes.begin(), suite.shapes.end(),
                                       [](RoomShape s) { return s != RoomShape::kBox; });
   if (around_corner && !non_convex) {
@@ -180,18 +181,24 @@ SuiteSpec ReadSuite(const Context& ctx, const toml::table& root, const std::file
 
 std::string_view PlacementName(Placement placement) {
   switch (placement) {
-    case Placement::kLineOfSight: return "line_of_sight";
-    case Placement::kOccluded: return "occluded";
-    case Placement::kAroundCorner: return "around_corner";
+    case Placement::kLineOfSight:
+      return "line_of_sight";
+    case Placement::kOccluded:
+      return "occluded";
+    case Placement::kAroundCorner:
+      return "around_corner";
   }
   return "line_of_sight";
 }
 
 std::string_view MotionName(Motion motion) {
   switch (motion) {
-    case Motion::kStatic: return "static";
-    case Motion::kMoving: return "moving";
-    case Motion::kIntermittent: return "intermittent";
+    case Motion::kStatic:
+      return "static";
+    case Motion::kMoving:
+      return "moving";
+    case Motion::kIntermittent:
+      return "intermittent";
   }
   return "static";
 }

@@ -19,8 +19,9 @@ enum class Placement { kLineOfSight, kOccluded, kAroundCorner };
 // How the source behaves over time.
 enum class Motion { kStatic, kMoving, kIntermittent };
 
-std::string_view PlacementName(Placement placement);  // "line_of_sight", "occluded", "around_corner"
-std::string_view MotionName(Motion motion);           // "static", "moving", "intermittent"
+std::string_view PlacementName(
+    Placement placement);                    // "line_of_sight", "occluded", "around_corner"
+std::string_view MotionName(Motion motion);  // "static", "moving", "intermittent"
 
 // A [lo, hi] range read from a two-element array.
 struct Range {
@@ -36,7 +37,7 @@ struct CountRange {
 // typo cannot ask for a year of generation.
 inline constexpr int64_t kMaxSuiteWorlds = 100000;
 inline constexpr int kMaxObstaclesPerKind = 12;
-inline constexpr double kMaxWorldDuration = 600.0;  // s
+inline constexpr double kMaxWorldDuration = 600.0;   // s
 inline constexpr double kMaxWorldFrameRate = 100.0;  // frames/s
 
 struct SuiteSpec {

@@ -76,8 +76,8 @@ bool Fits(const FloorPlan& plan, const std::vector<Obstacle>& obstacles,
 // furniture as tables, desks and cabinets; partitions as office screens or
 // walls of board; pillars as structural columns, floor to ceiling.
 std::optional<Obstacle> DrawObstacle(Obstacle::Kind kind, const FloorPlan& plan,
-                                     const Ceiling& ceiling,
-                                     const std::vector<Obstacle>& obstacles, WorldRandom& random) {
+                                     const Ceiling& ceiling, const std::vector<Obstacle>& obstacles,
+                                     WorldRandom& random) {
   const double lowest = LowestCeiling(plan, ceiling);
   for (int t = 0; t < kObstacleTries; ++t) {
     Eigen::Vector3d size = Eigen::Vector3d::Zero();
@@ -116,14 +116,15 @@ TriangleMesh WorldMesh(const TriangleMesh& shell, const std::vector<Obstacle>& o
 
 // The source's trajectory: a fixed point, or a straight walk of 1.5-3 m at
 // constant height from t = 0 to the end of the run (held after).
-std::vector<Waypoint> DrawSource(Motion motion, const FloorPlan& plan, double top,
-                                 double duration, WorldRandom& random) {
+std::vector<Waypoint> DrawSource(Motion motion, const FloorPlan& plan, double top, double duration,
+                                 WorldRandom& random) {
   const Eigen::Vector2d start = DrawFloorPoint(plan, random);
   const double z = Millimetres(random.Uniform(0.8, std::min(1.8, top)));
   if (motion != Motion::kMoving) return {{0.0, {start.x(), start.y(), z}}};
   const double heading = random.Uniform(0.0, 2.0 * M_PI);
   const double length = random.Uniform(1.5, 3.0);
-  const Eigen::Vector2d end = start + length * Eigen::Vector2d(std::cos(heading), std::sin(heading));
+  const Eigen::Vector2d end =
+      start + length * Eigen::Vector2d(std::cos(heading), std::sin(heading));
   return {{0.0, {start.x(), start.y(), z}},
           {duration, {Millimetres(end.x()), Millimetres(end.y()), z}}};
 }
@@ -152,8 +153,8 @@ std::optional<Obstacle> DrawBlocker(const FloorPlan& plan, const Ceiling& ceilin
   const Eigen::Vector2d mid =
       (0.5 * (array.head<2>() + mean.head<2>())).unaryExpr([](double x) { return Millimetres(x); });
   const Eigen::Vector2d d = mean.head<2>() - array.head<2>();
-  const double top = Millimetres(
-      std::min(highest + random.Uniform(0.6, 1.2), LowestCeiling(plan, ceiling) - 0.3));
+  const double top =
+      Millimetres(std::min(highest + random.Uniform(0.6, 1.2), LowestCeiling(plan, ceiling) - 0.3));
   if (top <= highest + 0.3) return std::nullopt;
   const double length = Millimetres(random.Uniform(2.0, 3.5));
   constexpr double kThickness = 0.1;
@@ -161,11 +162,10 @@ std::optional<Obstacle> DrawBlocker(const FloorPlan& plan, const Ceiling& ceilin
   const bool across_x = std::abs(d.x()) >= std::abs(d.y());
   const Eigen::Vector2d half = across_x ? Eigen::Vector2d(0.5 * kThickness, 0.5 * length)
                                         : Eigen::Vector2d(0.5 * length, 0.5 * kThickness);
-  const Obstacle blocker{Obstacle::Kind::kPartition,
-                         Eigen::AlignedBox3d(Eigen::Vector3d(mid.x() - half.x(), mid.y() - half.y(),
-                                                             kShellGap),
-                                             Eigen::Vector3d(mid.x() + half.x(), mid.y() + half.y(),
-                                                             top))};
+  const Obstacle blocker{
+      Obstacle::Kind::kPartition,
+      Eigen::AlignedBox3d(Eigen::Vector3d(mid.x() - half.x(), mid.y() - half.y(), kShellGap),
+                          Eigen::Vector3d(mid.x() + half.x(), mid.y() + half.y(), top))};
   if (!Fits(plan, obstacles, blocker.box)) return std::nullopt;
   return blocker;
 }
@@ -287,9 +287,12 @@ std::optional<GeneratedWorld> Attempt(const SuiteSpec& suite, Placement placemen
 
 std::string ObstacleSurface(Obstacle::Kind kind) {
   switch (kind) {
-    case Obstacle::Kind::kFurniture: return "furniture";
-    case Obstacle::Kind::kPartition: return "partitions";
-    case Obstacle::Kind::kPillar: return "pillars";
+    case Obstacle::Kind::kFurniture:
+      return "furniture";
+    case Obstacle::Kind::kPartition:
+      return "partitions";
+    case Obstacle::Kind::kPillar:
+      return "pillars";
   }
   return "furniture";
 }

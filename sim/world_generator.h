@@ -45,9 +45,9 @@ struct GeneratedWorld {
   RoomShape shape = RoomShape::kBox;
   FloorPlan plan;
   Ceiling ceiling;
-  std::vector<Obstacle> obstacles;  // including an occluded world's blocking partition
-  TriangleMesh shell;               // the room alone
-  TriangleMesh mesh;                // shell and obstacles, as written to room.obj
+  std::vector<Obstacle> obstacles;         // including an occluded world's blocking partition
+  TriangleMesh shell;                      // the room alone
+  TriangleMesh mesh;                       // shell and obstacles, as written to room.obj
   std::vector<SurfaceMaterial> materials;  // one per mesh surface, in mesh order
   Eigen::Vector3d array_position = Eigen::Vector3d::Zero();
   std::vector<Waypoint> source_trajectory;  // one waypoint: a fixed source

@@ -69,8 +69,8 @@ std::string WorldScenarioToml(const GeneratedWorld& world, const SuiteSpec& suit
   }
 
   text += "\n[air]\ntemperature_c = 20.0\nrelative_humidity = 50.0\n";
-  text += fmt::format("\n[front_end]\npreset = \"{}\"\n\n[map]\npreset = \"{}\"\n",
-                      suite.front_end, suite.map);
+  text += fmt::format("\n[front_end]\npreset = \"{}\"\n\n[map]\npreset = \"{}\"\n", suite.front_end,
+                      suite.map);
 
   // The source: a point or a walk, continuous or periodic.
   text += "\n[[sources]]\nname = \"source\"\nfrequency = 3150.0\n";
@@ -79,7 +79,8 @@ std::string WorldScenarioToml(const GeneratedWorld& world, const SuiteSpec& suit
   } else {
     text += "trajectory = [\n";
     for (const Waypoint& w : world.source_trajectory) {
-      text += fmt::format("  {{ time = {}, position = {} }},\n", Number(w.time), Vector(w.position));
+      text +=
+          fmt::format("  {{ time = {}, position = {} }},\n", Number(w.time), Vector(w.position));
     }
     text += "]\n";
   }

@@ -39,7 +39,7 @@ struct EvaluateOptions {
   int seeds = 3;
   std::vector<int> orders = {0, 1, 2, 3, 4};
   std::string front_end = "model";
-  LocalizerCliOptions localizer;  // max_order is set per run from --orders
+  LocalizerCliOptions localizer;   // max_order is set per run from --orders
   std::string suite;               // --suite DIR
   std::string shard;               // --shard I/N
   std::vector<std::string> merge;  // --merge PART...
@@ -103,7 +103,8 @@ void WriteWorldFiles(const std::vector<WorldResult>& results, OutputFolder& out)
     WriteFileAtomically(out.File(WorldErrorsName(r.world)),
                         [&](std::ostream& s) { s << r.errors_csv; });
   }
-  WriteFileAtomically(out.File("worlds.csv"), [&](std::ostream& s) { s << WorldStatusCsv(results); });
+  WriteFileAtomically(out.File("worlds.csv"),
+                      [&](std::ostream& s) { s << WorldStatusCsv(results); });
 }
 
 // Writes the whole result of a suite (every world's files, worlds.csv, the
@@ -113,7 +114,8 @@ int WriteSuiteResult(const std::vector<WorldResult>& results, const std::filesys
                      OutputFolder& out) {
   WriteWorldFiles(results, out);
   const std::vector<CategoryRow> rows = SummarizeSuite(results);
-  WriteFileAtomically(out.File("categories.csv"), [&](std::ostream& s) { s << CategoriesCsv(rows); });
+  WriteFileAtomically(out.File("categories.csv"),
+                      [&](std::ostream& s) { s << CategoriesCsv(rows); });
   WriteFileAtomically(out.File("categories.json"),
                       [&](std::ostream& s) { s << CategoriesJson(rows); });
   for (const auto& [name, svg] : CdfPictures(rows)) {
@@ -227,15 +229,16 @@ Command AddEvaluateCommand(CLI::App& parent) {
   app->callback([options, app]() {
     FinishLocalizerOptions("evaluate", options->localizer);
     // Exactly one of scenarios, --suite, --merge; --shard only with --suite.
-    const int modes = !options->scenarios.empty() + !options->suite.empty() +
-                      !options->merge.empty();
+    const int modes =
+        !options->scenarios.empty() + !options->suite.empty() + !options->merge.empty();
     if (modes != 1) {
       throw CLI::ValidationError("evaluate", "give scenario files, --suite DIR or --merge PART...");
     }
     if (!options->shard.empty()) {
       if (options->suite.empty()) throw CLI::ValidationError("--shard", "only with --suite");
       if (!ParseShard(options->shard)) {
-        throw CLI::ValidationError("--shard", "expected I/N with 0 <= I < N (" + options->shard + ")");
+        throw CLI::ValidationError("--shard",
+                                   "expected I/N with 0 <= I < N (" + options->shard + ")");
       }
     }
     options->seeds_given = app->count("--seeds") > 0;

@@ -19,7 +19,7 @@ int main(int argc, char** argv) {
   std::vector<rassl::tools::Command> commands = {
       rassl::tools::AddSimulateCommand(app), rassl::tools::AddVoxelizeCommand(app),
       rassl::tools::AddLocalizeCommand(app), rassl::tools::AddEvaluateCommand(app),
-      rassl::tools::AddDoaCommand(app),       rassl::tools::AddGenerateCommand(app),
+      rassl::tools::AddDoaCommand(app),      rassl::tools::AddGenerateCommand(app),
   };
 
   // Command-line usage: help is success, anything else is status 2.

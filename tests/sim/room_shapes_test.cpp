@@ -41,15 +41,15 @@ TEST(RoomShapes, OutlineRefusesHolesPiecesAndCornerTouches) {
   // A ring of eight cells around an empty centre.
   EXPECT_FALSE(TraceOutline(e3, e3, {{true, true, true}, {true, false, true}, {true, true, true}}));
   // Two cells apart.
-  EXPECT_FALSE(TraceOutline(e3, e3, {{true, false, true}, {false, false, false},
-                                     {false, false, false}}));
+  EXPECT_FALSE(
+      TraceOutline(e3, e3, {{true, false, true}, {false, false, false}, {false, false, false}}));
   // Two cells touching at one corner only.
   EXPECT_FALSE(TraceOutline(e2, e2, {{true, false}, {false, true}}));
 }
 
 TEST(RoomShapes, EveryDrawnShellIsClosedWithTheVolumeOfItsCells) {
-  for (RoomShape shape : {RoomShape::kBox, RoomShape::kL, RoomShape::kU, RoomShape::kT,
-                          RoomShape::kOrthogonal}) {
+  for (RoomShape shape :
+       {RoomShape::kBox, RoomShape::kL, RoomShape::kU, RoomShape::kT, RoomShape::kOrthogonal}) {
     for (uint64_t seed = 0; seed < 20; ++seed) {
       WorldRandom random(seed, 3);
       const FloorPlan plan = DrawFloorPlan(shape, 5.0, 12.0, random);

@@ -3,8 +3,6 @@
 // closed, every surface with a material, source and array in the air at
 // every frame), its category holds at every frame by the image sources, and
 // it is the same bytes however often and in whatever order it is drawn.
-#include "sim/world_generator.h"
-
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -12,11 +10,12 @@
 #include <random>
 #include <sstream>
 
-#include "sim/mesh_checks.h"
 #include "sim/mesh_builders.h"
+#include "sim/mesh_checks.h"
 #include "sim/mesh_loader.h"
 #include "sim/simulator.h"
 #include "sim/trajectory.h"
+#include "sim/world_generator.h"
 #include "sim/world_scenario.h"
 
 namespace rassl::sim {
@@ -85,7 +84,9 @@ TEST(WorldGenerator, CategoriesHoldAtEveryFrame) {
       const bool direct = HasDirectPath(full, source, world.array_position);
       const bool shell_direct = HasDirectPath(shell, source, world.array_position);
       switch (world.placement) {
-        case Placement::kLineOfSight: EXPECT_TRUE(direct) << "t " << t; break;
+        case Placement::kLineOfSight:
+          EXPECT_TRUE(direct) << "t " << t;
+          break;
         case Placement::kOccluded:
           EXPECT_FALSE(direct) << "t " << t;
           EXPECT_TRUE(shell_direct) << "t " << t;  // an obstacle, not the room, blocks it

@@ -89,19 +89,19 @@ TEST_F(Suite, GeneratingTheSmokeSuiteTwiceGivesTheSameBytes) {
 
 TEST_F(Suite, MergedShardsAreTheUnshardedResultByteForByte) {
   const std::string suite = "'" + Dir("tiny").string() + "'";
-  const RunResult full = Rassl("evaluate --suite " + suite + " --out '" + Dir("full").string() + "'");
+  const RunResult full =
+      Rassl("evaluate --suite " + suite + " --out '" + Dir("full").string() + "'");
   ASSERT_EQ(full.status, 0) << full.err;
   EXPECT_THAT(full.out, HasSubstr("line_of_sight"));
   for (int i = 0; i < 3; ++i) {
-    const RunResult part =
-        Rassl("evaluate --suite " + suite + " --shard " + std::to_string(i) + "/3 --out '" +
-              Dir("part" + std::to_string(i)).string() + "'");
+    const RunResult part = Rassl("evaluate --suite " + suite + " --shard " + std::to_string(i) +
+                                 "/3 --out '" + Dir("part" + std::to_string(i)).string() + "'");
     ASSERT_EQ(part.status, 0) << part.err;
   }
   // The parts in any order.
-  const RunResult merged = Rassl("evaluate --merge '" + Dir("part2").string() + "' '" +
-                                 Dir("part0").string() + "' '" + Dir("part1").string() +
-                                 "' --out '" + Dir("merged").string() + "'");
+  const RunResult merged =
+      Rassl("evaluate --merge '" + Dir("part2").string() + "' '" + Dir("part0").string() + "' '" +
+            Dir("part1").string() + "' --out '" + Dir("merged").string() + "'");
   ASSERT_EQ(merged.status, 0) << merged.err;
   ExpectSameFiles(Dir("full"), Dir("merged"));
   EXPECT_EQ(Files(Dir("full")).count("categories.csv"), 1u);
@@ -185,8 +185,7 @@ TEST_F(Suite, BadSuiteFilesAndUsageAreRefused) {
   EXPECT_EQ(Rassl("evaluate --shard 0/2 --out x").status, 2);
   EXPECT_EQ(Rassl("evaluate --suite " + suite + " --merge " + suite + " --out x").status, 2);
   // An --out that is one of the inputs is refused before any work.
-  const RunResult into_suite =
-      Rassl("evaluate --suite " + suite + " --out " + suite);
+  const RunResult into_suite = Rassl("evaluate --suite " + suite + " --out " + suite);
   EXPECT_EQ(into_suite.status, 1);
   EXPECT_THAT(into_suite.err, HasSubstr("worlds.csv"));
   const RunResult no_suite = Rassl("evaluate --suite '" + Dir("nowhere").string() + "' --out x");

@@ -38,7 +38,8 @@ std::map<std::string, std::string> Files(const fs::path& dir) {
 RunResult Shell(const std::string& command, const fs::path& scratch) {
   const auto out = scratch / "sh_out.txt";
   const auto err = scratch / "sh_err.txt";
-  const int raw = std::system((command + " >'" + out.string() + "' 2>'" + err.string() + "'").c_str());
+  const int raw =
+      std::system((command + " >'" + out.string() + "' 2>'" + err.string() + "'").c_str());
   return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, ReadAll(out), ReadAll(err)};
 }
 
@@ -61,15 +62,13 @@ TEST_F(SuiteScripts, GnuParallelShardsMergeToTheUnshardedResult) {
     GTEST_SKIP() << "GNU parallel is not installed (scripts/install-deps.sh installs it)";
   }
   const std::string suite = (scratch_ / "tiny").string();
-  const RunResult full =
-      RunRassl("evaluate --suite '" + suite + "' --out '" + (scratch_ / "full").string() + "'",
-               scratch_);
+  const RunResult full = RunRassl(
+      "evaluate --suite '" + suite + "' --out '" + (scratch_ / "full").string() + "'", scratch_);
   ASSERT_EQ(full.status, 0) << full.err;
-  const RunResult script =
-      Shell("'" RASSL_SOURCE_DIR "/scripts/suite-parallel.sh' '" + suite + "' '" +
-                (scratch_ / "parallel").string() + "' --shards 3 --jobs 2 --rassl '" +
-                RASSL_BINARY + "'",
-            scratch_);
+  const RunResult script = Shell("'" RASSL_SOURCE_DIR "/scripts/suite-parallel.sh' '" + suite +
+                                     "' '" + (scratch_ / "parallel").string() +
+                                     "' --shards 3 --jobs 2 --rassl '" + RASSL_BINARY + "'",
+                                 scratch_);
   ASSERT_EQ(script.status, 0) << script.out << script.err;
   EXPECT_TRUE(fs::exists(scratch_ / "parallel.parts" / "part-2" / "shard.json"));
   const auto a = Files(scratch_ / "full");
@@ -83,11 +82,10 @@ TEST_F(SuiteScripts, SlurmJobsShardAndMergeToTheUnshardedResult) {
   // shell command of each job, which this test runs as Slurm would (task i
   // with SLURM_ARRAY_TASK_ID = i, then the merge).
   const std::string suite = (scratch_ / "tiny").string();
-  const RunResult dry =
-      Shell("'" RASSL_SOURCE_DIR "/scripts/suite-slurm.sh' '" + suite + "' '" +
-                (scratch_ / "slurm").string() + "' --shards 3 --dry-run --rassl '" +
-                RASSL_BINARY + "'",
-            scratch_);
+  const RunResult dry = Shell("'" RASSL_SOURCE_DIR "/scripts/suite-slurm.sh' '" + suite + "' '" +
+                                  (scratch_ / "slurm").string() +
+                                  "' --shards 3 --dry-run --rassl '" + RASSL_BINARY + "'",
+                              scratch_);
   ASSERT_EQ(dry.status, 0) << dry.err;
   EXPECT_THAT(dry.out, HasSubstr("--array 0-2"));
   EXPECT_THAT(dry.out, HasSubstr("--dependency afterany:ARRAY_JOB_ID"));
@@ -109,9 +107,8 @@ TEST_F(SuiteScripts, SlurmJobsShardAndMergeToTheUnshardedResult) {
   }
   const RunResult merged = Shell("bash '" + (scratch_ / "merge.sh").string() + "'", scratch_);
   ASSERT_EQ(merged.status, 0) << merged.err;
-  const RunResult full =
-      RunRassl("evaluate --suite '" + suite + "' --out '" + (scratch_ / "full").string() + "'",
-               scratch_);
+  const RunResult full = RunRassl(
+      "evaluate --suite '" + suite + "' --out '" + (scratch_ / "full").string() + "'", scratch_);
   ASSERT_EQ(full.status, 0) << full.err;
   EXPECT_EQ(Files(scratch_ / "full"), Files(scratch_ / "slurm"));
   EXPECT_EQ(Shell("'" RASSL_SOURCE_DIR "/scripts/suite-slurm.sh' x y", scratch_).status, 2);

@@ -367,13 +367,13 @@ std::string MetricsCsvText(const EvaluationResult& result, bool timings) {
   csv += timings ? "latency_mean_ms,latency_p99_ms,gain_over_direct\n" : "gain_over_direct\n";
   for (const ScoreRow& row : result.rows) {
     const auto gain = GainOverDirect(result, row);
-    csv += fmt::format(
-        "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},", row.scenario, row.window, row.order,
-        row.frames, row.error.count, row.frames_without_estimate, CsvNumber(row.error.mean),
-        CsvNumber(row.error.median), CsvNumber(row.error.p90), CsvNumber(row.error.stddev),
-        CsvNumber(row.error.within_0_5), CsvNumber(row.error.within_1),
-        CsvNumber(row.ellipsoid_coverage), row.onsets, row.onsets_fixed,
-        CsvNumber(row.time_to_first_fix));
+    csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},", row.scenario, row.window,
+                       row.order, row.frames, row.error.count, row.frames_without_estimate,
+                       CsvNumber(row.error.mean), CsvNumber(row.error.median),
+                       CsvNumber(row.error.p90), CsvNumber(row.error.stddev),
+                       CsvNumber(row.error.within_0_5), CsvNumber(row.error.within_1),
+                       CsvNumber(row.ellipsoid_coverage), row.onsets, row.onsets_fixed,
+                       CsvNumber(row.time_to_first_fix));
     if (timings) {
       csv += fmt::format("{},{},", CsvNumber(row.latency_mean_ms), CsvNumber(row.latency_p99_ms));
     }

@@ -127,8 +127,8 @@ SuiteIndex ReadSuiteIndex(const std::filesystem::path& dir) {
       throw Error(path.string(), line,
                   fmt::format("world index {} out of order (expected {})", (*fields)[0], k - 1));
     }
-    SuiteWorld world{*number, (*fields)[1], (*fields)[2], (*fields)[3], (*fields)[4],
-                     dir / (*fields)[5]};
+    SuiteWorld world{*number,      (*fields)[1], (*fields)[2],
+                     (*fields)[3], (*fields)[4], dir / (*fields)[5]};
     index.worlds.push_back(std::move(world));
   }
   if (index.worlds.empty()) throw Error(path.string(), 0, "the suite has no worlds");

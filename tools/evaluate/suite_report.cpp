@@ -84,7 +84,8 @@ void Finish(CategoryRow& row, int inside) {
   row.error = SummarizeErrors(row.errors);
   row.direct = SummarizeErrors(row.direct_errors);
   row.ellipsoid_coverage =
-      row.errors.empty() ? 0.0 : static_cast<double>(inside) / static_cast<double>(row.errors.size());
+      row.errors.empty() ? 0.0
+                         : static_cast<double>(inside) / static_cast<double>(row.errors.size());
   row.has_gain = row.order > 0 && !row.errors.empty() && !row.direct_errors.empty() &&
                  Mean(row.direct_errors) > 0.0;
   if (row.has_gain) row.gain_over_direct = 1.0 - Mean(row.errors) / Mean(row.direct_errors);
@@ -177,10 +178,10 @@ std::string CategoriesJson(const std::vector<CategoryRow>& rows) {
 }
 
 std::string FormatCategoryTable(const std::vector<CategoryRow>& rows) {
-  std::string table = fmt::format(
-      "{:<14} {:<13} {:>6} {:>6} {:>7} {:>7} {:>7} {:>6} {:>6} {:>6} {:>8} {:>6}\n", "placement",
-      "motion", "worlds", "failed", "n", "median", "p90", "<0.5m", "<1m", "in95", "dir_med",
-      "gain");
+  std::string table =
+      fmt::format("{:<14} {:<13} {:>6} {:>6} {:>7} {:>7} {:>7} {:>6} {:>6} {:>6} {:>8} {:>6}\n",
+                  "placement", "motion", "worlds", "failed", "n", "median", "p90", "<0.5m", "<1m",
+                  "in95", "dir_med", "gain");
   for (const CategoryRow& r : rows) {
     table += fmt::format(
         "{:<14} {:<13} {:>6} {:>6} {:>7} {:>7.3f} {:>7.3f} {:>6.2f} {:>6.2f} {:>6.2f} {:>8.3f} "

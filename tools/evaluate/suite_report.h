@@ -23,10 +23,10 @@ struct CategoryRow {
   std::string motion;     // or "all"
   int worlds = 0;
   int failed = 0;
-  int order = 0;           // the highest order evaluated
-  int frames = 0;          // frames at that order
-  ErrorStats error;        // at that order, frames with an estimate
-  ErrorStats direct;       // at order 0
+  int order = 0;                  // the highest order evaluated
+  int frames = 0;                 // frames at that order
+  ErrorStats error;               // at that order, frames with an estimate
+  ErrorStats direct;              // at order 0
   double gain_over_direct = 0.0;  // meaningful when both have estimates
   bool has_gain = false;
   double ellipsoid_coverage = 0.0;
