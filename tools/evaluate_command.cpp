@@ -199,7 +199,7 @@ Command AddEvaluateCommand(CLI::App& parent) {
   app->add_option("scenarios", options->scenarios, "Scenario files (TOML)");
   app->add_option("--suite", options->suite,
                   "A suite folder written by `rassl generate`: evaluate its worlds (default "
-                  "--seeds 1 --orders 0,MAX with MAX the suite's max_order)");
+                  "--seeds 1 --orders 0,MAX with MAX the suite's max_order; one front end)");
   app->add_option("--shard", options->shard,
                   "With --suite: evaluate only worlds I, I+N, I+2N, ... and write a part for "
                   "--merge (I/N, 0 <= I < N)");
@@ -233,6 +233,11 @@ Command AddEvaluateCommand(CLI::App& parent) {
         !options->scenarios.empty() + !options->suite.empty() + !options->merge.empty();
     if (modes != 1) {
       throw CLI::ValidationError("evaluate", "give scenario files, --suite DIR or --merge PART...");
+    }
+    // A suite's summary pools one front end's frames per world.
+    if (!options->suite.empty() && options->front_end == "both") {
+      throw CLI::ValidationError("--front-end",
+                                 "with --suite, one front end: \"model\" or \"audio\"");
     }
     if (!options->shard.empty()) {
       if (options->suite.empty()) throw CLI::ValidationError("--shard", "only with --suite");

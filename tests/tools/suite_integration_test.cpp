@@ -183,6 +183,7 @@ TEST_F(Suite, BadSuiteFilesAndUsageAreRefused) {
   EXPECT_EQ(Rassl("evaluate --suite " + suite + " --shard 3/3 --out x").status, 2);
   EXPECT_EQ(Rassl("evaluate --suite " + suite + " --shard one --out x").status, 2);
   EXPECT_EQ(Rassl("evaluate --shard 0/2 --out x").status, 2);
+  EXPECT_EQ(Rassl("evaluate --suite " + suite + " --front-end both --out x").status, 2);
   EXPECT_EQ(Rassl("evaluate --suite " + suite + " --merge " + suite + " --out x").status, 2);
   // An --out that is one of the inputs is refused before any work.
   const RunResult into_suite = Rassl("evaluate --suite " + suite + " --out " + suite);
