@@ -5,8 +5,11 @@
 // it is the same bytes however often and in whatever order it is drawn.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <random>
 #include <sstream>
 
@@ -37,6 +40,37 @@ std::filesystem::path Scratch(const std::string& tag) {
                    ("rassl-world-" + tag + "-" + std::to_string(device()));
   std::filesystem::create_directories(dir);
   return dir;
+}
+
+// Whether the segment a-b crosses triangle t of the mesh (Moller-Trumbore in
+// double): an oracle for the direct path that shares no code with the image
+// sources or Embree.
+bool SegmentCrosses(const TriangleMesh& mesh, size_t t, const Eigen::Vector3d& a,
+                    const Eigen::Vector3d& b) {
+  const Eigen::Vector3d& v0 = mesh.vertices[mesh.triangles[t][0]];
+  const Eigen::Vector3d e1 = mesh.vertices[mesh.triangles[t][1]] - v0;
+  const Eigen::Vector3d e2 = mesh.vertices[mesh.triangles[t][2]] - v0;
+  const Eigen::Vector3d d = b - a;
+  const Eigen::Vector3d p = d.cross(e2);
+  const double det = e1.dot(p);
+  if (std::abs(det) < 1e-14) return false;
+  const Eigen::Vector3d s = a - v0;
+  const double u = s.dot(p) / det;
+  const Eigen::Vector3d q = s.cross(e1);
+  const double v = d.dot(q) / det;
+  const double h = e2.dot(q) / det;  // along the segment, 0 at a and 1 at b
+  return u >= 0.0 && v >= 0.0 && u + v <= 1.0 && h > 0.0 && h < 1.0;
+}
+
+// Whether the segment crosses any triangle of the given surfaces.
+bool Blocked(const TriangleMesh& mesh, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+             const std::vector<std::string>& surfaces) {
+  for (size_t t = 0; t < mesh.triangles.size(); ++t) {
+    const std::string& name = mesh.surface_names[mesh.triangle_surfaces[t]];
+    if (std::find(surfaces.begin(), surfaces.end(), name) == surfaces.end()) continue;
+    if (SegmentCrosses(mesh, t, a, b)) return true;
+  }
+  return false;
 }
 
 TEST(WorldGenerator, ShippedSuitesAreRead) {
@@ -105,6 +139,45 @@ TEST(WorldGenerator, CategoriesHoldAtEveryFrame) {
       EXPECT_NE(world.shape, RoomShape::kBox);
     }
   }
+}
+
+TEST(WorldGenerator, CategoriesAgreeWithASegmentTestOnTheStandardSuite) {
+  // The first 45 worlds of the standard suite (five of each category): the
+  // straight segment from array to source, tested against the triangles
+  // themselves, is clear (line of sight), crosses an obstacle but no wall,
+  // floor or ceiling (occluded), or crosses the room's own shell (around the
+  // corner), at every frame.
+  const SuiteSpec suite = LoadSuite(std::string(RASSL_SOURCE_DIR) + "/scenes/suites/standard.toml");
+  const std::vector<std::string> shell = {"walls", "floor", "ceiling"};
+  const std::vector<std::string> obstacles = {"furniture", "partitions", "pillars"};
+  const std::vector<double> times = SuiteFrameTimes(suite);
+  std::map<Placement, int> frames;
+  for (int64_t i = 0; i < 45; ++i) {
+    const GeneratedWorld world = GenerateWorld(suite, i);
+    SCOPED_TRACE(world.name + " " + std::string(PlacementName(world.placement)));
+    for (double t : times) {
+      const Eigen::Vector3d source = PositionAt(world.source_trajectory, t);
+      const bool by_shell = Blocked(world.mesh, world.array_position, source, shell);
+      const bool by_obstacle = Blocked(world.mesh, world.array_position, source, obstacles);
+      switch (world.placement) {
+        case Placement::kLineOfSight:
+          EXPECT_FALSE(by_shell || by_obstacle) << "t " << t;
+          break;
+        case Placement::kOccluded:
+          EXPECT_TRUE(by_obstacle && !by_shell) << "t " << t;
+          break;
+        case Placement::kAroundCorner:
+          EXPECT_TRUE(by_shell) << "t " << t;
+          break;
+      }
+      ++frames[world.placement];
+    }
+  }
+  // Every placement was tested at 15 worlds x 40 frames.
+  for (Placement p : {Placement::kLineOfSight, Placement::kOccluded, Placement::kAroundCorner}) {
+    EXPECT_EQ(frames[p], 15 * static_cast<int>(times.size())) << PlacementName(p);
+  }
+  EXPECT_EQ(times.size(), 40u);
 }
 
 TEST(WorldGenerator, AWorldDependsOnSeedAndIndexAlone) {
