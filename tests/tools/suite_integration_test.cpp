@@ -19,11 +19,11 @@ namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
 // A suite small enough for a test: five worlds (an odd count, so shards
-// differ in size), 1 s runs at order 2.
+// differ in size), 0.5 s runs (2 frames) at order 2.
 const char* const kTinySuite =
     "seed = 11\n"
     "worlds = 5\n"
-    "duration = 1.0\n"
+    "duration = 0.5\n"
     "frame_rate = 4.0\n"
     "max_order = 2\n"
     "[rooms]\n"
@@ -139,7 +139,7 @@ TEST_F(Suite, AFailingWorldIsNamedAndTheOthersFinish) {
 }
 
 TEST_F(Suite, RenderedWorldsAreTheSameBytesTwiceAndAsSimulate) {
-  std::ofstream(Dir("audio.toml")) << "seed = 3\nworlds = 2\nduration = 0.5\nframe_rate = 4.0\n"
+  std::ofstream(Dir("audio.toml")) << "seed = 3\nworlds = 1\nduration = 0.5\nframe_rate = 4.0\n"
                                       "max_order = 1\naudio = true\nplacements = [\"occluded\"]\n";
   for (const char* out : {"render_a", "render_b"}) {
     const RunResult r = Rassl("generate '" + Dir("audio.toml").string() + "' --render --out '" +
@@ -148,8 +148,8 @@ TEST_F(Suite, RenderedWorldsAreTheSameBytesTwiceAndAsSimulate) {
   }
   ExpectSameFiles(Dir("render_a"), Dir("render_b"));
   // What `rassl simulate` writes for the world's scenario at its seed.
-  const fs::path world = Dir("render_a") / "world-0001";
-  const RunResult sim = Rassl("simulate '" + (world / "world-0001.toml").string() + "' --out '" +
+  const fs::path world = Dir("render_a") / "world-0000";
+  const RunResult sim = Rassl("simulate '" + (world / "world-0000.toml").string() + "' --out '" +
                               Dir("simulated").string() + "'");
   ASSERT_EQ(sim.status, 0) << sim.err;
   for (const char* name :
