@@ -23,3 +23,8 @@ target_link_libraries(surface_segmentation_benchmark PRIVATE rassl::localize)
 rassl_benchmark(ray_accuracy rassl::sim)
 target_link_libraries(ray_accuracy_benchmark PRIVATE rassl::localize)
 rassl_benchmark(odas_import rassl::odas)
+# The live pipeline drives the real program on pipes (tests/tools/live_process.h).
+rassl_benchmark(live_pipeline rassl::formats)
+target_link_libraries(live_pipeline_benchmark PRIVATE rassl::localize)
+target_compile_definitions(live_pipeline_benchmark PRIVATE RASSL_BINARY="$<TARGET_FILE:rassl>")
+add_dependencies(live_pipeline_benchmark rassl)

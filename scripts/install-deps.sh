@@ -14,6 +14,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libconfig-dev
   python3-dev pybind11-dev python3-numpy python3-pytest
+  parallel  # scripts/suite-parallel.sh (GNU parallel)
 )
 
 missing=()

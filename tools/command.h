@@ -20,5 +20,6 @@ Command AddEvaluateCommand(CLI::App& parent);
 Command AddDoaCommand(CLI::App& parent);
 Command AddImportOdasCommand(CLI::App& parent);
 Command AddOdasConfigCommand(CLI::App& parent);
+Command AddGenerateCommand(CLI::App& parent);
 
 }  // namespace rassl::tools
