@@ -15,6 +15,7 @@ packages=(
   libconfig-dev
   python3-dev pybind11-dev python3-numpy python3-pytest
   parallel  # scripts/suite-parallel.sh (GNU parallel)
+  slurm-wlm munge  # the slow test of scripts/suite-slurm.sh on a private one-node Slurm
 )
 
 missing=()
