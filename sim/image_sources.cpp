@@ -3,40 +3,55 @@
 // Allen & Berkley (1979) for boxes and Borish (1984) for general polyhedra.
 //
 // 1. Depth-first search over mirror images: the source is reflected across
-//    every planar face (adjacent coplanar triangles merged, sim/planar_faces.h)
-//    whose air side holds the parent image strictly, never twice in a row
-//    across the same face, up to the maximum order.
+//    every planar face (coplanar triangles merged whatever their material,
+//    sim/planar_faces.h) whose air side holds the parent image strictly,
+//    never twice in a row across the same face, up to the maximum order.
+//    With ImageSearch::kBeam a face must also meet the parent's beam: the
+//    pyramid from the parent image through the convex hull of the parent's
+//    face, beyond that face (the beam pruning of beam tracing, Funkhouser et
+//    al., "A beam tracing approach to acoustic modeling", SIGGRAPH 1998, used
+//    here only as an exact filter on image candidates). A valid path through
+//    image I_k (across face f_k) meets the next face on the ray from I_k
+//    through its reflection point on f_k, so a face outside the beam can hold
+//    no later reflection of any path through I_k: pruning its subtree loses
+//    nothing, which the property tests check against kExhaustive.
 // 2. Each image is validated by a back-trace from the receiver: each leg is
-//    cut with its face's plane in double, the point must lie in one of the
-//    face's triangles (barycentric), and Embree confirms that the leg's
-//    closest hit is that face at that point and that the final leg to the
-//    source is unoccluded. Occluders are part of the mesh: they block legs
+//    cut with its face's plane in double, the point is located on the face by
+//    its 2D grid (sim/face_index.h: which triangle, so which material, and
+//    whether it lies on the face's boundary), and Embree confirms that the
+//    leg's closest hit is that face at that point and that the final leg to
+//    the source is unoccluded. Occluders are part of the mesh: they block legs
 //    and are faces that reflect like walls.
+// 3. Edges. A reflection point within the edge band of an exterior (convex)
+//    edge is dropped: that is diffraction. One on an interior edge or corner
+//    (a room's inside corner) is a valid specular path: Embree may then hit
+//    the neighbouring face there, consecutive reflections at one point (the
+//    corner of two perpendicular walls) need no leg between them, and the same
+//    path found again through another order of the corner's faces (A then B,
+//    B then A) is dropped, so it counts once.
 // Geometry (reflection points, lengths) is double throughout; Embree answers
 // visibility only, and path lengths come from image positions.
 //
-// Limits. The DFS visits up to F (F - 1)^(K - 1) images at order K for F
-// faces; the air-side test prunes most of them (in a box, 625 images in all
-// up to order 4 for 129 valid paths; in the 7 x 7 x 3 m classroom with its
-// lectern and obstacle, 18 faces, 9376 images up to order 4 for 70 paths,
-// about 0.5 ms on one core). The count is reported in
-// ImageSourceStats::candidates and grows about tenfold per order there.
-// Meshes with thousands of faces at order > 2 are out of reach of this method
-// without guided candidate discovery (not implemented);
-// ImageSourceOptions::max_path_length prunes exactly (a path through an image
-// is at least as long as the image's distance to the receiver) and bounds the
-// search for a finite impulse-response length. Paths whose reflection point
-// falls within about relative_ray_epsilon of a face's edge may be rejected
-// (Embree's float answer there is ambiguous): a set of measure zero.
+// Limits. Exhaustively the DFS visits up to F (F - 1)^(K - 1) images at order
+// K for F faces; the beam keeps those that the faces' layout allows (README:
+// 20 boxes at order 4). ImageSourceOptions::max_path_length prunes exactly (a
+// path through an image is at least as long as the image's distance to the
+// receiver) and bounds the search for a finite impulse-response length.
 #include "sim/image_sources.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 
 #include "core/check.h"
 #include "sim/mesh_checks.h"
 
 namespace rassl::sim {
 namespace {
+
+// A beam keeps at most this many side planes (its own and its ancestors'
+// mirrored): dropping a plane widens the beam, so pruning stays exact.
+constexpr size_t kMaxBeamPlanes = 32;  // a bit per plane in BeamCandidates
 
 // A copy of the mesh with every normal toward the air.
 TriangleMesh OrientedCopy(const TriangleMesh& mesh) {
@@ -45,13 +60,50 @@ TriangleMesh OrientedCopy(const TriangleMesh& mesh) {
   return oriented;
 }
 
+// The convex hull of points on a plane with unit normal n, counter-clockwise
+// about n (Andrew's monotone chain in the plane's own frame).
+std::vector<Eigen::Vector3d> ConvexHullOnPlane(const std::vector<Eigen::Vector3d>& points,
+                                               const Eigen::Vector3d& n) {
+  const Eigen::Vector3d u = n.unitOrthogonal();
+  const Eigen::Vector3d v = n.cross(u);
+  std::vector<std::pair<Eigen::Vector2d, int>> p;
+  for (size_t i = 0; i < points.size(); ++i) {
+    p.push_back({Eigen::Vector2d(points[i].dot(u), points[i].dot(v)), static_cast<int>(i)});
+  }
+  std::sort(p.begin(), p.end(), [](const auto& a, const auto& b) {
+    return a.first.x() < b.first.x() || (a.first.x() == b.first.x() && a.first.y() < b.first.y());
+  });
+  const auto cross = [](const Eigen::Vector2d& o, const Eigen::Vector2d& a,
+                        const Eigen::Vector2d& b) {
+    return (a - o).x() * (b - o).y() - (a - o).y() * (b - o).x();
+  };
+  std::vector<int> hull(2 * p.size());
+  size_t k = 0;
+  for (size_t i = 0; i < p.size(); ++i) {  // lower chain
+    while (k >= 2 && cross(p[hull[k - 2]].first, p[hull[k - 1]].first, p[i].first) <= 0) --k;
+    hull[k++] = static_cast<int>(i);
+  }
+  for (size_t i = p.size() - 1, t = k + 1; i > 0; --i) {  // upper chain
+    while (k >= t && cross(p[hull[k - 2]].first, p[hull[k - 1]].first, p[i - 1].first) <= 0) --k;
+    hull[k++] = static_cast<int>(i - 1);
+  }
+  hull.resize(k > 1 ? k - 1 : k);
+  std::vector<Eigen::Vector3d> out;
+  for (int i : hull) out.push_back(points[p[i].second]);
+  return out;
+}
+
 }  // namespace
 
 // The image chain of the current DFS node: images[0] is the source, images[k]
-// the mirror of images[k - 1] across faces[k].
+// the mirror of images[k - 1] across faces[k]; beams[k] the side planes
+// (unit normal, offset; inside where n.x >= offset) of the pyramid from
+// images[k] through faces[k]'s grown hull.
 struct ImageSourceSolver::Chain {
   std::vector<Eigen::Vector3d> images;
   std::vector<int> faces;
+  std::vector<std::vector<Eigen::Vector4d>> beams;
+  std::vector<std::vector<int>> candidates;  // per order: the faces its beam may meet
   int order = 0;
 };
 
@@ -60,7 +112,7 @@ bool ImageSourceOptions::IsValid() const {
   return !std::isnan(max_path_length) && max_path_length > 0.0 &&
          positive(relative_plane_epsilon) && positive(relative_ray_epsilon) &&
          positive(relative_hit_tolerance) && std::isfinite(barycentric_tolerance) &&
-         barycentric_tolerance >= 0.0;
+         barycentric_tolerance >= 0.0 && positive(relative_edge_band);
 }
 
 ImageSourceSolver::ImageSourceSolver(const TriangleMesh& mesh, const ImageSourceOptions& options)
@@ -77,52 +129,238 @@ ImageSourceSolver::ImageSourceSolver(const TriangleMesh& mesh, const ImageSource
   plane_epsilon_ = options_.relative_plane_epsilon * diagonal;
   ray_epsilon_ = options_.relative_ray_epsilon * diagonal;
   hit_tolerance_ = options_.relative_hit_tolerance * diagonal;
+  edge_band_ = options_.relative_edge_band * diagonal;
 
-  // Per face: its triangles prepared for barycentric tests, and the
-  // triangle-to-face map that reads Embree's answers.
+  // The triangle-to-face map that reads Embree's answers.
   triangle_face_.assign(mesh_.triangles.size(), -1);
-  face_triangles_.resize(faces_.size());
   for (size_t f = 0; f < faces_.size(); ++f) {
     for (int t : faces_[f].triangles) {
       RASSL_CHECK_MSG(
           t >= 0 && t < static_cast<int>(mesh_.triangles.size()) && triangle_face_[t] == -1,
           "face " << f << " lists triangle " << t);
       triangle_face_[t] = static_cast<int>(f);
-      const Eigen::Vector3i& tri = mesh_.triangles[t];
-      FaceTriangle ft;
-      ft.v0 = mesh_.vertices[tri[0]];
-      ft.e1 = mesh_.vertices[tri[1]] - ft.v0;
-      ft.e2 = mesh_.vertices[tri[2]] - ft.v0;
-      ft.d00 = ft.e1.dot(ft.e1);
-      ft.d01 = ft.e1.dot(ft.e2);
-      ft.d11 = ft.e2.dot(ft.e2);
-      const double denominator = ft.d00 * ft.d11 - ft.d01 * ft.d01;
-      RASSL_CHECK_MSG(denominator > 0.0, "degenerate triangle " << t);
-      ft.inverse_denominator = 1.0 / denominator;
-      face_triangles_[f].push_back(ft);
     }
   }
   for (size_t t = 0; t < triangle_face_.size(); ++t) {
     RASSL_CHECK_MSG(triangle_face_[t] >= 0, "triangle " << t << " is in no face");
   }
+  face_index_ = BuildFaceIndices(mesh_, faces_, edge_band_, options_.barycentric_tolerance);
+
+  // Each face's outline for the beam: hull, the hull grown by the edge band
+  // (so the beam holds every reflection point Locate accepts), bounding sphere.
+  face_shapes_.resize(faces_.size());
+  for (size_t f = 0; f < faces_.size(); ++f) {
+    std::vector<Eigen::Vector3d> points;
+    for (int t : faces_[f].triangles) {
+      for (int k = 0; k < 3; ++k) points.push_back(mesh_.vertices[mesh_.triangles[t][k]]);
+    }
+    FaceShape& shape = face_shapes_[f];
+    shape.hull = ConvexHullOnPlane(points, faces_[f].normal);
+    RASSL_CHECK_GE(shape.hull.size(), 3u);
+    shape.centre = Eigen::Vector3d::Zero();
+    for (const Eigen::Vector3d& p : shape.hull) shape.centre += p;
+    shape.centre /= static_cast<double>(shape.hull.size());
+    for (const Eigen::Vector3d& p : shape.hull) {
+      const Eigen::Vector3d out = (p - shape.centre).normalized();
+      shape.grown_hull.push_back(p + 4.0 * edge_band_ * out);
+      shape.radius = std::max(shape.radius, (p - shape.centre).norm() + 4.0 * edge_band_);
+    }
+  }
+
+  // The hierarchy over the faces, for the beam search.
+  bvh_faces_.resize(faces_.size());
+  for (size_t f = 0; f < faces_.size(); ++f) bvh_faces_[f] = static_cast<int>(f);
+  BuildBvh(0, static_cast<int>(faces_.size()));
+}
+
+int ImageSourceSolver::BuildBvh(int first, int count) {
+  // This node's box, then a median split along the longest axis of the
+  // faces' centres, down to leaves of a few faces.
+  constexpr int kLeafSize = 4;
+  const int node = static_cast<int>(bvh_.size());
+  bvh_.emplace_back();
+  Eigen::AlignedBox3d box, centres;
+  for (int i = first; i < first + count; ++i) {
+    for (const Eigen::Vector3d& p : face_shapes_[bvh_faces_[i]].grown_hull) box.extend(p);
+    centres.extend(face_shapes_[bvh_faces_[i]].centre);
+  }
+  bvh_[node].box = box;
+  if (count <= kLeafSize) {
+    bvh_[node].first = first;
+    bvh_[node].count = count;
+    return node;
+  }
+  int axis = 0;
+  centres.sizes().maxCoeff(&axis);
+  const int half = count / 2;
+  std::nth_element(bvh_faces_.begin() + first, bvh_faces_.begin() + first + half,
+                   bvh_faces_.begin() + first + count, [&](int a, int b) {
+                     return face_shapes_[a].centre[axis] < face_shapes_[b].centre[axis];
+                   });
+  const int left = BuildBvh(first, half);
+  const int right = BuildBvh(first + half, count - half);
+  bvh_[node].left = left;
+  bvh_[node].right = right;
+  return node;
+}
+
+void ImageSourceSolver::BeamCandidates(const Chain& chain, std::vector<int>& faces) const {
+  // Boxes wholly behind the parent's face, or wholly outside a side plane of
+  // its beam, hold no candidate. A box wholly inside a plane has children
+  // wholly inside it too: each stack entry carries the planes still to test.
+  faces.clear();
+  const PlanarFace& parent = faces_[chain.faces[chain.order]];
+  const std::vector<Eigen::Vector4d>& planes = chain.beams[chain.order];
+  const uint32_t all = planes.size() >= 32 ? ~0u : (1u << planes.size()) - 1u;
+  std::pair<int, uint32_t> stack[64];
+  int top = 0;
+  stack[top++] = {0, all};
+  while (top > 0) {
+    const auto [index, active] = stack[--top];
+    const BvhNode& node = bvh_[index];
+    const Eigen::Vector3d centre = node.box.center();
+    const Eigen::Vector3d half = 0.5 * node.box.sizes();
+    const double reach = parent.normal.dot(centre) + parent.normal.cwiseAbs().dot(half) - parent.offset;
+    if (reach <= -edge_band_) continue;
+    uint32_t still = active;
+    bool outside = false;
+    for (uint32_t bits = active; bits != 0; bits &= bits - 1) {
+      const int k = __builtin_ctz(bits);
+      const Eigen::Vector4d& plane = planes[k];
+      const double middle = plane.head<3>().dot(centre) - plane[3];
+      const double extent = plane.head<3>().cwiseAbs().dot(half);
+      if (middle + extent < -plane_epsilon_) {
+        outside = true;
+        break;
+      }
+      if (middle - extent >= 0.0) still &= ~(1u << k);
+    }
+    if (outside) continue;
+    if (node.left < 0) {
+      for (int i = node.first; i < node.first + node.count; ++i) faces.push_back(bvh_faces_[i]);
+    } else {
+      RASSL_CHECK_LT(top + 2, 64);
+      stack[top++] = {node.left, still};
+      stack[top++] = {node.right, still};
+    }
+  }
+}
+
+Eigen::Vector3d ImageSourceSolver::OffsetDirection(int face, const FaceLocation& location) const {
+  // Off a face along its normal; off an interior edge or corner into the
+  // wedge of air between its faces (the sum of their normals).
+  Eigen::Vector3d direction = faces_[face].normal;
+  if (location.kind == FaceLocation::Kind::kOnInteriorEdge) {
+    for (int neighbour : location.neighbour_faces) {
+      if (neighbour >= 0) direction += faces_[neighbour].normal;
+    }
+    direction.normalize();
+  }
+  return direction;
 }
 
 double ImageSourceSolver::SignedDistance(int face, const Eigen::Vector3d& p) const {
   return faces_[face].normal.dot(p) - faces_[face].offset;
 }
 
-bool ImageSourceSolver::InsideFace(int face, const Eigen::Vector3d& p) const {
-  // p is on the face's plane: solve p - v0 = b1 e1 + b2 e2 per triangle.
-  const double slack = options_.barycentric_tolerance;
-  for (const FaceTriangle& ft : face_triangles_[face]) {
-    const Eigen::Vector3d w = p - ft.v0;
-    const double d20 = w.dot(ft.e1);
-    const double d21 = w.dot(ft.e2);
-    const double b1 = (ft.d11 * d20 - ft.d01 * d21) * ft.inverse_denominator;
-    const double b2 = (ft.d00 * d21 - ft.d01 * d20) * ft.inverse_denominator;
-    if (b1 >= -slack && b2 >= -slack && b1 + b2 <= 1.0 + slack) return true;
+void ImageSourceSolver::MakeBeam(Chain& chain) const {
+  // Side planes through the image and each edge of its face's grown hull,
+  // oriented so the hull's centre is inside.
+  const Eigen::Vector3d& apex = chain.images[chain.order];
+  const int face = chain.faces[chain.order];
+  const FaceShape& shape = face_shapes_[face];
+  std::vector<Eigen::Vector4d>& planes = chain.beams[chain.order];
+  planes.clear();
+
+  const size_t n = shape.grown_hull.size();
+  for (size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3d a = shape.grown_hull[i] - apex;
+    const Eigen::Vector3d b = shape.grown_hull[(i + 1) % n] - apex;
+    Eigen::Vector3d m = a.cross(b);
+    const double norm = m.norm();
+    if (!(norm > 0.0)) continue;  // a degenerate edge bounds nothing
+    m /= norm;
+    if (m.dot(shape.centre - apex) < 0.0) m = -m;
+    planes.emplace_back(m.x(), m.y(), m.z(), m.dot(apex));
   }
-  return false;
+
+  // The parent's beam mirrored across this face: the ray that reached this
+  // face inside the parent's beam leaves it inside that beam's mirror image
+  // (same apex, this image). A plane m.x >= c maps to m'.x >= c - 2 d (m.n)
+  // with m' = m - 2 (m.n) n, for the face n.x = d.
+  if (chain.order >= 2) {
+    const Eigen::Vector3d& n = faces_[face].normal;
+    const double d = faces_[face].offset;
+    for (const Eigen::Vector4d& plane : chain.beams[chain.order - 1]) {
+      if (planes.size() >= kMaxBeamPlanes) break;  // fewer planes: a wider beam, still exact
+      const Eigen::Vector3d m = plane.head<3>();
+      const double mn = m.dot(n);
+      const Eigen::Vector3d mirrored = m - 2.0 * mn * n;
+      planes.emplace_back(mirrored.x(), mirrored.y(), mirrored.z(), plane[3] - 2.0 * d * mn);
+    }
+  }
+}
+
+bool ImageSourceSolver::InBeam(const Chain& chain, int face) const {
+  // The candidate must reach the air side of the parent's face...
+  const int parent_face = chain.faces[chain.order];
+  const FaceShape& shape = face_shapes_[face];
+  if (SignedDistance(parent_face, shape.centre) + shape.radius <= -edge_band_) return false;
+  double highest = -std::numeric_limits<double>::infinity();
+  for (const Eigen::Vector3d& p : shape.hull) highest = std::max(highest, SignedDistance(parent_face, p));
+  if (highest <= -edge_band_) return false;
+
+  // ...and have a point inside every side plane of the beam (sphere first).
+  for (const Eigen::Vector4d& plane : chain.beams[chain.order]) {
+    const Eigen::Vector3d m = plane.head<3>();
+    if (m.dot(shape.centre) - plane[3] >= shape.radius) continue;  // wholly inside
+    if (m.dot(shape.centre) - plane[3] < -shape.radius - plane_epsilon_) return false;
+    bool any = false;
+    for (const Eigen::Vector3d& p : shape.grown_hull) {
+      if (m.dot(p) - plane[3] >= -plane_epsilon_) {
+        any = true;
+        break;
+      }
+    }
+    if (!any) return false;
+  }
+  return true;
+}
+
+// The DFS over images: visit(chain) for each image, children across every
+// face the search allows. `receiver` (may be null) prunes by max_path_length.
+template <typename Visit>
+void ImageSourceSolver::Expand(Chain& chain, const Eigen::Vector3d* receiver, int max_order,
+                               Visit& visit) const {
+  visit(chain);
+  if (chain.order == max_order) return;
+
+  // Its children: mirror images across every face that has it strictly on its
+  // air side (and that its beam meets).
+  const bool beam = options_.search == ImageSearch::kBeam && chain.order > 0;
+  std::vector<int>& candidates = chain.candidates[chain.order];
+  if (beam) {
+    MakeBeam(chain);
+    BeamCandidates(chain, candidates);
+  } else {
+    candidates.resize(faces_.size());
+    for (size_t f = 0; f < faces_.size(); ++f) candidates[f] = static_cast<int>(f);
+  }
+  const Eigen::Vector3d parent = chain.images[chain.order];
+  const int parent_face = chain.faces[chain.order];
+  for (const int f : candidates) {
+    if (f == parent_face) continue;
+    const double distance = SignedDistance(f, parent);
+    if (distance <= plane_epsilon_) continue;
+    const Eigen::Vector3d image = parent - 2.0 * distance * faces_[f].normal;
+    if (receiver != nullptr && (*receiver - image).norm() > options_.max_path_length) continue;
+    if (beam && !InBeam(chain, f)) continue;
+    ++chain.order;
+    chain.images[chain.order] = image;
+    chain.faces[chain.order] = f;
+    Expand(chain, receiver, max_order, visit);
+    --chain.order;
+  }
 }
 
 std::vector<SpecularPath> ImageSourceSolver::FindPaths(const Eigen::Vector3d& source,
@@ -133,50 +371,149 @@ std::vector<SpecularPath> ImageSourceSolver::FindPaths(const Eigen::Vector3d& so
   RASSL_CHECK_MSG(receiver.allFinite(), "receiver " << receiver.transpose());
   RASSL_CHECK_GE(max_order, 0);
 
-  // The DFS from the source itself (order 0, the direct path).
+  // The DFS from the source itself (order 0, the direct path), each image
+  // traced back as soon as it is made.
   ImageSourceStats local_stats;
   std::vector<SpecularPath> paths;
+  std::vector<bool> on_edge;
   Chain chain;
   chain.images.assign(max_order + 1, source);
   chain.faces.assign(max_order + 1, -1);
+  chain.beams.resize(max_order + 1);
+  chain.candidates.resize(max_order + 1);
   SpecularPath scratch;  // reused by every candidate, copied out when valid
+  auto visit = [&](const Chain& c) {
+    ++local_stats.candidates;
+    bool edge = false;
+    if (TraceBack(c, receiver, scratch, edge, local_stats)) {
+      paths.push_back(scratch);
+      on_edge.push_back(edge);
+    }
+  };
   if ((receiver - source).norm() <= options_.max_path_length) {
-    Expand(chain, receiver, max_order, scratch, paths, local_stats);
+    Expand(chain, &receiver, max_order, visit);
   }
+  SortAndDropEdgeDuplicates(paths, on_edge, local_stats);
   if (stats != nullptr) *stats = local_stats;
   return paths;
 }
 
-void ImageSourceSolver::Expand(Chain& chain, const Eigen::Vector3d& receiver, int max_order,
-                               SpecularPath& scratch, std::vector<SpecularPath>& paths,
-                               ImageSourceStats& stats) const {
-  // This image: is its path valid?
-  ++stats.candidates;
-  if (TraceBack(chain, receiver, scratch, stats)) {
-    ++stats.valid;
-    paths.push_back(scratch);
-  }
-  if (chain.order == max_order) return;
+ImageTree ImageSourceSolver::BuildImageTree(const Eigen::Vector3d& source, int max_order) const {
+  RASSL_CHECK_MSG(source.allFinite(), "source " << source.transpose());
+  RASSL_CHECK_GE(max_order, 0);
+  ImageTree tree;
+  tree.source_ = source;
+  tree.max_order_ = max_order;
 
-  // Its children: mirror images across every face that has it strictly on its air side.
-  const Eigen::Vector3d parent = chain.images[chain.order];
-  const int parent_face = chain.faces[chain.order];
-  for (int f = 0; f < static_cast<int>(faces_.size()); ++f) {
-    if (f == parent_face) continue;
-    const double distance = SignedDistance(f, parent);
-    if (distance <= plane_epsilon_) continue;
-    const Eigen::Vector3d image = parent - 2.0 * distance * faces_[f].normal;
-    if ((receiver - image).norm() > options_.max_path_length) continue;
-    ++chain.order;
-    chain.images[chain.order] = image;
-    chain.faces[chain.order] = f;
-    Expand(chain, receiver, max_order, scratch, paths, stats);
-    --chain.order;
+  // The same DFS, recording each image with its parent instead of tracing it.
+  Chain chain;
+  chain.images.assign(max_order + 1, source);
+  chain.faces.assign(max_order + 1, -1);
+  chain.beams.resize(max_order + 1);
+  chain.candidates.resize(max_order + 1);
+  std::vector<int> parents(max_order + 2, -1);  // node index per order on the current branch
+  auto visit = [&](const Chain& c) {
+    const int parent = c.order == 0 ? -1 : parents[c.order - 1];
+    tree.nodes_.push_back({c.images[c.order], c.faces[c.order], parent, c.order});
+    parents[c.order] = static_cast<int>(tree.nodes_.size()) - 1;
+  };
+  Expand(chain, nullptr, max_order, visit);
+  return tree;
+}
+
+std::vector<SpecularPath> ImageSourceSolver::FindPaths(const ImageTree& tree,
+                                                       const Eigen::Vector3d& receiver,
+                                                       ImageSourceStats* stats) const {
+  RASSL_CHECK_MSG(receiver.allFinite(), "receiver " << receiver.transpose());
+  RASSL_CHECK_GT(tree.size(), 0);
+  ImageSourceStats local_stats;
+  std::vector<SpecularPath> paths;
+  std::vector<bool> on_edge;
+  Chain chain;
+  chain.images.assign(tree.max_order_ + 1, tree.source_);
+  chain.faces.assign(tree.max_order_ + 1, -1);
+  SpecularPath scratch;
+
+  // Each node's chain from its ancestors (depth-first order: a node's
+  // ancestors are the last nodes seen at each lower order).
+  for (const ImageTree::Node& node : tree.nodes_) {
+    chain.order = node.order;
+    chain.images[node.order] = node.image;
+    chain.faces[node.order] = node.face;
+    if ((receiver - node.image).norm() > options_.max_path_length) continue;
+    ++local_stats.candidates;
+    bool edge = false;
+    if (TraceBack(chain, receiver, scratch, edge, local_stats)) {
+      paths.push_back(scratch);
+      on_edge.push_back(edge);
+    }
   }
+  SortAndDropEdgeDuplicates(paths, on_edge, local_stats);
+  if (stats != nullptr) *stats = local_stats;
+  return paths;
+}
+
+void ImageSourceSolver::SortAndDropEdgeDuplicates(std::vector<SpecularPath>& paths,
+                                           std::vector<bool>& on_edge,
+                                           ImageSourceStats& stats) const {
+  // The exhaustive search's depth-first order (the beam visits faces in its
+  // hierarchy's order): by face sequence from the source, a prefix first.
+  std::vector<size_t> order(paths.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
+    return std::lexicographical_compare(paths[a].faces.rbegin(), paths[a].faces.rend(),
+                                        paths[b].faces.rbegin(), paths[b].faces.rend());
+  });
+  std::vector<SpecularPath> sorted;
+  std::vector<bool> sorted_on_edge;
+  for (size_t i : order) {
+    sorted.push_back(std::move(paths[i]));
+    sorted_on_edge.push_back(on_edge[i]);
+  }
+  paths = std::move(sorted);
+  on_edge = std::move(sorted_on_edge);
+
+  // A path through an interior edge or corner of perpendicular faces is
+  // found once per order of those faces, with the same image (so length) and
+  // the same points within the edge band: keep the first.
+  std::vector<int> edge_paths;
+  for (size_t i = 0; i < paths.size(); ++i) {
+    if (on_edge[i]) edge_paths.push_back(static_cast<int>(i));
+  }
+  if (edge_paths.size() < 2) {
+    stats.valid = static_cast<int64_t>(paths.size());
+    return;
+  }
+  const auto same = [&](const SpecularPath& a, const SpecularPath& b) {
+    if (a.order != b.order || std::abs(a.length - b.length) > 16.0 * plane_epsilon_) return false;
+    for (size_t k = 0; k < a.points.size(); ++k) {
+      if ((a.points[k] - b.points[k]).norm() > 4.0 * edge_band_) return false;
+    }
+    return true;
+  };
+  std::vector<bool> drop(paths.size(), false);
+  for (size_t i = 0; i < edge_paths.size(); ++i) {
+    if (drop[edge_paths[i]]) continue;
+    for (size_t j = i + 1; j < edge_paths.size(); ++j) {
+      if (!drop[edge_paths[j]] && same(paths[edge_paths[i]], paths[edge_paths[j]])) {
+        drop[edge_paths[j]] = true;
+        ++stats.edge_duplicates;
+      }
+    }
+  }
+  size_t kept = 0;
+  for (size_t i = 0; i < paths.size(); ++i) {
+    if (drop[i]) continue;
+    if (kept != i) paths[kept] = std::move(paths[i]);
+    ++kept;
+  }
+  paths.resize(kept);
+  stats.valid = static_cast<int64_t>(paths.size());
 }
 
 bool ImageSourceSolver::TraceBack(const Chain& chain, const Eigen::Vector3d& receiver,
-                                  SpecularPath& path, ImageSourceStats& stats) const {
+                                  SpecularPath& path, bool& on_edge,
+                                  ImageSourceStats& stats) const {
   const int order = chain.order;
   const Eigen::Vector3d& source = chain.images[0];
   path.order = order;
@@ -185,45 +522,70 @@ bool ImageSourceSolver::TraceBack(const Chain& chain, const Eigen::Vector3d& rec
   path.surfaces.resize(order);
   path.points[0] = receiver;
   path.points[order + 1] = source;
+  on_edge = false;
 
-  // Cheap test in double: cut each leg with its face's plane, from the receiver back.
+  // Cheap test in double: cut each leg with its face's plane, from the
+  // receiver back, and locate the point on its face.
+  constexpr int kMaxLocations = 64;
+  FaceLocation locations[kMaxLocations];
+  RASSL_CHECK_LE(order, kMaxLocations);
   Eigen::Vector3d p = receiver;
   for (int j = order; j >= 1; --j) {
     const int face = chain.faces[j];
-    const double distance_p = SignedDistance(face, p);
-    if (distance_p <= plane_epsilon_) return false;
-    const Eigen::Vector3d& image = chain.images[j];
-    const double distance_image = SignedDistance(face, image);  // < 0 by construction
-    const double t = distance_p / (distance_p - distance_image);
-    const Eigen::Vector3d q = p + t * (image - p);
-    if (!InsideFace(face, q)) return false;
     const int slot = order - j;  // reflections listed from the receiver's end
+    const double distance_p = SignedDistance(face, p);
+    Eigen::Vector3d q = p;
+    if (distance_p <= plane_epsilon_) {
+      // Only a reflection at an interior edge of this face may be followed
+      // by one on this face at the same point (a corner reflection).
+      const bool corner = slot > 0 && distance_p >= -edge_band_ &&
+                          locations[slot - 1].kind == FaceLocation::Kind::kOnInteriorEdge &&
+                          std::find(locations[slot - 1].neighbour_faces.begin(),
+                                    locations[slot - 1].neighbour_faces.end(),
+                                    face) != locations[slot - 1].neighbour_faces.end();
+      if (!corner) return false;
+    } else {
+      const Eigen::Vector3d& image = chain.images[j];
+      const double distance_image = SignedDistance(face, image);  // < 0 by construction
+      const double t = distance_p / (distance_p - distance_image);
+      q = p + t * (image - p);
+    }
+    locations[slot] = face_index_[face].Locate(q);
+    if (locations[slot].kind == FaceLocation::Kind::kOutside) return false;
+    on_edge = on_edge || locations[slot].kind == FaceLocation::Kind::kOnInteriorEdge;
     path.points[slot + 1] = q;
     path.faces[slot] = face;
-    path.surfaces[slot] = faces_[face].surface;
+    path.surfaces[slot] = mesh_.triangle_surfaces[locations[slot].triangle];
     p = q;
   }
 
-  // Embree: each leg's closest hit is its face at the reflection point. Legs
-  // leaving a face start a ray epsilon off it, toward the air (float origin).
+  // Embree: each leg's closest hit is its face at the reflection point (or,
+  // at an interior edge, the face across it). Legs leaving a face start a ray
+  // epsilon off it, toward the air (float origin); a leg between two
+  // reflections at one corner point has no length to check.
   for (int i = 0; i < order; ++i) {
     const int face = path.faces[i];
     Eigen::Vector3d from = path.points[i];
-    if (i > 0) from += ray_epsilon_ * faces_[path.faces[i - 1]].normal;
+    if (i > 0) from += ray_epsilon_ * OffsetDirection(path.faces[i - 1], locations[i - 1]);
     const Eigen::Vector3d delta = path.points[i + 1] - from;
     const double length = delta.norm();
+    if (i > 0 && (path.points[i + 1] - path.points[i]).norm() <= edge_band_) continue;
     ++stats.embree_queries;
     const std::optional<EmbreeScene::Hit> hit =
         scene_.ClosestHit(from, delta / length, 0.0, length + hit_tolerance_);
-    if (!hit || triangle_face_[hit->triangle] != face ||
-        std::abs(hit->t - length) > hit_tolerance_) {
-      return false;
-    }
+    if (!hit || std::abs(hit->t - length) > hit_tolerance_) return false;
+    const int hit_face = triangle_face_[hit->triangle];
+    const FaceLocation& at = locations[i];
+    const bool across_edge =
+        at.kind == FaceLocation::Kind::kOnInteriorEdge &&
+        std::find(at.neighbour_faces.begin(), at.neighbour_faces.end(), hit_face) !=
+            at.neighbour_faces.end();
+    if (hit_face != face && !across_edge) return false;
   }
 
   // Embree: the last leg, to the source, is unoccluded.
   Eigen::Vector3d from = path.points[order];
-  if (order > 0) from += ray_epsilon_ * faces_[path.faces[order - 1]].normal;
+  if (order > 0) from += ray_epsilon_ * OffsetDirection(path.faces[order - 1], locations[order - 1]);
   ++stats.embree_queries;
   if (scene_.Occluded(from, source, ray_epsilon_)) return false;
   path.length = (receiver - chain.images[order]).norm();

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "sim/embree_scene.h"
+#include "sim/face_index.h"
 #include "sim/mesh.h"
 #include "sim/planar_faces.h"
 
@@ -19,16 +20,30 @@ struct SpecularPath {
   int order = 0;                        // number of reflections
   std::vector<Eigen::Vector3d> points;  // receiver, reflection points, source (order + 2)
   std::vector<int> faces;               // planar face per reflection, same order as points
-  std::vector<int> surfaces;            // surface index per reflection, same order
+  std::vector<int> surfaces;            // surface of the triangle hit, per reflection, same order
   double length = 0.0;                  // |receiver - final image|, m, from images in double
 };
 
 // What a FindPaths call tried: image sources whose visibility was traced
 // (including the source itself, order 0), the paths found, and Embree calls.
+// edge_duplicates: paths through an interior edge or corner found again by
+// another face order (the same path), dropped so each counts once.
 struct ImageSourceStats {
   int64_t candidates = 0;
   int64_t valid = 0;
   int64_t embree_queries = 0;
+  int64_t edge_duplicates = 0;
+};
+
+// Which faces the search tries as the next reflector of an image.
+enum class ImageSearch {
+  // Those the image's beam meets: the beam is the pyramid from the image
+  // through its face (grown by the edge band), cut by the face's plane. Exact:
+  // a face outside it cannot hold the next reflection of any valid path
+  // through the image, so its whole subtree is pruned.
+  kBeam,
+  // Every face that has the image strictly on its air side: the reference.
+  kExhaustive,
 };
 
 // How ImageSourceSolver searches; the defaults suit rooms of any size.
@@ -42,8 +57,36 @@ struct ImageSourceOptions {
   double relative_ray_epsilon = 1e-5;    // ray offset from surfaces (float at Embree)
   double relative_hit_tolerance = 1e-4;  // Embree hit versus the double reflection point
   double barycentric_tolerance = 1e-7;   // relative slack of the point-in-triangle test
+  // A reflection point this close to a face's boundary is on it: on an
+  // interior edge or corner the path is valid and counted once, on an
+  // exterior edge it is diffraction and dropped (sim/face_index.h).
+  double relative_edge_band = 1e-5;
+  ImageSearch search = ImageSearch::kBeam;
 
   bool IsValid() const;
+};
+
+// The image sources of one source up to an order, independent of the
+// receiver: built once for a source that stays still and reused for every
+// receiver (frames where geometry and source do not move). Built by
+// ImageSourceSolver::BuildImageTree; valid for that solver only.
+class ImageTree {
+ public:
+  const Eigen::Vector3d& source() const { return source_; }
+  int max_order() const { return max_order_; }
+  int64_t size() const { return static_cast<int64_t>(nodes_.size()); }
+
+ private:
+  friend class ImageSourceSolver;
+  struct Node {
+    Eigen::Vector3d image;
+    int face = -1;    // the face it mirrors across (-1: the source)
+    int parent = -1;  // index into nodes_
+    int order = 0;
+  };
+  Eigen::Vector3d source_ = Eigen::Vector3d::Zero();
+  int max_order_ = 0;
+  std::vector<Node> nodes_;  // depth-first order; nodes_[0] is the source
 };
 
 class ImageSourceSolver {
@@ -59,33 +102,61 @@ class ImageSourceSolver {
                                       const Eigen::Vector3d& receiver, int max_order,
                                       ImageSourceStats* stats = nullptr) const;
 
+  // The images of `source` up to max_order, for FindPaths(tree, ...). Without
+  // a receiver, max_path_length does not prune here (it filters in FindPaths).
+  ImageTree BuildImageTree(const Eigen::Vector3d& source, int max_order) const;
+
+  // The same paths as FindPaths(tree.source(), receiver, tree.max_order()),
+  // from a tree built by this solver. Thread-safe.
+  std::vector<SpecularPath> FindPaths(const ImageTree& tree, const Eigen::Vector3d& receiver,
+                                      ImageSourceStats* stats = nullptr) const;
+
   const std::vector<PlanarFace>& faces() const { return faces_; }
   const TriangleMesh& mesh() const { return mesh_; }  // oriented toward the air
   const ImageSourceOptions& options() const { return options_; }
 
  private:
-  // A mesh triangle of a face, ready for barycentric tests of points on its plane.
-  struct FaceTriangle {
-    Eigen::Vector3d v0, e1, e2;
-    double d00 = 0, d01 = 0, d11 = 0, inverse_denominator = 0;
+  // A face's outline for the beam test: its convex hull and bounding sphere.
+  struct FaceShape {
+    std::vector<Eigen::Vector3d> hull;  // counter-clockwise about the normal
+    std::vector<Eigen::Vector3d> grown_hull;  // grown outward by the edge band
+    Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+    double radius = 0.0;
+  };
+  // A bounding-volume hierarchy over the faces' grown hulls, so a narrow
+  // beam visits the few faces near it, not all of them.
+  struct BvhNode {
+    Eigen::AlignedBox3d box;
+    int left = -1, right = -1;  // children, or -1 for a leaf
+    int first = 0, count = 0;   // a leaf's faces: bvh_faces_[first, first + count)
   };
   struct Chain;
 
-  void Expand(Chain& chain, const Eigen::Vector3d& receiver, int max_order, SpecularPath& scratch,
-              std::vector<SpecularPath>& paths, ImageSourceStats& stats) const;
+  int BuildBvh(int first, int count);
+  void BeamCandidates(const Chain& chain, std::vector<int>& faces) const;
+  template <typename Visit>
+  void Expand(Chain& chain, const Eigen::Vector3d* receiver, int max_order, Visit& visit) const;
+  void MakeBeam(Chain& chain) const;
+  bool InBeam(const Chain& chain, int face) const;
   bool TraceBack(const Chain& chain, const Eigen::Vector3d& receiver, SpecularPath& path,
-                 ImageSourceStats& stats) const;
-  bool InsideFace(int face, const Eigen::Vector3d& p) const;
+                 bool& on_edge, ImageSourceStats& stats) const;
+  void SortAndDropEdgeDuplicates(std::vector<SpecularPath>& paths, std::vector<bool>& on_edge,
+                                 ImageSourceStats& stats) const;
   double SignedDistance(int face, const Eigen::Vector3d& p) const;
+  Eigen::Vector3d OffsetDirection(int face, const FaceLocation& location) const;
 
   TriangleMesh mesh_;
   ImageSourceOptions options_;
   std::vector<PlanarFace> faces_;
-  std::vector<std::vector<FaceTriangle>> face_triangles_;
+  std::vector<FaceIndex> face_index_;
+  std::vector<FaceShape> face_shapes_;
+  std::vector<BvhNode> bvh_;
+  std::vector<int> bvh_faces_;
   std::vector<int> triangle_face_;  // mesh triangle -> face
   double plane_epsilon_ = 0.0;
   double ray_epsilon_ = 0.0;
   double hit_tolerance_ = 0.0;
+  double edge_band_ = 0.0;
   EmbreeScene scene_;
 };
 

@@ -1,7 +1,9 @@
 // Planar faces by region growing: from the lowest-numbered unassigned
 // triangle, a breadth-first walk over shared edges (by vertex position)
-// collects neighbours of the same surface that lie in the seed triangle's
-// plane. Comparing against the seed, not the last triangle reached, keeps a
+// collects neighbours that lie in the seed triangle's plane, whatever their
+// surface: a wall of tiles with their own materials is one reflector (one
+// image source), and a reflection takes the material of the triangle it hits
+// (sim/image_sources.cpp). Comparing against the seed, not the last triangle reached, keeps a
 // gently curved surface from being merged by drift along a chain.
 //
 // Coplanarity tolerance, relative to the mesh size D (its bounding-box
@@ -72,7 +74,7 @@ std::vector<PlanarFace> MergeCoplanarFaces(const TriangleMesh& mesh) {
 
     // Whether triangle n may join the seed's face.
     const auto joins = [&](int n) {
-      if (assigned[n] || mesh.triangle_surfaces[n] != surface) return false;
+      if (assigned[n]) return false;
       if (normals[n].dot(seed_normal) < min_cos) return false;
       for (int k = 0; k < 3; ++k) {
         const double height = seed_normal.dot(mesh.vertices[mesh.triangles[n][k]]) - seed_offset;

@@ -1,5 +1,6 @@
-// Planar faces: edge-adjacent coplanar triangles with the same surface merged
-// into one reflector, so a wall made of two triangles mirrors one image source.
+// Planar faces: edge-adjacent coplanar triangles merged into one reflector,
+// whatever their surfaces, so a wall made of two triangles (or of 972 tiles
+// with their own materials) mirrors one image source.
 #pragma once
 
 #include <Eigen/Core>
@@ -12,7 +13,7 @@ namespace rassl::sim {
 struct PlanarFace {
   Eigen::Vector3d normal;      // unit, toward the air side
   double offset = 0.0;         // the plane: normal.dot(x) == offset
-  int surface = 0;             // index into TriangleMesh::surface_names
+  int surface = 0;             // its first triangle's surface; others may differ
   std::vector<int> triangles;  // the mesh triangles that form the face
 };
 

@@ -149,17 +149,26 @@ int64_t CountShoeboxCandidates(const Eigen::Vector3d& image, const Eigen::Vector
 }
 
 TEST(ImageSources, ShoeboxCandidatesAreTheImagesTheDfsRuleAllows) {
+  // The exhaustive search tries exactly these; the beam search a subset of
+  // them, with the same paths.
+  ImageSourceOptions exhaustive;
+  exhaustive.search = ImageSearch::kExhaustive;
   std::mt19937_64 rng(4);
   for (int trial = 0; trial < 5; ++trial) {
     const RandomShoebox box = MakeRandomShoebox(rng);
-    const ImageSourceSolver solver(
-        MakeBox(Eigen::Vector3d::Zero(), box.size, kRoomSideNames, Facing::kInward));
+    const TriangleMesh room =
+        MakeBox(Eigen::Vector3d::Zero(), box.size, kRoomSideNames, Facing::kInward);
+    const ImageSourceSolver reference(room, exhaustive);
+    const ImageSourceSolver beam(room);
     for (int max_order = 0; max_order <= 4; ++max_order) {
-      ImageSourceStats stats;
-      solver.FindPaths(box.source, box.receiver, max_order, &stats);
+      ImageSourceStats stats, beam_stats;
+      reference.FindPaths(box.source, box.receiver, max_order, &stats);
       EXPECT_EQ(stats.candidates, CountShoeboxCandidates(box.source, box.size, -1, max_order))
           << "order " << max_order << " box " << box.size.transpose();
       EXPECT_GT(stats.embree_queries, 0);
+      beam.FindPaths(box.source, box.receiver, max_order, &beam_stats);
+      EXPECT_LE(beam_stats.candidates, stats.candidates) << "order " << max_order;
+      EXPECT_EQ(beam_stats.valid, stats.valid) << "order " << max_order;
     }
   }
 }

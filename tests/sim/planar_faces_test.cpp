@@ -51,16 +51,17 @@ Eigen::Vector3d Centroid(const TriangleMesh& mesh, int t) {
 }
 
 // Every triangle in exactly one face, all its vertices on the face's plane,
-// and the face's normal pointing into the air.
+// the face's surface its first triangle's, and the face's normal pointing
+// into the air.
 void ExpectValidFaces(const TriangleMesh& mesh, const std::vector<PlanarFace>& faces,
                       double plane_tolerance) {
   std::vector<int> count(mesh.triangles.size(), 0);
   for (size_t f = 0; f < faces.size(); ++f) {
     const PlanarFace& face = faces[f];
     EXPECT_NEAR(face.normal.norm(), 1.0, 1e-12) << "face " << f;
+    EXPECT_EQ(mesh.triangle_surfaces[face.triangles.at(0)], face.surface) << "face " << f;
     for (const int t : face.triangles) {
       ++count[t];
-      EXPECT_EQ(mesh.triangle_surfaces[t], face.surface) << "face " << f << " triangle " << t;
       for (int k = 0; k < 3; ++k) {
         EXPECT_NEAR(face.normal.dot(mesh.vertices[mesh.triangles[t][k]]), face.offset,
                     plane_tolerance)
@@ -170,17 +171,24 @@ TEST(MergeCoplanarFaces, LRoomHasSixWallsFloorAndCeiling) {
   }
 }
 
-TEST(MergeCoplanarFaces, DifferentSurfacesOnOnePlaneStaySeparate) {
+TEST(MergeCoplanarFaces, DifferentSurfacesOnOnePlaneMerge) {
   TriangleMesh mesh = MakeBox({0, 0, 0}, {7, 7, 3}, kRoomSideNames, Facing::kInward);
-  // Give one of the floor's two triangles its own surface (a rug).
+  // Give one of the floor's two triangles its own surface (a rug): the floor
+  // is still one reflector, holding both triangles.
   mesh.surface_names.push_back("rug");
+  const int rug = static_cast<int>(mesh.surface_names.size()) - 1;
   for (size_t t = 0; t < mesh.triangles.size(); ++t) {
     if (mesh.surface_names[mesh.triangle_surfaces[t]] == "floor") {
-      mesh.triangle_surfaces[t] = static_cast<int>(mesh.surface_names.size()) - 1;
+      mesh.triangle_surfaces[t] = rug;
       break;
     }
   }
-  EXPECT_EQ(MergeCoplanarFaces(mesh).size(), 7u);
+  const std::vector<PlanarFace> faces = MergeCoplanarFaces(mesh);
+  ASSERT_EQ(faces.size(), 6u);
+  ExpectValidFaces(mesh, faces, kPlaneTolerance);
+  const PlanarFace& floor = FaceAlong(faces, Eigen::Vector3d::UnitZ());
+  ASSERT_EQ(floor.triangles.size(), 2u);
+  EXPECT_NE(mesh.triangle_surfaces[floor.triangles[0]], mesh.triangle_surfaces[floor.triangles[1]]);
 }
 
 TEST(MergeCoplanarFaces, SeparateCoplanarPiecesStaySeparate) {

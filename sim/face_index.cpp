@@ -1,0 +1,275 @@
+// Point location on a planar face by a uniform grid in the face's 2D frame
+// (the bucket grid of computational geometry, e.g. Akman, Franklin et al.,
+// "Geometric computing and uniform grid technique", 1989): each triangle and
+// each boundary edge is binned into the cells its bounding box, grown by the
+// edge band, meets; a query tests only its cell's items. With about one
+// triangle per cell this is O(1) per query for a wall of 10k triangles, where
+// a scan was O(triangles).
+//
+// Boundary edges and their kind. An edge of a face's triangle that no other
+// triangle of the face shares is on the face's boundary. Across it lies a
+// triangle of another face; the edge is interior (a concave, inside corner:
+// the room's floor meeting a wall) if that triangle rises on this face's air
+// side, exterior (convex: the top edge of a box) otherwise. A specular path
+// may meet an interior edge (the limit of paths reflecting on both faces); one
+// meeting an exterior edge is diffraction, not a specular path.
+#include "sim/face_index.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <unordered_map>
+
+#include "core/check.h"
+#include "sim/mesh_checks.h"
+
+namespace rassl::sim {
+namespace {
+
+double Cross2(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  return a.x() * b.y() - a.y() * b.x();
+}
+
+// Distance from q to the segment [a, b].
+double SegmentDistance(const Eigen::Vector2d& q, const Eigen::Vector2d& a,
+                       const Eigen::Vector2d& b) {
+  const Eigen::Vector2d ab = b - a;
+  const double length2 = ab.squaredNorm();
+  const double t = length2 > 0.0 ? std::clamp((q - a).dot(ab) / length2, 0.0, 1.0) : 0.0;
+  return (q - (a + t * ab)).norm();
+}
+
+uint64_t EdgeKey(int a, int b) {
+  const auto lo = static_cast<uint64_t>(std::min(a, b));
+  const auto hi = static_cast<uint64_t>(std::max(a, b));
+  return (hi << 32) | lo;
+}
+
+// Items binned by box into a grid, as compressed rows (start per cell).
+template <typename BoxOf>
+void BinItems(int count, const BoxOf& box_of, const Eigen::Vector2d& lo,
+              const Eigen::Vector2d& cell, int nx, int ny, std::vector<int>& start,
+              std::vector<int>& items) {
+  const auto cell_range = [&](double x0, double x1, double origin, double size, int n) {
+    const int i0 = std::clamp(static_cast<int>(std::floor((x0 - origin) / size)), 0, n - 1);
+    const int i1 = std::clamp(static_cast<int>(std::floor((x1 - origin) / size)), 0, n - 1);
+    return std::pair<int, int>(i0, i1);
+  };
+  std::vector<int> counts(static_cast<size_t>(nx) * ny + 1, 0);
+  for (int pass = 0; pass < 2; ++pass) {
+    if (pass == 1) {
+      start.assign(counts.size(), 0);
+      for (size_t c = 1; c < counts.size(); ++c) start[c] = start[c - 1] + counts[c - 1];
+      items.assign(static_cast<size_t>(start.back()), -1);
+      std::fill(counts.begin(), counts.end(), 0);
+    }
+    for (int i = 0; i < count; ++i) {
+      const Eigen::AlignedBox2d b = box_of(i);
+      const auto [x0, x1] = cell_range(b.min().x(), b.max().x(), lo.x(), cell.x(), nx);
+      const auto [y0, y1] = cell_range(b.min().y(), b.max().y(), lo.y(), cell.y(), ny);
+      for (int y = y0; y <= y1; ++y) {
+        for (int x = x0; x <= x1; ++x) {
+          const int c = y * nx + x;
+          if (pass == 1) items[static_cast<size_t>(start[c] + counts[c])] = i;
+          ++counts[c];
+        }
+      }
+    }
+  }
+}
+
+}  // namespace
+
+Eigen::Vector2d FaceIndex::ToFace(const Eigen::Vector3d& p) const {
+  const Eigen::Vector3d d = p - origin_;
+  return {d.dot(u_), d.dot(v_)};
+}
+
+int FaceIndex::Cell(const Eigen::Vector2d& q) const {
+  const double fx = std::floor((q.x() - lo_.x()) / cell_.x());
+  const double fy = std::floor((q.y() - lo_.y()) / cell_.y());
+  if (!(fx >= 0.0 && fy >= 0.0 && fx < nx_ && fy < ny_)) return -1;
+  return static_cast<int>(fy) * nx_ + static_cast<int>(fx);
+}
+
+void FaceIndex::Bin() {
+  // The grid covers every triangle grown by the band, about one triangle per cell.
+  Eigen::AlignedBox2d bounds;
+  for (const Triangle2& t : triangles_) {
+    bounds.extend(t.a);
+    bounds.extend(t.b);
+    bounds.extend(t.c);
+  }
+  const Eigen::Vector2d grow = Eigen::Vector2d::Constant(2.0 * edge_band_);
+  lo_ = bounds.min() - grow;
+  const Eigen::Vector2d size = bounds.max() + grow - lo_;
+  const double n = static_cast<double>(triangles_.size());
+  const double aspect = size.x() / size.y();
+  nx_ = std::clamp(static_cast<int>(std::lround(std::sqrt(n * aspect))), 1, 512);
+  ny_ = std::clamp(static_cast<int>(std::lround(std::sqrt(n / aspect))), 1, 512);
+  cell_ = Eigen::Vector2d(size.x() / nx_, size.y() / ny_);
+
+  // Triangles and edges into the cells their grown boxes meet.
+  const double band = edge_band_;
+  BinItems(
+      static_cast<int>(triangles_.size()),
+      [&](int i) {
+        Eigen::AlignedBox2d b;
+        b.extend(triangles_[i].a);
+        b.extend(triangles_[i].b);
+        b.extend(triangles_[i].c);
+        return Eigen::AlignedBox2d(b.min().array() - band, b.max().array() + band);
+      },
+      lo_, cell_, nx_, ny_, triangle_start_, triangle_items_);
+  BinItems(
+      static_cast<int>(edges_.size()),
+      [&](int i) {
+        Eigen::AlignedBox2d b;
+        b.extend(edges_[i].a);
+        b.extend(edges_[i].b);
+        return Eigen::AlignedBox2d(b.min().array() - band, b.max().array() + band);
+      },
+      lo_, cell_, nx_, ny_, edge_start_, edge_items_);
+}
+
+FaceLocation FaceIndex::Locate(const Eigen::Vector3d& p) const {
+  FaceLocation location;
+  const Eigen::Vector2d q = ToFace(p);
+  const int cell = Cell(q);
+  if (cell < 0) return location;
+
+  // The triangle holding q (barycentric, with relative slack).
+  const double slack = barycentric_tolerance_;
+  for (int k = triangle_start_[cell]; k < triangle_start_[cell + 1]; ++k) {
+    const Triangle2& t = triangles_[triangle_items_[k]];
+    const double l0 = Cross2(t.b - q, t.c - q) * t.inverse_area2;
+    const double l1 = Cross2(t.c - q, t.a - q) * t.inverse_area2;
+    const double l2 = 1.0 - l0 - l1;
+    if (l0 >= -slack && l1 >= -slack && l2 >= -slack) {
+      location.triangle = t.mesh_triangle;
+      // Farther than the band from the triangle's edges: no boundary is near.
+      if (l0 > t.band_coordinate[0] && l1 > t.band_coordinate[1] && l2 > t.band_coordinate[2]) {
+        location.kind = FaceLocation::Kind::kInside;
+        return location;
+      }
+      break;
+    }
+  }
+
+  // The boundary edges within the band: any exterior one puts q off the face.
+  int near = 0;
+  int nearest_triangle = -1;
+  double nearest = edge_band_;
+  for (int k = edge_start_[cell]; k < edge_start_[cell + 1]; ++k) {
+    const Edge2& e = edges_[edge_items_[k]];
+    const double distance = SegmentDistance(q, e.a, e.b);
+    if (distance > edge_band_) continue;
+    if (!e.interior) return FaceLocation{};
+    if (distance <= nearest) {
+      nearest = distance;
+      nearest_triangle = e.mesh_triangle;
+    }
+    const auto end = location.neighbour_faces.begin() + near;
+    if (near < 3 && std::find(location.neighbour_faces.begin(), end, e.neighbour_face) == end) {
+      location.neighbour_faces[near++] = e.neighbour_face;
+    }
+  }
+  if (near == 0) {
+    location.kind = location.triangle >= 0 ? FaceLocation::Kind::kInside
+                                           : FaceLocation::Kind::kOutside;
+    return location;
+  }
+  location.kind = FaceLocation::Kind::kOnInteriorEdge;
+  if (location.triangle < 0) location.triangle = nearest_triangle;
+  return location;
+}
+
+std::vector<FaceIndex> BuildFaceIndices(const TriangleMesh& mesh,
+                                        const std::vector<PlanarFace>& faces, double edge_band,
+                                        double barycentric_tolerance) {
+  RASSL_CHECK_MSG(std::isfinite(edge_band) && edge_band > 0.0, "edge band " << edge_band);
+  const int num_triangles = static_cast<int>(mesh.triangles.size());
+
+  // Which face each triangle is in, and the triangles around each welded edge.
+  std::vector<int> triangle_face(num_triangles, -1);
+  for (size_t f = 0; f < faces.size(); ++f) {
+    for (int t : faces[f].triangles) triangle_face[t] = static_cast<int>(f);
+  }
+  const std::vector<int> welded = WeldedVertexIds(mesh);
+  std::unordered_map<uint64_t, std::vector<int>> edge_triangles;
+  for (int t = 0; t < num_triangles; ++t) {
+    const Eigen::Vector3i& tri = mesh.triangles[t];
+    for (int k = 0; k < 3; ++k) {
+      edge_triangles[EdgeKey(welded[tri[k]], welded[tri[(k + 1) % 3]])].push_back(t);
+    }
+  }
+
+  std::vector<FaceIndex> indices(faces.size());
+  for (size_t f = 0; f < faces.size(); ++f) {
+    const PlanarFace& face = faces[f];
+    FaceIndex& index = indices[f];
+    index.edge_band_ = edge_band;
+    index.barycentric_tolerance_ = barycentric_tolerance;
+
+    // The face's frame: u along its first triangle's first edge, v = n x u.
+    const Eigen::Vector3i& first = mesh.triangles[face.triangles.at(0)];
+    index.origin_ = mesh.vertices[first[0]];
+    const Eigen::Vector3d e = mesh.vertices[first[1]] - index.origin_;
+    index.u_ = (e - e.dot(face.normal) * face.normal).normalized();
+    index.v_ = face.normal.cross(index.u_);
+
+    for (int t : face.triangles) {
+      // The triangle in 2D, counter-clockwise about the face's normal.
+      const Eigen::Vector3i& tri = mesh.triangles[t];
+      FaceIndex::Triangle2 t2;
+      t2.a = index.ToFace(mesh.vertices[tri[0]]);
+      t2.b = index.ToFace(mesh.vertices[tri[1]]);
+      t2.c = index.ToFace(mesh.vertices[tri[2]]);
+      double area2 = Cross2(t2.b - t2.a, t2.c - t2.a);
+      if (area2 < 0.0) {
+        std::swap(t2.b, t2.c);
+        area2 = -area2;
+      }
+      RASSL_CHECK_MSG(area2 > 0.0, "triangle " << t << " of face " << f << " has no area");
+      t2.inverse_area2 = 1.0 / area2;
+      t2.band_coordinate = Eigen::Vector3d((t2.c - t2.b).norm(), (t2.a - t2.c).norm(),
+                                           (t2.b - t2.a).norm()) *
+                           (edge_band / area2);
+      t2.mesh_triangle = t;
+      index.triangles_.push_back(t2);
+
+      // Its edges that no other triangle of the face shares, with their kind.
+      for (int k = 0; k < 3; ++k) {
+        const int a = welded[tri[k]], b = welded[tri[(k + 1) % 3]];
+        const std::vector<int>& around = edge_triangles.at(EdgeKey(a, b));
+        const bool shared_in_face = std::any_of(around.begin(), around.end(), [&](int n) {
+          return n != t && triangle_face[n] == static_cast<int>(f);
+        });
+        if (shared_in_face) continue;
+        FaceIndex::Edge2 edge;
+        edge.a = index.ToFace(mesh.vertices[tri[k]]);
+        edge.b = index.ToFace(mesh.vertices[tri[(k + 1) % 3]]);
+        edge.mesh_triangle = t;
+        for (int n : around) {
+          if (n == t) continue;
+          // The neighbour's vertex off the edge: above this face's plane is concave.
+          const Eigen::Vector3i& other = mesh.triangles[n];
+          double height = 0.0;
+          for (int j = 0; j < 3; ++j) {
+            const int w = welded[other[j]];
+            if (w == a || w == b) continue;
+            height = face.normal.dot(mesh.vertices[other[j]]) - face.offset;
+          }
+          edge.neighbour_face = triangle_face[n];
+          edge.interior = height > -edge_band;
+          break;
+        }
+        index.edges_.push_back(edge);
+      }
+    }
+    index.Bin();
+  }
+  return indices;
+}
+
+}  // namespace rassl::sim

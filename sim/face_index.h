@@ -1,0 +1,81 @@
+// Where a point of a planar face's plane lies on the face: in which of its
+// triangles, and whether it is on the face's boundary, at an interior
+// (concave, seen from the air) or an exterior (convex) edge. A uniform 2D grid
+// per face replaces a scan of its triangles (method: sim/face_index.cpp).
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <vector>
+
+#include "sim/mesh.h"
+#include "sim/planar_faces.h"
+
+namespace rassl::sim {
+
+struct FaceLocation {
+  enum class Kind {
+    kOutside,         // off the face, or within the edge band of an exterior edge or an open one
+    kInside,          // on the face, farther than the edge band from its boundary
+    kOnInteriorEdge,  // within the edge band of interior edges only (a room's inside corner)
+  };
+  Kind kind = Kind::kOutside;
+  int triangle = -1;  // a mesh triangle of the face at the point (kInside, kOnInteriorEdge)
+  // The faces across the interior edges near the point, -1 for none (kOnInteriorEdge).
+  std::array<int, 3> neighbour_faces = {-1, -1, -1};
+};
+
+class FaceIndex {
+ public:
+  // What Locate needs of one face: its triangles and boundary edges in the
+  // face's own 2D frame, binned in a grid (built by BuildFaceIndices).
+  struct Triangle2 {
+    Eigen::Vector2d a, b, c;
+    double inverse_area2 = 0.0;  // 1 / twice the signed area (counter-clockwise: > 0)
+    // Per vertex, the barycentric coordinate above which the point is farther
+    // than the edge band from the opposite edge (band * |edge| / twice the area).
+    Eigen::Vector3d band_coordinate = Eigen::Vector3d::Zero();
+    int mesh_triangle = -1;
+  };
+  struct Edge2 {
+    Eigen::Vector2d a, b;
+    int mesh_triangle = -1;   // the face's triangle that has this edge
+    int neighbour_face = -1;  // the face across it, -1 if the edge is open
+    bool interior = false;    // the neighbour rises on this face's air side (concave)
+  };
+
+  // Where p (a point on the face's plane, within rounding) lies on the face.
+  FaceLocation Locate(const Eigen::Vector3d& p) const;
+
+  int triangle_count() const { return static_cast<int>(triangles_.size()); }
+
+ private:
+  friend std::vector<FaceIndex> BuildFaceIndices(const TriangleMesh&, const std::vector<PlanarFace>&,
+                                                 double, double);
+  Eigen::Vector2d ToFace(const Eigen::Vector3d& p) const;
+  int Cell(const Eigen::Vector2d& q) const;  // -1 outside the grid
+  void Bin();
+
+  Eigen::Vector3d origin_;
+  Eigen::Vector3d u_, v_;  // orthonormal, in the face's plane
+  std::vector<Triangle2> triangles_;
+  std::vector<Edge2> edges_;
+  double edge_band_ = 0.0;
+  double barycentric_tolerance_ = 0.0;
+  // The grid: cells of size cell_ from lo_, nx_ by ny_; per cell, the
+  // triangles and edges whose boxes (grown by the edge band) meet it.
+  Eigen::Vector2d lo_ = Eigen::Vector2d::Zero();
+  Eigen::Vector2d cell_ = Eigen::Vector2d::Ones();
+  int nx_ = 1, ny_ = 1;
+  std::vector<int> triangle_start_, triangle_items_;
+  std::vector<int> edge_start_, edge_items_;
+};
+
+// One index per face. `edge_band` (m): a point this close to a face's
+// boundary is on that boundary; `barycentric_tolerance`: the relative slack of
+// the point-in-triangle test. The mesh must be oriented toward the air.
+std::vector<FaceIndex> BuildFaceIndices(const TriangleMesh& mesh,
+                                        const std::vector<PlanarFace>& faces, double edge_band,
+                                        double barycentric_tolerance);
+
+}  // namespace rassl::sim
