@@ -1,48 +1,106 @@
-// Image sources per frame in the classroom with its obstacle (issue 2,
-// section 9): one FindPaths call per iteration at orders 1-4, reporting
-// candidates/s, valid paths/s and the time per frame, on one thread.
+// Image sources per frame on issue 13's rooms, one thread: the shoebox, the L
+// room, a room with a box obstacle, the L room at order 6, walls of 10k
+// coplanar triangles, 972 and 10k tiles with their own materials, 20 boxes at
+// order 4 and 100 boxes at order 3. Each room runs with the exhaustive search
+// (the reference, "before") and the beam-pruned one ("after"), reporting the
+// time per frame, candidates per second and the path count; setup (merging
+// faces, indexing them, building Embree) is outside the timed loop and
+// reported as its own benchmark.
 #include <benchmark/benchmark.h>
+
+#include <chrono>
+#include <functional>
+#include <random>
 
 #include "sim/image_sources.h"
 #include "sim/mesh_builders.h"
+#include "tests/sim/image_source_rooms.h"
 
 namespace rassl::sim {
 namespace {
 
-// The 7 x 7 x 3 m classroom, its lectern and the obstacle beside the array.
-TriangleMesh Classroom() {
-  TriangleMesh room = MakeBox({0, 0, 0}, {7, 7, 3}, kRoomSideNames, Facing::kInward);
-  AppendMesh(room, MakeBox({5.0, 5.6, 0.002}, {5.6, 6.1, 1.1}, "lectern", Facing::kOutward));
-  AppendMesh(room, MakeBox({2.0, 2.6, 0.002}, {2.2, 4.4, 2.0}, "obstacle", Facing::kOutward));
-  return room;
+struct Row {
+  const char* name;
+  std::function<TriangleMesh()> room;
+  int order;
+};
+
+const Row kRows[] = {
+    {"shoebox", test_rooms::Shoebox, 4},
+    {"l_room", test_rooms::LRoom, 4},
+    {"box_obstacle", test_rooms::RoomWithBox, 4},
+    {"l_room_order6", test_rooms::LRoom, 6},
+    {"tiled_10k_one_surface", [] { return test_rooms::TiledBox({0, 0, 0}, {7, 7, 3}, 29, false); },
+     4},
+    {"tiles_972_own_surfaces", [] { return test_rooms::TiledBox({0, 0, 0}, {7, 7, 3}, 9, true); },
+     3},
+    {"tiles_10k_own_surfaces", [] { return test_rooms::TiledBox({0, 0, 0}, {7, 7, 3}, 29, true); },
+     3},
+    {"boxes_20_order4", [] { return test_rooms::FurnishedRoom(20, 7); }, 4},
+    {"boxes_100_order3", [] { return test_rooms::FurnishedRoom(100, 7); }, 3},
+};
+
+ImageSourceOptions Options(bool exhaustive) {
+  ImageSourceOptions options;
+  options.search = exhaustive ? ImageSearch::kExhaustive : ImageSearch::kBeam;
+  return options;
 }
 
-void BM_ClassroomImageSources(benchmark::State& state) {
-  const int max_order = static_cast<int>(state.range(0));
-  const ImageSourceSolver solver(Classroom());
-  const Eigen::Vector3d source(1.0, 3.5, 1.3);
-  const Eigen::Vector3d receiver(3.0, 3.5, 0.6);
+// A fixed source and receiver in the room's air (seeded).
+std::pair<Eigen::Vector3d, Eigen::Vector3d> Endpoints(const TriangleMesh& room) {
+  std::mt19937_64 rng(13);
+  const Eigen::Vector3d source = test_rooms::RandomAirPoint(room, rng, 0.3);
+  const Eigen::Vector3d receiver = test_rooms::RandomAirPoint(room, rng, 0.3);
+  return {source, receiver};
+}
+
+// range(0): row; range(1): 1 exhaustive (before), 0 beam (after).
+void BM_ImageSourcesPerFrame(benchmark::State& state) {
+  const Row& row = kRows[state.range(0)];
+  const bool exhaustive = state.range(1) == 1;
+  const TriangleMesh room = row.room();
+  const ImageSourceSolver solver(room, Options(exhaustive));
+  const auto [source, receiver] = Endpoints(room);
+  state.SetLabel(std::string(row.name) + (exhaustive ? " exhaustive" : " beam"));
   ImageSourceStats stats;
-  int64_t candidates = 0, valid = 0, queries = 0;
+  int64_t candidates = 0;
   for (auto _ : state) {
-    std::vector<SpecularPath> paths = solver.FindPaths(source, receiver, max_order, &stats);
+    std::vector<SpecularPath> paths = solver.FindPaths(source, receiver, row.order, &stats);
     benchmark::DoNotOptimize(paths.data());
     candidates += stats.candidates;
-    valid += stats.valid;
-    queries += stats.embree_queries;
   }
-  state.SetItemsProcessed(candidates);
   state.counters["candidates/s"] =
       benchmark::Counter(static_cast<double>(candidates), benchmark::Counter::kIsRate);
-  state.counters["paths/s"] =
-      benchmark::Counter(static_cast<double>(valid), benchmark::Counter::kIsRate);
-  state.counters["embree_queries/s"] =
-      benchmark::Counter(static_cast<double>(queries), benchmark::Counter::kIsRate);
   state.counters["candidates"] = static_cast<double>(stats.candidates);
   state.counters["paths"] = static_cast<double>(stats.valid);
+  state.counters["embree_queries"] = static_cast<double>(stats.embree_queries);
   state.counters["faces"] = static_cast<double>(solver.faces().size());
+  state.counters["triangles"] = static_cast<double>(room.triangles.size());
 }
-BENCHMARK(BM_ClassroomImageSources)->DenseRange(1, 4)->Unit(benchmark::kMicrosecond);
+
+// Rows 0-8 after, then before; the exhaustive 10k-tile row at order 3 takes
+// minutes per frame and is left out.
+void Rows(benchmark::internal::Benchmark* b) {
+  for (int exhaustive : {0, 1}) {
+    for (int row = 0; row < static_cast<int>(std::size(kRows)); ++row) {
+      if (exhaustive == 1 && row == 6) continue;
+      b->Args({row, exhaustive});
+    }
+  }
+}
+BENCHMARK(BM_ImageSourcesPerFrame)->Apply(Rows)->Unit(benchmark::kMillisecond)->MinTime(0.2);
+
+// The solver's setup per room (faces, face indices, Embree).
+void BM_ImageSourcesSetup(benchmark::State& state) {
+  const Row& row = kRows[state.range(0)];
+  const TriangleMesh room = row.room();
+  state.SetLabel(row.name);
+  for (auto _ : state) {
+    const ImageSourceSolver solver(room);
+    benchmark::DoNotOptimize(&solver);
+  }
+}
+BENCHMARK(BM_ImageSourcesSetup)->DenseRange(4, 8)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace rassl::sim
