@@ -4,16 +4,21 @@
 // this file only assembles it and keeps the physics of a path's energy:
 //   E = power * prod_reflections (1 - alpha_s(f)) * exp(-m(f) L) / (4 pi L^2)
 // (spherical spreading of a point source, ISO 9613-1 air attenuation).
+// A source position that several frames share has its image tree built once
+// (ImageSourceSolver::BuildImageTree) and traced for each frame's array position.
 #include "sim/simulator.h"
 
 #include <fmt/format.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
+#include <map>
 #include <random>
 #include <string>
+#include <utility>
 
 #include "core/check.h"
 #include "core/error.h"
@@ -34,6 +39,14 @@ constexpr double kSurfaceClearance = 0.01;  // m
 
 // RNG streams: frames use their index; the map uses this one.
 constexpr uint64_t kMapStream = 0xFFFFFFFFull;
+
+// A source at one position: frames that share it share its image tree.
+using TreeKey = std::pair<size_t, std::array<double, 3>>;
+using ImageTrees = std::map<TreeKey, ImageTree>;
+
+TreeKey MakeTreeKey(size_t source, const Eigen::Vector3d& p) {
+  return {source, {p.x(), p.y(), p.z()}};
+}
 
 std::mt19937_64 StreamRng(uint64_t seed, uint64_t stream) {
   std::seed_seq sequence{static_cast<uint32_t>(seed), static_cast<uint32_t>(seed >> 32),
@@ -112,7 +125,34 @@ struct Simulator::Impl {
     return truth;
   }
 
-  SimulatedFrame RenderFrame(int64_t index, uint64_t seed, int64_t* candidates) const {
+  // The image trees of every source position that two or more active frames
+  // share (a still source, or a source that pauses), built in parallel: such
+  // frames trace only the receiver's paths through the stored images.
+  ImageTrees BuildSharedTrees() const {
+    std::map<TreeKey, int> uses;
+    for (int64_t i = 0; i < frame_count; ++i) {
+      const double t = static_cast<double>(i) / scenario.frame_rate;
+      for (size_t s = 0; s < scenario.sources.size(); ++s) {
+        if (!IsActive(scenario.sources[s].schedule, t)) continue;
+        ++uses[MakeTreeKey(s, PositionAt(scenario.sources[s].trajectory, t))];
+      }
+    }
+    ImageTrees trees;
+    std::vector<ImageTrees::iterator> to_build;
+    for (const auto& [key, count] : uses) {
+      if (count < 2) continue;
+      to_build.push_back(trees.emplace(key, ImageTree{}).first);
+    }
+    tbb::parallel_for(size_t{0}, to_build.size(), [&](size_t k) {
+      const std::array<double, 3>& p = to_build[k]->first.second;
+      to_build[k]->second =
+          solver->BuildImageTree(Eigen::Vector3d(p[0], p[1], p[2]), scenario.max_order);
+    });
+    return trees;
+  }
+
+  SimulatedFrame RenderFrame(int64_t index, uint64_t seed, const ImageTrees& trees,
+                             int64_t* candidates) const {
     SimulatedFrame frame;
     const double t = static_cast<double>(index) / scenario.frame_rate;
     const Pose world_T_array = PoseAt(scenario.array, t);
@@ -128,8 +168,11 @@ struct Simulator::Impl {
       frame.truth.sources.push_back({static_cast<int>(s), p_world, active});
       if (!active) continue;
       ImageSourceStats stats;
+      const auto tree = trees.find(MakeTreeKey(s, p_world));
       const std::vector<SpecularPath> paths =
-          solver->FindPaths(p_world, world_T_array.position, scenario.max_order, &stats);
+          tree != trees.end()
+              ? solver->FindPaths(tree->second, world_T_array.position, &stats)
+              : solver->FindPaths(p_world, world_T_array.position, scenario.max_order, &stats);
       *candidates += stats.candidates;
       for (const SpecularPath& path : paths) {
         frame.truth.paths.push_back(
@@ -185,9 +228,10 @@ std::vector<SimulatedFrame> Simulator::Run(uint64_t seed, SimulationSummary* sum
 
   // Frames are independent: each has its own RNG stream, so the parallel
   // order cannot change a bit of the result.
+  const ImageTrees trees = impl_->BuildSharedTrees();
   tbb::parallel_for(int64_t{0}, n, [&](int64_t i) {
     frames[static_cast<size_t>(i)] =
-        impl_->RenderFrame(i, seed, &candidates[static_cast<size_t>(i)]);
+        impl_->RenderFrame(i, seed, trees, &candidates[static_cast<size_t>(i)]);
   });
 
   // Summary.
