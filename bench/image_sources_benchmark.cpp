@@ -90,6 +90,30 @@ void Rows(benchmark::internal::Benchmark* b) {
 }
 BENCHMARK(BM_ImageSourcesPerFrame)->Apply(Rows)->Unit(benchmark::kMillisecond)->MinTime(0.2);
 
+// A frame whose source stood still: the image tree built once (outside the
+// loop), only the receiver's paths traced (`rassl simulate` does this for
+// every source position that frames share).
+void BM_ImageSourcesReusedTree(benchmark::State& state) {
+  const Row& row = kRows[state.range(0)];
+  const TriangleMesh room = row.room();
+  const ImageSourceSolver solver(room);
+  const auto [source, receiver] = Endpoints(room);
+  const ImageTree tree = solver.BuildImageTree(source, row.order);
+  state.SetLabel(std::string(row.name) + " beam, tree reused");
+  ImageSourceStats stats;
+  int64_t candidates = 0;
+  for (auto _ : state) {
+    std::vector<SpecularPath> paths = solver.FindPaths(tree, receiver, &stats);
+    benchmark::DoNotOptimize(paths.data());
+    candidates += stats.candidates;
+  }
+  state.counters["candidates/s"] =
+      benchmark::Counter(static_cast<double>(candidates), benchmark::Counter::kIsRate);
+  state.counters["candidates"] = static_cast<double>(stats.candidates);
+  state.counters["paths"] = static_cast<double>(stats.valid);
+}
+BENCHMARK(BM_ImageSourcesReusedTree)->DenseRange(0, 8)->Unit(benchmark::kMillisecond)->MinTime(0.2);
+
 // The solver's setup per room (faces, face indices, Embree).
 void BM_ImageSourcesSetup(benchmark::State& state) {
   const Row& row = kRows[state.range(0)];

@@ -104,6 +104,9 @@ struct ImageSourceSolver::Chain {
   std::vector<int> faces;
   std::vector<std::vector<Eigen::Vector4d>> beams;
   std::vector<std::vector<int>> candidates;  // per order: the faces its beam may meet
+  // Per face, the receiver mirrored across it, or NaN if the receiver is not
+  // strictly on its air side (empty without a receiver).
+  std::vector<Eigen::Vector3d> mirrored_receivers;
   int order = 0;
 };
 
@@ -327,6 +330,19 @@ bool ImageSourceSolver::InBeam(const Chain& chain, int face) const {
   return true;
 }
 
+bool ImageSourceSolver::ReceiverInBeam(const Chain& chain,
+                                       const Eigen::Vector3d& mirrored_receiver) const {
+  // A last reflection on a face at q sends the ray to the receiver; mirrored
+  // across the face, the ray from the parent image through q goes on to the
+  // mirrored receiver, so that point is inside the parent's beam (a cone from
+  // the image). Else no path ends with this face.
+  if (std::isnan(mirrored_receiver.x())) return false;
+  for (const Eigen::Vector4d& plane : chain.beams[chain.order]) {
+    if (plane.head<3>().dot(mirrored_receiver) - plane[3] < -plane_epsilon_) return false;
+  }
+  return true;
+}
+
 // The DFS over images: visit(chain) for each image, children across every
 // face the search allows. `receiver` (may be null) prunes by max_path_length.
 template <typename Visit>
@@ -339,7 +355,16 @@ void ImageSourceSolver::Expand(Chain& chain, const Eigen::Vector3d* receiver, in
   // air side (and that its beam meets).
   const bool beam = options_.search == ImageSearch::kBeam && chain.order > 0;
   std::vector<int>& candidates = chain.candidates[chain.order];
-  if (beam) {
+  const bool last = receiver != nullptr && chain.order + 1 == max_order;
+  if (beam && last) {
+    // The last reflection: faces whose mirrored receiver is in the beam (a
+    // point test per face is cheaper here than the hierarchy's box tests).
+    MakeBeam(chain);
+    candidates.clear();
+    for (int f = 0; f < static_cast<int>(faces_.size()); ++f) {
+      if (ReceiverInBeam(chain, chain.mirrored_receivers[f])) candidates.push_back(f);
+    }
+  } else if (beam) {
     MakeBeam(chain);
     BeamCandidates(chain, candidates);
   } else {
@@ -348,12 +373,16 @@ void ImageSourceSolver::Expand(Chain& chain, const Eigen::Vector3d* receiver, in
   }
   const Eigen::Vector3d parent = chain.images[chain.order];
   const int parent_face = chain.faces[chain.order];
+  const bool limited_length = std::isfinite(options_.max_path_length);
   for (const int f : candidates) {
     if (f == parent_face) continue;
     const double distance = SignedDistance(f, parent);
     if (distance <= plane_epsilon_) continue;
     const Eigen::Vector3d image = parent - 2.0 * distance * faces_[f].normal;
-    if (receiver != nullptr && (*receiver - image).norm() > options_.max_path_length) continue;
+    if (receiver != nullptr && limited_length &&
+        (*receiver - image).norm() > options_.max_path_length) {
+      continue;
+    }
     if (beam && !InBeam(chain, f)) continue;
     ++chain.order;
     chain.images[chain.order] = image;
@@ -381,6 +410,13 @@ std::vector<SpecularPath> ImageSourceSolver::FindPaths(const Eigen::Vector3d& so
   chain.faces.assign(max_order + 1, -1);
   chain.beams.resize(max_order + 1);
   chain.candidates.resize(max_order + 1);
+  chain.mirrored_receivers.resize(faces_.size());
+  for (size_t f = 0; f < faces_.size(); ++f) {
+    const double distance = SignedDistance(static_cast<int>(f), receiver);
+    chain.mirrored_receivers[f] = distance > plane_epsilon_
+                                      ? Eigen::Vector3d(receiver - 2.0 * distance * faces_[f].normal)
+                                      : Eigen::Vector3d::Constant(std::nan(""));
+  }
   SpecularPath scratch;  // reused by every candidate, copied out when valid
   auto visit = [&](const Chain& c) {
     ++local_stats.candidates;

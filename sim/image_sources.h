@@ -138,6 +138,7 @@ class ImageSourceSolver {
   void Expand(Chain& chain, const Eigen::Vector3d* receiver, int max_order, Visit& visit) const;
   void MakeBeam(Chain& chain) const;
   bool InBeam(const Chain& chain, int face) const;
+  bool ReceiverInBeam(const Chain& chain, const Eigen::Vector3d& mirrored_receiver) const;
   bool TraceBack(const Chain& chain, const Eigen::Vector3d& receiver, SpecularPath& path,
                  bool& on_edge, ImageSourceStats& stats) const;
   void SortAndDropEdgeDuplicates(std::vector<SpecularPath>& paths, std::vector<bool>& on_edge,

@@ -138,9 +138,11 @@ TEST(ImageSourcesBeam, ReusedImageTreeGivesTheSamePathsForEveryReceiver) {
         EXPECT_EQ(reused[i].length, fresh[i].length) << "path " << i;
         EXPECT_EQ(reused[i].points, fresh[i].points) << "path " << i;
       }
-      // Without a max_path_length, the tree holds exactly the searched images.
-      EXPECT_EQ(reused_stats.candidates, fresh_stats.candidates);
-      EXPECT_EQ(tree.size(), fresh_stats.candidates);
+      // Without a max_path_length, the reused tree's every image is traced;
+      // a fresh beam search also skips last reflections its receiver cannot see.
+      EXPECT_EQ(reused_stats.candidates, tree.size());
+      EXPECT_LE(fresh_stats.candidates, tree.size());
+      if (search == ImageSearch::kExhaustive) EXPECT_EQ(fresh_stats.candidates, tree.size());
       paths += static_cast<int>(fresh.size());
     }
     EXPECT_GT(paths, 6);
