@@ -13,6 +13,9 @@ endfunction()
 
 rassl_benchmark(doa rassl::doa)
 rassl_benchmark(image_sources rassl::sim)
+# A frame of `rassl simulate` in parts; TBB to run the simulator on one thread.
+rassl_benchmark(simulate_frame rassl::sim)
+target_link_libraries(simulate_frame_benchmark PRIVATE TBB::tbb)
 rassl_benchmark(inverse_tracer rassl::localize)
 rassl_benchmark(particle_filter rassl::localize)
 rassl_benchmark(voxelize rassl::sim)

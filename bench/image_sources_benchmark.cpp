@@ -38,6 +38,8 @@ const Row kRows[] = {
      3},
     {"boxes_20_order4", [] { return test_rooms::FurnishedRoom(20, 7); }, 4},
     {"boxes_100_order3", [] { return test_rooms::FurnishedRoom(100, 7); }, 3},
+    // About 100k triangles: walls of 6 x 91^2 x 2 tiles and 100 boxes.
+    {"furnished_100k_order3", [] { return test_rooms::FurnishedRoom(100, 7, 91); }, 3},
 };
 
 ImageSourceOptions Options(bool exhaustive) {
@@ -78,7 +80,7 @@ void BM_ImageSourcesPerFrame(benchmark::State& state) {
   state.counters["triangles"] = static_cast<double>(room.triangles.size());
 }
 
-// Rows 0-8 after, then before; the exhaustive 10k-tile row at order 3 takes
+// Rows 0-9 after, then before; the exhaustive 10k-tile row at order 3 takes
 // minutes per frame and is left out.
 void Rows(benchmark::internal::Benchmark* b) {
   for (int exhaustive : {0, 1}) {
@@ -112,7 +114,40 @@ void BM_ImageSourcesReusedTree(benchmark::State& state) {
   state.counters["candidates"] = static_cast<double>(stats.candidates);
   state.counters["paths"] = static_cast<double>(stats.valid);
 }
-BENCHMARK(BM_ImageSourcesReusedTree)->DenseRange(0, 8)->Unit(benchmark::kMillisecond)->MinTime(0.2);
+BENCHMARK(BM_ImageSourcesReusedTree)->DenseRange(0, 9)->Unit(benchmark::kMillisecond)->MinTime(0.2);
+
+// The 7 x 7 x 3 m classroom, its lectern and the obstacle beside the array
+// (issue 2, section 9; README's speed table): orders 1-4, range(1) as above.
+TriangleMesh Classroom() {
+  TriangleMesh room = MakeBox({0, 0, 0}, {7, 7, 3}, kRoomSideNames, Facing::kInward);
+  AppendMesh(room, MakeBox({5.0, 5.6, 0.002}, {5.6, 6.1, 1.1}, "lectern", Facing::kOutward));
+  AppendMesh(room, MakeBox({2.0, 2.6, 0.002}, {2.2, 4.4, 2.0}, "obstacle", Facing::kOutward));
+  return room;
+}
+
+void BM_ClassroomImageSources(benchmark::State& state) {
+  const int max_order = static_cast<int>(state.range(0));
+  const bool exhaustive = state.range(1) == 1;
+  const ImageSourceSolver solver(Classroom(), Options(exhaustive));
+  const Eigen::Vector3d source(1.0, 3.5, 1.3);
+  const Eigen::Vector3d receiver(3.0, 3.5, 0.6);
+  state.SetLabel(exhaustive ? "exhaustive" : "beam");
+  ImageSourceStats stats;
+  int64_t candidates = 0;
+  for (auto _ : state) {
+    std::vector<SpecularPath> paths = solver.FindPaths(source, receiver, max_order, &stats);
+    benchmark::DoNotOptimize(paths.data());
+    candidates += stats.candidates;
+  }
+  state.counters["candidates/s"] =
+      benchmark::Counter(static_cast<double>(candidates), benchmark::Counter::kIsRate);
+  state.counters["candidates"] = static_cast<double>(stats.candidates);
+  state.counters["paths"] = static_cast<double>(stats.valid);
+  state.counters["faces"] = static_cast<double>(solver.faces().size());
+}
+BENCHMARK(BM_ClassroomImageSources)
+    ->ArgsProduct({{1, 2, 3, 4}, {0, 1}})
+    ->Unit(benchmark::kMicrosecond);
 
 // The solver's setup per room (faces, face indices, Embree).
 void BM_ImageSourcesSetup(benchmark::State& state) {
@@ -124,7 +159,7 @@ void BM_ImageSourcesSetup(benchmark::State& state) {
     benchmark::DoNotOptimize(&solver);
   }
 }
-BENCHMARK(BM_ImageSourcesSetup)->DenseRange(4, 8)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ImageSourcesSetup)->DenseRange(4, 9)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace rassl::sim

@@ -90,9 +90,13 @@ inline TriangleMesh TiledBox(const Eigen::Vector3d& min, const Eigen::Vector3d& 
 
 // A 12 x 10 x 3 m room holding `count` separate boxes (0.3-0.9 m wide,
 // 0.4-2.0 m tall, some floating), one per cell of a grid so none overlap or
-// touch, placed by a seeded RNG.
-inline TriangleMesh FurnishedRoom(int count, uint64_t seed) {
-  TriangleMesh room = MakeBox({0, 0, 0}, {12, 10, 3}, kRoomSideNames, Facing::kInward);
+// touch, placed by a seeded RNG; the room's sides cut into
+// `tiles_per_side`^2 quads (2 triangles each), like a scanned room's.
+inline TriangleMesh FurnishedRoom(int count, uint64_t seed, int tiles_per_side = 1) {
+  TriangleMesh room =
+      tiles_per_side > 1
+          ? TiledBox({0, 0, 0}, {12, 10, 3}, tiles_per_side, false)
+          : MakeBox({0, 0, 0}, {12, 10, 3}, kRoomSideNames, Facing::kInward);
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   const int columns = 12;

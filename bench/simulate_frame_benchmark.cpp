@@ -1,0 +1,88 @@
+// Where a frame of `rassl simulate` goes (issue 13, "simulate overhead"), on
+// the stationary classroom benchmark (scenes/classroom/stationary.toml, order
+// 4, the `paper` front end), one thread: the image sources alone (the frame's
+// image tree reused, as Simulator::Run does for a still source), a whole
+// simulated frame (image sources, path energies, the front-end model), and
+// writing the frame's truth and observation lines as `rassl simulate` does.
+#include <benchmark/benchmark.h>
+#include <tbb/global_control.h>
+
+#include <sstream>
+#include <string>
+
+#include "core/formats/observation_io.h"
+#include "core/formats/truth_io.h"
+#include "sim/image_sources.h"
+#include "sim/mesh_loader.h"
+#include "sim/scenario.h"
+#include "sim/simulator.h"
+#include "sim/trajectory.h"
+
+namespace rassl::sim {
+namespace {
+
+const std::string kScenario = std::string(RASSL_SOURCE_DIR) + "/scenes/classroom/stationary.toml";
+
+void BM_StationaryImageSources(benchmark::State& state) {
+  const Scenario scenario = LoadScenario(kScenario);
+  const ImageSourceSolver solver(LoadMesh(scenario.mesh));
+  const Eigen::Vector3d source = PositionAt(scenario.sources[0].trajectory, 0.0);
+  const Eigen::Vector3d array = PoseAt(scenario.array, 0.0).position;
+  const ImageTree tree = solver.BuildImageTree(source, scenario.max_order);
+  for (auto _ : state) {
+    std::vector<SpecularPath> paths = solver.FindPaths(tree, array);
+    benchmark::DoNotOptimize(paths.data());
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_StationaryImageSources)->Unit(benchmark::kMicrosecond);
+
+void BM_StationaryFreshImageSources(benchmark::State& state) {
+  const Scenario scenario = LoadScenario(kScenario);
+  const ImageSourceSolver solver(LoadMesh(scenario.mesh));
+  const Eigen::Vector3d source = PositionAt(scenario.sources[0].trajectory, 0.0);
+  const Eigen::Vector3d array = PoseAt(scenario.array, 0.0).position;
+  for (auto _ : state) {
+    std::vector<SpecularPath> paths = solver.FindPaths(source, array, scenario.max_order);
+    benchmark::DoNotOptimize(paths.data());
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_StationaryFreshImageSources)->Unit(benchmark::kMicrosecond);
+
+// Simulator::Run on one thread; items are frames.
+void BM_StationarySimulatedFrames(benchmark::State& state) {
+  const tbb::global_control one_thread(tbb::global_control::max_allowed_parallelism, 1);
+  const Simulator simulator(LoadScenario(kScenario));
+  for (auto _ : state) {
+    std::vector<SimulatedFrame> frames = simulator.Run(1);
+    benchmark::DoNotOptimize(frames.data());
+  }
+  state.SetItemsProcessed(state.iterations() * simulator.FrameCount());
+  state.counters["us/frame"] = benchmark::Counter(
+      static_cast<double>(state.iterations() * simulator.FrameCount()),
+      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_StationarySimulatedFrames)->Unit(benchmark::kMillisecond);
+
+// truth.jsonl and observations.jsonl lines of the simulated frames.
+void BM_StationaryJsonLines(benchmark::State& state) {
+  const Simulator simulator(LoadScenario(kScenario));
+  const std::vector<SimulatedFrame> frames = simulator.Run(1);
+  for (auto _ : state) {
+    std::ostringstream out;
+    for (const SimulatedFrame& frame : frames) {
+      WriteTruthLine(out, frame.truth);
+      WriteObservationLine(out, frame.observation);
+    }
+    benchmark::DoNotOptimize(out.tellp());
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(frames.size()));
+  state.counters["us/frame"] = benchmark::Counter(
+      static_cast<double>(state.iterations() * static_cast<int64_t>(frames.size())),
+      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_StationaryJsonLines)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace rassl::sim
