@@ -12,14 +12,6 @@ namespace {
 
 using nlohmann::json;
 
-json ToJson(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
-
-json ToJson(const Pose& pose) {
-  const Eigen::Quaterniond& q = pose.orientation;
-  return {{"position", ToJson(pose.position)},
-          {"orientation", json::array({q.w(), q.x(), q.y(), q.z()})}};
-}
-
 // Readers of one field that name the key path in their error.
 struct LineContext {
   const std::string& name;
@@ -137,31 +129,43 @@ TruthFrame ParseFrame(const json& line, const LineContext& context) {
 }  // namespace
 
 void WriteTruthLine(std::ostream& out, const TruthFrame& frame) {
-  json sources = json::array();
-  for (const SourceTruth& s : frame.sources) {
-    sources.push_back({{"id", s.id}, {"position", ToJson(s.position)}, {"active", s.active}});
-  }
-  json paths = json::array();
-  for (const PathTruth& p : frame.paths) {
-    json points = json::array();
-    for (const Eigen::Vector3d& point : p.points) points.push_back(ToJson(point));
-    paths.push_back({{"source", p.source},
-                     {"order", p.order},
-                     {"length", p.length},
-                     {"points", points},
-                     {"surfaces", p.surfaces},
-                     {"direction", ToJson(p.direction_array)},
-                     {"energy", p.energy},
-                     {"delay", p.delay}});
-  }
-  // Keys in the order of interfaces.md (nlohmann's ordered_json keeps them).
-  nlohmann::ordered_json line;
+  // One ordered object built in place (a path's keys, and a source's, in the
+  // alphabetical order the file has always had; the line's in the order of
+  // interfaces.md): no per-path maps and no copy of the whole line, which took
+  // most of `rassl simulate`'s time per frame.
+  using ordered = nlohmann::ordered_json;
+  const auto vector = [](const Eigen::Vector3d& v) { return ordered::array({v.x(), v.y(), v.z()}); };
+  ordered line;
   line["schema"] = kTruthSchema;
   line["frame"] = frame.frame;
   line["time"] = frame.time;
-  line["array"] = ToJson(frame.world_T_array);
-  line["sources"] = sources;
-  line["paths"] = paths;
+  const Eigen::Quaterniond& q = frame.world_T_array.orientation;
+  ordered& array = line["array"];
+  array["orientation"] = ordered::array({q.w(), q.x(), q.y(), q.z()});
+  array["position"] = vector(frame.world_T_array.position);
+  ordered& sources = line["sources"] = ordered::array();
+  for (const SourceTruth& s : frame.sources) {
+    ordered source;
+    source["active"] = s.active;
+    source["id"] = s.id;
+    source["position"] = vector(s.position);
+    sources.push_back(std::move(source));
+  }
+  ordered& paths = line["paths"] = ordered::array();
+  paths.get_ref<ordered::array_t&>().reserve(frame.paths.size());
+  for (const PathTruth& p : frame.paths) {
+    ordered path;
+    path["delay"] = p.delay;
+    path["direction"] = vector(p.direction_array);
+    path["energy"] = p.energy;
+    path["length"] = p.length;
+    path["order"] = p.order;
+    ordered& points = path["points"] = ordered::array();
+    for (const Eigen::Vector3d& point : p.points) points.push_back(vector(point));
+    path["source"] = p.source;
+    path["surfaces"] = p.surfaces;
+    paths.push_back(std::move(path));
+  }
   out << line.dump() << '\n';
 }
 
