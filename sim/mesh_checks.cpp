@@ -15,6 +15,7 @@
 #include <queue>
 #include <sstream>
 #include <unordered_map>
+#include <unordered_set>
 #include <utility>
 
 #include "core/check.h"
@@ -174,20 +175,38 @@ void CheckClosed(const TriangleMesh& mesh, const std::string& name) {
   const std::vector<int> welded = WeldedVertexIds(mesh);
   const auto edges = EdgeTriangles(mesh, welded);
   if (mesh.triangles.empty()) throw Error(name, 0, "the mesh has no triangles, so no room");
-  // Report the first edge, in triangle order, not shared by exactly two.
+  // Every edge, in triangle order, not shared by exactly two: the first in
+  // full, then how many there are and where the next few run (open scans are
+  // common; the list says where the holes are).
+  constexpr int kListed = 8;
+  std::string first, others;
+  int bad = 0;
+  std::unordered_set<uint64_t> seen;
   for (int t = 0; t < static_cast<int>(mesh.triangles.size()); ++t) {
     const std::array<int, 3> w = WeldedCorners(mesh, welded, t);
     for (int k = 0; k < 3; ++k) {
       const int a = w[k];
       const int b = w[(k + 1) % 3];
       const size_t count = edges.at(EdgeKey(a, b)).size();
-      if (count == 2) continue;
-      throw Error(name, 0,
-                  "the room is not closed: edge " + FormatPoint(mesh.vertices[a]) + " - " +
-                      FormatPoint(mesh.vertices[b]) + " of triangle " + std::to_string(t) +
-                      " is shared by " + std::to_string(count) + " triangle(s), not exactly 2");
+      if (count == 2 || !seen.insert(EdgeKey(a, b)).second) continue;
+      const std::string edge = FormatPoint(mesh.vertices[a]) + " - " + FormatPoint(mesh.vertices[b]);
+      if (bad == 0) {
+        first = "edge " + edge + " of triangle " + std::to_string(t) + " is shared by " +
+                std::to_string(count) + " triangle(s), not exactly 2";
+      } else if (bad <= kListed) {
+        others += (bad == 1 ? "" : "; ") + edge + " (" + std::to_string(count) + ")";
+      }
+      ++bad;
     }
   }
+  if (bad == 0) return;
+  std::string message = "the room is not closed: " + first;
+  if (bad > 1) {
+    message += "; " + std::to_string(bad) + " such edges in all (" +
+               (bad - 1 > kListed ? "the next " + std::to_string(kListed) : "the others") +
+               ", with their triangle counts: " + others + ")";
+  }
+  throw Error(name, 0, message);
 }
 
 void OrientTowardAir(TriangleMesh& mesh) {

@@ -13,8 +13,9 @@ namespace rassl::sim {
 // position, so meshes that repeat vertices per face still share edges.
 std::vector<int> WeldedVertexIds(const TriangleMesh& mesh);
 
-// Throws rassl::Error naming `name` and an offending edge (its two vertex
-// positions) if an edge is not shared by exactly two triangles.
+// Throws rassl::Error naming `name` if an edge is not shared by exactly two
+// triangles: the first such edge (its two vertex positions), how many there
+// are, and where the next few run.
 void CheckClosed(const TriangleMesh& mesh, const std::string& name);
 
 // Re-winds triangles so every normal (right-hand rule) points into the air:

@@ -130,6 +130,32 @@ TEST(CheckClosed, RemovedTriangleFailsNamingOneOfItsEdges) {
   }
 }
 
+TEST(CheckClosed, OpenMeshRefusalSaysWhichEdgesAreOpen) {
+  // A box room without its ceiling (two triangles): the four rim edges of
+  // the walls are open, the ceiling's diagonal is gone with it.
+  TriangleMesh mesh = MakeBox({0, 0, 0}, {7, 7, 3}, kRoomSideNames, Facing::kInward);
+  for (int t = static_cast<int>(mesh.triangles.size()) - 1; t >= 0; --t) {
+    if (mesh.surface_names[mesh.triangle_surfaces[t]] != "ceiling") continue;
+    mesh.triangles.erase(mesh.triangles.begin() + t);
+    mesh.triangle_surfaces.erase(mesh.triangle_surfaces.begin() + t);
+  }
+  try {
+    CheckClosed(mesh, "scan.obj");
+    ADD_FAILURE() << "a room without a ceiling passed";
+  } catch (const Error& error) {
+    const std::string message = error.what();
+    EXPECT_NE(message.find("not closed"), std::string::npos) << message;
+    EXPECT_NE(message.find("4 such edges in all"), std::string::npos) << message;
+    // Every open edge runs at the ceiling's height, and all four are named.
+    size_t named = 0;
+    for (size_t at = message.find(" - "); at != std::string::npos; at = message.find(" - ", at + 1)) {
+      ++named;
+    }
+    EXPECT_EQ(named, 4u) << message;
+    EXPECT_EQ(message.find(", 0)"), std::string::npos) << "an edge off the ceiling: " << message;
+  }
+}
+
 TEST(CheckClosed, EdgeSharedByThreeTrianglesFails) {
   TriangleMesh mesh = MakeBox({0, 0, 0}, {1, 1, 1}, "box", Facing::kOutward);
   // A fin on the edge from corner 0 to corner 1 (x axis): a third user of it.
