@@ -46,7 +46,9 @@
 #include <string_view>
 #include <vector>
 
+#include "core/check.h"
 #include "core/error.h"
+#include "sim/mesh_frame.h"
 #include "sim/mesh_prescan.h"
 
 namespace rassl::sim {
@@ -246,10 +248,21 @@ void CompactVertices(TriangleMesh& mesh) {
 }  // namespace
 
 namespace {
-TriangleMesh ReadMesh(std::string_view bytes, const std::filesystem::path& path, bool from_memory);
+TriangleMesh ReadMesh(std::string_view bytes, const std::filesystem::path& path, bool from_memory,
+                      double unit_scale = 1.0);
+TriangleMesh LoadScaledMesh(const std::filesystem::path& path, double unit_scale);
 }  // namespace
 
-TriangleMesh LoadMesh(const std::filesystem::path& path) {
+TriangleMesh LoadMesh(const std::filesystem::path& path, const MeshFrame& frame) {
+  RASSL_CHECK_MSG(frame.IsValid(), "mesh frame up " << frame.up << " scale " << frame.unit_scale);
+  return ToWorldFrame(LoadScaledMesh(path, frame.unit_scale), frame);
+}
+
+TriangleMesh LoadMesh(const std::filesystem::path& path) { return LoadScaledMesh(path, 1.0); }
+
+namespace {
+// LoadMesh with the size check in metres after unit_scale (the mesh itself unscaled).
+TriangleMesh LoadScaledMesh(const std::filesystem::path& path, double unit_scale) {
   const std::string file = path.string();
 
   // The file itself: present, a regular file, not empty.
@@ -264,8 +277,9 @@ TriangleMesh LoadMesh(const std::filesystem::path& path) {
                 fmt::format("{} bytes: larger than a mesh file may be ({} bytes)", size,
                             kMaxMeshFileBytes));
   }
-  return ReadMesh(ReadAll(path), path, /*from_memory=*/false);
+  return ReadMesh(ReadAll(path), path, /*from_memory=*/false, unit_scale);
 }
+}  // namespace
 
 TriangleMesh ParseMesh(std::string_view bytes, const std::filesystem::path& name) {
   if (bytes.size() > kMaxMeshFileBytes) {
@@ -281,7 +295,8 @@ namespace {
 // LoadMesh and ParseMesh once the bytes are in memory: assimp reads the file
 // again by name (so an OBJ finds its .mtl) or, from_memory, these bytes
 // (with the name's extension as the format hint).
-TriangleMesh ReadMesh(std::string_view bytes, const std::filesystem::path& path, bool from_memory) {
+TriangleMesh ReadMesh(std::string_view bytes, const std::filesystem::path& path, bool from_memory,
+                      double unit_scale) {
   const std::string file = path.string();
   if (bytes.empty()) throw Error(file, 0, "the mesh file is empty");
 
@@ -364,16 +379,18 @@ TriangleMesh ReadMesh(std::string_view bytes, const std::filesystem::path& path,
   }
   CompactVertices(mesh);
 
-  // The size of a room, not of a model in the wrong unit.
+  // The size of a room, not of a model in the wrong unit (in metres, after
+  // the scenario's mesh_unit_scale).
   const Eigen::AlignedBox3d bounds = mesh.Bounds();
-  const double diagonal = bounds.diagonal().norm();
+  const double diagonal = unit_scale * bounds.diagonal().norm();
   if (diagonal < kMinDiagonal || diagonal > kMaxDiagonal) {
     std::ostringstream message;
     message << "absurd size for a room: bounding box diagonal " << diagonal << " m (from "
             << FormatVector(bounds.min().x(), bounds.min().y(), bounds.min().z()) << " to "
             << FormatVector(bounds.max().x(), bounds.max().y(), bounds.max().z())
             << "); a room's diagonal must lie in [" << kMinDiagonal << ", " << kMaxDiagonal
-            << "] m (is the file in millimetres or kilometres?)";
+            << "] m (is the file in millimetres or centimetres? set the scenario's "
+            << "mesh_unit_scale = 0.001 or 0.01)";
     throw Error(file, 0, message.str());
   }
   return mesh;

@@ -7,6 +7,7 @@
 #include <string_view>
 
 #include "sim/mesh.h"
+#include "sim/mesh_frame.h"
 
 namespace rassl::sim {
 
@@ -38,6 +39,10 @@ inline constexpr uintmax_t kMaxMeshFileBytes = uintmax_t{128} << 20;
 // files); OFF, PLY and ASCII STL strictly, so an unusual but legal variant
 // (say, an upper-case STL keyword) is refused rather than risked.
 TriangleMesh LoadMesh(const std::filesystem::path& path);
+
+// The same, brought into rassl's z-up metres by `frame` (the scenario's
+// mesh_up and mesh_unit_scale): the size check applies after the scale.
+TriangleMesh LoadMesh(const std::filesystem::path& path, const MeshFrame& frame);
 
 // The same from the bytes of a mesh file in memory (what the fuzzer drives:
 // no temporary file per input); `name` is used in messages and its

@@ -472,8 +472,9 @@ std::vector<TimeWindow> ReadWindows(const Context& ctx, const toml::node& node, 
 Scenario ReadScenario(const Context& ctx, const toml::table& root,
                       const std::filesystem::path& file, bool check_files) {
   KeyReader r(ctx, root, "",
-              {"name", "mesh", "duration", "frame_rate", "max_order", "seed", "materials", "air",
-               "sources", "array", "front_end", "map", "windows", "audio"});
+              {"name", "mesh", "mesh_up", "mesh_unit_scale", "duration", "frame_rate", "max_order",
+               "seed", "materials", "air", "sources", "array", "front_end", "map", "windows",
+               "audio"});
   Scenario scenario;
   scenario.file = file;
   scenario.name = file.stem().string();
@@ -515,6 +516,16 @@ Scenario ReadScenario(const Context& ctx, const toml::table& root,
   if (check_files && !std::filesystem::is_regular_file(scenario.mesh)) {
     Fail(ctx, mesh, "mesh", "no such file: " + scenario.mesh.string());
   }
+
+  // The mesh's up axis and unit (default z-up metres, rassl's own frame).
+  if (const toml::node* n = r.Get("mesh_up")) {
+    const std::string up = ToText(ctx, *n, "mesh_up");
+    if (up != "x" && up != "y" && up != "z") {
+      Fail(ctx, *n, "mesh_up", "must be \"x\", \"y\" or \"z\" (the mesh's up axis)");
+    }
+    scenario.mesh_frame.up = up[0];
+  }
+  ReadDouble(r, "mesh_unit_scale", scenario.mesh_frame.unit_scale, Positive());
 
   if (const toml::node* n = r.Get("materials")) ReadMaterials(ctx, *n, scenario);
   if (const toml::node* n = r.Get("air")) ReadAir(ctx, *n, scenario.air);

@@ -16,6 +16,7 @@
 
 #include "core/air.h"
 #include "core/pose.h"
+#include "sim/mesh_frame.h"
 
 namespace rassl::sim {
 
@@ -121,6 +122,7 @@ struct Scenario {
   std::filesystem::path file;  // the scenario file itself
   std::string name;
   std::filesystem::path mesh;           // resolved relative to the scenario file's folder
+  MeshFrame mesh_frame;                 // keys mesh_up, mesh_unit_scale (default z-up metres)
   std::vector<MaterialSpec> materials;  // in file order, surface names unique
   // Absorption of every mesh surface not named in `materials` ([materials]
   // key `default`); without it such a surface is an error at simulation.

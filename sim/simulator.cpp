@@ -27,6 +27,7 @@
 #include "sim/image_sources.h"
 #include "sim/map_model.h"
 #include "sim/mesh_checks.h"
+#include "sim/mesh_frame.h"
 #include "sim/mesh_loader.h"
 #include "sim/trajectory.h"
 #include "sim/voxelizer.h"
@@ -81,11 +82,14 @@ struct Simulator::Impl {
   void CheckPositions() const {
     auto check = [&](const Eigen::Vector3d& p, const std::string& what, double t) {
       if (!IsInAir(mesh, p, kSurfaceClearance)) {
+        // A mesh in another frame puts every position outside: say which keys fix it.
+        const std::optional<std::string> hint = MeshFrameHint(mesh);
         throw Error(scenario.file.string(), 0,
                     fmt::format("{} at t = {:g} s is at ({:g}, {:g}, {:g}), not strictly inside "
                                 "the room's air (outside it, inside an occluder, or within "
-                                "{:g} m of a surface)",
-                                what, t, p.x(), p.y(), p.z(), kSurfaceClearance));
+                                "{:g} m of a surface){}",
+                                what, t, p.x(), p.y(), p.z(), kSurfaceClearance,
+                                hint ? "; " + *hint : std::string()));
       }
     };
     for (int64_t i = 0; i < frame_count; ++i) {
@@ -192,7 +196,7 @@ struct Simulator::Impl {
 
 Simulator::Simulator(const Scenario& scenario) : impl_(std::make_unique<Impl>()) {
   impl_->scenario = scenario;
-  impl_->mesh = LoadMesh(scenario.mesh);
+  impl_->mesh = LoadMesh(scenario.mesh, scenario.mesh_frame);
   CheckClosed(impl_->mesh, scenario.mesh.string());
   OrientTowardAir(impl_->mesh);
   // The map's resolution must suit this mesh: refused here, at its line.

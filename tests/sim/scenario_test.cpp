@@ -91,6 +91,21 @@ TEST(Scenario, DefaultsAreApplied) {
   EXPECT_EQ(s.map.pose_error_angle_deg, slam.pose_error_angle_deg);
 }
 
+TEST(Scenario, MeshUpAndUnitScaleAreReadStrictly) {
+  const Scenario plain = ParseScenario(kMinimal, kFile, false);
+  EXPECT_EQ(plain.mesh_frame.up, 'z');
+  EXPECT_EQ(plain.mesh_frame.unit_scale, 1.0);
+  const Scenario scan = ParseScenario(
+      "mesh_up = \"y\"\nmesh_unit_scale = 0.001\n" + std::string(kMinimal), kFile, false);
+  EXPECT_EQ(scan.mesh_frame.up, 'y');
+  EXPECT_EQ(scan.mesh_frame.unit_scale, 0.001);
+  ExpectRefused("mesh_up = \"up\"\n" + std::string(kMinimal), 1, {"mesh_up", "\"y\""});
+  ExpectRefused("mesh_up = 2\n" + std::string(kMinimal), 1, {"mesh_up"});
+  ExpectRefused("mesh_unit_scale = 0.0\n" + std::string(kMinimal), 1, {"mesh_unit_scale"});
+  ExpectRefused("mesh_unit_scale = -1.0\n" + std::string(kMinimal), 1, {"mesh_unit_scale"});
+  ExpectRefused("mesh_units = 0.001\n" + std::string(kMinimal), 1, {"mesh_units: unknown key"});
+}
+
 TEST(Scenario, PresetOverridesAreAppliedAndRecorded) {
   const Scenario s = ParseScenario(std::string(kMinimal) +
                                        "[front_end]\npreset = \"ideal\"\nangular_noise_deg = 3\n"

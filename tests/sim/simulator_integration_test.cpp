@@ -15,6 +15,7 @@
 #include "core/air.h"
 #include "core/error.h"
 #include "sim/mesh_builders.h"
+#include "sim/mesh_loader.h"
 #include "sim/scenario.h"
 #include "sim/simulator.h"
 #include "sim/trajectory.h"
@@ -77,6 +78,38 @@ TEST(Simulator, MessageAResolutionTooFineForTheMeshNamesFileAndLine) {
   // At 0.2 m the same hall is fine.
   const std::string coarse = std::string(text).replace(text.find("0.01"), 4, "0.2");
   EXPECT_NO_THROW(Simulator(ParseScenario(coarse, dir / "hall.toml")));
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Simulator, YUpMillimetreMeshWithItsKeysSimulatesLikeTheOriginal) {
+  // The classroom written y-up in millimetres: refused with a hint without
+  // the keys, the original's paths with mesh_up = "y", mesh_unit_scale = 0.001.
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("rassl_simulator_frame_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string classroom = std::string(RASSL_SOURCE_DIR) + "/scenes/classroom/classroom.obj";
+  TriangleMesh scan = LoadMesh(classroom);
+  for (Eigen::Vector3d& v : scan.vertices) v = 1000.0 * Eigen::Vector3d(v.x(), v.z(), -v.y());
+  WriteObj(scan, dir / "scan.obj");
+  const std::string body = ScenarioText(kSource, kArray);
+  const std::string scan_text =
+      std::string(body).replace(body.find("classroom.obj"), 13, (dir / "scan.obj").string());
+  try {
+    const Simulator refused(ParseScenario(scan_text, dir / "scan.toml"));
+    ADD_FAILURE() << "accepted a y-up millimetre mesh as z-up metres";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("mesh_unit_scale = 0.001")) << e.what();
+  }
+  const Simulator original(Parse(body));
+  const Simulator fixed(ParseScenario("mesh_up = \"y\"\nmesh_unit_scale = 0.001\n" + scan_text,
+                                      dir / "scan.toml"));
+  const auto a = original.Run(1), b = fixed.Run(1);
+  ASSERT_EQ(a.size(), b.size());
+  ASSERT_EQ(a[0].truth.paths.size(), b[0].truth.paths.size());
+  for (size_t i = 0; i < a[0].truth.paths.size(); ++i) {
+    // Lengths from vertices scaled by 1000 and back: rounding of 1e-12 m.
+    EXPECT_NEAR(a[0].truth.paths[i].length, b[0].truth.paths[i].length, 1e-9) << "path " << i;
+  }
   std::filesystem::remove_all(dir);
 }
 
