@@ -32,6 +32,8 @@ struct VoxelizeOptions {
   double resolution = 0.0;
   uint64_t seed = 1;
   std::string preset = "ideal";
+  std::string up = "z";     // the mesh's up axis
+  double unit_scale = 1.0;  // metres per mesh unit
   sim::MapModelSpec model;  // the explicit options; each overrides the preset
   CLI::Option* jitter = nullptr;
   CLI::Option* hole_rate = nullptr;
@@ -56,7 +58,7 @@ sim::MapModelSpec ModelSpec(const VoxelizeOptions& o) {
 int RunVoxelize(const VoxelizeOptions& o) {
   // Load, voxelize exactly, then degrade with the map model.
   CheckOutputFile(o.out, {o.mesh});
-  const sim::TriangleMesh mesh = sim::LoadMesh(o.mesh);
+  const sim::TriangleMesh mesh = sim::LoadMesh(o.mesh, sim::MeshFrame{o.up[0], o.unit_scale});
   const VoxelMap exact = sim::Voxelize(mesh, o.resolution);
   std::mt19937_64 rng(o.seed);
   const VoxelMap map = sim::ApplyMapModel(exact, ModelSpec(o), rng);
@@ -87,10 +89,17 @@ Command AddVoxelizeCommand(CLI::App& parent) {
       "overlaps is occupied), optionally degraded like a SLAM-built map.");
 
   // Input, output, grid and seed.
-  app->add_option("MESH", o.mesh, "room mesh, any format assimp reads, in metres")->required();
+  app->add_option("MESH", o.mesh, "room mesh, any format assimp reads (z-up metres unless --mesh-up, --mesh-unit-scale)")->required();
   app->add_option("--out", o.out, "output map, OctoMap binary (.bt)")->required();
   app->add_option("--resolution", o.resolution, "voxel edge length, m (> 0)")
       ->required()
+      ->check(kPositive);
+  app->add_option("--mesh-up", o.up, "the mesh's up axis (x, y as in glTF and most scans, z)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"x", "y", "z"}));
+  app->add_option("--mesh-unit-scale", o.unit_scale,
+                  "metres per mesh unit (0.001 for millimetres, 0.01 for centimetres)")
+      ->capture_default_str()
       ->check(kPositive);
   app->add_option("--seed", o.seed, "seed of the map model's random numbers")
       ->capture_default_str()

@@ -73,6 +73,47 @@ TEST(Voxelize, WritesTheExactMapAndOneLine) {
   std::filesystem::remove_all(dir);
 }
 
+TEST(Voxelize, YUpMillimetreMeshWithItsOptionsGivesTheMetreMap) {
+  // The room written y-up in millimetres: refused as an absurd size, naming
+  // the unit option's scenario key; with --mesh-up y --mesh-unit-scale 0.001
+  // the same map as the z-up metre room.
+  const auto dir = MakeTempDir("voxelize_frame");
+  const auto obj = dir / "scan.obj";
+  {
+    std::ofstream out(obj);
+    out << "o room\n";
+    for (const Eigen::Vector3d& v : Room().vertices) {
+      out << "v " << 1000 * v.x() << " " << 1000 * v.z() << " " << -1000 * v.y() << "\n";
+    }
+    for (const Eigen::Vector3i& t : Room().triangles) {
+      out << "f " << t[0] + 1 << " " << t[1] + 1 << " " << t[2] + 1 << "\n";
+    }
+  }
+  const auto map_path = dir / "map.bt";
+  const auto refused =
+      RunRassl("voxelize " + Quoted(obj) + " --resolution 0.1 --out " + Quoted(map_path), dir);
+  EXPECT_EQ(refused.status, 1) << refused.err;
+  EXPECT_NE(refused.err.find("mesh_unit_scale"), std::string::npos) << refused.err;
+  EXPECT_FALSE(std::filesystem::exists(map_path));
+  const auto result = RunRassl("voxelize " + Quoted(obj) +
+                                   " --mesh-up y --mesh-unit-scale 0.001 --resolution 0.1 --out " +
+                                   Quoted(map_path),
+                               dir);
+  ASSERT_EQ(result.status, 0) << result.err;
+  const VoxelMap read = ReadOccupancyMap(map_path);
+  const VoxelMap expected = sim::Voxelize(Room(), 0.1);
+  EXPECT_EQ(read.size(), expected.size());
+  for (const VoxelKey& key : expected.occupied()) {
+    ASSERT_TRUE(read.Contains(key)) << key.x << " " << key.y << " " << key.z;
+  }
+  EXPECT_EQ(RunRassl("voxelize " + Quoted(obj) + " --mesh-up w --resolution 0.1 --out " +
+                         Quoted(map_path),
+                     dir)
+                .status,
+            2);
+  std::filesystem::remove_all(dir);
+}
+
 TEST(Voxelize, SameSeedSameBytesWithTheSlamModel) {
   const auto dir = MakeTempDir("voxelize-determinism");
   const auto obj = WriteRoomObj(dir);
