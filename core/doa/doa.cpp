@@ -122,78 +122,21 @@
 // Run is single-threaded and deterministic: FFTW plans are made with
 // FFTW_ESTIMATE (core/fft.h) and every loop has a fixed order.
 //
-// Why over 600 lines: about 120 are this comment (the reason for every
-// choice), and the stages (cross-spectra, correlations, the bounded grid
-// search, refinement, peak subtraction) share one frame's state; the
-// time-resolved finder of issue 10 is the point to split them.
+// Files: this one holds the options and the frame loop; one block's steered
+// response (cross-spectra, correlations, the bounded grid search,
+// refinement, peak subtraction, energy) is core/doa/srp_search.cpp, the
+// activity rule's measurements core/doa/activity.cpp.
 #include "core/doa/doa.h"
 
-#include <Eigen/Geometry>
 #include <algorithm>
-#include <array>
-#include <bit>
 #include <chrono>
 #include <cmath>
-#include <complex>
-#include <limits>
-#include <optional>
 
 #include "core/check.h"
-#include "core/doa/sphere_grid.h"
-#include "core/fft.h"
+#include "core/doa/activity.h"
+#include "core/doa/srp_search.h"
 
 namespace rassl {
-namespace {
-
-using Complex = std::complex<double>;
-
-constexpr int kInterpolation = 4;         // inverse FFT length / fft_size
-constexpr int kLagMargin = 3;             // lags kept beyond the largest delay
-constexpr int kCoarseLevel = 3;           // 642 coarse points
-constexpr double kCapScale = 0.6;         // coarse cap radius / largest neighbour angle
-constexpr int kCandidates = 3;            // coarse maxima refined per search
-constexpr double kMinStep = 1e-4;         // rad, the pattern search's last step
-constexpr int kMaxRefineRounds = 400;     // bounds a pattern search
-constexpr double kPhatFloor = 1e-8;       // of a pair's largest |R_ij|
-constexpr double kNoisePercentile = 0.1;  // of the block powers
-constexpr int kKernelOversample = 16;     // kernel table steps per interpolated lag
-
-struct Pair {
-  int i = 0, j = 0;
-  Eigen::Vector3d delay;  // (p_i - p_j) / c, s per unit direction
-};
-
-struct Band {
-  double centre = 0.0;      // Hz, nominal
-  int first = 0, last = 0;  // bins, inclusive, in the used band's indexing
-};
-
-struct Peak {
-  Eigen::Vector3d direction;
-  double srp = 0.0;
-};
-
-double AngleBetween(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-  return std::atan2(a.cross(b).norm(), a.dot(b));
-}
-
-// Two unit vectors completing d to an orthonormal basis.
-std::pair<Eigen::Vector3d, Eigen::Vector3d> TangentBasis(const Eigen::Vector3d& d) {
-  const Eigen::Vector3d helper =
-      std::abs(d.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
-  const Eigen::Vector3d u = d.cross(helper).normalized();
-  return {u, d.cross(u)};
-}
-
-// Catmull-Rom interpolation of samples p[-1..2] at t in [0, 1).
-double CubicAt(const double* p, double t) {
-  const double p0 = p[-1], p1 = p[0], p2 = p[1], p3 = p[2];
-  return p1 + 0.5 * t *
-                  (p2 - p0 +
-                   t * (2.0 * p0 - 5.0 * p1 + 4.0 * p2 - p3 + t * (3.0 * (p1 - p2) + p3 - p0)));
-}
-
-}  // namespace
 
 bool DoaOptions::IsValid() const {
   auto in = [](double v, double lo, double hi) { return std::isfinite(v) && v >= lo && v <= hi; };
@@ -214,495 +157,30 @@ bool DoaOptions::IsValid() const {
 }
 
 struct DirectionFinder::Impl {
-  MicrophoneArray array;
   DoaOptions options;
-  int n = 0;  // fft_size
-  int window_samples = 0;
-  int stft_frames = 0;  // per analysis window
+  int channels = 0;
   double fs = 0.0;
-  RealFft forward;
-  RealFft inverse;  // kInterpolation * n
-  std::vector<double> hann;
-  double power_scale = 0.0;     // band power per |X|^2 and STFT frame
-  int first_bin = 0, bins = 0;  // the used band: bins first_bin .. first_bin + bins - 1
-  std::vector<Band> bands;
-  std::vector<Pair> pairs;
-  int max_lag = 0;            // interpolated samples; lags -max_lag .. max_lag kept
-  int lag_count = 0;          // 2 max_lag + 1
-  double lag_rate = 0.0;      // interpolated samples per second
-  double removal_lags = 0.0;  // peak removal half-width, interpolated samples
-  // One coherent source's correlation shape: kernel[i] at lag offset
-  // (i - kernel_centre) / kKernelOversample interpolated samples.
-  std::vector<double> kernel;
-  int kernel_centre = 0;
-  SphereGrid coarse;
-  double cap_radius = 0.0;
-  // A cap's lag range [lo, hi] as two look-ups into a pair's sparse max
-  // table (level j holds the maxima of 2^j consecutive lags): entries
-  // [pair * coarse.size() + point], offsets into the pair's table.
-  int table_levels = 0;
-  std::vector<int> cap_a, cap_b;
+  int window_samples = 0;
+  SrpSearch window;  // the whole window's steered response
 
-  Impl(const MicrophoneArray& a, const DoaOptions& o);
-  void SetUpBand();
-  void SetUpPairs();
-  void SetUpCoarseCaps();
+  Impl(const MicrophoneArray& array, const DoaOptions& o)
+      : options(o),
+        channels(array.size()),
+        fs(array.sample_rate),
+        window_samples(std::max(1, static_cast<int>(std::lround(o.window * array.sample_rate)))),
+        window(array, o) {}
 
-  // Per frame: the accumulated cross-spectra (pair-major, `bins` each) and
-  // auto-spectra (microphone-major), and the PHAT correlations.
-  struct Spectra {
-    std::vector<Complex> cross;
-    std::vector<double> autos;
-  };
-  void Accumulate(const AudioBuffer& recording, int64_t start, Spectra* spectra,
-                  std::vector<double>* scratch, std::vector<Complex>* channel_spectra) const;
-  std::vector<double> WhiteningWeights(const Spectra& spectra) const;
-  void Correlations(const Spectra& spectra, std::vector<double>* correlations) const;
-  double Srp(const std::vector<double>& correlations, const Eigen::Vector3d& d) const;
-  Peak Refine(const std::vector<double>& correlations, const Eigen::Vector3d& start) const;
-  std::optional<Peak> FindPeak(const std::vector<double>& correlations,
-                               const std::vector<Peak>& accepted, double min_srp) const;
-  void RemovePeak(const Eigen::Vector3d& d, std::vector<double>* correlations) const;
-  Signal Describe(const Spectra& spectra, const Eigen::Vector3d& d) const;
-  double NoiseFloor(const AudioBuffer& recording) const;
-  double WindowPower(const AudioBuffer& recording, int64_t start) const;
   std::vector<Signal> Directions(const AudioBuffer& recording, int64_t start) const;
 };
 
-DirectionFinder::Impl::Impl(const MicrophoneArray& a, const DoaOptions& o)
-    : array(a),
-      options(o),
-      n(o.fft_size),
-      fs(a.sample_rate),
-      forward(o.fft_size),
-      inverse(kInterpolation * o.fft_size) {
-  // STFT geometry and the periodic Hann window.
-  window_samples = std::max(1, static_cast<int>(std::lround(options.window * fs)));
-  stft_frames = window_samples <= n ? 1 : 1 + (window_samples - n) / (n / 2);
-  hann.resize(n);
-  double sum_w2 = 0.0;
-  for (int t = 0; t < n; ++t) {
-    hann[t] = 0.5 - 0.5 * std::cos(2.0 * M_PI * t / n);
-    sum_w2 += hann[t] * hann[t];
-  }
-  power_scale = 2.0 / (n * sum_w2 * stft_frames);
-  SetUpBand();
-  SetUpPairs();
-  SetUpCoarseCaps();
-}
-
-void DirectionFinder::Impl::SetUpBand() {
-  // The used bins, DC and Nyquist excluded.
-  const double nyquist = 0.5 * fs;
-  const double f_hi =
-      options.max_frequency > 0.0 ? std::min(options.max_frequency, nyquist) : nyquist;
-  const double df = fs / n;
-  first_bin = std::max(1, static_cast<int>(std::ceil(options.min_frequency / df)));
-  const int last_bin = std::min(n / 2 - 1, static_cast<int>(std::floor(f_hi / df)));
-  bins = last_bin - first_bin + 1;
-  RASSL_CHECK_MSG(bins >= 1, "no FFT bin in " << options.min_frequency << " .. " << f_hi
-                                              << " Hz at fft_size " << n);
-
-  // Third-octave bands (nominal centres 1000 x 2^(b/3)) with at least one used bin.
-  const double f_lo_used = first_bin * df, f_hi_used = last_bin * df;
-  const int b_lo = static_cast<int>(std::floor(3.0 * std::log2(f_lo_used / 1000.0))) - 1;
-  const int b_hi = static_cast<int>(std::ceil(3.0 * std::log2(f_hi_used / 1000.0))) + 1;
-  for (int b = b_lo; b <= b_hi; ++b) {
-    const double centre = 1000.0 * std::exp2(b / 3.0);
-    const double lo = centre * std::exp2(-1.0 / 6.0), hi = centre * std::exp2(1.0 / 6.0);
-    Band band{centre, -1, -1};
-    for (int k = 0; k < bins; ++k) {
-      const double f = (first_bin + k) * df;
-      if (f < lo || f >= hi) continue;
-      if (band.first < 0) band.first = k;
-      band.last = k;
-    }
-    if (band.first >= 0) bands.push_back(band);
-  }
-  RASSL_CHECK(!bands.empty());
-}
-
-void DirectionFinder::Impl::SetUpPairs() {
-  // Every microphone pair and the lags its delays need.
-  const int m = array.size();
-  double largest = 0.0;
-  for (int i = 0; i < m; ++i) {
-    for (int j = i + 1; j < m; ++j) {
-      Pair pair{i, j,
-                (array.positions_array[i] - array.positions_array[j]) / options.speed_of_sound};
-      largest = std::max(largest, pair.delay.norm());
-      pairs.push_back(pair);
-    }
-  }
-  lag_rate = kInterpolation * fs;
-  // Delays beyond half the inverse FFT cannot be told apart; they are clamped.
-  const int half = kInterpolation * n / 2;
-  max_lag = std::min(static_cast<int>(std::ceil(largest * lag_rate)) + kLagMargin, half - 2);
-  lag_count = 2 * max_lag + 1;
-  const double df = fs / n;
-  const double f_lo = first_bin * df, f_hi = (first_bin + bins - 1) * df;
-  removal_lags = lag_rate / (f_lo + f_hi);
-
-  // The kernel: a unit source's weighted correlation, (1/bins) sum over the
-  // used bins b of cos(2 pi b u / (kInterpolation n)), u in interpolated
-  // samples, tabulated over every offset two kept lags can have.
-  const int big = kInterpolation * n;
-  kernel_centre = lag_count * kKernelOversample;
-  kernel.assign(2 * kernel_centre + 2, 0.0);
-  for (size_t i = 0; i < kernel.size(); ++i) {
-    const double u = (static_cast<double>(i) - kernel_centre) / kKernelOversample;
-    double sum = 0.0;
-    for (int k = 0; k < bins; ++k) sum += std::cos(2.0 * M_PI * (first_bin + k) * u / big);
-    kernel[i] = sum / bins;
-  }
-}
-
-void DirectionFinder::Impl::SetUpCoarseCaps() {
-  // Per pair and coarse point, the lag indices the point's cap spans.
-  coarse = Icosphere(kCoarseLevel);
-  cap_radius = kCapScale * coarse.MaxNeighbourAngle();
-  const int g_count = coarse.size();
-  std::vector<int> cap_lo(pairs.size() * g_count), cap_hi(pairs.size() * g_count);
-  for (size_t p = 0; p < pairs.size(); ++p) {
-    const double length = pairs[p].delay.norm();
-    for (int g = 0; g < g_count; ++g) {
-      const double alpha = length > 0 ? AngleBetween(pairs[p].delay, coarse.points[g]) : 0.5 * M_PI;
-      const double tau_lo = length * std::cos(std::min(alpha + cap_radius, M_PI));
-      const double tau_hi = length * std::cos(std::max(alpha - cap_radius, 0.0));
-      const int lo = static_cast<int>(std::floor(tau_lo * lag_rate)) + max_lag;
-      const int hi = static_cast<int>(std::ceil(tau_hi * lag_rate)) + max_lag;
-      cap_lo[p * g_count + g] = std::clamp(lo, 0, lag_count - 1);
-      cap_hi[p * g_count + g] = std::clamp(hi, 0, lag_count - 1);
-    }
-  }
-  // The two overlapping power-of-two spans that cover each range.
-  auto level_of = [](int width) {
-    return static_cast<int>(std::bit_width(static_cast<unsigned>(width))) - 1;
-  };
-  table_levels = 1;
-  for (size_t e = 0; e < cap_lo.size(); ++e) {
-    table_levels = std::max(table_levels, level_of(cap_hi[e] - cap_lo[e] + 1) + 1);
-  }
-  cap_a.resize(cap_lo.size());
-  cap_b.resize(cap_lo.size());
-  for (size_t e = 0; e < cap_lo.size(); ++e) {
-    const int j = level_of(cap_hi[e] - cap_lo[e] + 1);
-    cap_a[e] = j * lag_count + cap_lo[e];
-    cap_b[e] = j * lag_count + cap_hi[e] - (1 << j) + 1;
-  }
-}
-
-void DirectionFinder::Impl::Accumulate(const AudioBuffer& recording, int64_t start,
-                                       Spectra* spectra, std::vector<double>* scratch,
-                                       std::vector<Complex>* channel_spectra) const {
-  const int m = array.size();
-  const int64_t length = recording.FrameCount();
-  spectra->cross.assign(pairs.size() * bins, Complex(0.0, 0.0));
-  spectra->autos.assign(static_cast<size_t>(m) * bins, 0.0);
-  scratch->resize(n);
-  channel_spectra->resize(static_cast<size_t>(m) * forward.bins());
-  for (int s = 0; s < stft_frames; ++s) {
-    // Windowed spectra of every channel; zeros past the window and the recording.
-    const int offset = s * (n / 2);
-    for (int c = 0; c < m; ++c) {
-      const std::vector<float>& x = recording.channels[c];
-      for (int t = 0; t < n; ++t) {
-        const int64_t at = start + offset + t;
-        const bool inside = offset + t < window_samples && at < length;
-        (*scratch)[t] = inside ? hann[t] * x[at] : 0.0;
-      }
-      forward.Forward(*scratch, std::span<Complex>(channel_spectra->data() +
-                                                       static_cast<size_t>(c) * forward.bins(),
-                                                   forward.bins()));
-    }
-    // Cross- and auto-spectra over the used bins.
-    for (int c = 0; c < m; ++c) {
-      const Complex* x = channel_spectra->data() + static_cast<size_t>(c) * forward.bins();
-      double* a = spectra->autos.data() + static_cast<size_t>(c) * bins;
-      for (int k = 0; k < bins; ++k) a[k] += std::norm(x[first_bin + k]);
-    }
-    for (size_t p = 0; p < pairs.size(); ++p) {
-      const Complex* xi =
-          channel_spectra->data() + static_cast<size_t>(pairs[p].i) * forward.bins() + first_bin;
-      const Complex* xj =
-          channel_spectra->data() + static_cast<size_t>(pairs[p].j) * forward.bins() + first_bin;
-      Complex* r = spectra->cross.data() + p * bins;
-      for (int k = 0; k < bins; ++k) r[k] += std::conj(xi[k]) * xj[k];
-    }
-  }
-}
-
-std::vector<double> DirectionFinder::Impl::WhiteningWeights(const Spectra& spectra) const {
-  // 1 / the mean auto-spectrum over the microphones, floored like PHAT.
-  const int m = array.size();
-  std::vector<double> mean(bins, 0.0);
-  for (int c = 0; c < m; ++c) {
-    const double* a = spectra.autos.data() + static_cast<size_t>(c) * bins;
-    for (int k = 0; k < bins; ++k) mean[k] += a[k] / m;
-  }
-  const double largest = *std::max_element(mean.begin(), mean.end());
-  const double floor = kPhatFloor * largest + std::numeric_limits<double>::min();
-  for (double& w : mean) w = 1.0 / std::max(w, floor);
-  return mean;
-}
-
-void DirectionFinder::Impl::Correlations(const Spectra& spectra,
-                                         std::vector<double>* correlations) const {
-  const int big = inverse.size();
-  std::vector<Complex> padded(inverse.bins());
-  std::vector<double> r(big);
-  correlations->resize(pairs.size() * lag_count);
-  // c2r sums 2 Re over the bins and divides by its length; this makes a
-  // coherent pair's peak 1.
-  const double scale = big / (2.0 * bins);
-  const std::vector<double> whitening = WhiteningWeights(spectra);
-  std::vector<double> magnitude(bins);
-  for (size_t p = 0; p < pairs.size(); ++p) {
-    // The weighted cross-spectrum, zero-padded to the interpolated length.
-    const Complex* cross = spectra.cross.data() + p * bins;
-    std::fill(padded.begin(), padded.end(), Complex(0.0, 0.0));
-    if (options.weighting == DoaWeighting::kPhat) {
-      double largest = 0.0;
-      for (int k = 0; k < bins; ++k) {
-        magnitude[k] = std::sqrt(std::norm(cross[k]));
-        largest = std::max(largest, magnitude[k]);
-      }
-      const double floor = kPhatFloor * largest + std::numeric_limits<double>::min();
-      for (int k = 0; k < bins; ++k) {
-        padded[first_bin + k] = cross[k] / std::max(magnitude[k], floor);
-      }
-    } else {
-      for (int k = 0; k < bins; ++k) padded[first_bin + k] = cross[k] * whitening[k];
-    }
-    inverse.Inverse(padded, r);
-    // The lags -max_lag .. max_lag (negative lags wrap to the end).
-    double* out = correlations->data() + p * lag_count;
-    for (int l = -max_lag; l <= max_lag; ++l) out[l + max_lag] = scale * r[(l + big) % big];
-  }
-}
-
-double DirectionFinder::Impl::Srp(const std::vector<double>& correlations,
-                                  const Eigen::Vector3d& d) const {
-  double sum = 0.0;
-  const double highest = lag_count - 3;  // keeps the cubic's four samples inside
-  for (size_t p = 0; p < pairs.size(); ++p) {
-    const double x = std::clamp(pairs[p].delay.dot(d) * lag_rate + max_lag, 1.0, highest);
-    const int i = static_cast<int>(x);
-    sum += CubicAt(correlations.data() + p * lag_count + i, x - i);
-  }
-  return sum;
-}
-
-Peak DirectionFinder::Impl::Refine(const std::vector<double>& correlations,
-                                   const Eigen::Vector3d& start) const {
-  // Pattern search in the tangent plane: eight directions, step halved when
-  // none improves.
-  Peak best{start, Srp(correlations, start)};
-  double step = cap_radius;
-  for (int round = 0; round < kMaxRefineRounds && step >= kMinStep; ++round) {
-    const auto [u, v] = TangentBasis(best.direction);
-    Peak next = best;
-    for (int k = 0; k < 8; ++k) {
-      const double a = k * M_PI / 4.0;
-      const Eigen::Vector3d d =
-          (best.direction + std::tan(step) * (std::cos(a) * u + std::sin(a) * v)).normalized();
-      const double srp = Srp(correlations, d);
-      if (srp > next.srp) next = Peak{d, srp};
-    }
-    if (next.srp > best.srp) {
-      best = next;
-    } else {
-      step *= 0.5;
-    }
-  }
-  return best;
-}
-
-std::optional<Peak> DirectionFinder::Impl::FindPeak(const std::vector<double>& correlations,
-                                                    const std::vector<Peak>& accepted,
-                                                    double min_srp) const {
-  // Coarse scores: per cap, the sum over pairs of the correlation's maximum
-  // over the cap's lags.
-  const int g_count = coarse.size();
-  std::vector<double> score(g_count, 0.0);
-  std::vector<double> table(static_cast<size_t>(table_levels) * lag_count);
-  for (size_t p = 0; p < pairs.size(); ++p) {
-    // The pair's sparse max table, then two look-ups per cap.
-    const double* r = correlations.data() + p * lag_count;
-    std::copy(r, r + lag_count, table.begin());
-    for (int j = 1; j < table_levels; ++j) {
-      const double* below = table.data() + (j - 1) * lag_count;
-      double* level = table.data() + j * lag_count;
-      const int half = 1 << (j - 1);
-      for (int l = 0; l + 2 * half <= lag_count; ++l) {
-        level[l] = std::max(below[l], below[l + half]);
-      }
-    }
-    const int* a = cap_a.data() + p * g_count;
-    const int* b = cap_b.data() + p * g_count;
-    for (int g = 0; g < g_count; ++g) score[g] += std::max(table[a[g]], table[b[g]]);
-  }
-  // Local maxima (ties go to the lower index), best first.
-  std::vector<int> maxima;
-  for (int g = 0; g < g_count; ++g) {
-    bool is_max = true;
-    for (int h : coarse.neighbours[g]) {
-      if (score[h] > score[g] || (score[h] == score[g] && h < g)) is_max = false;
-    }
-    if (is_max) maxima.push_back(g);
-  }
-  std::stable_sort(maxima.begin(), maxima.end(), [&](int a, int b) { return score[a] > score[b]; });
-  // Refine the best few, highest bound first; a cap whose bound is below
-  // min_srp or below the best separate peak found so far cannot win.
-  const double min_separation = options.min_separation_deg * M_PI / 180.0;
-  auto separate = [&](const Peak& peak) {
-    for (const Peak& a : accepted) {
-      if (AngleBetween(peak.direction, a.direction) < min_separation) return false;
-    }
-    return true;
-  };
-  std::optional<Peak> best;
-  for (size_t c = 0; c < maxima.size() && c < static_cast<size_t>(kCandidates); ++c) {
-    const double bound = score[maxima[c]];
-    if (bound < min_srp || (best && bound <= best->srp)) break;
-    const Peak peak = Refine(correlations, coarse.points[maxima[c]]);
-    if (separate(peak) && (!best || peak.srp > best->srp)) best = peak;
-  }
-  return best;
-}
-
-void DirectionFinder::Impl::RemovePeak(const Eigen::Vector3d& d,
-                                       std::vector<double>* correlations) const {
-  if (options.peak_removal == DoaPeakRemoval::kSubtract) {
-    // Subtract from each pair a unit source's kernel at the peak's lag,
-    // scaled by the pair's correlation there: the peak and all its side
-    // lobes go, in every pair.
-    const double highest = lag_count - 3;
-    for (size_t p = 0; p < pairs.size(); ++p) {
-      const double x = std::clamp(pairs[p].delay.dot(d) * lag_rate + max_lag, 1.0, highest);
-      double* r = correlations->data() + p * lag_count;
-      const int i = static_cast<int>(x);
-      const double amplitude = CubicAt(r + i, x - i);
-      for (int l = 0; l < lag_count; ++l) {
-        const double at = (l - x) * kKernelOversample + kernel_centre;
-        const int k = static_cast<int>(at);
-        const double t = at - k;
-        r[l] -= amplitude * ((1.0 - t) * kernel[k] + t * kernel[k + 1]);
-      }
-    }
-    return;
-  }
-  // Zero each pair's correlation around the peak's lag.
-  for (size_t p = 0; p < pairs.size(); ++p) {
-    const double x = pairs[p].delay.dot(d) * lag_rate + max_lag;
-    const int lo = std::max(0, static_cast<int>(std::ceil(x - removal_lags)));
-    const int hi = std::min(lag_count - 1, static_cast<int>(std::floor(x + removal_lags)));
-    double* r = correlations->data() + p * lag_count;
-    for (int l = lo; l <= hi; ++l) r[l] = 0.0;
-  }
-}
-
-Signal DirectionFinder::Impl::Describe(const Spectra& spectra, const Eigen::Vector3d& d) const {
-  // Delay-and-sum output power per bin: (1/M^2) (sum_i A_i + 2 Re sum_{i<j}
-  // R_ij exp(i w tau_ij)), the phasor advanced bin by bin.
-  const int m = array.size();
-  std::vector<double> power(bins, 0.0);
-  for (int c = 0; c < m; ++c) {
-    const double* a = spectra.autos.data() + static_cast<size_t>(c) * bins;
-    for (int k = 0; k < bins; ++k) power[k] += a[k];
-  }
-  const double dw = 2.0 * M_PI * fs / n;
-  for (size_t p = 0; p < pairs.size(); ++p) {
-    const double tau = pairs[p].delay.dot(d);
-    const Complex step = std::polar(1.0, dw * tau);
-    Complex phasor = std::polar(1.0, dw * tau * first_bin);
-    const Complex* r = spectra.cross.data() + p * bins;
-    for (int k = 0; k < bins; ++k) {
-      power[k] += 2.0 * (r[k] * phasor).real();
-      phasor *= step;
-    }
-  }
-  // Energy over the band; frequency of the strongest third-octave band.
-  const double scale = power_scale / (static_cast<double>(m) * m);
-  Signal signal;
-  signal.direction_array = d;
-  double best_band = -1.0;
-  for (const Band& band : bands) {
-    double sum = 0.0;
-    for (int k = band.first; k <= band.last; ++k) sum += std::max(power[k], 0.0);
-    signal.energy += scale * sum;
-    if (sum > best_band) {
-      best_band = sum;
-      signal.frequency = band.centre;
-    }
-  }
-  return signal;
-}
-
-double DirectionFinder::Impl::NoiseFloor(const AudioBuffer& recording) const {
-  // Mean power of each N-sample block (a short recording: its one partial block).
-  const int64_t length = recording.FrameCount();
-  if (length == 0) return 0.0;
-  const int64_t blocks = std::max<int64_t>(1, length / n);
-  std::vector<double> block_power(blocks, 0.0);
-  for (int64_t b = 0; b < blocks; ++b) {
-    const int64_t begin = b * n, end = std::min(length, begin + n);
-    double sum = 0.0;
-    for (const auto& x : recording.channels) {
-      for (int64_t t = begin; t < end; ++t) sum += static_cast<double>(x[t]) * x[t];
-    }
-    block_power[b] = sum / (static_cast<double>(end - begin) * recording.ChannelCount());
-  }
-  // The low percentile, by selection.
-  const auto at = static_cast<size_t>(kNoisePercentile * static_cast<double>(blocks - 1));
-  std::nth_element(block_power.begin(), block_power.begin() + at, block_power.end());
-  return block_power[at];
-}
-
-double DirectionFinder::Impl::WindowPower(const AudioBuffer& recording, int64_t start) const {
-  // The loudest N-sample block of the window (hop N/2, as the STFT frames),
-  // each block's power the mean square over the channels and its samples
-  // inside the recording.
-  const int64_t window_end = std::min(recording.FrameCount(), start + window_samples);
-  if (window_end <= start) return 0.0;
-  double loudest = 0.0;
-  for (int64_t block = start; block < window_end; block += n / 2) {
-    const int64_t end = std::min(window_end, block + n);
-    double sum = 0.0;
-    for (const auto& x : recording.channels) {
-      for (int64_t t = block; t < end; ++t) sum += static_cast<double>(x[t]) * x[t];
-    }
-    loudest =
-        std::max(loudest, sum / (static_cast<double>(end - block) * recording.ChannelCount()));
-    if (end == window_end) break;
-  }
-  return loudest;
-}
-
 std::vector<Signal> DirectionFinder::Impl::Directions(const AudioBuffer& recording,
                                                       int64_t start) const {
-  // Cross-spectra and PHAT correlations of the window.
-  Spectra spectra;
-  std::vector<double> scratch, correlations;
-  std::vector<Complex> channel_spectra;
-  Accumulate(recording, start, &spectra, &scratch, &channel_spectra);
-  Correlations(spectra, &correlations);
-
-  // Iterative peak picking with removal.
-  std::vector<Peak> accepted;
-  while (static_cast<int>(accepted.size()) < options.max_directions) {
-    const double min_srp = accepted.empty() ? 0.0 : options.min_peak_ratio * accepted.front().srp;
-    const std::optional<Peak> peak = FindPeak(correlations, accepted, min_srp);
-    if (!peak || !(peak->srp > 0.0)) break;
-    if (!accepted.empty() && peak->srp < options.min_peak_ratio * accepted.front().srp) break;
-    accepted.push_back(*peak);
-    RemovePeak(peak->direction, &correlations);
-  }
-
-  // Energy and frequency per direction, strongest first.
+  // The window's peaks, then energy and frequency per direction, strongest first.
+  SrpBlock block = window.Analyse(recording, start);
+  const std::vector<SrpPeak> peaks = window.Peaks(&block, options.max_directions);
   std::vector<Signal> signals;
-  for (const Peak& peak : accepted) {
-    Signal signal = Describe(spectra, peak.direction);
+  for (const SrpPeak& peak : peaks) {
+    Signal signal = window.Describe(block, peak.direction);
     if (std::isfinite(signal.energy) && signal.energy > 0.0) signals.push_back(signal);
   }
   std::stable_sort(signals.begin(), signals.end(),
@@ -711,9 +189,6 @@ std::vector<Signal> DirectionFinder::Impl::Directions(const AudioBuffer& recordi
 }
 
 DirectionFinder::DirectionFinder(const MicrophoneArray& array, const DoaOptions& options) {
-  RASSL_CHECK_MSG(options.IsValid(), "invalid DoaOptions");
-  RASSL_CHECK_MSG(array.size() >= 2 && std::isfinite(array.sample_rate) && array.sample_rate > 0.0,
-                  array.size() << " microphones at " << array.sample_rate << " Hz");
   impl_ = std::make_unique<Impl>(array, options);
 }
 
@@ -722,14 +197,14 @@ DirectionFinder::~DirectionFinder() = default;
 std::vector<DoaFrame> DirectionFinder::Run(const AudioBuffer& recording,
                                            DoaSummary* summary) const {
   const auto clock_start = std::chrono::steady_clock::now();
-  RASSL_CHECK_EQ(recording.ChannelCount(), impl_->array.size());
-  RASSL_CHECK_EQ(recording.sample_rate, impl_->array.sample_rate);
+  RASSL_CHECK_EQ(recording.ChannelCount(), impl_->channels);
+  RASSL_CHECK_EQ(recording.sample_rate, impl_->fs);
   for (const auto& channel : recording.channels) {
     RASSL_CHECK_EQ(static_cast<int64_t>(channel.size()), recording.FrameCount());
   }
 
   // The activity threshold from the recording's own noise floor.
-  const double floor = impl_->NoiseFloor(recording);
+  const double floor = NoiseFloor(recording, impl_->options.fft_size);
   const double threshold = floor * std::pow(10.0, impl_->options.activity_db / 10.0);
   const double duration = recording.Duration();
 
@@ -742,7 +217,7 @@ std::vector<DoaFrame> DirectionFinder::Run(const AudioBuffer& recording,
     frame.frame = k;
     frame.time = k / impl_->options.frame_rate;
     const int64_t start = std::llround(frame.time * impl_->fs);
-    frame.power = impl_->WindowPower(recording, start);
+    frame.power = LoudestBlockPower(recording, start, impl_->window_samples, impl_->options.fft_size);
     if (frame.power > 0.0 && frame.power >= threshold) {
       frame.signals = impl_->Directions(recording, start);
     }

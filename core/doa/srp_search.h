@@ -1,0 +1,67 @@
+// One analysis block's steered response (method and choices: the opening
+// comment of core/doa/doa.cpp): the block's cross-spectra, their weighted
+// (PHAT or whitened) correlations, the bounded coarse-to-fine search of the
+// SRP over the sphere with iterative peak removal, and the delay-and-sum
+// energy and frequency of a direction. The whole-window finder runs it on
+// each frame's window, the time-resolved finder on each hop
+// (core/doa/hop_peaks.h). Internal to core/doa.
+#pragma once
+
+#include <Eigen/Core>
+#include <complex>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "core/audio.h"
+#include "core/doa/doa.h"
+#include "core/formats/microphone_array.h"
+#include "core/observation.h"
+
+namespace rassl {
+
+struct SrpPeak {
+  Eigen::Vector3d direction;  // unit, array frame
+  double srp = 0.0;           // steered response power there (<= the number of pairs)
+};
+
+// One block's spectra (pair-major cross-spectra, microphone-major
+// auto-spectra over the used bins) and its correlations (pair-major lags),
+// from which found peaks are removed.
+struct SrpBlock {
+  std::vector<std::complex<double>> cross;
+  std::vector<double> autos;
+  std::vector<double> correlations;
+};
+
+class SrpSearch {
+ public:
+  // Analyses options.window s from a start with STFT frames of
+  // options.fft_size (options valid, array of >= 2 microphones: checked).
+  SrpSearch(const MicrophoneArray& array, const DoaOptions& options);
+  ~SrpSearch();
+  SrpSearch(SrpSearch&&) noexcept;
+
+  // The block of samples start .. start + window (zeros past the recording).
+  SrpBlock Analyse(const AudioBuffer& recording, int64_t start) const;
+
+  // Up to max_peaks peaks, strongest SRP first, each removed from the
+  // block's correlations before the next search (options' peak ratio and
+  // separation apply).
+  std::vector<SrpPeak> Peaks(SrpBlock* block, int max_peaks) const;
+
+  // The SRP toward d on the block's correlations as they are now.
+  double Srp(const SrpBlock& block, const Eigen::Vector3d& d) const;
+
+  // The delay-and-sum beam's band energy and strongest third-octave band
+  // toward d (from the unweighted spectra).
+  Signal Describe(const SrpBlock& block, const Eigen::Vector3d& d) const;
+
+  int pair_count() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace rassl
