@@ -29,6 +29,8 @@ namespace rassl::tools {
 namespace {
 
 struct DoaArgs {
+  std::string mode = "hops";
+  double hop_ms = 8.0;
   std::string weighting = "phat";
   std::string peak_removal = "subtract";
   std::filesystem::path recording;
@@ -82,7 +84,8 @@ void AddFinderOptions(CLI::App* app, DoaOptions& o) {
                   "to align with truth.jsonl), in (0, 1000]")
       ->capture_default_str()
       ->check(FiniteIn(0.0, kMaxDoaFrameRate, true, "--frame-rate", "a rate in (0, 1000] Hz"));
-  app->add_option("--window", o.window, "audio analysed from each frame's start, s, in (0, 10]")
+  app->add_option("--window", o.window,
+                  "with --mode window: audio analysed from each frame's start, s, in (0, 10]")
       ->capture_default_str()
       ->check(FiniteIn(0.0, kMaxDoaWindow, true, "--window", "a duration in (0, 10] s"));
   app->add_option("--fft-size", o.fft_size, "STFT length, samples (a power of two, 64 .. 65536)")
@@ -118,6 +121,20 @@ void AddFinderOptions(CLI::App* app, DoaOptions& o) {
       ->capture_default_str()
       ->check(FiniteIn(kMinDoaSpeedOfSound, kMaxDoaSpeedOfSound, false, "--speed-of-sound",
                        "a speed in [100, 5000] m/s"));
+}
+
+void AddModeOptions(CLI::App* app, DoaArgs& a) {
+  app->add_option("--mode", a.mode,
+                  "\"hops\": an SRP per hop over each frame's period, the hops' peaks clustered "
+                  "into directions with arrival times (delay) and spreads (direction_std_deg); "
+                  "\"window\": one SRP over each frame's --window")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"hops", "window"}));
+  app->add_option("--hop-ms", a.hop_ms,
+                  "with --mode hops: ms between hops (each analyses two), in [2, 64]")
+      ->capture_default_str()
+      ->check(FiniteIn(1e3 * kMinDoaHop, 1e3 * kMaxDoaHop, false, "--hop-ms",
+                       "a hop in [2, 64] ms"));
 }
 
 void AddWeightingOption(CLI::App* app, std::string& weighting) {
@@ -158,9 +175,12 @@ Command AddDoaCommand(CLI::App& parent) {
                   "the array's pose over time: JSON lines with `time` and `array` (truth.jsonl "
                   "or observations.jsonl serve); default: at the origin");
   AddFinderOptions(app, a.options);
+  AddModeOptions(app, a);
   AddWeightingOption(app, a.weighting);
   AddPeakRemovalOption(app, a.peak_removal);
   app->callback([args]() {
+    args->options.mode = args->mode == "window" ? DoaMode::kWindow : DoaMode::kHops;
+    args->options.hop = 1e-3 * args->hop_ms;
     args->options.peak_removal =
         args->peak_removal == "zero" ? DoaPeakRemoval::kZero : DoaPeakRemoval::kSubtract;
     args->options.weighting =

@@ -27,6 +27,8 @@ struct EvaluateOptions {
   int seeds = 3;
   std::vector<int> orders = {0, 1, 2, 3, 4};
   std::string front_end = "model";
+  std::string doa_mode = "hops";
+  double doa_hop_ms = 8.0;
   LocalizerCliOptions localizer;  // max_order is set per run from --orders
 };
 
@@ -49,6 +51,8 @@ int RunEvaluate(const EvaluateOptions& options) {
   evaluation.localizer = options.localizer.options;
   evaluation.directions = options.front_end != "audio";
   evaluation.audio = options.front_end != "model";
+  evaluation.doa.mode = options.doa_mode == "window" ? DoaMode::kWindow : DoaMode::kHops;
+  evaluation.doa.hop = 1e-3 * options.doa_hop_ms;
   // The output folder is checked and locked before the (long) evaluation.
   const std::filesystem::path out_path(options.out);
   OutputFolder out(out_path, evaluation.scenarios);
@@ -90,6 +94,15 @@ Command AddEvaluateCommand(CLI::App& parent) {
                   "direction finder (rassl doa, default options); or \"both\"")
       ->capture_default_str()
       ->check(CLI::IsMember({"model", "audio", "both"}));
+  app->add_option("--doa-mode", options->doa_mode,
+                  "the audio chain's direction finder: \"hops\" (time-resolved) or \"window\" "
+                  "(one SRP per frame's window), as `rassl doa --mode`")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"hops", "window"}));
+  app->add_option("--doa-hop-ms", options->doa_hop_ms,
+                  "the audio chain's hop with --doa-mode hops, ms, in [2, 64]")
+      ->capture_default_str()
+      ->check(CLI::Range(1e3 * kMinDoaHop, 1e3 * kMaxDoaHop));
   // The localizer's options, as `rassl localize` takes them (--max-order is
   // replaced by --orders).
   AddLocalizerOptions(app, options->localizer);

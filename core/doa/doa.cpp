@@ -134,9 +134,19 @@
 
 #include "core/check.h"
 #include "core/doa/activity.h"
+#include "core/doa/arrival_times.h"
+#include "core/doa/direction_clusters.h"
+#include "core/doa/hop_peaks.h"
 #include "core/doa/srp_search.h"
 
 namespace rassl {
+namespace {
+
+constexpr double kClusterAngleDeg = 5.0;      // hop peaks within this of a seed are one direction
+constexpr double kMinClusterShareDb = 20.0;   // a direction this far below the strongest is dropped
+constexpr double kMinDirectionStdDeg = 1.0;   // the reported spread's floor
+
+}  // namespace
 
 bool DoaOptions::IsValid() const {
   auto in = [](double v, double lo, double hi) { return std::isfinite(v) && v >= lo && v <= hi; };
@@ -152,6 +162,7 @@ bool DoaOptions::IsValid() const {
          in(activity_db, -kMaxDoaActivityDb, kMaxDoaActivityDb) && in(min_peak_ratio, 0.0, 1.0) &&
          in(min_separation_deg, 0.0, 180.0) && min_separation_deg < 180.0 &&
          in(speed_of_sound, kMinDoaSpeedOfSound, kMaxDoaSpeedOfSound) &&
+         in(hop, kMinDoaHop, kMaxDoaHop) && (mode == DoaMode::kWindow || mode == DoaMode::kHops) &&
          (weighting == DoaWeighting::kPhat || weighting == DoaWeighting::kWhitened) &&
          (peak_removal == DoaPeakRemoval::kSubtract || peak_removal == DoaPeakRemoval::kZero);
 }
@@ -162,16 +173,58 @@ struct DirectionFinder::Impl {
   double fs = 0.0;
   int window_samples = 0;
   SrpSearch window;  // the whole window's steered response
+  HopPeakFinder hops;
+  ArrivalTimes arrivals;
 
   Impl(const MicrophoneArray& array, const DoaOptions& o)
       : options(o),
         channels(array.size()),
         fs(array.sample_rate),
         window_samples(std::max(1, static_cast<int>(std::lround(o.window * array.sample_rate)))),
-        window(array, o) {}
+        window(array, o),
+        hops(array, o),
+        arrivals(array, o) {}
 
   std::vector<Signal> Directions(const AudioBuffer& recording, int64_t start) const;
+  std::vector<Signal> HopDirections(const AudioBuffer& recording, int64_t start, int64_t span,
+                                    double threshold) const;
 };
+
+std::vector<Signal> DirectionFinder::Impl::HopDirections(const AudioBuffer& recording,
+                                                         int64_t start, int64_t span,
+                                                         double threshold) const {
+  // The hops' peaks gathered into directions, the strongest few kept.
+  std::vector<DirectionCluster> clusters =
+      ClusterHopPeaks(hops.Find(recording, start, span, threshold), kClusterAngleDeg);
+  std::stable_sort(clusters.begin(), clusters.end(),
+                   [](const DirectionCluster& a, const DirectionCluster& b) {
+                     return a.energy > b.energy;
+                   });
+  if (clusters.empty()) return {};
+  const double min_energy = clusters.front().energy * std::pow(10.0, -kMinClusterShareDb / 10.0);
+  while (!clusters.empty() && (static_cast<int>(clusters.size()) > options.max_directions ||
+                               clusters.back().energy < min_energy)) {
+    clusters.pop_back();
+  }
+
+  // Their arrival times, searched from each one's first hop.
+  const int h = hops.hop_samples();
+  std::vector<OnsetQuery> queries;
+  for (const DirectionCluster& c : clusters) {
+    queries.push_back({c.direction, static_cast<int64_t>(c.first_hop) * h, 2 * h});
+  }
+  const std::vector<double> onsets = arrivals.Onsets(recording, start, span, queries);
+  const double first = *std::min_element(onsets.begin(), onsets.end());
+
+  std::vector<Signal> signals;
+  for (size_t i = 0; i < clusters.size(); ++i) {
+    Signal s{clusters[i].direction, clusters[i].energy, clusters[i].frequency};
+    s.delay = onsets[i] - first;
+    s.direction_std_deg = std::max(kMinDirectionStdDeg, clusters[i].spread_deg);
+    signals.push_back(s);
+  }
+  return signals;
+}
 
 std::vector<Signal> DirectionFinder::Impl::Directions(const AudioBuffer& recording,
                                                       int64_t start) const {
@@ -217,9 +270,17 @@ std::vector<DoaFrame> DirectionFinder::Run(const AudioBuffer& recording,
     frame.frame = k;
     frame.time = k / impl_->options.frame_rate;
     const int64_t start = std::llround(frame.time * impl_->fs);
-    frame.power = LoudestBlockPower(recording, start, impl_->window_samples, impl_->options.fft_size);
+    const bool hops = impl_->options.mode == DoaMode::kHops;
+    // kHops covers the frame's whole period, kWindow its window.
+    const int64_t span =
+        hops ? std::max<int64_t>(1, std::llround((k + 1) / impl_->options.frame_rate * impl_->fs) -
+                                        start)
+             : impl_->window_samples;
+    frame.power = LoudestBlockPower(recording, start, static_cast<int>(span),
+                                    impl_->options.fft_size);
     if (frame.power > 0.0 && frame.power >= threshold) {
-      frame.signals = impl_->Directions(recording, start);
+      frame.signals = hops ? impl_->HopDirections(recording, start, span, threshold)
+                           : impl_->Directions(recording, start);
     }
     s.silent_frames += frame.signals.empty();
     s.directions += static_cast<int64_t>(frame.signals.size());

@@ -1,9 +1,12 @@
 // Direction finding from microphone signals: the front end that turns a
 // multichannel recording into rassl.observation/1 directions (method and
-// choices: core/doa/doa.cpp). Per frame it averages the pairs' cross-spectra over
-// the frame's window, weights them by the phase transform (PHAT), searches
-// the steered response power (SRP-PHAT) over a sphere grid from coarse to
-// fine, and picks up to max_directions peaks one after another.
+// choices: core/doa/doa.cpp). It weights the pairs' cross-spectra by the phase
+// transform (PHAT), searches the steered response power (SRP-PHAT) over a
+// sphere grid from coarse to fine, and picks peaks one after another. In the
+// whole-window mode one search covers each frame's window; in the
+// time-resolved mode (the default) each short hop of the frame is searched,
+// and the hops' peaks are clustered into directions, each with its arrival
+// time and angular spread.
 #pragma once
 
 #include <cstdint>
@@ -26,6 +29,12 @@ enum class DoaWeighting {
   kWhitened,  // all pairs divided by the microphones' mean auto-spectrum
 };
 
+// What one search covers (core/doa/doa.cpp explains).
+enum class DoaMode {
+  kWindow,  // one SRP over each frame's window (`window` s from its start)
+  kHops,    // one SRP per hop over the frame's period, peaks clustered per frame
+};
+
 // How an accepted peak is taken out before the next search.
 enum class DoaPeakRemoval {
   kSubtract,  // each pair minus a unit source's correlation kernel at the peak, scaled
@@ -45,13 +54,17 @@ inline constexpr double kMaxDoaFrequency = kMaxAudioSampleRate / 2;  // Hz
 inline constexpr double kMaxDoaActivityDb = 200.0;                   // |activity_db|, dB
 inline constexpr double kMinDoaSpeedOfSound = 100.0;                 // m/s
 inline constexpr double kMaxDoaSpeedOfSound = 5000.0;                // m/s
+inline constexpr double kMinDoaHop = 0.002;                          // s
+inline constexpr double kMaxDoaHop = 0.064;                          // s
 // Frames in one run (recording duration x frame rate): 10^7, a day at 100
 // frames per second.
 inline constexpr int64_t kMaxDoaFrames = 10000000;
 
 struct DoaOptions {
   double frame_rate = 10.0;        // frames per second; frame k starts at k / frame_rate
-  double window = 0.064;           // s of audio analysed from each frame's start
+  DoaMode mode = DoaMode::kHops;
+  double window = 0.064;           // s analysed from each frame's start (kWindow)
+  double hop = 0.008;              // s between hops, each analysing 2 hops (kHops)
   int fft_size = 512;              // STFT length, samples (a power of two)
   int max_directions = 4;          // P: at most this many directions per frame
   double min_frequency = 300.0;    // Hz, the band the SRP uses ...
@@ -64,20 +77,22 @@ struct DoaOptions {
   DoaPeakRemoval peak_removal = DoaPeakRemoval::kSubtract;
 
   // Every value finite and in its range above: frame_rate in (0, 1000] Hz,
-  // window in (0, 10] s, speed_of_sound in [100, 5000] m/s; fft_size a power
+  // window in (0, 10] s, hop in [0.002, 0.064] s, speed_of_sound in [100, 5000] m/s; fft_size a power
   // of two in 64 .. 2^16; max_directions in 1 .. 64; min_frequency and
   // max_frequency in [0, 384 kHz], max_frequency 0 or above min_frequency;
   // min_peak_ratio in [0, 1]; min_separation_deg in [0, 180); activity_db in
-  // [-200, 200] dB (< 0 admits frames below the floor); a known weighting.
+  // [-200, 200] dB (< 0 admits frames below the floor); a known weighting
+  // and mode.
   bool IsValid() const;
 };
 
 // One frame's result: signals in the array frame (energy linear, > 0;
-// frequency the representative band centre, Hz); empty for a silent frame.
+// frequency the representative band centre, Hz; in kHops also delay and
+// direction_std_deg); empty for a silent frame.
 struct DoaFrame {
   int64_t frame = 0;
   double time = 0.0;   // s, the frame's start
-  double power = 0.0;  // of the window's loudest fft_size block, mean over the channels
+  double power = 0.0;  // of the analysed span's loudest fft_size block, mean over the channels
   std::vector<Signal> signals;
 };
 

@@ -98,7 +98,7 @@ struct SrpSearch::Impl {
   int table_levels = 0;
   std::vector<int> cap_a, cap_b;
 
-  Impl(const MicrophoneArray& a, const DoaOptions& o);
+  Impl(const MicrophoneArray& a, const DoaOptions& o, SrpTaper taper);
   void SetUpBand();
   void SetUpPairs();
   void SetUpCoarseCaps();
@@ -116,22 +116,24 @@ struct SrpSearch::Impl {
                                const std::vector<Peak>& accepted, double min_srp) const;
   void RemovePeak(const Eigen::Vector3d& d, std::vector<double>* correlations) const;
   Signal Describe(const Spectra& spectra, const Eigen::Vector3d& d) const;
+  double CoherentPower(const Spectra& spectra, const Eigen::Vector3d& d) const;
 };
 
-SrpSearch::Impl::Impl(const MicrophoneArray& a, const DoaOptions& o)
+SrpSearch::Impl::Impl(const MicrophoneArray& a, const DoaOptions& o, SrpTaper taper)
     : array(a),
       options(o),
       n(o.fft_size),
       fs(a.sample_rate),
       forward(o.fft_size),
       inverse(kInterpolation * o.fft_size) {
-  // STFT geometry and the periodic Hann window.
+  // STFT geometry and the periodic window (Hann, or sine for hops).
   window_samples = std::max(1, static_cast<int>(std::lround(options.window * fs)));
   stft_frames = window_samples <= n ? 1 : 1 + (window_samples - n) / (n / 2);
   hann.resize(n);
   double sum_w2 = 0.0;
   for (int t = 0; t < n; ++t) {
-    hann[t] = 0.5 - 0.5 * std::cos(2.0 * M_PI * t / n);
+    hann[t] = taper == SrpTaper::kHann ? 0.5 - 0.5 * std::cos(2.0 * M_PI * t / n)
+                                       : std::sin(M_PI * t / n);
     sum_w2 += hann[t] * hann[t];
   }
   power_scale = 2.0 / (n * sum_w2 * stft_frames);
@@ -488,11 +490,32 @@ Signal SrpSearch::Impl::Describe(const Spectra& spectra, const Eigen::Vector3d& 
   return signal;
 }
 
-SrpSearch::SrpSearch(const MicrophoneArray& array, const DoaOptions& options) {
+double SrpSearch::Impl::CoherentPower(const Spectra& spectra, const Eigen::Vector3d& d) const {
+  // The pairs' steered cross-spectra alone, (1 / (M (M - 1))) 2 Re sum_{i<j}
+  // R_ij exp(i w tau_ij) over the band, scaled as Describe's energy: one
+  // plane wave gives its band power, and sound from elsewhere, misaligned
+  // in the pairs, averages out instead of adding its 1/M share.
+  const int m = array.size();
+  const double dw = 2.0 * M_PI * fs / n;
+  double sum = 0.0;
+  for (size_t p = 0; p < pairs.size(); ++p) {
+    const double tau = pairs[p].delay.dot(d);
+    const Complex step = std::polar(1.0, dw * tau);
+    Complex phasor = std::polar(1.0, dw * tau * first_bin);
+    const Complex* r = spectra.cross.data() + p * bins;
+    for (int k = 0; k < bins; ++k) {
+      sum += 2.0 * (r[k] * phasor).real();
+      phasor *= step;
+    }
+  }
+  return power_scale * sum / (static_cast<double>(m) * (m - 1));
+}
+
+SrpSearch::SrpSearch(const MicrophoneArray& array, const DoaOptions& options, SrpTaper taper) {
   RASSL_CHECK_MSG(options.IsValid(), "invalid DoaOptions");
   RASSL_CHECK_MSG(array.size() >= 2 && std::isfinite(array.sample_rate) && array.sample_rate > 0.0,
                   array.size() << " microphones at " << array.sample_rate << " Hz");
-  impl_ = std::make_unique<Impl>(array, options);
+  impl_ = std::make_unique<Impl>(array, options, taper);
 }
 
 SrpSearch::~SrpSearch() = default;
@@ -525,6 +548,10 @@ std::vector<SrpPeak> SrpSearch::Peaks(SrpBlock* block, int max_peaks) const {
   std::vector<SrpPeak> peaks;
   for (const Peak& p : accepted) peaks.push_back({p.direction, p.srp});
   return peaks;
+}
+
+double SrpSearch::CoherentPower(const SrpBlock& block, const Eigen::Vector3d& d) const {
+  return impl_->CoherentPower(block, d);
 }
 
 double SrpSearch::Srp(const SrpBlock& block, const Eigen::Vector3d& d) const {

@@ -34,11 +34,18 @@ struct SrpBlock {
   std::vector<double> correlations;
 };
 
+// The STFT frames' window. The whole window's frames use Hann (its hop N/2
+// sums the window to a constant); hops use the sine window, whose square is
+// Hann, so the powers of half-overlapping hops sum to the sound's energy
+// wherever it falls (a direction's energy is such a sum, core/doa/doa.cpp).
+enum class SrpTaper { kHann, kSine };
+
 class SrpSearch {
  public:
   // Analyses options.window s from a start with STFT frames of
   // options.fft_size (options valid, array of >= 2 microphones: checked).
-  SrpSearch(const MicrophoneArray& array, const DoaOptions& options);
+  SrpSearch(const MicrophoneArray& array, const DoaOptions& options,
+            SrpTaper taper = SrpTaper::kHann);
   ~SrpSearch();
   SrpSearch(SrpSearch&&) noexcept;
 
@@ -56,6 +63,11 @@ class SrpSearch {
   // The delay-and-sum beam's band energy and strongest third-octave band
   // toward d (from the unweighted spectra).
   Signal Describe(const SrpBlock& block, const Eigen::Vector3d& d) const;
+
+  // The pairs' steered cross-power toward d (the beam's power without the
+  // microphones' own powers), in Describe's units; <= 0 when nothing
+  // coherent comes from d.
+  double CoherentPower(const SrpBlock& block, const Eigen::Vector3d& d) const;
 
   int pair_count() const;
 

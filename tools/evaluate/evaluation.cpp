@@ -139,7 +139,9 @@ DirectionScoreRow ScoreDirections(const std::string& label,
   row.scenario = label;
   std::vector<double> errors;
   std::vector<double> direct_errors;
+  std::vector<double> delay_errors;
   int frames_with_direct = 0, direct_found = 0, first_is_direct = 0, matched = 0;
+  int spurious = 0, frames_with_directions = 0, strongest_spurious = 0;
   for (size_t run = 0; run < truth.size(); ++run) {
     RASSL_CHECK(observations[run].size() == truth[run].size());
     for (size_t k = 0; k < truth[run].size(); ++k) {
@@ -148,14 +150,39 @@ DirectionScoreRow ScoreDirections(const std::string& label,
       if (t.sources.empty() || !t.sources.front().active || t.paths.empty()) continue;
       ++row.frames;
 
-      // Each reported direction against its nearest true path.
+      // Each reported direction against its nearest true path (and the
+      // nearest of order <= kSpuriousMaxOrder).
+      std::vector<const PathTruth*> nearest_path;
       for (const Signal& signal : o.signals) {
-        double nearest = 180.0;
+        double nearest = 180.0, nearest_low = 180.0;
+        const PathTruth* best = nullptr;
         for (const PathTruth& path : t.paths) {
-          nearest = std::min(nearest, AngleDeg(signal.direction_array, path.direction_array));
+          const double a = AngleDeg(signal.direction_array, path.direction_array);
+          if (a < nearest) {
+            nearest = a;
+            best = &path;
+          }
+          if (path.order <= kSpuriousMaxOrder) nearest_low = std::min(nearest_low, a);
         }
         errors.push_back(nearest);
         matched += nearest <= kMatchAngleDeg;
+        spurious += nearest_low > kMatchAngleDeg;
+        nearest_path.push_back(nearest <= kMatchAngleDeg ? best : nullptr);
+        if (&signal == &o.signals.front()) {
+          ++frames_with_directions;
+          strongest_spurious += nearest_low > kMatchAngleDeg;
+        }
+      }
+
+      // Delays against the path of the first-reported arrival.
+      const PathTruth* reference = nullptr;
+      for (size_t i = 0; i < o.signals.size(); ++i) {
+        if (o.signals[i].delay && *o.signals[i].delay == 0.0) reference = nearest_path[i];
+      }
+      for (size_t i = 0; reference && i < o.signals.size(); ++i) {
+        if (!o.signals[i].delay || !nearest_path[i]) continue;
+        const double truth_delay = nearest_path[i]->delay - reference->delay;
+        delay_errors.push_back(std::abs(*o.signals[i].delay - truth_delay));
       }
 
       // The direct path (order 0), when there is one, against the reports.
@@ -179,12 +206,26 @@ DirectionScoreRow ScoreDirections(const std::string& label,
     row.error_median_deg = *Percentile(errors, 50.0);
     row.error_p90_deg = *Percentile(errors, 90.0);
     row.matched = static_cast<double>(matched) / errors.size();
+    row.spurious = static_cast<double>(spurious) / errors.size();
+  }
+  if (frames_with_directions > 0) {
+    row.strongest_spurious = static_cast<double>(strongest_spurious) / frames_with_directions;
   }
   if (frames_with_direct > 0) {
     row.direct_found = static_cast<double>(direct_found) / frames_with_direct;
     row.first_is_direct = static_cast<double>(first_is_direct) / frames_with_direct;
   }
   row.direct_error_mean_deg = Mean(direct_errors);
+  if (!direct_errors.empty()) row.direct_error_median_deg = *Percentile(direct_errors, 50.0);
+  row.delays = static_cast<int>(delay_errors.size());
+  if (!delay_errors.empty()) {
+    row.delay_error_median = *Percentile(delay_errors, 50.0);
+    row.delay_error_p90 = *Percentile(delay_errors, 90.0);
+    row.delay_within_0_2ms =
+        static_cast<double>(std::count_if(delay_errors.begin(), delay_errors.end(),
+                                          [](double e) { return e <= 2e-4; })) /
+        delay_errors.size();
+  }
   return row;
 }
 

@@ -85,7 +85,22 @@ struct DirectionScoreRow {
   double direct_found = 0.0;     // share of frames with a direct path in which it was reported
   double first_is_direct = 0.0;  // ... and was the first (strongest) direction
   double direct_error_mean_deg = 0.0;  // angle from the direct path to the nearest report
+  double direct_error_median_deg = 0.0;
+  // Spurious: a direction more than kMatchAngleDeg from every true path of
+  // order <= kSpuriousMaxOrder.
+  double spurious = 0.0;            // share of directions
+  double strongest_spurious = 0.0;  // share of frames with directions whose first is spurious
+  // Delays (signals that carry one): each matched direction's reported
+  // delay against its nearest path's delay after the path nearest to the
+  // frame's first-reported (delay 0) direction; both must be matched.
+  int delays = 0;
+  double delay_error_median = 0.0;  // s
+  double delay_error_p90 = 0.0;     // s
+  double delay_within_0_2ms = 0.0;  // share
 };
+
+// The highest order a true path may have to count against spurious directions.
+inline constexpr int kSpuriousMaxOrder = 4;
 
 // The angle within which a reported direction counts as finding a path.
 inline constexpr double kMatchAngleDeg = 10.0;

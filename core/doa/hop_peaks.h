@@ -1,0 +1,45 @@
+// The time-resolved search's first stage (core/doa/doa.cpp explains): the
+// peaks of every loud hop of a span, each with its hop's time, its beam's
+// energy and frequency, phantoms dropped (core/doa/phantom_rejection.h).
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <vector>
+
+#include "core/audio.h"
+#include "core/doa/doa.h"
+#include "core/doa/srp_search.h"
+#include "core/formats/microphone_array.h"
+
+namespace rassl {
+
+struct HopPeak {
+  Eigen::Vector3d direction;  // unit, array frame
+  double srp = 0.0;           // in its hop
+  double energy = 0.0;        // the hop's steered cross-power toward it (SrpSearch::CoherentPower)
+  double frequency = 0.0;     // Hz, the beam's strongest third-octave band
+  int hop = 0;                // index of its hop in the span
+};
+
+class HopPeakFinder {
+ public:
+  // options.hop sets the hop (H samples; each hop analyses 2H samples with
+  // one Hann-windowed FFT of the next power of two >= 2H). Options valid.
+  HopPeakFinder(const MicrophoneArray& array, const DoaOptions& options);
+
+  // The peaks of the hops that start in start .. start + span - 1 and whose
+  // power is at least `threshold` and within kHopRangeDb of the span's
+  // loudest hop.
+  std::vector<HopPeak> Find(const AudioBuffer& recording, int64_t start, int64_t span,
+                            double threshold) const;
+
+  int hop_samples() const { return hop_samples_; }
+
+ private:
+  int hop_samples_ = 0;
+  double min_separation_deg_ = 0.0;
+  SrpSearch search_;
+};
+
+}  // namespace rassl
