@@ -16,10 +16,20 @@
 //   (e) energy noise: the energy is multiplied by 10^(N(0, energy_noise_db)/10);
 //   (f) clutter: Poisson(clutter_rate) spurious directions, uniform on the
 //       sphere, with energies uniform in dB from kClutterRangeDb below the
-//       weakest reported arrival up to it (spurious peaks are side lobes and
-//       reverberant peaks near the detection margin), at the frequency of the
-//       strongest arrival;
-//   (g) sort strongest first and keep at most max_directions (0: no cap).
+//       frame's strongest reported arrival up to it, at the frequency of the
+//       strongest arrival, arriving at a time uniform over the reported
+//       arrivals' span. A direction finder's spurious peaks (phantoms
+//       between coherent arrivals, side lobes, reverberant peaks) come at
+//       the level of the reflections it reports: rassl's own audio chain
+//       reported 25-36% spurious directions, the strongest in 9-69% of
+//       frames (issue 10). Drawn below the weakest arrival, as they were
+//       before, the cap in (g) dropped every one of them;
+//   (g) sort strongest first and keep at most max_directions (0: no cap);
+//   (h) delays and spreads: each reported arrival's time (its path's delay)
+//       gets N(0, delay_noise) added, and the reported delay is its time
+//       after the earliest reported one (>= 0, the earliest 0);
+//       direction_std_deg is angular_noise_deg (what such a front end knows
+//       of its own error), omitted when that is 0.
 // A frame with no path, or no path with energy > 0, is silent: no clutter.
 #include "sim/front_end_model.h"
 
@@ -32,7 +42,7 @@
 namespace rassl::sim {
 namespace {
 
-// Spurious peaks come within this many dB below the weakest reported arrival.
+// Spurious peaks come within this many dB below the strongest reported arrival.
 constexpr double kClutterRangeDb = 10.0;
 
 double DegToRad(double deg) { return deg * std::numbers::pi / 180.0; }
@@ -55,6 +65,7 @@ void CheckSpec(const FrontEndSpec& spec) {
   RASSL_CHECK_MSG(spec.miss_probability >= 0.0 && spec.miss_probability <= 1.0,
                   spec.miss_probability);
   RASSL_CHECK_MSG(spec.clutter_rate >= 0.0 && std::isfinite(spec.clutter_rate), spec.clutter_rate);
+  RASSL_CHECK_MSG(spec.delay_noise >= 0.0 && std::isfinite(spec.delay_noise), spec.delay_noise);
 }
 
 // The paths with energy > 0 as signals, strongest first (ties keep input order).
@@ -66,7 +77,9 @@ std::vector<Signal> AudibleArrivals(const std::vector<PathTruth>& paths) {
                     path.direction_array.transpose());
     RASSL_CHECK_MSG(std::isfinite(path.frequency) && path.frequency > 0.0, path.frequency);
     if (path.energy == 0.0) continue;  // nothing reaches the microphones
-    arrivals.push_back({path.direction_array.normalized(), path.energy, path.frequency});
+    Signal s{path.direction_array.normalized(), path.energy, path.frequency};
+    s.delay = path.delay;  // absolute until (h)
+    arrivals.push_back(s);
   }
   std::stable_sort(arrivals.begin(), arrivals.end(),
                    [](const Signal& a, const Signal& b) { return a.energy > b.energy; });
@@ -106,7 +119,9 @@ std::vector<Signal> MergeClose(const std::vector<Signal>& sorted, double merge_a
     // degrees) can cancel: keep the leader's direction then.
     const Eigen::Vector3d direction =
         weighted.norm() > 1e-12 * energy ? weighted.normalized() : leader.direction_array;
-    merged.push_back({direction, energy, leader.frequency});
+    Signal group{direction, energy, leader.frequency};
+    group.delay = leader.delay;
+    merged.push_back(group);
   }
   return merged;
 }
@@ -193,14 +208,20 @@ FrontEndResult ApplyFrontEndModelWithSummary(const std::vector<PathTruth>& paths
   if (spec.clutter_rate > 0.0) {
     const std::vector<Signal>& basis = signals.empty() ? peaks : signals;
     double reference = basis.front().energy;
-    for (const Signal& s : basis) reference = std::min(reference, s.energy);
+    double first = *basis.front().delay, last = first;
+    for (const Signal& s : basis) {
+      reference = std::max(reference, s.energy);
+      first = std::min(first, *s.delay);
+      last = std::max(last, *s.delay);
+    }
     std::poisson_distribution<int> count(spec.clutter_rate);
     const int n = count(rng);
     for (int k = 0; k < n; ++k) {
       const Eigen::Vector3d direction = UniformDirection(rng);
       const double below_db = kClutterRangeDb * unit(rng);
-      signals.push_back(
-          {direction, reference * std::pow(10.0, -below_db / 10.0), strongest_frequency});
+      Signal clutter{direction, reference * std::pow(10.0, -below_db / 10.0), strongest_frequency};
+      clutter.delay = first + (last - first) * unit(rng);
+      signals.push_back(clutter);
     }
     summary.clutter = n;
   }
@@ -213,6 +234,20 @@ FrontEndResult ApplyFrontEndModelWithSummary(const std::vector<PathTruth>& paths
     signals.resize(spec.max_directions);
   }
   summary.reported = static_cast<int>(signals.size());
+
+  // (h) Noisy arrival times as delays after the earliest; the spread.
+  if (!signals.empty()) {
+    if (spec.delay_noise > 0.0) {
+      std::normal_distribution<double> error(0.0, spec.delay_noise);
+      for (Signal& s : signals) *s.delay += error(rng);
+    }
+    double earliest = *signals.front().delay;
+    for (const Signal& s : signals) earliest = std::min(earliest, *s.delay);
+    for (Signal& s : signals) {
+      s.delay = *s.delay - earliest;
+      if (spec.angular_noise_deg > 0.0) s.direction_std_deg = spec.angular_noise_deg;
+    }
+  }
   return result;
 }
 

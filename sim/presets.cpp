@@ -1,5 +1,7 @@
 #include "sim/presets.h"
 
+#include <cmath>
+
 namespace rassl::sim {
 
 std::optional<FrontEndSpec> FrontEndPreset(std::string_view name) {
@@ -28,6 +30,12 @@ std::optional<FrontEndSpec> FrontEndPreset(std::string_view name) {
     spec.miss_probability = 0.1;
     // Reverberation and noise give about one spurious peak every 3 frames.
     spec.clutter_rate = 0.3;
+    // An arrival time read off a cross-correlation sampled at 16 kHz is
+    // resolved to one sample, T = 62.5 us: read to the nearest lag, its error
+    // is uniform in [-T/2, T/2], standard deviation T / sqrt(12) = 18 us. A
+    // reported delay is the difference of two such readings (the arrival's
+    // and the frame's first), so its error has sqrt(2) times that, 25.5 us.
+    spec.delay_noise = 1.0 / (16000.0 * std::sqrt(12.0));
     return spec;
   }
   return std::nullopt;

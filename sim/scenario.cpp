@@ -380,7 +380,8 @@ FrontEndSpec ReadFrontEnd(const Context& ctx, const toml::node* node) {
   if (node == nullptr) return *FrontEndPreset("paper");
   KeyReader r(ctx, ToTable(ctx, *node, "front_end"), "front_end",
               {"preset", "detection_floor_db", "merge_angle_deg", "max_directions",
-               "angular_noise_deg", "energy_noise_db", "miss_probability", "clutter_rate"});
+               "angular_noise_deg", "energy_noise_db", "miss_probability", "clutter_rate",
+               "delay_noise"});
   std::string name = "paper";
   const toml::node* preset = r.Get("preset");
   if (preset != nullptr) name = ToText(ctx, *preset, "front_end.preset");
@@ -408,6 +409,7 @@ FrontEndSpec ReadFrontEnd(const Context& ctx, const toml::node* node) {
   note(ReadDouble(r, "miss_probability", spec->miss_probability, InRange(0.0, 1.0)),
        "miss_probability");
   note(ReadDouble(r, "clutter_rate", spec->clutter_rate, NonNegative()), "clutter_rate");
+  note(ReadDouble(r, "delay_noise", spec->delay_noise, InRange(0.0, 1.0)), "delay_noise");
   return *spec;
 }
 

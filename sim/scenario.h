@@ -86,6 +86,7 @@ struct FrontEndSpec {
   double energy_noise_db = 0.0;        // std. deviation of the energy error
   double miss_probability = 0.0;       // chance each reported arrival is missed
   double clutter_rate = 0.0;           // mean number of spurious directions per frame (Poisson)
+  double delay_noise = 0.0;            // s, std. deviation of each arrival time (delays: x sqrt 2)
   std::vector<std::string> overrides;  // scenario keys that replaced the preset's value
 };
 

@@ -22,8 +22,10 @@ double AngleBetween(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   return std::atan2(a.cross(b).norm(), a.dot(b));
 }
 
-PathTruth MakePath(const Eigen::Vector3d& direction, double energy, double frequency = 3150.0) {
+PathTruth MakePath(const Eigen::Vector3d& direction, double energy, double frequency = 3150.0,
+                   double delay = 0.0) {
   PathTruth path;
+  path.delay = delay;
   path.direction_array = direction;
   path.energy = energy;
   path.frequency = frequency;
@@ -212,7 +214,7 @@ TEST(FrontEndModel, MeasuredMissRateMatchesConfigured) {
   EXPECT_NEAR(1.0 - static_cast<double>(reported) / arrivals, spec.miss_probability, kTolerance);
 }
 
-TEST(FrontEndModel, MeasuredClutterMeanMatchesRateAndSitsBelowTheWeakest) {
+TEST(FrontEndModel, MeasuredClutterMeanMatchesRateAndSitsWithinTenDbOfTheStrongest) {
   // 20,000 frames of one arrival: the mean of a Poisson(0.7) count has a
   // standard deviation of sqrt(0.7 / N) = 0.006; tolerance 5 of those. The
   // variance of a Poisson count equals its mean: tolerance 0.05 (its
@@ -265,6 +267,82 @@ TEST(FrontEndModel, MeasuredEnergyErrorMatchesConfiguredDeviation) {
   const double mean = sum / kSamples;
   EXPECT_NEAR(mean, 0.0, 0.1);
   EXPECT_NEAR(std::sqrt(sum_squares / kSamples - mean * mean), 3.0, 0.03 * 3.0);
+}
+
+TEST(FrontEndModel, ClutterUnderTheCapReplacesWeakArrivalsAtTheRateItSays) {
+  // Six arrivals 0 .. -10 dB (the direct sound and reflections) under the
+  // paper preset's cap of 4: clutter drawn within 10 dB of the strongest
+  // beats the weakest kept arrival in most frames, so a clutter_rate of 0.3
+  // shows as spurious reported directions, and clutter_rate 0 differs.
+  constexpr int kFrames = 4000;
+  FrontEndSpec spec = Ideal();
+  spec.max_directions = 4;
+  spec.clutter_rate = 0.3;
+  FrontEndSpec quiet = spec;
+  quiet.clutter_rate = 0.0;
+  std::mt19937_64 rng(41), rng_quiet(41);
+  int reported_clutter = 0, differing_frames = 0;
+  for (int frame = 0; frame < kFrames; ++frame) {
+    std::vector<PathTruth> paths;
+    for (int i = 0; i < 6; ++i) {
+      paths.push_back(MakePath(RandomDirection(rng), std::pow(10.0, -0.2 * i), 3150.0, 0.001 * i));
+    }
+    const FrontEndResult out = ApplyFrontEndModelWithSummary(paths, spec, rng);
+    const FrontEndResult none = ApplyFrontEndModelWithSummary(paths, quiet, rng_quiet);
+    for (const Signal& s : out.signals) {
+      bool is_path = false;
+      for (const PathTruth& p : paths) {
+        is_path |= (s.direction_array - p.direction_array).norm() < 1e-12;
+      }
+      reported_clutter += !is_path;
+    }
+    differing_frames += out.signals.size() != none.signals.size() ||
+                        (out.signals.back().direction_array - none.signals.back().direction_array)
+                                .norm() > 1e-12;
+  }
+  // Poisson(0.3) per frame, about 0.26 clutter directions a frame; the
+  // upper 10 dB's draws beat the 4th arrival (-6 dB) in 40% of cases and
+  // the 3rd and 2nd less often: expect about a tenth of frames, tolerate
+  // 0.05 .. 0.3 (the point is: not none).
+  const double share = static_cast<double>(reported_clutter) / kFrames;
+  EXPECT_GT(share, 0.05);
+  EXPECT_LT(share, 0.3);
+  EXPECT_GT(differing_frames, kFrames / 20);
+}
+
+TEST(FrontEndModel, DelaysAreAfterTheEarliestWithTheConfiguredNoiseAndSpreadIsTheAngularNoise) {
+  // Two arrivals 3 ms apart: the earliest reported has delay 0, the other
+  // 3 ms plus the difference of two N(0, sigma) errors (standard deviation
+  // sqrt(2) sigma, estimated from 20,000 frames to about 1%: tolerance 5%).
+  constexpr int kFrames = 20000;
+  constexpr double kSigma = 2e-5;
+  constexpr double kStdTolerance = 0.05;
+  FrontEndSpec spec = Ideal();
+  spec.delay_noise = kSigma;
+  spec.angular_noise_deg = 2.0;
+  std::mt19937_64 rng(43);
+  double sum = 0.0, sum_squares = 0.0;
+  for (int frame = 0; frame < kFrames; ++frame) {
+    const Eigen::Vector3d d = RandomDirection(rng);
+    const FrontEndResult out = ApplyFrontEndModelWithSummary(
+        {MakePath(d, 1.0, 3150.0, 0.010), MakePath(-d, 0.5, 3150.0, 0.013)}, spec, rng);
+    ASSERT_EQ(out.signals.size(), 2u);
+    ASSERT_TRUE(out.signals[0].delay && out.signals[1].delay);
+    EXPECT_EQ(std::min(*out.signals[0].delay, *out.signals[1].delay), 0.0);
+    const double difference = *out.signals[1].delay - *out.signals[0].delay - 0.003;
+    sum += difference;
+    sum_squares += difference * difference;
+    for (const Signal& s : out.signals) EXPECT_EQ(s.direction_std_deg, 2.0);
+  }
+  const double mean = sum / kFrames;
+  EXPECT_NEAR(mean, 0.0, 5.0 * std::sqrt(2.0) * kSigma / std::sqrt(kFrames));
+  EXPECT_NEAR(std::sqrt(sum_squares / kFrames - mean * mean) / (std::sqrt(2.0) * kSigma), 1.0,
+              kStdTolerance);
+  // Without angular noise there is no spread to report.
+  const FrontEndResult ideal =
+      ApplyFrontEndModelWithSummary({MakePath(Eigen::Vector3d::UnitX(), 1.0)}, Ideal(), rng);
+  EXPECT_FALSE(ideal.signals[0].direction_std_deg.has_value());
+  EXPECT_EQ(ideal.signals[0].delay, 0.0);
 }
 
 TEST(FrontEndModel, IdealPresetReportsEveryArrivalUnchanged) {
