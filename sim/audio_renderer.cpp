@@ -8,7 +8,11 @@
 //
 // Emission. At every frame time t_k = k / frame_rate at which a source is
 // active (its schedule), a clap or tone burst starts at t_k ("continuous
-// clapping": one burst per frame, as the front end sees one per frame); a
+// clapping": one burst per frame, as the front end sees one per frame), or,
+// with [audio] random_onsets, at t_k + u, u uniform in [0, min(T/2, T -
+// duration)] (T the frame period; its own RNG stream per source and frame):
+// a real recording is not aligned to the frames, and the later half of the
+// frame is left for the burst's early reflections to arrive in it; a
 // file source plays on while active, its sample index being the time since
 // the start of the current active span (looping). Frame k emits on the
 // sample grid n in [ceil(t_k fs), ceil(t_{k+1} fs)); like the simulator, a
@@ -55,7 +59,7 @@
 // deviation sqrt(P / 10^(snr_db / 10)), where P is the mean square of the
 // noise-free recording over all channels and over the samples where sound
 // arrives: the union, over sources and active frames, of
-// [t_k + tau_min, t_k + tau_min + duration) for bursts and
+// [b_k + tau_min, b_k + tau_min + duration) for bursts (b_k the burst's start) and
 // [t_k + tau_min, t_{k+1} + tau_min) for files, tau_min the shortest path
 // delay from the source to the array centre at t_k (the direct distance if
 // no path). No such sample: no noise.
@@ -114,6 +118,9 @@ constexpr double kPeak = 0.5;
 constexpr uint64_t kEmissionTag = 1;
 constexpr uint64_t kTailTag = 2;
 constexpr uint64_t kNoiseTag = 3;
+constexpr uint64_t kOnsetTag = 4;
+// A random onset lies in the first this share of its frame.
+constexpr double kMaxOnsetShare = 0.5;
 
 std::mt19937_64 StreamRng(uint64_t seed, uint64_t tag, uint64_t a, uint64_t b) {
   const uint64_t stream = (tag << 56) ^ (a << 40) ^ b;
@@ -264,6 +271,18 @@ class Renderer {
 
  private:
   double FrameTime(int64_t k) const { return static_cast<double>(k) / scenario_.frame_rate; }
+
+  // When source s's burst of frame k starts: t_k, or a seeded random time
+  // inside the frame with random_onsets (see Emission above).
+  double BurstStart(size_t s, int64_t k) const {
+    const double t_k = FrameTime(k);
+    if (!spec_.random_onsets) return t_k;
+    const double period = 1.0 / scenario_.frame_rate;
+    const double latest = std::max(
+        0.0, std::min(kMaxOnsetShare * period, period - scenario_.sources[s].sound.duration));
+    std::mt19937_64 rng = StreamRng(seed_, kOnsetTag, s, static_cast<uint64_t>(k));
+    return t_k + latest * std::uniform_real_distribution<double>(0.0, 1.0)(rng);
+  }
   int64_t FrameStart(int64_t k) const { return std::min(samples_, SampleAt(FrameTime(k), fs_)); }
   Error Fail(const std::string& message) const {
     return Error(scenario_.file.string(), 0, message);
@@ -375,14 +394,15 @@ class Renderer {
     const SourceSpec& source = scenario_.sources[s];
     std::vector<double> segment(static_cast<size_t>(n1 - n0), 0.0);
     const double t_k = FrameTime(k);
+    const double burst = BurstStart(s, k);
     const double scale = SourceScale(source);
     switch (source.sound.kind) {
       case SoundSpec::Kind::kClap:
-        EmitClap(s, k, t_k, n0, scale, segment);
+        EmitClap(s, k, burst, n0, scale, segment);
         break;
       case SoundSpec::Kind::kTone:
         for (size_t j = 0; j < segment.size(); ++j) {
-          const double t = static_cast<double>(n0 + static_cast<int64_t>(j)) / fs_ - t_k;
+          const double t = static_cast<double>(n0 + static_cast<int64_t>(j)) / fs_ - burst;
           if (t < 0.0 || t >= source.sound.duration) continue;
           const double hann =
               0.5 - 0.5 * std::cos(2.0 * std::numbers::pi * t / source.sound.duration);
@@ -563,7 +583,8 @@ class Renderer {
     for (int64_t k = 0; k < frame_count_; ++k) {
       const double t_k = FrameTime(k);
       const Eigen::Vector3d p_array = PoseAt(scenario_.array, t_k).position;
-      for (const SourceSpec& source : scenario_.sources) {
+      for (size_t s = 0; s < scenario_.sources.size(); ++s) {
+        const SourceSpec& source = scenario_.sources[s];
         if (!IsActive(source.schedule, t_k)) continue;
         const Eigen::Vector3d p_source = PositionAt(source.trajectory, t_k);
         double shortest = (p_source - p_array).norm();
@@ -575,10 +596,10 @@ class Renderer {
                      })->length;
         }
         const double tau = shortest / c_;
-        const double end = source.sound.kind == SoundSpec::Kind::kFile
-                               ? FrameTime(k + 1) + tau
-                               : t_k + tau + source.sound.duration;
-        const int64_t lo = std::min(samples_, SampleAt(t_k + tau, fs_));
+        const bool file = source.sound.kind == SoundSpec::Kind::kFile;
+        const double begin = file ? t_k : BurstStart(s, k);
+        const double end = file ? FrameTime(k + 1) + tau : begin + tau + source.sound.duration;
+        const int64_t lo = std::min(samples_, SampleAt(begin + tau, fs_));
         const int64_t hi = std::min(samples_, SampleAt(end, fs_));
         std::fill(mask.begin() + lo, mask.begin() + std::max(lo, hi), 1);
       }

@@ -313,12 +313,15 @@ SourceSpec ReadSource(const Context& ctx, const toml::node& node, const std::str
 // [audio]: sample_rate, snr_db, reverb_tail, microphones (array frame).
 AudioSpec ReadAudio(const Context& ctx, const toml::node& node) {
   KeyReader r(ctx, ToTable(ctx, node, "audio"), "audio",
-              {"sample_rate", "snr_db", "reverb_tail", "microphones"});
+              {"sample_rate", "snr_db", "reverb_tail", "random_onsets", "microphones"});
   AudioSpec audio;
   ReadDouble(r, "sample_rate", audio.sample_rate, InRange(kMinSampleRate, kMaxSampleRate));
   ReadDouble(r, "snr_db", audio.snr_db, InRange(-kMaxSnrDb, kMaxSnrDb));
   if (const toml::node* n = r.Get("reverb_tail")) {
     audio.reverb_tail = ToBool(ctx, *n, r.Path("reverb_tail"));
+  }
+  if (const toml::node* n = r.Get("random_onsets")) {
+    audio.random_onsets = ToBool(ctx, *n, r.Path("random_onsets"));
   }
   const toml::node* mics = r.Get("microphones");
   if (mics == nullptr) return audio;

@@ -106,6 +106,7 @@ struct AudioSpec {
   double sample_rate = 16000.0;  // Hz
   double snr_db = 20.0;          // sensor noise below the arriving sound's power
   bool reverb_tail = true;       // a diffuse late tail after the rendered orders
+  bool random_onsets = false;    // bursts start at a seeded random time in their frame
   // Microphone positions in the array frame, m; default: CubeArray's 0.3 m cube.
   std::vector<Eigen::Vector3d> microphones;
 };

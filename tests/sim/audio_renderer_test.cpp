@@ -321,6 +321,63 @@ TEST(AudioRenderer, SameSeedSameBitsDifferentSeedDifferentNoise) {
   EXPECT_GT(a.summary.paths, 0);
 }
 
+// The start of each frame's clap at microphone 0, s after the frame's start,
+// less the direct delay: where the sound first reaches 1% of the frame's peak.
+std::vector<double> ClapOnsets(const AudioRecording& recording, double frame_rate,
+                               double direct_delay) {
+  const std::vector<double> x = Raw(recording)[0];
+  const int64_t period = static_cast<int64_t>(std::lround(kFs / frame_rate));
+  std::vector<double> onsets;
+  for (int64_t start = 0; start + period <= static_cast<int64_t>(x.size()); start += period) {
+    double peak = 0.0;
+    for (int64_t t = start; t < start + period; ++t) peak = std::max(peak, std::abs(x[t]));
+    int64_t t = start;
+    while (t < start + period && std::abs(x[t]) < 0.01 * peak) ++t;
+    onsets.push_back(static_cast<double>(t - start) / kFs - direct_delay);
+  }
+  return onsets;
+}
+
+TEST(AudioRenderer, RandomOnsetsFallInTheFramesFirstHalfAndAreSeeded) {
+  // 40 frames of 0.1 s, one 10 ms clap each, direct sound only: with
+  // random_onsets each clap starts u in [0, 0.05] s into its frame (uniform:
+  // standard deviation 0.05 / sqrt 12 = 14 ms); without, at the frame start.
+  // Tolerance: microphone 0 is a cube corner, up to 0.26 m (0.76 ms) nearer
+  // the source than the centre, plus the 0.5 ms attack and the kernel's
+  // ringing before the 1% threshold is reached.
+  constexpr double kOnsetTolerance = 0.0015;  // s
+  const ImageSourceSolver solver = BoxSolver();
+  const std::string top = "duration = 4.0\nframe_rate = 10.0\nmax_order = 0\n";
+  const std::string source = "position = [1.5, 2.0, 1.2]";
+  const std::string array = "position = [4.0, 3.0, 1.5]";
+  const double direct = (Eigen::Vector3d(1.5, 2.0, 1.2) - Eigen::Vector3d(4.0, 3.0, 1.5)).norm() /
+                        kC;
+  const Scenario aligned = Parse(Text(top, source, array, kQuiet));
+  const Scenario random = Parse(Text(top, source, array, kQuiet + "random_onsets = true\n"));
+  ASSERT_TRUE(random.audio->random_onsets);
+  const std::vector<double> at_start = ClapOnsets(RenderAudio(aligned, solver, 7), 10.0, direct);
+  const AudioRecording a = RenderAudio(random, solver, 7);
+  const std::vector<double> onsets = ClapOnsets(a, 10.0, direct);
+  ASSERT_EQ(onsets.size(), 40u);
+  double sum = 0.0, sum_squares = 0.0;
+  for (size_t k = 0; k < onsets.size(); ++k) {
+    EXPECT_NEAR(at_start[k], 0.0, kOnsetTolerance) << "frame " << k;
+    EXPECT_GE(onsets[k], -kOnsetTolerance) << "frame " << k;
+    EXPECT_LE(onsets[k], 0.05 + kOnsetTolerance) << "frame " << k;
+    sum += onsets[k];
+    sum_squares += onsets[k] * onsets[k];
+  }
+  // Spread like a uniform variable (a loose band: 40 draws).
+  const double mean = sum / 40.0;
+  const double std = std::sqrt(sum_squares / 40.0 - mean * mean);
+  EXPECT_GT(std, 0.008);
+  EXPECT_LT(std, 0.020);
+  RecordProperty("onset_std_s", Format(std));
+  // The same seed gives the same bits; another seed other onsets.
+  EXPECT_EQ(a.audio.channels, RenderAudio(random, solver, 7).audio.channels);
+  EXPECT_NE(onsets, ClapOnsets(RenderAudio(random, solver, 8), 10.0, direct));
+}
+
 TEST(AudioRenderer, ToneSpectrumPeaksAtItsFrequency) {
   const ImageSourceSolver solver = BoxSolver();
   const Scenario scenario =
