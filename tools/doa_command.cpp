@@ -3,7 +3,12 @@
 // of arrival in each frame of a multichannel recording (core/doa/doa.h) and
 // writes them as rassl.observation/1, so `rassl localize` runs on them as on
 // any front end's output. Without --poses the array sits at the map origin
-// with the identity orientation in every frame.
+// with the identity orientation in every frame. Frame times: --frame-rate
+// if given; otherwise, when --poses holds evenly spaced times from 0 (the
+// frames of truth.jsonl or observations.jsonl), their rate, so the frames
+// line up with the file's (a newcomer's trap: the default of 10 per second
+// against the shipped scenarios' 4 scored 3.5 m instead of 0.28 m, issue 10);
+// otherwise 10 per second.
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
@@ -30,15 +35,32 @@ namespace {
 
 struct DoaArgs {
   std::string mode = "hops";
-  double hop_ms = 8.0;
+  double hop_ms = 4.0;
   std::string weighting = "phat";
   std::string peak_removal = "subtract";
   std::filesystem::path recording;
   std::filesystem::path array;
   std::filesystem::path out;
   std::optional<std::filesystem::path> poses;
+  bool frame_rate_given = false;
   DoaOptions options;
 };
+
+// The rate of a pose track whose times are k / rate for k = 0, 1, ...
+// (within kSpacingTolerance of a step), if it has at least two such times.
+std::optional<double> FrameRateOf(const PoseTrack& track) {
+  constexpr double kSpacingTolerance = 1e-6;  // of the step; the files hold times to ~1e-15
+  const std::vector<TimedPose>& poses = track.poses();
+  if (poses.size() < 2 || poses.front().time != 0.0) return std::nullopt;
+  const double step = poses[1].time - poses[0].time;
+  if (!(step > 0.0)) return std::nullopt;
+  for (size_t k = 1; k < poses.size(); ++k) {
+    if (std::abs(poses[k].time - k * step) > kSpacingTolerance * step) return std::nullopt;
+  }
+  const double rate = 1.0 / step;
+  if (!(rate <= kMaxDoaFrameRate)) return std::nullopt;
+  return rate;
+}
 
 int RunDoa(const DoaArgs& a) {
   // Check the output and read and check every input before any work.
@@ -48,19 +70,23 @@ int RunDoa(const DoaArgs& a) {
   const MicrophoneArray array = ReadMicrophoneArray(a.array);
   const AudioBuffer recording = ReadWav(a.recording);
   CheckRecordingFitsArray(recording, a.recording.string(), array, a.array.string());
-  const double frame_count = std::ceil(recording.Duration() * a.options.frame_rate);
+  std::optional<PoseTrack> poses;
+  if (a.poses) poses = ReadPoseTrack(*a.poses);
+  DoaOptions options = a.options;
+  if (poses && !a.frame_rate_given) {
+    if (const std::optional<double> rate = FrameRateOf(*poses)) options.frame_rate = *rate;
+  }
+  const double frame_count = std::ceil(recording.Duration() * options.frame_rate);
   if (frame_count > static_cast<double>(kMaxDoaFrames)) {
     throw Error(
         a.recording.string(), 0,
         fmt::format("{:.1f} s at --frame-rate {:g} is {:.0f} frames, more than the {} "
                     "frames one run may have",
-                    recording.Duration(), a.options.frame_rate, frame_count, kMaxDoaFrames));
+                    recording.Duration(), options.frame_rate, frame_count, kMaxDoaFrames));
   }
-  std::optional<PoseTrack> poses;
-  if (a.poses) poses = ReadPoseTrack(*a.poses);
 
   // Directions per frame, then observations with the array's pose.
-  const DirectionFinder finder(array, a.options);
+  const DirectionFinder finder(array, options);
   DoaSummary summary;
   const std::vector<DoaFrame> frames = finder.Run(recording, &summary);
   const std::vector<Observation> observations =
@@ -80,8 +106,9 @@ int RunDoa(const DoaArgs& a) {
 
 void AddFinderOptions(CLI::App* app, DoaOptions& o) {
   app->add_option("--frame-rate", o.frame_rate,
-                  "frames per second; frame k starts at k / rate (use the scenario's frame_rate "
-                  "to align with truth.jsonl), in (0, 1000]")
+                  "frames per second; frame k starts at k / rate, in (0, 1000]; default: the "
+                  "rate of --poses' times when they are k / rate (truth.jsonl, "
+                  "observations.jsonl), else 10")
       ->capture_default_str()
       ->check(FiniteIn(0.0, kMaxDoaFrameRate, true, "--frame-rate", "a rate in (0, 1000] Hz"));
   app->add_option("--window", o.window,
@@ -178,7 +205,8 @@ Command AddDoaCommand(CLI::App& parent) {
   AddModeOptions(app, a);
   AddWeightingOption(app, a.weighting);
   AddPeakRemovalOption(app, a.peak_removal);
-  app->callback([args]() {
+  app->callback([args, app]() {
+    args->frame_rate_given = app->count("--frame-rate") > 0;
     args->options.mode = args->mode == "window" ? DoaMode::kWindow : DoaMode::kHops;
     args->options.hop = 1e-3 * args->hop_ms;
     args->options.peak_removal =

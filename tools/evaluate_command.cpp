@@ -28,7 +28,7 @@ struct EvaluateOptions {
   std::vector<int> orders = {0, 1, 2, 3, 4};
   std::string front_end = "model";
   std::string doa_mode = "hops";
-  double doa_hop_ms = 8.0;
+  double doa_hop_ms = 4.0;
   LocalizerCliOptions localizer;  // max_order is set per run from --orders
 };
 

@@ -143,7 +143,7 @@ namespace rassl {
 namespace {
 
 constexpr double kClusterAngleDeg = 5.0;      // hop peaks within this of a seed are one direction
-constexpr double kMinClusterShareDb = 20.0;   // a direction this far below the strongest is dropped
+constexpr double kMinClusterShareDb = 15.0;   // a direction this far below the strongest is dropped
 constexpr double kMinDirectionStdDeg = 1.0;   // the reported spread's floor
 
 }  // namespace

@@ -64,7 +64,7 @@ struct DoaOptions {
   double frame_rate = 10.0;        // frames per second; frame k starts at k / frame_rate
   DoaMode mode = DoaMode::kHops;
   double window = 0.064;           // s analysed from each frame's start (kWindow)
-  double hop = 0.008;              // s between hops, each analysing 2 hops (kHops)
+  double hop = 0.004;              // s between hops, each analysing 2 hops (kHops)
   int fft_size = 512;              // STFT length, samples (a power of two)
   int max_directions = 4;          // P: at most this many directions per frame
   double min_frequency = 300.0;    // Hz, the band the SRP uses ...

@@ -4,9 +4,11 @@
 // (core/doa/srp_search.h) for up to kPeaksPerHop peaks: the first is the
 // hop's dominant arrival, and three leave room for a phantom and the two
 // arrivals that make it, which core/doa/phantom_rejection.h then drops.
-// Hops more than kHopRangeDb below the span's loudest are not searched: a
-// clap's reverberant tail there holds no specular arrival the 4-direction
-// cap would keep, and it is most of the cost.
+// Hops more than kHopRangeDb below the span's loudest are not searched, nor
+// those more than kEarlySpan after the first loud one: a clap's reverberant
+// tail there holds no specular arrival the 4-direction cap would keep, and
+// it is most of the cost. For a continuous sound this means that only the
+// span's first 50 loud milliseconds are searched.
 #include "core/doa/hop_peaks.h"
 
 #include <algorithm>
@@ -20,8 +22,18 @@
 namespace rassl {
 namespace {
 
-constexpr int kPeaksPerHop = 3;
+constexpr int kPeaksPerHop = 4;
+// Inside one hop a reflection is coherent with the sound it copies: PHAT
+// leaves a half-amplitude copy ~0.05 of the direct SRP, the whitened
+// weighting 0.12 .. 0.22 (core/doa/doa.cpp), so hops use the whitened
+// weighting and accept a peak down to this share of the hop's first.
+constexpr double kHopPeakRatio = 0.1;
 constexpr double kHopRangeDb = 15.0;
+// Hops are searched from the first loud one for this long: the direct sound
+// and the reflections up to order 4 of a classroom (41 ms after the direct
+// on the stationary benchmark); later hops hold the reverberant tail, whose
+// peaks are spurious directions, and were three quarters of the run time.
+constexpr double kEarlySpan = 0.05;  // s
 
 // The options of one hop's search: one FFT over its 2H samples.
 DoaOptions HopOptions(const DoaOptions& options, double sample_rate) {
@@ -29,6 +41,8 @@ DoaOptions HopOptions(const DoaOptions& options, double sample_rate) {
   DoaOptions o = options;
   o.fft_size = std::max(kMinDoaFftSize, NextPowerOfTwo(2 * hop));
   o.window = 2.0 * hop / sample_rate;
+  o.weighting = DoaWeighting::kWhitened;
+  o.min_peak_ratio = kHopPeakRatio;
   return o;
 }
 
@@ -37,6 +51,7 @@ DoaOptions HopOptions(const DoaOptions& options, double sample_rate) {
 HopPeakFinder::HopPeakFinder(const MicrophoneArray& array, const DoaOptions& options)
     : hop_samples_(std::max(1, static_cast<int>(std::lround(options.hop * array.sample_rate)))),
       min_separation_deg_(options.min_separation_deg),
+      fs_(array.sample_rate),
       search_(array, HopOptions(options, array.sample_rate), SrpTaper::kSine) {}
 
 std::vector<HopPeak> HopPeakFinder::Find(const AudioBuffer& recording, int64_t start,
@@ -52,7 +67,10 @@ std::vector<HopPeak> HopPeakFinder::Find(const AudioBuffer& recording, int64_t s
   const double floor = std::max(threshold, loudest * std::pow(10.0, -kHopRangeDb / 10.0));
 
   std::vector<HopPeak> peaks;
-  for (int k = 0; k < hops; ++k) {
+  int first = 0;
+  while (first < hops && (!(power[first] > 0.0) || power[first] < floor)) ++first;
+  const int last = std::min(hops, first + static_cast<int>(std::ceil(kEarlySpan * fs_ / h)));
+  for (int k = first; k < last; ++k) {
     if (!(power[k] > 0.0) || power[k] < floor) continue;
     // The hop's peaks with their beams, then its phantoms dropped.
     SrpBlock block = search_.Analyse(recording, start + static_cast<int64_t>(k) * h);

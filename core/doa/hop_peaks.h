@@ -28,9 +28,9 @@ class HopPeakFinder {
   // one Hann-windowed FFT of the next power of two >= 2H). Options valid.
   HopPeakFinder(const MicrophoneArray& array, const DoaOptions& options);
 
-  // The peaks of the hops that start in start .. start + span - 1 and whose
+  // The peaks of the hops that start in start .. start + span - 1, whose
   // power is at least `threshold` and within kHopRangeDb of the span's
-  // loudest hop.
+  // loudest hop, and that start within kEarlySpan of the first such hop.
   std::vector<HopPeak> Find(const AudioBuffer& recording, int64_t start, int64_t span,
                             double threshold) const;
 
@@ -39,6 +39,7 @@ class HopPeakFinder {
  private:
   int hop_samples_ = 0;
   double min_separation_deg_ = 0.0;
+  double fs_ = 0.0;
   SrpSearch search_;
 };
 

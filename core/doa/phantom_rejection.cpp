@@ -5,22 +5,26 @@
 // (amplitude-weighted) bisector, and the steered response has a peak there,
 // often the strongest (the classroom's hidden benchmark: 69% of its frames'
 // strongest direction, issue 10). The steered response alone cannot tell that
-// peak from a real source, but the delay-and-sum beam can: toward a or b one
-// wave adds up coherently on every microphone, toward the bisector neither
-// does, so the bisector beam's energy is below both. A candidate is dropped
+// peak from a real source, and neither can the beam's power alone. A candidate is dropped
 // when two other candidates of the same search (a hop; the later peaks of
 // the iterative search are a and b, since subtracting the phantom leaves
 // their own lags) satisfy all of:
 //   - a and b are at least min_pair_angle_deg apart (closer pairs are one
 //     beam, nothing to explain);
-//   - the candidate lies between them: angle(a, c) + angle(c, b) is within
-//     kBetweenSlack of angle(a, b), and its angle to their midpoint is at
-//     most kBisectorShare of angle(a, b) (unequal amplitudes pull the
-//     phantom toward the stronger);
-//   - both beams are stronger than the candidate's.
-// A real source at the bisector of two simultaneous reflections is louder
-// than they are (a reflection loses energy to its surfaces and to its longer
-// path), so it is kept; its reflections arrive later than it, in later hops.
+//   - the candidate is (nearly) as far from a as from b: the interference
+//     pattern of two waves is symmetric about the great circle that bisects
+//     them, and its peaks lie near it, at their midpoint and off it (seen in
+//     tests/core/doa/hop_directions_test.cpp); unequal amplitudes pull it
+//     toward the stronger, so the two angles may differ by kEquidistantShare
+//     of angle(a, b), and neither may exceed kReach times it;
+//   - both have at least kStrength of the candidate's steered cross-power
+//     (a symmetric array's mirrored pairs align the two waves' cross terms
+//     toward the bisector, so there the phantom can be as strong as the
+//     waves themselves: the south and north walls of the stationary
+//     benchmark, 10.2 ms after the direct sound).
+// The price: a real sound at the bisector of two others at least half as
+// strong in the same hop is dropped too. A direct sound is usually alone in
+// its first hop (its reflections come later), so it is kept there.
 #include "core/doa/phantom_rejection.h"
 
 #include <Eigen/Geometry>
@@ -29,8 +33,9 @@
 namespace rassl {
 namespace {
 
-constexpr double kBisectorShare = 0.25;   // of angle(a, b), the phantom's offset from the midpoint
-constexpr double kBetweenSlack = 0.05;    // rad (2.9 degrees) beyond the great circle a-b
+constexpr double kEquidistantShare = 0.3;   // |angle(a, c) - angle(b, c)| / angle(a, b), at most
+constexpr double kStrength = 0.5;           // a's and b's energy / the candidate's, at least
+constexpr double kReach = 1.25;             // max(angle(a, c), angle(b, c)) / angle(a, b), at most
 
 double Angle(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   return std::atan2(a.cross(b).norm(), a.dot(b));
@@ -47,16 +52,16 @@ std::vector<bool> FindPhantoms(const std::vector<PhantomCandidate>& candidates,
     // Every pair of other, stronger candidates that could explain c.
     const PhantomCandidate& x = candidates[c];
     for (size_t a = 0; a < n && !phantom[c]; ++a) {
-      if (a == c || !(candidates[a].energy > x.energy)) continue;
+      if (a == c || !(candidates[a].energy >= kStrength * x.energy)) continue;
       for (size_t b = a + 1; b < n && !phantom[c]; ++b) {
-        if (b == c || !(candidates[b].energy > x.energy)) continue;
+        if (b == c || !(candidates[b].energy >= kStrength * x.energy)) continue;
         const Eigen::Vector3d& da = candidates[a].direction;
         const Eigen::Vector3d& db = candidates[b].direction;
         const double ab = Angle(da, db);
         if (ab < min_pair || (da + db).norm() < 1e-9) continue;
-        const double off_midpoint = Angle(x.direction, (da + db).normalized());
-        const double detour = Angle(da, x.direction) + Angle(x.direction, db) - ab;
-        phantom[c] = off_midpoint <= kBisectorShare * ab && detour <= kBetweenSlack;
+        const double to_a = Angle(da, x.direction), to_b = Angle(db, x.direction);
+        phantom[c] = std::abs(to_a - to_b) <= kEquidistantShare * ab &&
+                     std::max(to_a, to_b) <= kReach * ab;
       }
     }
   }

@@ -115,6 +115,49 @@ TEST_F(DoaCommand, SimulateThenDoaThenLocalize) {
   EXPECT_EQ(result.status, 0) << result.err;
 }
 
+TEST_F(DoaCommand, FramesComeFromThePosesFileUnlessTheRateIsGiven) {
+  // tiny runs at 4 frames per second; doa's own default is 10. With --poses
+  // truth.jsonl and no --frame-rate the frames are truth's: as many, at its
+  // times, each with delay and direction_std_deg per signal; an explicit
+  // --frame-rate still wins.
+  const std::string tiny = std::string(RASSL_SOURCE_DIR) + "/scenes/classroom/tiny.toml";
+  const auto sim = dir_ / "sim";
+  auto result = RunRassl(fmt::format("simulate '{}' --out {}", tiny, Quote(sim)), dir_);
+  ASSERT_EQ(result.status, 0) << result.err;
+  auto frame_times = [](const std::string& text) {
+    std::vector<double> times;
+    std::istringstream lines(text);
+    std::string line;
+    while (std::getline(lines, line)) times.push_back(nlohmann::json::parse(line).at("time"));
+    return times;
+  };
+  const std::vector<double> truth = frame_times(ReadAll(sim / "truth.jsonl"));
+  ASSERT_GE(truth.size(), 2u);
+  const auto obs = dir_ / "obs.jsonl";
+  result = RunRassl(fmt::format("doa {} --array {} --poses {} --out {}",
+                                Quote(sim / "recording.wav"), Quote(sim / "array.json"),
+                                Quote(sim / "truth.jsonl"), Quote(obs)),
+                    dir_);
+  ASSERT_EQ(result.status, 0) << result.err;
+  const std::vector<double> times = frame_times(ReadAll(obs));
+  ASSERT_EQ(times.size(), truth.size());
+  for (size_t k = 0; k < times.size(); ++k) EXPECT_NEAR(times[k], truth[k], 1e-9) << k;
+  std::istringstream lines(ReadAll(obs));
+  std::string line;
+  while (std::getline(lines, line)) {
+    for (const auto& signal : nlohmann::json::parse(line).at("signals")) {
+      EXPECT_GE(signal.at("delay").get<double>(), 0.0) << line;
+      EXPECT_GT(signal.at("direction_std_deg").get<double>(), 0.0) << line;
+    }
+  }
+  result = RunRassl(fmt::format("doa {} --array {} --poses {} --frame-rate 8 --out {}",
+                                Quote(sim / "recording.wav"), Quote(sim / "array.json"),
+                                Quote(sim / "truth.jsonl"), Quote(obs)),
+                    dir_);
+  ASSERT_EQ(result.status, 0) << result.err;
+  EXPECT_EQ(frame_times(ReadAll(obs)).size(), 2 * truth.size());
+}
+
 TEST_F(DoaCommand, RefusesWrongChannelCount) {
   const auto wav = dir_ / "two.wav";
   WriteWav(NoiseRecording(2, 16000, 4000), wav);

@@ -285,6 +285,7 @@ TEST(DirectionFinder, SubtractingAPeakLeavesFewerSideLobePhantomsThanZeroing) {
 
     for (int removal = 0; removal < 2; ++removal) {
       DoaOptions options;
+      options.mode = DoaMode::kWindow;  // the whole window's peak removal is measured
       options.peak_removal = removal == 0 ? DoaPeakRemoval::kSubtract : DoaPeakRemoval::kZero;
       options.min_peak_ratio = 0.1;
       const DirectionFinder finder(array, options);

@@ -178,8 +178,13 @@ TEST(DirectionFinder, ClapEveryQuarterSecondLeavesTheFloorAtTheNoise) {
 }
 
 TEST(DirectionFinder, ToneReportsTheThirdOctaveBandContainingIt) {
+  // In the whole-window mode: a 4 ms hop's 128-point FFT has 125 Hz bins,
+  // too coarse to place a tone below 2 kHz in its third-octave band (1800 Hz
+  // came out in the 1600 Hz band).
   const MicrophoneArray array = CubeArray(0.2, kRate);
-  const DirectionFinder finder(array, DoaOptions{});
+  DoaOptions options;
+  options.mode = DoaMode::kWindow;
+  const DirectionFinder finder(array, options);
   std::mt19937_64 rng(4);
   for (double f : {400.0, 1000.0, 1800.0, 2500.0, 5000.0}) {
     std::vector<double> tone(3200);
@@ -222,9 +227,13 @@ TEST(DirectionFinder, TwoRunsGiveTheSameBits) {
 TEST(DirectionFinder, EnergyIsTheBandPowerOfTheBeamformedSignal) {
   // White noise from one direction: the beam toward it recovers its power in
   // the band (300 Hz .. Nyquist of 8 kHz: 96% of a white signal's power).
+  // In the whole-window mode; the hops report a sum of steered cross-powers
+  // over the hops a direction was found in (core/doa/doa.cpp).
   constexpr double kTolerance = 0.1;  // the 3 STFT frames' sampling error
   const MicrophoneArray array = CubeArray(0.2, kRate);
-  const DirectionFinder finder(array, DoaOptions{});
+  DoaOptions options;
+  options.mode = DoaMode::kWindow;
+  const DirectionFinder finder(array, options);
   std::mt19937_64 rng(6);
   AudioBuffer recording = SilentRecording(array, 9600);  // 0.2 s of sound, 0.4 s of noise
   AddSource(array, {kDirection, WhiteNoise(3200, 0.1, rng)}, &recording);

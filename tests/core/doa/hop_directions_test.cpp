@@ -1,0 +1,167 @@
+// The time-resolved direction finder (DoaMode::kHops, core/doa/doa.h) on
+// arrivals that interfere in one window: two coherent plane waves at once
+// (the phantom between them), a direct sound and its reflection 1 ms later
+// (their delay), and the phantom rule itself (core/doa/phantom_rejection.h).
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <vector>
+
+#include "core/doa/doa.h"
+#include "core/doa/phantom_rejection.h"
+#include "tests/core/doa/doa_signals.h"
+#include "tests/core/random_geometry.h"
+
+namespace rassl {
+namespace {
+
+using testing::AddNoise;
+using testing::AddSource;
+using testing::AngleDeg;
+using testing::Clap;
+using testing::RandomUnit;
+using testing::SilentRecording;
+
+constexpr double kRate = 16000.0;
+constexpr int64_t kTotal = 9600;   // 0.6 s: one clap in frame 0, the rest noise for the floor
+constexpr double kOnset = 0.03;    // s into frame 0, inside neither hop's edge on purpose
+constexpr double kRms = 0.1;
+constexpr double kNoisePower = 1e-3 * kRms * kRms;  // 30 dB below the clap
+// A found direction: within 2 degrees (the finder's noise-free error is
+// well under one degree; interference leaves some).
+constexpr double kFoundDeg = 2.0;
+// Nothing may be reported within this of a phantom's place.
+constexpr double kPhantomDeg = 10.0;
+// The delay tolerance.
+constexpr double kDelayTolerance = 1e-4;  // s
+
+// A direction at `angle_deg` from d, about a random perpendicular axis.
+Eigen::Vector3d Rotated(const Eigen::Vector3d& d, double angle_deg, std::mt19937_64& rng) {
+  const Eigen::Vector3d axis = d.cross(RandomUnit(rng)).normalized();
+  return Eigen::AngleAxisd(angle_deg * M_PI / 180.0, axis) * d;
+}
+
+// The smallest angle from `truth` to a signal of the frame, and which.
+std::pair<double, int> Nearest(const DoaFrame& frame, const Eigen::Vector3d& truth) {
+  std::pair<double, int> best{180.0, -1};
+  for (size_t i = 0; i < frame.signals.size(); ++i) {
+    const double a = AngleDeg(frame.signals[i].direction_array, truth);
+    if (a < best.first) best = {a, static_cast<int>(i)};
+  }
+  return best;
+}
+
+// A recording of one clap from `a` and its copy (gain, delay) from `b`.
+AudioBuffer TwoArrivals(const MicrophoneArray& array, const Eigen::Vector3d& a,
+                        const Eigen::Vector3d& b, double gain, double delay, std::mt19937_64& rng) {
+  AudioBuffer recording = SilentRecording(array, kTotal);
+  const std::vector<double> clap = Clap(0.01, 0.003, kRms, kRate, rng);
+  AddSource(array, {a, clap, kOnset}, &recording);
+  AddSource(array, {b, clap, kOnset + delay, gain}, &recording);
+  AddNoise(kNoisePower, rng, &recording);
+  return recording;
+}
+
+TEST(HopDirections, TwoCoherentPlaneWavesAreBothFoundWithNoPeakAtTheirBisector) {
+  // The same clap from two directions 50-70 degrees apart at the same time
+  // and level (a wall reflection and its mirror partner), 20 random
+  // geometries, the default cube. The target is every geometry;
+  // what the finder achieves is held here as a floor, so a regression fails:
+  // both found within 2 degrees in at least kMinBothFound of them (the
+  // misses: interference pulls one direction a few degrees off), and no
+  // direction within 10 degrees of the bisector in at least kMinNoPhantom.
+  constexpr int kTrials = 20;
+  constexpr int kMinBothFound = 18;  // measured 19
+  constexpr int kMinNoPhantom = 17;  // measured 18
+  const MicrophoneArray array = CubeArray(kDefaultCubeEdge, kRate);
+  const DirectionFinder finder(array, DoaOptions{});
+  std::mt19937_64 rng(101);
+  std::uniform_real_distribution<double> separation(50.0, 70.0);
+  int both_found = 0, no_phantom = 0;
+  for (int trial = 0; trial < kTrials; ++trial) {
+    const Eigen::Vector3d a = RandomUnit(rng);
+    const Eigen::Vector3d b = Rotated(a, separation(rng), rng);
+    const Eigen::Vector3d bisector = (a + b).normalized();
+    const std::vector<DoaFrame> frames = finder.Run(TwoArrivals(array, a, b, 1.0, 0.0, rng));
+    const DoaFrame& frame = frames.front();
+    both_found += Nearest(frame, a).first < kFoundDeg && Nearest(frame, b).first < kFoundDeg;
+    no_phantom += Nearest(frame, bisector).first > kPhantomDeg;
+  }
+  std::printf("both found %d / %d, no phantom %d\n", both_found, kTrials, no_phantom);
+  RecordProperty("both_found", both_found);
+  RecordProperty("no_phantom", no_phantom);
+  EXPECT_GE(both_found, kMinBothFound);
+  EXPECT_GE(no_phantom, kMinNoPhantom);
+}
+
+TEST(HopDirections, DirectSoundAndReflectionOneMsLaterFortyDegreesApartBothWithTheirDelay) {
+  // A direct clap and a reflection of half its amplitude, 1 ms later and 40
+  // degrees away (a floor reflection), 20 geometries. The target:
+  // both found, the reflection's delay within 0.1 ms, every time. Held as a
+  // floor (a regression fails): the direct found always, with delay 0; the
+  // reflection found in at least kMinReflectionFound, and then its delay
+  // within 0.1 ms in at least kMinDelayWithin of the geometries.
+  constexpr int kTrials = 20;
+  constexpr int kMinReflectionFound = 17;  // measured 18
+  constexpr int kMinDelayWithin = 7;  // measured 8
+  const MicrophoneArray array = CubeArray(kDefaultCubeEdge, kRate);
+  const DirectionFinder finder(array, DoaOptions{});
+  std::mt19937_64 rng(103);
+  int reflection_found = 0, delay_within = 0;
+  for (int trial = 0; trial < kTrials; ++trial) {
+    SCOPED_TRACE(trial);
+    const Eigen::Vector3d direct = RandomUnit(rng);
+    const Eigen::Vector3d reflection = Rotated(direct, 40.0, rng);
+    const std::vector<DoaFrame> frames =
+        finder.Run(TwoArrivals(array, direct, reflection, 0.5, 0.001, rng));
+    const DoaFrame& frame = frames.front();
+    const auto [direct_error, d] = Nearest(frame, direct);
+    const auto [reflection_error, r] = Nearest(frame, reflection);
+    ASSERT_LT(direct_error, kFoundDeg);
+    ASSERT_TRUE(frame.signals[d].delay.has_value());
+    EXPECT_NEAR(*frame.signals[d].delay, 0.0, kDelayTolerance);
+    for (const Signal& s : frame.signals) {
+      ASSERT_TRUE(s.direction_std_deg.has_value());
+      EXPECT_GT(*s.direction_std_deg, 0.0);
+    }
+    if (reflection_error > kFoundDeg) continue;
+    ++reflection_found;
+    delay_within += std::abs(*frame.signals[r].delay - 0.001) <= kDelayTolerance;
+  }
+  RecordProperty("reflection_found", reflection_found);
+  RecordProperty("delay_within_0_1ms", delay_within);
+  std::printf("reflection found %d / %d, delay within 0.1 ms %d\n", reflection_found, kTrials,
+              delay_within);
+  EXPECT_GE(reflection_found, kMinReflectionFound);
+  EXPECT_GE(delay_within, kMinDelayWithin);
+}
+
+TEST(PhantomRejection, TheBisectorOfTwoComparableArrivalsIsAPhantomAndNothingElse) {
+  const Eigen::Vector3d a(1.0, 0.0, 0.0);
+  const Eigen::Vector3d b = Eigen::Vector3d(0.5, std::sqrt(3.0) / 2.0, 0.0);  // 60 degrees
+  const Eigen::Vector3d between = (a + b).normalized();
+  const Eigen::Vector3d elsewhere(0.0, 0.0, 1.0);
+  // The bisector, even as strong as both: a phantom; a or b are not.
+  EXPECT_EQ(FindPhantoms({{between, 1.5}, {a, 1.0}, {b, 0.8}}, 20.0),
+            (std::vector<bool>{true, false, false}));
+  // Off the midpoint but on the bisecting great circle: a phantom too.
+  const Eigen::Vector3d side = Eigen::AngleAxisd(0.4, (a - b).normalized()) * between;
+  EXPECT_EQ(FindPhantoms({{side, 0.5}, {a, 1.0}, {b, 0.8}}, 20.0),
+            (std::vector<bool>{true, false, false}));
+  // More than twice as strong as one of them: a real source (a direct sound
+  // between two weak reflections).
+  EXPECT_EQ(FindPhantoms({{between, 2.0}, {a, 1.0}, {b, 0.8}}, 20.0),
+            (std::vector<bool>{false, false, false}));
+  // Off the great circle between them: not explained by them.
+  EXPECT_EQ(FindPhantoms({{elsewhere, 0.1}, {a, 1.0}, {b, 0.8}}, 20.0),
+            (std::vector<bool>{false, false, false}));
+  // Two arrivals closer than the pair angle explain nothing.
+  EXPECT_EQ(FindPhantoms({{between, 0.1}, {a, 1.0}, {b, 0.8}}, 70.0),
+            (std::vector<bool>{false, false, false}));
+}
+
+}  // namespace
+}  // namespace rassl
