@@ -1,8 +1,9 @@
 // The direction finder's speed (core/doa/doa.h): 10 s of an 8-channel 16 kHz
 // recording of the default cube, one clap (30 ms, 8 ms decay) 5 ms into every
 // 0.1 s frame from a fixed direction, on white noise 30 dB below the claps,
-// with the default options (frame_rate 10, 64 ms windows, fft_size 512, up to
-// 4 directions). The recording is rendered outside the timed loop; items/s is
+// with the default options (frame_rate 10, fft_size 512, up to 4 directions)
+// in both modes: the time-resolved hops (the default, 4 ms hops) and the
+// whole 64 ms window. The recording is rendered outside the timed loop; items/s is
 // audio seconds per second, i.e. the real-time factor on one core, also given
 // as the counter realtime_factor.
 #include <benchmark/benchmark.h>
@@ -44,6 +45,7 @@ void BM_DirectionFinder(benchmark::State& state) {
   const MicrophoneArray array = CubeArray(0.2, kRate);
   DoaOptions options;
   options.weighting = static_cast<DoaWeighting>(state.range(0));
+  options.mode = static_cast<DoaMode>(state.range(1));
   const AudioBuffer recording = ClapPerFrame(array, options);
   const DirectionFinder finder(array, options);
   double directions = 0;
@@ -58,8 +60,13 @@ void BM_DirectionFinder(benchmark::State& state) {
       benchmark::Counter(state.iterations() * kSeconds, benchmark::Counter::kIsRate);
   state.counters["directions"] = benchmark::Counter(directions, benchmark::Counter::kAvgIterations);
 }
-// 0: PHAT (the default), 1: whitened.
-BENCHMARK(BM_DirectionFinder)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+// Weighting 0: PHAT (the default), 1: whitened (the window's; hops always
+// use the whitened weighting); mode 0: window, 1: hops (the default).
+BENCHMARK(BM_DirectionFinder)
+    ->Args({0, 1})
+    ->Args({0, 0})
+    ->Args({1, 0})
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace rassl

@@ -137,7 +137,8 @@ void AddFinderOptions(CLI::App* app, DoaOptions& o) {
       ->check(FiniteIn(-kMaxDoaActivityDb, kMaxDoaActivityDb, false, "--activity-db",
                        "a level in [-200, 200] dB"));
   app->add_option("--min-peak-ratio", o.min_peak_ratio,
-                  "a further direction needs this share of the first one's steered power, (0, 1]")
+                  "with --mode window: a further direction needs this share of the first one's "
+                  "steered power, (0, 1] (hops use 0.1)")
       ->capture_default_str()
       ->check(FiniteIn(0.0, 1.0, true, "--min-peak-ratio", "a share in (0, 1]"));
   app->add_option("--min-separation-deg", o.min_separation_deg,
@@ -168,7 +169,7 @@ void AddWeightingOption(CLI::App* app, std::string& weighting) {
   app->add_option("--weighting", weighting,
                   "cross-spectrum weighting: \"phat\" (each pair by its magnitude, GCC-PHAT) or "
                   "\"whitened\" (all pairs by the microphones' mean spectrum, which keeps "
-                  "reflections at their power ratio)")
+                  "reflections at their power ratio); with --mode window (hops are whitened)")
       ->capture_default_str()
       ->check(CLI::IsMember({"phat", "whitened"}));
 }

@@ -119,13 +119,43 @@
 // The rule's limit: a sound that never pauses for a tenth of the recording
 // raises the floor to its own level, and its frames are called silent.
 //
+// Time-resolved mode (DoaMode::kHops, the default; issue 10). One window's
+// sum of cross-spectra lets a clap's direct sound and its reflections, 1-20
+// ms apart, interfere in one steered response: two coherent waves put a
+// peak between them, and a strong reflection 1 ms after the direct takes
+// its place (on the classroom benchmarks 25-36% of the window's directions
+// were more than 10 degrees from every path of order <= 4). So each frame's
+// whole period (k / frame_rate to (k + 1) / frame_rate, not `window`) is cut
+// into hops of H = hop s, each searched on its own 2H samples
+// (core/doa/hop_peaks.h: the hop's peaks, phantoms dropped by
+// core/doa/phantom_rejection.h), and the frame's hop peaks are clustered into
+// directions (core/doa/direction_clusters.h: greedy from the strongest, 5
+// degrees). A direction's energy is the sum over its hops of the steered
+// cross-power toward it (the pairs' steered cross-spectra without the
+// microphones' own powers, so a hop full of other sound does not lend it
+// the beam's 1/M leakage); directions more than kMinClusterShareDb below the
+// strongest are dropped and at most max_directions kept, strongest first.
+// Each direction's arrival time comes from the samples (core/doa/
+// arrival_times.h), its delay is that time after the earliest reported,
+// and its direction_std_deg the energy-weighted RMS angle of its hop peaks
+// about it, floored at kMinDirectionStdDeg. The hop: 4, 8 and 16 ms were
+// measured on the classroom's stationary, moving and hidden benchmarks (3
+// seeds, random onsets): 4 ms gave the fewest strongest-direction phantoms
+// (9% / 1% / 23% of frames against 24% / 2% / 33% at 8 ms and 32% / 4% /
+// 56% at 16 ms) and the lowest position errors; shorter than 4 ms the
+// 64-point block holds too few cycles of the band's lower half. The
+// whole-window mode stays (--mode window) and is measured beside it in
+// README.md.
+//
 // Run is single-threaded and deterministic: FFTW plans are made with
 // FFTW_ESTIMATE (core/fft.h) and every loop has a fixed order.
 //
-// Files: this one holds the options and the frame loop; one block's steered
-// response (cross-spectra, correlations, the bounded grid search,
-// refinement, peak subtraction, energy) is core/doa/srp_search.cpp, the
-// activity rule's measurements core/doa/activity.cpp.
+// Files: this one holds the options, the frame loop and the two modes'
+// assembly; one block's steered response (cross-spectra, correlations, the
+// bounded grid search, refinement, peak subtraction, energy) is
+// core/doa/srp_search.cpp, the activity rule's measurements
+// core/doa/activity.cpp, the hops' stages hop_peaks, phantom_rejection,
+// direction_clusters and arrival_times.
 #include "core/doa/doa.h"
 
 #include <algorithm>
