@@ -17,14 +17,15 @@
 //     tests/core/doa/hop_directions_test.cpp); unequal amplitudes pull it
 //     toward the stronger, so the two angles may differ by kEquidistantShare
 //     of angle(a, b), and neither may exceed kReach times it;
-//   - both have at least kStrength of the candidate's steered cross-power
-//     (a symmetric array's mirrored pairs align the two waves' cross terms
-//     toward the bisector, so there the phantom can be as strong as the
-//     waves themselves: the south and north walls of the stationary
-//     benchmark, 10.2 ms after the direct sound).
-// The price: a real sound at the bisector of two others at least half as
-// strong in the same hop is dropped too. A direct sound is usually alone in
-// its first hop (its reflections come later), so it is kept there.
+//   - both are stronger (by steered cross-power) than the candidate, the
+//     issue's rule ("explained by two stronger arrivals"). Half as strong
+//     was tried, since a symmetric array's mirrored pairs align the two
+//     waves' cross terms toward the bisector and the phantom can be as
+//     strong as the waves (the stationary benchmark's south and north walls,
+//     10.2 ms after the direct sound); it dropped one of two independent
+//     sources 60 degrees apart in tests/tools/audio_doa_integration_test.
+// The price: a real sound at the bisector of two stronger ones in the same
+// hop is dropped too; a direct sound is the strongest of its hop.
 #include "core/doa/phantom_rejection.h"
 
 #include <Eigen/Geometry>
@@ -34,7 +35,7 @@ namespace rassl {
 namespace {
 
 constexpr double kEquidistantShare = 0.3;   // |angle(a, c) - angle(b, c)| / angle(a, b), at most
-constexpr double kStrength = 0.5;           // a's and b's energy / the candidate's, at least
+constexpr double kStrength = 1.0;           // a's and b's energy / the candidate's, above
 constexpr double kReach = 1.25;             // max(angle(a, c), angle(b, c)) / angle(a, b), at most
 
 double Angle(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
@@ -52,9 +53,9 @@ std::vector<bool> FindPhantoms(const std::vector<PhantomCandidate>& candidates,
     // Every pair of other, stronger candidates that could explain c.
     const PhantomCandidate& x = candidates[c];
     for (size_t a = 0; a < n && !phantom[c]; ++a) {
-      if (a == c || !(candidates[a].energy >= kStrength * x.energy)) continue;
+      if (a == c || !(candidates[a].energy > kStrength * x.energy)) continue;
       for (size_t b = a + 1; b < n && !phantom[c]; ++b) {
-        if (b == c || !(candidates[b].energy >= kStrength * x.energy)) continue;
+        if (b == c || !(candidates[b].energy > kStrength * x.energy)) continue;
         const Eigen::Vector3d& da = candidates[a].direction;
         const Eigen::Vector3d& db = candidates[b].direction;
         const double ab = Angle(da, db);

@@ -18,8 +18,8 @@ struct PhantomCandidate {
 // For each candidate of one search, whether it is a phantom: it lies near
 // the bisecting great circle of two other candidates of the same search
 // (about as far from one as from the other, not much farther than they are
-// apart), both at least half as strong (by steered cross-power) and at
-// least min_pair_angle_deg apart.
+// apart), both stronger (by steered cross-power) and at least
+// min_pair_angle_deg apart.
 std::vector<bool> FindPhantoms(const std::vector<PhantomCandidate>& candidates,
                                double min_pair_angle_deg);
 

@@ -74,8 +74,8 @@ TEST(HopDirections, TwoCoherentPlaneWavesAreBothFoundWithNoPeakAtTheirBisector) 
   // misses: interference pulls one direction a few degrees off), and no
   // direction within 10 degrees of the bisector in at least kMinNoPhantom.
   constexpr int kTrials = 20;
-  constexpr int kMinBothFound = 18;  // measured 19
-  constexpr int kMinNoPhantom = 17;  // measured 18
+  constexpr int kMinBothFound = 18;  // measured 18 (19 with a looser phantom rule)
+  constexpr int kMinNoPhantom = 17;  // measured 17
   const MicrophoneArray array = CubeArray(kDefaultCubeEdge, kRate);
   const DirectionFinder finder(array, DoaOptions{});
   std::mt19937_64 rng(101);
@@ -105,7 +105,7 @@ TEST(HopDirections, DirectSoundAndReflectionOneMsLaterFortyDegreesApartBothWithT
   // reflection found in at least kMinReflectionFound, and then its delay
   // within 0.1 ms in at least kMinDelayWithin of the geometries.
   constexpr int kTrials = 20;
-  constexpr int kMinReflectionFound = 17;  // measured 18
+  constexpr int kMinReflectionFound = 17;  // measured 19
   constexpr int kMinDelayWithin = 7;  // measured 8
   const MicrophoneArray array = CubeArray(kDefaultCubeEdge, kRate);
   const DirectionFinder finder(array, DoaOptions{});
@@ -139,21 +139,21 @@ TEST(HopDirections, DirectSoundAndReflectionOneMsLaterFortyDegreesApartBothWithT
   EXPECT_GE(delay_within, kMinDelayWithin);
 }
 
-TEST(PhantomRejection, TheBisectorOfTwoComparableArrivalsIsAPhantomAndNothingElse) {
+TEST(PhantomRejection, TheBisectorOfTwoStrongerArrivalsIsAPhantomAndNothingElse) {
   const Eigen::Vector3d a(1.0, 0.0, 0.0);
   const Eigen::Vector3d b = Eigen::Vector3d(0.5, std::sqrt(3.0) / 2.0, 0.0);  // 60 degrees
   const Eigen::Vector3d between = (a + b).normalized();
   const Eigen::Vector3d elsewhere(0.0, 0.0, 1.0);
-  // The bisector, even as strong as both: a phantom; a or b are not.
-  EXPECT_EQ(FindPhantoms({{between, 1.5}, {a, 1.0}, {b, 0.8}}, 20.0),
+  // The bisector, weaker than both: a phantom; a or b are not.
+  EXPECT_EQ(FindPhantoms({{between, 0.7}, {a, 1.0}, {b, 0.8}}, 20.0),
             (std::vector<bool>{true, false, false}));
   // Off the midpoint but on the bisecting great circle: a phantom too.
   const Eigen::Vector3d side = Eigen::AngleAxisd(0.4, (a - b).normalized()) * between;
   EXPECT_EQ(FindPhantoms({{side, 0.5}, {a, 1.0}, {b, 0.8}}, 20.0),
             (std::vector<bool>{true, false, false}));
-  // More than twice as strong as one of them: a real source (a direct sound
-  // between two weak reflections).
-  EXPECT_EQ(FindPhantoms({{between, 2.0}, {a, 1.0}, {b, 0.8}}, 20.0),
+  // Stronger than one of them: a real source (a direct sound between two
+  // reflections).
+  EXPECT_EQ(FindPhantoms({{between, 0.9}, {a, 1.0}, {b, 0.8}}, 20.0),
             (std::vector<bool>{false, false, false}));
   // Off the great circle between them: not explained by them.
   EXPECT_EQ(FindPhantoms({{elsewhere, 0.1}, {a, 1.0}, {b, 0.8}}, 20.0),
