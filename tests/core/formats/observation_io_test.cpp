@@ -353,6 +353,52 @@ TEST(ObservationIo, WriteThenReadRoundTripsEveryBit) {
   EXPECT_FALSE(reader.Next());
 }
 
+TEST(ObservationIo, OptionalDelayAndSpreadRoundTripAndStayAbsentWhenUnset) {
+  // Signals with both optional keys, one of them, or neither (interfaces.md).
+  Observation o;
+  o.signals = {{Eigen::Vector3d::UnitX(), 1.0, 3150.0}, {Eigen::Vector3d::UnitY(), 0.5, 2000.0},
+               {Eigen::Vector3d::UnitZ(), 0.25, 1000.0}};
+  o.signals[0].delay = 0.0;
+  o.signals[0].direction_std_deg = 1.25;
+  o.signals[1].delay = 1.0 / 3.0 * 1e-3;
+  std::ostringstream out;
+  WriteObservationLine(out, o);
+  EXPECT_THAT(out.str(), HasSubstr("\"delay\""));
+  std::istringstream in(out.str());
+  ObservationReader reader(in, "optional.jsonl");
+  const auto r = reader.Next();
+  ASSERT_TRUE(r);
+  ASSERT_EQ(r->signals.size(), 3u);
+  EXPECT_EQ(r->signals[0].delay, 0.0);
+  EXPECT_EQ(r->signals[0].direction_std_deg, 1.25);
+  EXPECT_EQ(r->signals[1].delay, 1.0 / 3.0 * 1e-3);
+  EXPECT_FALSE(r->signals[1].direction_std_deg.has_value());
+  EXPECT_FALSE(r->signals[2].delay.has_value());
+  EXPECT_FALSE(r->signals[2].direction_std_deg.has_value());
+}
+
+TEST(ObservationReader, IllTypedOrOutOfRangeOptionalKeysAreRefusedNamingTheLine) {
+  const std::string first = R"("energy": 0.82, "frequency": 3150.0})";
+  for (const auto& [extra, what] : std::vector<std::pair<std::string, std::string>>{
+           {R"(, "delay": "0.001"})", "signals[0].delay"},
+           {R"(, "delay": -0.001})", "signals[0].delay"},
+           {R"(, "delay": null})", "signals[0].delay"},
+           {R"(, "direction_std_deg": 0})", "signals[0].direction_std_deg"},
+           {R"(, "direction_std_deg": -2.0})", "signals[0].direction_std_deg"},
+           {R"(, "direction_std_deg": [1.0]})", "signals[0].direction_std_deg"}}) {
+    const std::string line =
+        Frame1(Replace(kValid, first, R"("energy": 0.82, "frequency": 3150.0)" + extra));
+    const std::string error = SecondLineError(line);
+    EXPECT_THAT(error, HasSubstr("obs.jsonl:2")) << extra;
+    EXPECT_THAT(error, HasSubstr(what)) << extra << ": " << error;
+  }
+  // Valid values are read.
+  EXPECT_EQ(SecondLineError(Frame1(Replace(
+                kValid, first,
+                R"("energy": 0.82, "frequency": 3150.0, "delay": 0.002, "direction_std_deg": 3})"))),
+            "");
+}
+
 TEST(EstimateIo, WriteThenReadRoundTripsWithNulls) {
   Estimate with;
   with.frame = 4;
