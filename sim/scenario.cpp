@@ -384,7 +384,7 @@ FrontEndSpec ReadFrontEnd(const Context& ctx, const toml::node* node) {
   KeyReader r(ctx, ToTable(ctx, *node, "front_end"), "front_end",
               {"preset", "detection_floor_db", "merge_angle_deg", "max_directions",
                "angular_noise_deg", "energy_noise_db", "miss_probability", "clutter_rate",
-               "delay_noise"});
+               "delay_noise", "report_direction_std"});
   std::string name = "paper";
   const toml::node* preset = r.Get("preset");
   if (preset != nullptr) name = ToText(ctx, *preset, "front_end.preset");
@@ -413,6 +413,10 @@ FrontEndSpec ReadFrontEnd(const Context& ctx, const toml::node* node) {
        "miss_probability");
   note(ReadDouble(r, "clutter_rate", spec->clutter_rate, NonNegative()), "clutter_rate");
   note(ReadDouble(r, "delay_noise", spec->delay_noise, InRange(0.0, 1.0)), "delay_noise");
+  if (const toml::node* n = r.Get("report_direction_std")) {
+    spec->report_direction_std = ToBool(ctx, *n, r.Path("report_direction_std"));
+    note(true, "report_direction_std");
+  }
   return *spec;
 }
 

@@ -87,6 +87,7 @@ struct FrontEndSpec {
   double miss_probability = 0.0;       // chance each reported arrival is missed
   double clutter_rate = 0.0;           // mean number of spurious directions per frame (Poisson)
   double delay_noise = 0.0;            // s, std. deviation of each arrival time (delays: x sqrt 2)
+  bool report_direction_std = false;   // write direction_std_deg = angular_noise_deg per signal
   std::vector<std::string> overrides;  // scenario keys that replaced the preset's value
 };
 

@@ -310,7 +310,7 @@ TEST(FrontEndModel, ClutterUnderTheCapReplacesWeakArrivalsAtTheRateItSays) {
   EXPECT_GT(differing_frames, kFrames / 20);
 }
 
-TEST(FrontEndModel, DelaysAreAfterTheEarliestWithTheConfiguredNoiseAndSpreadIsTheAngularNoise) {
+TEST(FrontEndModel, DelaysAreAfterTheEarliestWithTheConfiguredNoiseAndSpreadIsTheAngularNoiseOnRequest) {
   // Two arrivals 3 ms apart: the earliest reported has delay 0, the other
   // 3 ms plus the difference of two N(0, sigma) errors (standard deviation
   // sqrt(2) sigma, estimated from 20,000 frames to about 1%: tolerance 5%).
@@ -320,6 +320,7 @@ TEST(FrontEndModel, DelaysAreAfterTheEarliestWithTheConfiguredNoiseAndSpreadIsTh
   FrontEndSpec spec = Ideal();
   spec.delay_noise = kSigma;
   spec.angular_noise_deg = 2.0;
+  spec.report_direction_std = true;
   std::mt19937_64 rng(43);
   double sum = 0.0, sum_squares = 0.0;
   for (int frame = 0; frame < kFrames; ++frame) {
@@ -338,11 +339,19 @@ TEST(FrontEndModel, DelaysAreAfterTheEarliestWithTheConfiguredNoiseAndSpreadIsTh
   EXPECT_NEAR(mean, 0.0, 5.0 * std::sqrt(2.0) * kSigma / std::sqrt(kFrames));
   EXPECT_NEAR(std::sqrt(sum_squares / kFrames - mean * mean) / (std::sqrt(2.0) * kSigma), 1.0,
               kStdTolerance);
-  // Without angular noise there is no spread to report.
-  const FrontEndResult ideal =
-      ApplyFrontEndModelWithSummary({MakePath(Eigen::Vector3d::UnitX(), 1.0)}, Ideal(), rng);
+  // Without angular noise there is no spread to report, and without
+  // report_direction_std none is written.
+  FrontEndSpec ideal_reporting = Ideal();
+  ideal_reporting.report_direction_std = true;
+  const FrontEndResult ideal = ApplyFrontEndModelWithSummary(
+      {MakePath(Eigen::Vector3d::UnitX(), 1.0)}, ideal_reporting, rng);
   EXPECT_FALSE(ideal.signals[0].direction_std_deg.has_value());
   EXPECT_EQ(ideal.signals[0].delay, 0.0);
+  const FrontEndResult quiet = ApplyFrontEndModelWithSummary(
+      {MakePath(Eigen::Vector3d::UnitX(), 1.0)}, *FrontEndPreset("paper"), rng);
+  ASSERT_FALSE(quiet.signals.empty());
+  EXPECT_FALSE(quiet.signals[0].direction_std_deg.has_value());
+  ASSERT_TRUE(quiet.signals[0].delay.has_value());
 }
 
 TEST(FrontEndModel, IdealPresetReportsEveryArrivalUnchanged) {
