@@ -313,12 +313,15 @@ SourceSpec ReadSource(const Context& ctx, const toml::node& node, const std::str
 // [audio]: sample_rate, snr_db, reverb_tail, microphones (array frame).
 AudioSpec ReadAudio(const Context& ctx, const toml::node& node) {
   KeyReader r(ctx, ToTable(ctx, node, "audio"), "audio",
-              {"sample_rate", "snr_db", "reverb_tail", "microphones"});
+              {"sample_rate", "snr_db", "reverb_tail", "random_onsets", "microphones"});
   AudioSpec audio;
   ReadDouble(r, "sample_rate", audio.sample_rate, InRange(kMinSampleRate, kMaxSampleRate));
   ReadDouble(r, "snr_db", audio.snr_db, InRange(-kMaxSnrDb, kMaxSnrDb));
   if (const toml::node* n = r.Get("reverb_tail")) {
     audio.reverb_tail = ToBool(ctx, *n, r.Path("reverb_tail"));
+  }
+  if (const toml::node* n = r.Get("random_onsets")) {
+    audio.random_onsets = ToBool(ctx, *n, r.Path("random_onsets"));
   }
   const toml::node* mics = r.Get("microphones");
   if (mics == nullptr) return audio;
@@ -380,7 +383,8 @@ FrontEndSpec ReadFrontEnd(const Context& ctx, const toml::node* node) {
   if (node == nullptr) return *FrontEndPreset("paper");
   KeyReader r(ctx, ToTable(ctx, *node, "front_end"), "front_end",
               {"preset", "detection_floor_db", "merge_angle_deg", "max_directions",
-               "angular_noise_deg", "energy_noise_db", "miss_probability", "clutter_rate"});
+               "angular_noise_deg", "energy_noise_db", "miss_probability", "clutter_rate",
+               "delay_noise", "report_direction_std"});
   std::string name = "paper";
   const toml::node* preset = r.Get("preset");
   if (preset != nullptr) name = ToText(ctx, *preset, "front_end.preset");
@@ -408,6 +412,11 @@ FrontEndSpec ReadFrontEnd(const Context& ctx, const toml::node* node) {
   note(ReadDouble(r, "miss_probability", spec->miss_probability, InRange(0.0, 1.0)),
        "miss_probability");
   note(ReadDouble(r, "clutter_rate", spec->clutter_rate, NonNegative()), "clutter_rate");
+  note(ReadDouble(r, "delay_noise", spec->delay_noise, InRange(0.0, 1.0)), "delay_noise");
+  if (const toml::node* n = r.Get("report_direction_std")) {
+    spec->report_direction_std = ToBool(ctx, *n, r.Path("report_direction_std"));
+    note(true, "report_direction_std");
+  }
   return *spec;
 }
 

@@ -87,6 +87,8 @@ struct FrontEndSpec {
   double energy_noise_db = 0.0;        // std. deviation of the energy error
   double miss_probability = 0.0;       // chance each reported arrival is missed
   double clutter_rate = 0.0;           // mean number of spurious directions per frame (Poisson)
+  double delay_noise = 0.0;            // s, std. deviation of each arrival time (delays: x sqrt 2)
+  bool report_direction_std = false;   // write direction_std_deg = angular_noise_deg per signal
   std::vector<std::string> overrides;  // scenario keys that replaced the preset's value
 };
 
@@ -106,6 +108,7 @@ struct AudioSpec {
   double sample_rate = 16000.0;  // Hz
   double snr_db = 20.0;          // sensor noise below the arriving sound's power
   bool reverb_tail = true;       // a diffuse late tail after the rendered orders
+  bool random_onsets = false;    // bursts start at a seeded random time in their frame
   // Microphone positions in the array frame, m; default: CubeArray's 0.3 m cube.
   std::vector<Eigen::Vector3d> microphones;
 };
