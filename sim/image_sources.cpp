@@ -43,7 +43,10 @@
 #include <cmath>
 #include <cstdint>
 
+#include <fmt/format.h>
+
 #include "core/check.h"
+#include "core/error.h"
 #include "sim/mesh_checks.h"
 
 namespace rassl::sim {
@@ -115,8 +118,20 @@ bool ImageSourceOptions::IsValid() const {
   return !std::isnan(max_path_length) && max_path_length > 0.0 &&
          positive(relative_plane_epsilon) && positive(relative_ray_epsilon) &&
          positive(relative_hit_tolerance) && std::isfinite(barycentric_tolerance) &&
-         barycentric_tolerance >= 0.0 && positive(relative_edge_band);
+         barycentric_tolerance >= 0.0 && positive(relative_edge_band) && max_candidates >= 1;
 }
+
+namespace {
+
+[[noreturn]] void CandidateCapReached(int64_t cap, int max_order, size_t faces) {
+  throw Error("image sources", 0,
+              fmt::format("more than {} image candidates for one source (order {} on {} planar "
+                          "faces), the most one search may try; lower max_order or simplify "
+                          "the mesh",
+                          cap, max_order, faces));
+}
+
+}  // namespace
 
 ImageSourceSolver::ImageSourceSolver(const TriangleMesh& mesh, const ImageSourceOptions& options)
     : mesh_(OrientedCopy(mesh)),
@@ -419,7 +434,9 @@ std::vector<SpecularPath> ImageSourceSolver::FindPaths(const Eigen::Vector3d& so
   }
   SpecularPath scratch;  // reused by every candidate, copied out when valid
   auto visit = [&](const Chain& c) {
-    ++local_stats.candidates;
+    if (++local_stats.candidates > options_.max_candidates) {
+      CandidateCapReached(options_.max_candidates, max_order, faces_.size());
+    }
     bool edge = false;
     if (TraceBack(c, receiver, scratch, edge, local_stats)) {
       paths.push_back(scratch);
@@ -450,6 +467,9 @@ ImageTree ImageSourceSolver::BuildImageTree(const Eigen::Vector3d& source, int m
   std::vector<int> parents(max_order + 2, -1);  // node index per order on the current branch
   auto visit = [&](const Chain& c) {
     const int parent = c.order == 0 ? -1 : parents[c.order - 1];
+    if (static_cast<int64_t>(tree.nodes_.size()) >= options_.max_candidates) {
+      CandidateCapReached(options_.max_candidates, max_order, faces_.size());
+    }
     tree.nodes_.push_back({c.images[c.order], c.faces[c.order], parent, c.order});
     parents[c.order] = static_cast<int>(tree.nodes_.size()) - 1;
   };

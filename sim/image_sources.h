@@ -62,6 +62,13 @@ struct ImageSourceOptions {
   // exterior edge it is diffraction and dropped (sim/face_index.h).
   double relative_edge_band = 1e-5;
   ImageSearch search = ImageSearch::kBeam;
+  // The most image candidates one search may try (shared/spec/bad-input.md:
+  // every input answered in bounded time). Candidates grow as faces^order;
+  // 10^8 is about 10 s of one core at the exhaustive search's rate, more than
+  // any shipped or generated scene needs by two orders of magnitude (the
+  // exhaustive search of 20 boxes at order 4 tried 1.45 x 10^7). A search
+  // that would try more throws rassl::Error naming the cap. >= 1.
+  int64_t max_candidates = 100000000;
 
   bool IsValid() const;
 };

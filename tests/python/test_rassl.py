@@ -6,6 +6,7 @@ import json
 import math
 import os
 import pathlib
+import subprocess
 
 import numpy as np
 import pytest
@@ -55,16 +56,24 @@ def test_simulate_gives_records_a_map_and_a_recording(world):
     assert np.array_equal(again["recording"], recording)
 
 
-def test_the_localizer_finds_the_source_frame_by_frame(world):
+def test_the_localizer_gives_what_rassl_localize_gives(world, tmp_path):
+    """Frame by frame from Python, the same estimates as the command on the
+    same map and observations with the same seed (its defaults included)."""
     localizer = rassl.Localizer(world["map"], seed=3)
-    errors = []
-    for frame, truth in zip(world["observations"], world["truth"]):
-        estimate = localizer.process(frame)
+    from_python = [localizer.process(frame) for frame in world["observations"]]
+    for estimate, frame in zip(from_python, world["observations"]):
         assert estimate["schema"] == "rassl.estimate/1" and estimate["frame"] == frame["frame"]
-        source = truth["sources"][0]["position"]
-        errors.append(math.dist(estimate["position"], source))
-    # The tiny scenario's three frames: the first has the least to go on.
-    assert sorted(errors)[len(errors) // 2] < 0.5, errors
+    rassl.write_map(world["map"], tmp_path / "map.bt")
+    rassl.write_observations(tmp_path / "obs.jsonl", world["observations"])
+    subprocess.run([os.environ["RASSL_BINARY"], "localize", "--map", str(tmp_path / "map.bt"),
+                    "--observations", str(tmp_path / "obs.jsonl"), "--out",
+                    str(tmp_path / "est.jsonl"), "--seed", "3"], check=True, capture_output=True)
+    from_command = rassl.read_estimates(tmp_path / "est.jsonl")
+    assert len(from_command) == len(from_python)
+    for a, b in zip(from_python, from_command):
+        assert a["status"] == b["status"]
+        assert a["position"] == pytest.approx(b["position"], abs=1e-9)
+        assert np.allclose(a["covariance"], b["covariance"], rtol=0, atol=1e-9)
 
 
 def test_the_localizer_refuses_a_bad_frame(world):

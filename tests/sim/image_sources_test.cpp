@@ -9,9 +9,11 @@
 #include <limits>
 #include <random>
 #include <thread>
+#include <string>
 #include <utility>
 #include <vector>
 
+#include "core/error.h"
 #include "sim/mesh_builders.h"
 #include "sim/mesh_checks.h"
 
@@ -171,6 +173,34 @@ TEST(ImageSources, ShoeboxCandidatesAreTheImagesTheDfsRuleAllows) {
       EXPECT_EQ(beam_stats.valid, stats.valid) << "order " << max_order;
     }
   }
+}
+
+TEST(ImageSources, CapCandidatesIsRefusedNamingIt) {
+  // A shoebox at order 4 tries 321 candidates exhaustively (7 + 30 + ...):
+  // a cap of 100 stops the search with an error, in both searches and in the
+  // tree, instead of running on as faces^order would.
+  const TriangleMesh room =
+      MakeBox(Eigen::Vector3d::Zero(), Eigen::Vector3d(7, 5, 3), kRoomSideNames, Facing::kInward);
+  const Eigen::Vector3d source(2, 1.5, 1.2);
+  const Eigen::Vector3d receiver(5, 3.5, 1.6);
+  for (const ImageSearch search : {ImageSearch::kExhaustive, ImageSearch::kBeam}) {
+    ImageSourceOptions options;
+    options.search = search;
+    options.max_candidates = 100;
+    const ImageSourceSolver solver(room, options);
+    EXPECT_NO_THROW(solver.FindPaths(source, receiver, 2));  // 37 candidates at most
+    try {
+      solver.FindPaths(source, receiver, 4);
+      ADD_FAILURE() << "the cap was not applied";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("more than 100 image candidates"), std::string::npos)
+          << e.what();
+    }
+    EXPECT_THROW(solver.BuildImageTree(source, 4), Error);
+  }
+  ImageSourceOptions bad;
+  bad.max_candidates = 0;
+  EXPECT_FALSE(bad.IsValid());
 }
 
 TEST(ImageSources, PathPointsRunFromReceiverToSource) {
