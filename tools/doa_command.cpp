@@ -12,6 +12,7 @@
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
+#include <iostream>
 #include <cmath>
 #include <filesystem>
 #include <memory>
@@ -65,13 +66,14 @@ std::optional<double> FrameRateOf(const PoseTrack& track) {
 int RunDoa(const DoaArgs& a) {
   // Check the output and read and check every input before any work.
   std::vector<std::filesystem::path> inputs = {a.recording, a.array};
-  if (a.poses) inputs.push_back(*a.poses);
+  const bool poses_from_stdin = a.poses && IsStandardStream(*a.poses);
+  if (a.poses && !poses_from_stdin) inputs.push_back(*a.poses);
   CheckOutputFile(a.out, inputs);
   const MicrophoneArray array = ReadMicrophoneArray(a.array);
   const AudioBuffer recording = ReadWav(a.recording);
   CheckRecordingFitsArray(recording, a.recording.string(), array, a.array.string());
   std::optional<PoseTrack> poses;
-  if (a.poses) poses = ReadPoseTrack(*a.poses);
+  if (a.poses) poses = poses_from_stdin ? ParsePoseTrack(std::cin, "stdin") : ReadPoseTrack(*a.poses);
   DoaOptions options = a.options;
   if (poses && !a.frame_rate_given) {
     if (const std::optional<double> rate = FrameRateOf(*poses)) options.frame_rate = *rate;
@@ -92,15 +94,22 @@ int RunDoa(const DoaArgs& a) {
   const std::vector<Observation> observations =
       ToObservations(frames, [&](double time) { return poses ? poses->At(time) : Pose{}; });
 
-  WriteFileAtomically(a.out, [&](std::ostream& out) {
-    for (const Observation& o : observations) WriteObservationLine(out, o);
+  // To standard output ("-") each line is flushed as it is written, and the
+  // summary goes to standard error.
+  const bool stream_out = IsStandardStream(a.out);
+  WriteLineOutput(a.out, [&](std::ostream& out) {
+    for (const Observation& o : observations) {
+      WriteObservationLine(out, o);
+      if (stream_out) out.flush();
+    }
   });
   fmt::print(
+      stream_out ? stderr : stdout,
       "doa: {} frames ({} silent), {} directions, {:.1f} s of audio in {:.3f} s ({:.0f}x real "
       "time), wrote {}\n",
       summary.frames, summary.silent_frames, summary.directions, recording.Duration(),
       summary.seconds, summary.seconds > 0 ? recording.Duration() / summary.seconds : 0.0,
-      a.out.string());
+      stream_out ? std::string("standard output") : a.out.string());
   return 0;
 }
 
@@ -197,11 +206,13 @@ Command AddDoaCommand(CLI::App& parent) {
   app->add_option("--array", a.array,
                   "the array file (rassl.array/1): microphone positions and sample rate")
       ->required();
-  app->add_option("--out", a.out, "observations to write, rassl.observation/1 JSON lines")
+  app->add_option("--out", a.out,
+                  "observations to write, rassl.observation/1 JSON lines; - writes standard "
+                  "output")
       ->required();
   app->add_option("--poses", a.poses,
                   "the array's pose over time: JSON lines with `time` and `array` (truth.jsonl "
-                  "or observations.jsonl serve); default: at the origin");
+                  "or observations.jsonl serve; - reads standard input); default: at the origin");
   AddFinderOptions(app, a.options);
   AddModeOptions(app, a);
   AddWeightingOption(app, a.weighting);

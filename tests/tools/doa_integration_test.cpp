@@ -4,6 +4,8 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <cstdlib>
+
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -156,6 +158,31 @@ TEST_F(DoaCommand, FramesComeFromThePosesFileUnlessTheRateIsGiven) {
                     dir_);
   ASSERT_EQ(result.status, 0) << result.err;
   EXPECT_EQ(frame_times(ReadAll(obs)).size(), 2 * truth.size());
+}
+
+TEST_F(DoaCommand, StreamsPosesFromStdinAndObservationsToStdout) {
+  // `--poses -` and `--out -` (shared/spec/interfaces.md, "Streams"): the
+  // same lines as with files, on standard output only, the summary on
+  // standard error.
+  const std::string tiny = std::string(RASSL_SOURCE_DIR) + "/scenes/classroom/tiny.toml";
+  const auto sim = dir_ / "sim";
+  auto result = RunRassl(fmt::format("simulate '{}' --out {}", tiny, Quote(sim)), dir_);
+  ASSERT_EQ(result.status, 0) << result.err;
+  const auto obs = dir_ / "obs.jsonl";
+  result = RunRassl(fmt::format("doa {} --array {} --poses {} --out {}",
+                                Quote(sim / "recording.wav"), Quote(sim / "array.json"),
+                                Quote(sim / "truth.jsonl"), Quote(obs)),
+                    dir_);
+  ASSERT_EQ(result.status, 0) << result.err;
+  const auto streamed = dir_ / "streamed.jsonl";
+  const auto err = dir_ / "streamed.err";
+  const std::string command =
+      fmt::format("'{}' doa {} --array {} --poses - --out - <{} >{} 2>{}", RASSL_BINARY,
+                  Quote(sim / "recording.wav"), Quote(sim / "array.json"),
+                  Quote(sim / "truth.jsonl"), Quote(streamed), Quote(err));
+  ASSERT_EQ(std::system(command.c_str()), 0) << ReadAll(err);
+  EXPECT_EQ(ReadAll(streamed), ReadAll(obs));
+  EXPECT_NE(ReadAll(err).find("wrote standard output"), std::string::npos) << ReadAll(err);
 }
 
 TEST_F(DoaCommand, RefusesWrongChannelCount) {
