@@ -589,15 +589,7 @@ Scenario ReadScenario(const Context& ctx, const toml::table& root,
 
 Scenario ParseScenario(std::string_view text, const std::filesystem::path& file, bool check_files) {
   const Context ctx{file.string()};
-  // toml++ reports syntax errors (and duplicate keys) with their place.
-  toml::table root;
-  try {
-    root = toml::parse(text, ctx.file);
-  } catch (const toml::parse_error& e) {
-    throw Error(ctx.file, static_cast<long>(e.source().begin.line),
-                "TOML syntax: " + std::string(e.description()),
-                static_cast<long>(e.source().begin.column));
-  }
+  const toml::table root = ParseDocument(ctx, text);
   return ReadScenario(ctx, root, file, check_files);
 }
 

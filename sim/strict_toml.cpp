@@ -55,6 +55,16 @@ std::string ValueText(const toml::node& node) {
 
 // ---- Typed conversions: each refuses a wrong type or a non-finite number.
 
+toml::table ParseDocument(const Context& ctx, std::string_view text) {
+  try {
+    return toml::parse(text, ctx.file);
+  } catch (const toml::parse_error& e) {
+    throw Error(ctx.file, static_cast<long>(e.source().begin.line),
+                "TOML syntax: " + std::string(e.description()),
+                static_cast<long>(e.source().begin.column));
+  }
+}
+
 double ToDouble(const Context& ctx, const toml::node& node, const std::string& path) {
   double value = 0.0;
   if (const auto* f = node.as_floating_point()) {

@@ -40,6 +40,10 @@ std::string ValueText(const toml::node& node);
                        const std::string& what);
 
 // ---- Typed conversions: each refuses a wrong type or a non-finite number.
+// The whole document; throws rassl::Error "FILE:LINE:COLUMN: TOML syntax:
+// ..." for a syntax error or a duplicate key (toml++ gives their place).
+toml::table ParseDocument(const Context& ctx, std::string_view text);
+
 double ToDouble(const Context& ctx, const toml::node& node, const std::string& path);
 int64_t ToInteger(const Context& ctx, const toml::node& node, const std::string& path);
 bool ToBool(const Context& ctx, const toml::node& node, const std::string& path);

@@ -205,14 +205,7 @@ std::string_view MotionName(Motion motion) {
 
 SuiteSpec ParseSuite(std::string_view text, const std::filesystem::path& file) {
   const Context ctx{file.string()};
-  toml::table root;
-  try {
-    root = toml::parse(text, ctx.file);
-  } catch (const toml::parse_error& e) {
-    throw Error(ctx.file, static_cast<long>(e.source().begin.line),
-                "TOML syntax: " + std::string(e.description()),
-                static_cast<long>(e.source().begin.column));
-  }
+  const toml::table root = ParseDocument(ctx, text);
   return ReadSuite(ctx, root, file);
 }
 

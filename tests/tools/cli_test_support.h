@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <random>
 #include <sstream>
 #include <string>
@@ -25,6 +26,20 @@ inline std::string ReadAll(const std::filesystem::path& path) {
   std::ostringstream s;
   s << in.rdbuf();
   return s.str();
+}
+
+// Every regular file under `dir` (relative path -> bytes), but the lock
+// files beside output folders (they hold the writer's process id): what two
+// runs that must agree byte for byte are compared by.
+inline std::map<std::string, std::string> FilesUnder(const std::filesystem::path& dir) {
+  std::map<std::string, std::string> files;
+  for (const auto& entry : std::filesystem::recursive_directory_iterator(dir)) {
+    if (!entry.is_regular_file()) continue;
+    const std::string name = entry.path().filename().string();
+    if (name.find(".rassl-lock") != std::string::npos) continue;
+    files[std::filesystem::relative(entry.path(), dir).string()] = ReadAll(entry.path());
+  }
+  return files;
 }
 
 // A fresh folder under the system temp folder, removed by the caller.

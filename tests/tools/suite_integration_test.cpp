@@ -30,22 +30,9 @@ const char* const kTinySuite =
     "size = [5.0, 8.0]\n"
     "height = [2.6, 3.0]\n";
 
-// Every regular file under `dir` (relative path -> bytes), but the lock
-// files beside output folders (they hold the writer's process id).
-std::map<std::string, std::string> Files(const fs::path& dir) {
-  std::map<std::string, std::string> files;
-  for (const auto& entry : fs::recursive_directory_iterator(dir)) {
-    if (!entry.is_regular_file()) continue;
-    const std::string name = entry.path().filename().string();
-    if (name.size() > 11 && name.substr(name.size() - 11) == ".rassl-lock") continue;
-    files[fs::relative(entry.path(), dir).string()] = ReadAll(entry.path());
-  }
-  return files;
-}
-
 void ExpectSameFiles(const fs::path& a, const fs::path& b) {
-  const auto fa = Files(a);
-  const auto fb = Files(b);
+  const auto fa = FilesUnder(a);
+  const auto fb = FilesUnder(b);
   ASSERT_FALSE(fa.empty());
   std::vector<std::string> na, nb;
   for (const auto& [name, bytes] : fa) na.push_back(name);
@@ -82,9 +69,9 @@ TEST_F(Suite, GeneratingTheSmokeSuiteTwiceGivesTheSameBytes) {
   ASSERT_EQ(Rassl("generate '" + smoke + "' --out '" + Dir("smoke_b").string() + "'").status, 0);
   ExpectSameFiles(Dir("smoke_a"), Dir("smoke_b"));
   // Nine worlds, each a scenario, a mesh and its materials.
-  EXPECT_EQ(Files(Dir("smoke_a")).count("world-0008/world-0008.toml"), 1u);
-  EXPECT_EQ(Files(Dir("smoke_a")).count("world-0008/room.obj"), 1u);
-  EXPECT_EQ(Files(Dir("smoke_a")).count("world-0008/room.mtl"), 1u);
+  EXPECT_EQ(FilesUnder(Dir("smoke_a")).count("world-0008/world-0008.toml"), 1u);
+  EXPECT_EQ(FilesUnder(Dir("smoke_a")).count("world-0008/room.obj"), 1u);
+  EXPECT_EQ(FilesUnder(Dir("smoke_a")).count("world-0008/room.mtl"), 1u);
 }
 
 TEST_F(Suite, MergedShardsAreTheUnshardedResultByteForByte) {
@@ -104,9 +91,9 @@ TEST_F(Suite, MergedShardsAreTheUnshardedResultByteForByte) {
             Dir("part1").string() + "' --out '" + Dir("merged").string() + "'");
   ASSERT_EQ(merged.status, 0) << merged.err;
   ExpectSameFiles(Dir("full"), Dir("merged"));
-  EXPECT_EQ(Files(Dir("full")).count("categories.csv"), 1u);
-  EXPECT_EQ(Files(Dir("full")).count("cdf_all_all.svg"), 1u);
-  EXPECT_EQ(Files(Dir("full")).count("world-0004.metrics.json"), 1u);
+  EXPECT_EQ(FilesUnder(Dir("full")).count("categories.csv"), 1u);
+  EXPECT_EQ(FilesUnder(Dir("full")).count("cdf_all_all.svg"), 1u);
+  EXPECT_EQ(FilesUnder(Dir("full")).count("world-0004.metrics.json"), 1u);
 
   // A missing shard or one given twice is refused, naming it.
   const RunResult missing = Rassl("evaluate --merge '" + Dir("part0").string() + "' '" +
@@ -129,7 +116,7 @@ TEST_F(Suite, AFailingWorldIsNamedAndTheOthersFinish) {
   EXPECT_EQ(r.status, 1);
   EXPECT_THAT(r.err, HasSubstr("world-0001"));
   EXPECT_THAT(r.err, HasSubstr("bogus: unknown key"));
-  const auto files = Files(Dir("broken_out"));
+  const auto files = FilesUnder(Dir("broken_out"));
   EXPECT_THAT(files.at("worlds.csv"), HasSubstr("1,world-0001,"));
   EXPECT_THAT(files.at("worlds.csv"), HasSubstr(",failed,"));
   EXPECT_EQ(files.count("world-0001.metrics.json"), 0u);

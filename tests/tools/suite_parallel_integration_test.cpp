@@ -24,16 +24,6 @@ const char* const kTinySuite =
     "seed = 5\nworlds = 4\nduration = 1.0\nframe_rate = 4.0\nmax_order = 1\n"
     "[rooms]\nsize = [5.0, 8.0]\n";
 
-std::map<std::string, std::string> Files(const fs::path& dir) {
-  std::map<std::string, std::string> files;
-  for (const auto& entry : fs::recursive_directory_iterator(dir)) {
-    const std::string name = entry.path().filename().string();
-    if (!entry.is_regular_file() || name.find(".rassl-lock") != std::string::npos) continue;
-    files[fs::relative(entry.path(), dir).string()] = ReadAll(entry.path());
-  }
-  return files;
-}
-
 // Runs a shell command line, its output into the scratch folder.
 RunResult Shell(const std::string& command, const fs::path& scratch) {
   const auto out = scratch / "sh_out.txt";
@@ -71,8 +61,8 @@ TEST_F(SuiteScripts, GnuParallelShardsMergeToTheUnshardedResult) {
                                  scratch_);
   ASSERT_EQ(script.status, 0) << script.out << script.err;
   EXPECT_TRUE(fs::exists(scratch_ / "parallel.parts" / "part-2" / "shard.json"));
-  const auto a = Files(scratch_ / "full");
-  const auto b = Files(scratch_ / "parallel");
+  const auto a = FilesUnder(scratch_ / "full");
+  const auto b = FilesUnder(scratch_ / "parallel");
   ASSERT_FALSE(a.empty());
   EXPECT_EQ(a, b);
 }
@@ -110,7 +100,7 @@ TEST_F(SuiteScripts, SlurmJobsShardAndMergeToTheUnshardedResult) {
   const RunResult full = RunRassl(
       "evaluate --suite '" + suite + "' --out '" + (scratch_ / "full").string() + "'", scratch_);
   ASSERT_EQ(full.status, 0) << full.err;
-  EXPECT_EQ(Files(scratch_ / "full"), Files(scratch_ / "slurm"));
+  EXPECT_EQ(FilesUnder(scratch_ / "full"), FilesUnder(scratch_ / "slurm"));
   EXPECT_EQ(Shell("'" RASSL_SOURCE_DIR "/scripts/suite-slurm.sh' x y", scratch_).status, 2);
 }
 

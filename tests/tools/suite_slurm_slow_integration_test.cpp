@@ -27,16 +27,6 @@ const char* const kTinySuite =
 // How long the jobs may take on a loaded 2-core machine.
 constexpr auto kJobTimeout = std::chrono::seconds(240);
 
-std::map<std::string, std::string> Files(const fs::path& dir) {
-  std::map<std::string, std::string> files;
-  for (const auto& entry : fs::recursive_directory_iterator(dir)) {
-    const std::string name = entry.path().filename().string();
-    if (!entry.is_regular_file() || name.find(".rassl-lock") != std::string::npos) continue;
-    files[fs::relative(entry.path(), dir).string()] = ReadAll(entry.path());
-  }
-  return files;
-}
-
 int Shell(const std::string& command) {
   const int raw = std::system(command.c_str());
   return WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
@@ -80,7 +70,7 @@ TEST(SuiteSlurm, ArrayJobAndMergeJobGiveTheUnshardedResult) {
                                       "' --out '" + (scratch / "full").string() + "'",
                                   scratch);
   ASSERT_EQ(full.status, 0) << full.err;
-  EXPECT_EQ(Files(scratch / "full"), Files(scratch / "slurm"));
+  EXPECT_EQ(FilesUnder(scratch / "full"), FilesUnder(scratch / "slurm"));
   fs::remove_all(scratch);
 }
 
