@@ -147,7 +147,10 @@ TEST_F(DoaCommand, FramesComeFromThePosesFileUnlessTheRateIsGiven) {
   std::istringstream lines(ReadAll(obs));
   std::string line;
   while (std::getline(lines, line)) {
-    for (const auto& signal : nlohmann::json::parse(line).at("signals")) {
+    // The parsed line must outlive the loop (a range-for over a member of a
+    // temporary reads freed memory: found by ASan).
+    const nlohmann::json frame = nlohmann::json::parse(line);
+    for (const auto& signal : frame.at("signals")) {
       EXPECT_GE(signal.at("delay").get<double>(), 0.0) << line;
       EXPECT_GT(signal.at("direction_std_deg").get<double>(), 0.0) << line;
     }
