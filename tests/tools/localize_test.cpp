@@ -113,7 +113,10 @@ TEST_F(LocalizeCommand, BadObservationNamesFileAndLineAndWritesNothing) {
 
 TEST_F(LocalizeCommand, CapSignalsPerFrameEndsTheRunAtOnceNamingTheLine) {
   // One frame of 1.4 million signals ran for more than 300 s (issue 11); a
-  // frame over the cap now ends the run at its line, in well under a second.
+  // frame over the cap now ends the run at its line, in well under a second
+  // in a release build. The bound is loose so that it holds under the
+  // sanitizers on a loaded machine (7.3 s seen there) and still tells a
+  // bounded run from the old one.
   const Eigen::Vector3d array(1.5, 2.0, 0.6), source(4.2, 5.1, 1.2);
   Observation crowded = Frame(1, 0.1, array, source, false);
   while (crowded.signals.size() <= kMaxSignalsPerFrame) {
@@ -129,7 +132,7 @@ TEST_F(LocalizeCommand, CapSignalsPerFrameEndsTheRunAtOnceNamingTheLine) {
     EXPECT_THAT(e.what(), ::testing::HasSubstr("obs.jsonl:2: signals has 1025 entries, more than "
                                                "the 1024 a frame may have"));
   }
-  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 5.0);
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 60.0);
   EXPECT_FALSE(fs::exists(out));
 }
 
