@@ -1,12 +1,14 @@
-# One executable per test file, registered by its location (Ceres-style
-# one-line registration is replaced by a convention, so adding a test file
-# needs no edit here):
+# Tests are registered by their location, so adding a test file needs no
+# edit here:
 #   tests/<module>/<name>_test.cpp              label "unit"
 #   tests/<module>/<name>_property_test.cpp     label "property"
 #   tests/<module>/<name>_integration_test.cpp  label "integration"
 #   ..._slow_... anywhere in the name appends "_slow" (e.g. integration_slow).
-# A quick run: ctest -LE slow. Integration tests may read scenes/; the
-# working directory of every test is the source tree's root.
+# The files of one module and label build one executable (e.g.
+# tests/sim_unit_tests): 74 links were a sixth of a sanitizer build. ctest
+# still runs every test on its own. A quick run: ctest -LE slow. Integration
+# tests may read scenes/; the working directory of every test is the source
+# tree's root.
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
@@ -30,19 +32,38 @@ set(rassl_test_library_core/odas rassl::odas)
 set(rassl_test_library_sim rassl::sim)
 set(rassl_test_library_tools rassl::tools)
 
-function(rassl_test source)
+# A test file's module (its folder under tests/) and label.
+function(rassl_test_group source out_module out_label)
   get_filename_component(name ${source} NAME_WE)
   get_filename_component(dir ${source} DIRECTORY)
   file(RELATIVE_PATH module ${CMAKE_CURRENT_SOURCE_DIR} ${dir})
-  string(REPLACE "/" "_" prefix ${module})
-  set(target ${prefix}_${name})
   if(NOT DEFINED rassl_test_library_${module})
     message(FATAL_ERROR "tests/${module}/ mirrors no library (add it to tests/CMakeLists.txt)")
   endif()
-  add_executable(${target} ${source})
+  set(label unit)
+  if(name MATCHES "_property_test$")
+    set(label property)
+  elseif(name MATCHES "_integration_test$")
+    set(label integration)
+  endif()
+  # One label per test (the discovery script cannot pass a list): a slow
+  # test's label is e.g. "integration_slow", which both `ctest -L integration`
+  # and `ctest -LE slow` (regular expressions) match.
+  if(name MATCHES "_slow_")
+    set(label ${label}_slow)
+  endif()
+  set(${out_module} ${module} PARENT_SCOPE)
+  set(${out_label} ${label} PARENT_SCOPE)
+endfunction()
+
+# One executable for the test files of one module and label.
+function(rassl_test_executable module label)
+  string(REPLACE "/" "_" prefix ${module})
+  set(target ${prefix}_${label}_tests)
+  add_executable(${target} ${ARGN})
   target_link_libraries(${target} PRIVATE rassl_test_support ${rassl_test_library_${module}}
                                           rassl::warnings)
-  if(name MATCHES "_integration_test$")
+  if(label MATCHES "^integration")
     # Integration tests read scenes/ and may render them with the simulator.
     target_link_libraries(${target} PRIVATE rassl::sim)
   endif()
@@ -63,28 +84,28 @@ function(rassl_test source)
     target_compile_definitions(${target} PRIVATE RASSL_BINARY="$<TARGET_FILE:rassl>")
     add_dependencies(${target} rassl)
   endif()
-  set(labels unit)
-  if(name MATCHES "_property_test$")
-    set(labels property)
-  elseif(name MATCHES "_integration_test$")
-    set(labels integration)
-  endif()
-  # One label per test (the discovery script cannot pass a list): a slow
-  # test's label is e.g. "integration_slow", which both `ctest -L integration`
-  # and `ctest -LE slow` (regular expressions) match.
-  if(name MATCHES "_slow_")
-    set(labels ${labels}_slow)
-  endif()
   gtest_discover_tests(${target}
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
-    PROPERTIES LABELS "${labels}"
+    PROPERTIES LABELS "${label}"
     DISCOVERY_TIMEOUT 60)
 endfunction()
 
 file(GLOB_RECURSE RASSL_TEST_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+list(SORT RASSL_TEST_SOURCES)
+set(rassl_test_groups)
 foreach(source ${RASSL_TEST_SOURCES})
-  rassl_test(${source})
+  rassl_test_group(${source} module label)
+  set(group "${module}|${label}")
+  list(APPEND rassl_test_groups "${group}")
+  list(APPEND rassl_test_sources_${module}_${label} ${source})
+endforeach()
+list(REMOVE_DUPLICATES rassl_test_groups)
+foreach(group ${rassl_test_groups})
+  string(REPLACE "|" ";" parts "${group}")
+  list(GET parts 0 module)
+  list(GET parts 1 label)
+  rassl_test_executable(${module} ${label} ${rassl_test_sources_${module}_${label}})
 endforeach()
 
 add_subdirectory(fuzz)

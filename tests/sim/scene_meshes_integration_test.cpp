@@ -2,7 +2,8 @@
 // here. This test checks that each file on disk is the geometry the code
 // describes and that each is a usable room; with RASSL_REGENERATE_SCENES=1 it
 // first rewrites the files:
-//   RASSL_REGENERATE_SCENES=1 ./build/ci/tests/sim_scene_meshes_integration_test
+//   RASSL_REGENERATE_SCENES=1 ./build/ci/tests/sim_integration_tests
+//       --gtest_filter='SceneMeshes.*'
 #include <gtest/gtest.h>
 
 #include <algorithm>
