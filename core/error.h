@@ -41,4 +41,10 @@ class Error : public std::runtime_error {
   long column_ = 0;
 };
 
+// Refuses a bad option value of a library call as the command line names it:
+// "--option: what". For the checks of option structs (core/odas/).
+inline void RequireOption(bool ok, const char* option, const std::string& what) {
+  if (!ok) throw Error(std::string("--") + option, 0, what);
+}
+
 }  // namespace rassl

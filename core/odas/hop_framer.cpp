@@ -23,25 +23,21 @@ constexpr int64_t kMaxFrameJump = 1000000;
 // runs 31,700 years): the observations' own cap on time.
 constexpr double kMaxHopTime = 1e12;  // s
 
-void Require(bool ok, const char* option, const std::string& what) {
-  if (!ok) throw Error(std::string("--") + option, 0, what);
-}
-
 }  // namespace
 
 void CheckHopFraming(const HopFraming& f) {
-  Require(std::isfinite(f.sample_rate) && f.sample_rate > 0.0, "sample-rate", "must be > 0");
-  Require(f.hop_size > 0, "hop", "must be > 0 samples");
-  Require(f.frame_size >= f.hop_size, "frame-size", "must be >= the hop size");
-  Require(std::isfinite(f.frame_rate) && f.frame_rate > 0.0 && f.frame_rate <= f.sample_rate,
+  RequireOption(std::isfinite(f.sample_rate) && f.sample_rate > 0.0, "sample-rate", "must be > 0");
+  RequireOption(f.hop_size > 0, "hop", "must be > 0 samples");
+  RequireOption(f.frame_size >= f.hop_size, "frame-size", "must be >= the hop size");
+  RequireOption(std::isfinite(f.frame_rate) && f.frame_rate > 0.0 && f.frame_rate <= f.sample_rate,
           "frame-rate", "must be > 0 and at most the sample rate");
-  Require(std::isfinite(f.min_energy) && f.min_energy > 0.0, "min-energy",
+  RequireOption(std::isfinite(f.min_energy) && f.min_energy > 0.0, "min-energy",
           "must be > 0 (rassl's energies are > 0)");
-  Require(std::isfinite(f.merge_deg) && f.merge_deg >= 0.0 && f.merge_deg <= 180.0, "merge-deg",
+  RequireOption(std::isfinite(f.merge_deg) && f.merge_deg >= 0.0 && f.merge_deg <= 180.0, "merge-deg",
           "must be in [0, 180] degrees");
-  Require(f.max_signals >= 1 && f.max_signals <= 1024, "max-signals", "must be in [1, 1024]");
-  Require(std::isfinite(f.frequency) && f.frequency > 0.0, "frequency", "must be > 0 Hz");
-  Require(f.array_R_odas.coeffs().allFinite() && std::abs(f.array_R_odas.norm() - 1.0) < 1e-6,
+  RequireOption(f.max_signals >= 1 && f.max_signals <= 1024, "max-signals", "must be in [1, 1024]");
+  RequireOption(std::isfinite(f.frequency) && f.frequency > 0.0, "frequency", "must be > 0 Hz");
+  RequireOption(f.array_R_odas.coeffs().allFinite() && std::abs(f.array_R_odas.norm() - 1.0) < 1e-6,
           "rotation", "must be a unit quaternion");
 }
 

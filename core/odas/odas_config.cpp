@@ -8,18 +8,14 @@
 namespace rassl::odas {
 namespace {
 
-void Require(bool ok, const char* option, const std::string& what) {
-  if (!ok) throw Error(std::string("--") + option, 0, what);
-}
-
 bool PlainString(const std::string& s) {
   return s.find_first_of("\"\\\n\r") == std::string::npos;
 }
 
 void CheckSink(const OdasSink& sink, const char* path_option, const char* port_option) {
-  Require(sink.port >= 0 && sink.port <= 65535, port_option, "must be in [0, 65535]");
-  Require(sink.port > 0 || !sink.path.empty(), path_option, "must not be empty");
-  Require(PlainString(sink.path) && PlainString(sink.ip), path_option,
+  RequireOption(sink.port >= 0 && sink.port <= 65535, port_option, "must be in [0, 65535]");
+  RequireOption(sink.port > 0 || !sink.path.empty(), path_option, "must not be empty");
+  RequireOption(PlainString(sink.path) && PlainString(sink.ip), path_option,
           "must not contain a double quote, a backslash or a line break");
 }
 
@@ -34,17 +30,17 @@ std::string Interface(const OdasSink& sink) {
 }  // namespace
 
 void CheckOdasConfigOptions(const OdasConfigOptions& o) {
-  Require(o.bits == 8 || o.bits == 16 || o.bits == 24 || o.bits == 32, "bits",
+  RequireOption(o.bits == 8 || o.bits == 16 || o.bits == 24 || o.bits == 32, "bits",
           "must be 8, 16, 24 or 32");
-  Require(o.hop_size > 0 && o.hop_size <= 65536, "hop", "must be in [1, 65536] samples");
-  Require(o.frame_size >= o.hop_size && o.frame_size <= 65536 &&
+  RequireOption(o.hop_size > 0 && o.hop_size <= 65536, "hop", "must be in [1, 65536] samples");
+  RequireOption(o.frame_size >= o.hop_size && o.frame_size <= 65536 &&
               (o.frame_size & (o.frame_size - 1)) == 0,
           "frame-size", "must be a power of two, at least the hop and at most 65536");
-  Require(o.speed_of_sound > 0.0 && o.speed_of_sound < 1e4, "speed-of-sound",
+  RequireOption(o.speed_of_sound > 0.0 && o.speed_of_sound < 1e4, "speed-of-sound",
           "must be in (0, 10000) m/s");
-  Require(o.potential_sources >= 1 && o.potential_sources <= 16, "potential-sources",
+  RequireOption(o.potential_sources >= 1 && o.potential_sources <= 16, "potential-sources",
           "must be in [1, 16]");
-  Require(!o.raw_path.empty() && PlainString(o.raw_path), "raw",
+  RequireOption(!o.raw_path.empty() && PlainString(o.raw_path), "raw",
           "must be a non-empty path without a double quote, a backslash or a line break");
   CheckSink(o.ssl, "ssl-out", "ssl-port");
   CheckSink(o.sst, "sst-out", "sst-port");
