@@ -12,6 +12,7 @@
 #include "core/check.h"
 #include "core/error.h"
 #include "core/formats/json_checks.h"
+#include "core/formats/json_line_writer.h"
 
 namespace rassl {
 namespace {
@@ -66,13 +67,6 @@ Signal ParseSignal(const Json& value, const std::string& path, const Place& plac
     signal.direction_std_deg = std_deg;
   }
   return signal;
-}
-
-// %.17g-equivalent: nlohmann writes the shortest text that reads back exactly.
-nlohmann::ordered_json Vector(const Eigen::VectorXd& v) {
-  nlohmann::ordered_json out = nlohmann::ordered_json::array();
-  for (int i = 0; i < v.size(); ++i) out.push_back(v[i]);
-  return out;
 }
 
 }  // namespace
@@ -193,31 +187,54 @@ void WriteObservationLine(std::ostream& out, const Observation& observation) {
   RASSL_CHECK_MSG(std::isfinite(observation.time) && pose.position.allFinite() &&
                       pose.orientation.coeffs().allFinite(),
                   "frame " << observation.frame << " time " << observation.time);
-  // Keys in the order of interfaces.md: an ordered object keeps them.
-  nlohmann::ordered_json root;
-  root["schema"] = kObservationSchema;
-  root["frame"] = observation.frame;
-  root["time"] = observation.time;
+  // Keys in the order of interfaces.md, written straight as text
+  // (core/formats/json_line_writer.h).
+  internal::JsonLineWriter w;
+  w.BeginObject();
+  w.Key("schema");
+  w.String(kObservationSchema);
+  w.Key("frame");
+  w.Integer(observation.frame);
+  w.Key("time");
+  w.Number(observation.time);
   const Eigen::Quaterniond& q = pose.orientation;
-  root["array"]["position"] = Vector(pose.position);
-  root["array"]["orientation"] = Vector(Eigen::Vector4d(q.w(), q.x(), q.y(), q.z()));
-  nlohmann::ordered_json signals = nlohmann::ordered_json::array();
+  w.Key("array");
+  w.BeginObject();
+  w.Key("position");
+  w.Vector(pose.position);
+  w.Key("orientation");
+  w.BeginArray();
+  for (const double c : {q.w(), q.x(), q.y(), q.z()}) w.Number(c);
+  w.EndArray();
+  w.EndObject();
+  w.Key("signals");
+  w.BeginArray();
   for (const Signal& s : observation.signals) {
     RASSL_CHECK_MSG(s.direction_array.allFinite() && s.direction_array.norm() > 0.0 &&
                         std::isfinite(s.energy) && s.energy > 0.0 && std::isfinite(s.frequency) &&
                         s.frequency > 0.0,
                     "frame " << observation.frame << " direction " << s.direction_array.transpose()
                              << " energy " << s.energy << " frequency " << s.frequency);
-    nlohmann::ordered_json signal;
-    signal["direction"] = Vector(s.direction_array);
-    signal["energy"] = s.energy;
-    signal["frequency"] = s.frequency;
-    if (s.delay) signal["delay"] = *s.delay;
-    if (s.direction_std_deg) signal["direction_std_deg"] = *s.direction_std_deg;
-    signals.push_back(std::move(signal));
+    w.BeginObject();
+    w.Key("direction");
+    w.Vector(s.direction_array);
+    w.Key("energy");
+    w.Number(s.energy);
+    w.Key("frequency");
+    w.Number(s.frequency);
+    if (s.delay) {
+      w.Key("delay");
+      w.Number(*s.delay);
+    }
+    if (s.direction_std_deg) {
+      w.Key("direction_std_deg");
+      w.Number(*s.direction_std_deg);
+    }
+    w.EndObject();
   }
-  root["signals"] = std::move(signals);
-  out << root.dump() << '\n';
+  w.EndArray();
+  w.EndObject();
+  out << w.text() << '\n';
 }
 
 }  // namespace rassl

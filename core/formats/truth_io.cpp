@@ -6,6 +6,7 @@
 #include <string>
 
 #include "core/error.h"
+#include "core/formats/json_line_writer.h"
 
 namespace rassl {
 namespace {
@@ -129,44 +130,69 @@ TruthFrame ParseFrame(const json& line, const LineContext& context) {
 }  // namespace
 
 void WriteTruthLine(std::ostream& out, const TruthFrame& frame) {
-  // One ordered object built in place (a path's keys, and a source's, in the
-  // alphabetical order the file has always had; the line's in the order of
-  // interfaces.md): no per-path maps and no copy of the whole line, which took
-  // most of `rassl simulate`'s time per frame.
-  using ordered = nlohmann::ordered_json;
-  const auto vector = [](const Eigen::Vector3d& v) { return ordered::array({v.x(), v.y(), v.z()}); };
-  ordered line;
-  line["schema"] = kTruthSchema;
-  line["frame"] = frame.frame;
-  line["time"] = frame.time;
+  // Written straight as text (core/formats/json_line_writer.h): a path's keys,
+  // and a source's, in the alphabetical order the file has always had; the
+  // line's in the order of interfaces.md.
+  internal::JsonLineWriter w;
+  w.BeginObject();
+  w.Key("schema");
+  w.String(kTruthSchema);
+  w.Key("frame");
+  w.Integer(frame.frame);
+  w.Key("time");
+  w.Number(frame.time);
   const Eigen::Quaterniond& q = frame.world_T_array.orientation;
-  ordered& array = line["array"];
-  array["orientation"] = ordered::array({q.w(), q.x(), q.y(), q.z()});
-  array["position"] = vector(frame.world_T_array.position);
-  ordered& sources = line["sources"] = ordered::array();
+  w.Key("array");
+  w.BeginObject();
+  w.Key("orientation");
+  w.BeginArray();
+  for (const double c : {q.w(), q.x(), q.y(), q.z()}) w.Number(c);
+  w.EndArray();
+  w.Key("position");
+  w.Vector(frame.world_T_array.position);
+  w.EndObject();
+  w.Key("sources");
+  w.BeginArray();
   for (const SourceTruth& s : frame.sources) {
-    ordered source;
-    source["active"] = s.active;
-    source["id"] = s.id;
-    source["position"] = vector(s.position);
-    sources.push_back(std::move(source));
+    w.BeginObject();
+    w.Key("active");
+    w.Bool(s.active);
+    w.Key("id");
+    w.Integer(s.id);
+    w.Key("position");
+    w.Vector(s.position);
+    w.EndObject();
   }
-  ordered& paths = line["paths"] = ordered::array();
-  paths.get_ref<ordered::array_t&>().reserve(frame.paths.size());
+  w.EndArray();
+  w.Key("paths");
+  w.BeginArray();
   for (const PathTruth& p : frame.paths) {
-    ordered path;
-    path["delay"] = p.delay;
-    path["direction"] = vector(p.direction_array);
-    path["energy"] = p.energy;
-    path["length"] = p.length;
-    path["order"] = p.order;
-    ordered& points = path["points"] = ordered::array();
-    for (const Eigen::Vector3d& point : p.points) points.push_back(vector(point));
-    path["source"] = p.source;
-    path["surfaces"] = p.surfaces;
-    paths.push_back(std::move(path));
+    w.BeginObject();
+    w.Key("delay");
+    w.Number(p.delay);
+    w.Key("direction");
+    w.Vector(p.direction_array);
+    w.Key("energy");
+    w.Number(p.energy);
+    w.Key("length");
+    w.Number(p.length);
+    w.Key("order");
+    w.Integer(p.order);
+    w.Key("points");
+    w.BeginArray();
+    for (const Eigen::Vector3d& point : p.points) w.Vector(point);
+    w.EndArray();
+    w.Key("source");
+    w.Integer(p.source);
+    w.Key("surfaces");
+    w.BeginArray();
+    for (const std::string& surface : p.surfaces) w.String(surface);
+    w.EndArray();
+    w.EndObject();
   }
-  out << line.dump() << '\n';
+  w.EndArray();
+  w.EndObject();
+  out << w.text() << '\n';
 }
 
 std::vector<TruthFrame> ReadTruth(std::istream& in, const std::string& name) {
