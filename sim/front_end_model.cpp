@@ -105,6 +105,12 @@ std::vector<Signal> ApplyFloor(const std::vector<Signal>& sorted, double floor_d
 std::vector<Signal> MergeClose(const std::vector<Signal>& sorted, double merge_angle_deg) {
   if (merge_angle_deg <= 0.0) return sorted;
   const double merge_angle = DegToRad(merge_angle_deg);
+  // A dot product below this is surely farther than the merge angle (unit
+  // vectors; the margin is far above its rounding): the exact atan2 angle is
+  // needed only near the boundary. This pass is quadratic in the arrivals
+  // (~100 paths a frame) and its atan2 calls were a third of a frame's
+  // front-end time.
+  const double surely_apart_cos = std::cos(merge_angle) - 1e-9;
   std::vector<bool> taken(sorted.size(), false);
   std::vector<Signal> merged;
   for (size_t i = 0; i < sorted.size(); ++i) {
@@ -114,6 +120,7 @@ std::vector<Signal> MergeClose(const std::vector<Signal>& sorted, double merge_a
     double energy = leader.energy;
     for (size_t j = i + 1; j < sorted.size(); ++j) {
       if (taken[j]) continue;
+      if (leader.direction_array.dot(sorted[j].direction_array) < surely_apart_cos) continue;
       if (AngleBetween(leader.direction_array, sorted[j].direction_array) >= merge_angle) continue;
       taken[j] = true;
       weighted += sorted[j].energy * sorted[j].direction_array;
