@@ -30,11 +30,20 @@ const Row kRows[] = {
     {"l_room", test_rooms::LRoom, 4},
     {"box_obstacle", test_rooms::RoomWithBox, 4},
     {"l_room_order6", test_rooms::LRoom, 6},
-    {"tiled_10k_one_surface", [] { return test_rooms::TiledBox({0, 0, 0}, {7, 7, 3}, 29, false); },
+    {"tiled_10k_one_surface",
+     [] {
+       return test_rooms::TiledBox({0, 0, 0}, {7, 7, 3}, 29, false);
+     },
      4},
-    {"tiles_972_own_surfaces", [] { return test_rooms::TiledBox({0, 0, 0}, {7, 7, 3}, 9, true); },
+    {"tiles_972_own_surfaces",
+     [] {
+       return test_rooms::TiledBox({0, 0, 0}, {7, 7, 3}, 9, true);
+     },
      3},
-    {"tiles_10k_own_surfaces", [] { return test_rooms::TiledBox({0, 0, 0}, {7, 7, 3}, 29, true); },
+    {"tiles_10k_own_surfaces",
+     [] {
+       return test_rooms::TiledBox({0, 0, 0}, {7, 7, 3}, 29, true);
+     },
      3},
     {"boxes_20_order4", [] { return test_rooms::FurnishedRoom(20, 7); }, 4},
     {"boxes_100_order3", [] { return test_rooms::FurnishedRoom(100, 7); }, 3},

@@ -67,10 +67,9 @@ fs::path MapFile() {
 }
 
 void BM_LocalizeStream(benchmark::State& state) {
-  testing::LiveProcess rassl(RASSL_BINARY,
-                             {"localize", "--map", MapFile().string(), "--observations", "-",
-                              "--out", "-"},
-                             "/dev/null");
+  testing::LiveProcess rassl(
+      RASSL_BINARY, {"localize", "--map", MapFile().string(), "--observations", "-", "--out", "-"},
+      "/dev/null");
   const auto directions = Directions();
   std::vector<double> overhead;
   int64_t frame = 0;

@@ -59,9 +59,9 @@ void BM_StationarySimulatedFrames(benchmark::State& state) {
     benchmark::DoNotOptimize(frames.data());
   }
   state.SetItemsProcessed(state.iterations() * simulator.FrameCount());
-  state.counters["us/frame"] = benchmark::Counter(
-      static_cast<double>(state.iterations() * simulator.FrameCount()),
-      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["us/frame"] =
+      benchmark::Counter(static_cast<double>(state.iterations() * simulator.FrameCount()),
+                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 BENCHMARK(BM_StationarySimulatedFrames)->Unit(benchmark::kMillisecond);
 

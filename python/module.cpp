@@ -91,9 +91,10 @@ py::dict ArrayToDict(const MicrophoneArray& array) {
 
 MicrophoneArray ArrayFromDict(const py::dict& d) {
   std::ostringstream json;
-  json << "{\"schema\": \"rassl.array/1\", \"sample_rate\": "
-       << DumpsRecord(d["sample_rate"]) << ", \"microphones\": "
-       << DumpsRecord(py::module_::import("numpy").attr("asarray")(d["microphones"]).attr("tolist")())
+  json << "{\"schema\": \"rassl.array/1\", \"sample_rate\": " << DumpsRecord(d["sample_rate"])
+       << ", \"microphones\": "
+       << DumpsRecord(
+              py::module_::import("numpy").attr("asarray")(d["microphones"]).attr("tolist")())
        << "}";
   return ParseMicrophoneArray(json.str(), "array dict");
 }
@@ -126,8 +127,9 @@ PYBIND11_MODULE(rassl, m) {
           "the occupied voxels' centres, an (N, 3) array in m (in no particular order)");
 
   m.def("read_map", &ReadOccupancyMap, py::arg("path"), "an OctoMap .bt or .ot file");
-  m.def("write_map", [](const VoxelMap& map, const fs::path& path) { WriteOccupancyMap(map, path); },
-        py::arg("map"), py::arg("path"));
+  m.def(
+      "write_map", [](const VoxelMap& map, const fs::path& path) { WriteOccupancyMap(map, path); },
+      py::arg("map"), py::arg("path"));
   m.def("read_observations", &ReadObservations, py::arg("path"),
         "observations.jsonl as a list of dicts (rassl.observation/1)");
   m.def(
@@ -181,11 +183,11 @@ PYBIND11_MODULE(rassl, m) {
           py::dict d;
           d["time"] = p.time;
           const Eigen::Quaterniond& q = p.world_T_array.orientation;
-          d["array"] = py::dict(
-              py::arg("position") = std::vector<double>{p.world_T_array.position.x(),
-                                                         p.world_T_array.position.y(),
-                                                         p.world_T_array.position.z()},
-              py::arg("orientation") = std::vector<double>{q.w(), q.x(), q.y(), q.z()});
+          d["array"] =
+              py::dict(py::arg("position") = std::vector<double>{p.world_T_array.position.x(),
+                                                                 p.world_T_array.position.y(),
+                                                                 p.world_T_array.position.z()},
+                       py::arg("orientation") = std::vector<double>{q.w(), q.x(), q.y(), q.z()});
           out.append(d);
         }
         return out;
@@ -201,8 +203,8 @@ PYBIND11_MODULE(rassl, m) {
       py::arg("path"), "a WAV file as (float32 array (channels, samples), sample rate Hz)");
   m.def(
       "write_wav",
-      [](const fs::path& path, const py::array_t<float, py::array::c_style | py::array::forcecast>&
-                                   samples,
+      [](const fs::path& path,
+         const py::array_t<float, py::array::c_style | py::array::forcecast>& samples,
          double sample_rate) { WriteWav(FromNumpy(samples, sample_rate), path); },
       py::arg("path"), py::arg("samples"), py::arg("sample_rate"));
 

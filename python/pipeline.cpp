@@ -101,7 +101,8 @@ py::list Doa(const py::array_t<float, py::array::c_style | py::array::forcecast>
   }
   const DirectionFinder finder(array, options);
   py::list out;
-  for (const Observation& o : tools::ToObservations(finder.Run(audio), [](double) { return Pose{}; })) {
+  for (const Observation& o :
+       tools::ToObservations(finder.Run(audio), [](double) { return Pose{}; })) {
     out.append(ToDict(o, WriteObservationLine));
   }
   return out;
@@ -119,8 +120,8 @@ void AddPipeline(py::module_& m) {
                           "The reflection-aware localizer, frame by frame (rassl localize).")
       // The defaults are `rassl localize`'s (tools/localizer_options.h), by
       // construction: the same struct, finished by the same function.
-      .def(py::init([](VoxelMap map, uint64_t seed, int max_order, int particles,
-                       int pool_frames, double process_noise, const std::string& likelihood,
+      .def(py::init([](VoxelMap map, uint64_t seed, int max_order, int particles, int pool_frames,
+                       double process_noise, const std::string& likelihood,
                        const std::string& init) {
              tools::LocalizerCliOptions cli;
              cli.options.seed = seed;

@@ -175,8 +175,8 @@ FaceLocation FaceIndex::Locate(const Eigen::Vector3d& p) const {
     }
   }
   if (near == 0) {
-    location.kind = location.triangle >= 0 ? FaceLocation::Kind::kInside
-                                           : FaceLocation::Kind::kOutside;
+    location.kind =
+        location.triangle >= 0 ? FaceLocation::Kind::kInside : FaceLocation::Kind::kOutside;
     return location;
   }
   location.kind = FaceLocation::Kind::kOnInteriorEdge;
@@ -232,9 +232,9 @@ std::vector<FaceIndex> BuildFaceIndices(const TriangleMesh& mesh,
       }
       RASSL_CHECK_MSG(area2 > 0.0, "triangle " << t << " of face " << f << " has no area");
       t2.inverse_area2 = 1.0 / area2;
-      t2.band_coordinate = Eigen::Vector3d((t2.c - t2.b).norm(), (t2.a - t2.c).norm(),
-                                           (t2.b - t2.a).norm()) *
-                           (edge_band / area2);
+      t2.band_coordinate =
+          Eigen::Vector3d((t2.c - t2.b).norm(), (t2.a - t2.c).norm(), (t2.b - t2.a).norm()) *
+          (edge_band / area2);
       t2.mesh_triangle = t;
       index.triangles_.push_back(t2);
 

@@ -50,8 +50,8 @@ class FaceIndex {
   int triangle_count() const { return static_cast<int>(triangles_.size()); }
 
  private:
-  friend std::vector<FaceIndex> BuildFaceIndices(const TriangleMesh&, const std::vector<PlanarFace>&,
-                                                 double, double);
+  friend std::vector<FaceIndex> BuildFaceIndices(const TriangleMesh&,
+                                                 const std::vector<PlanarFace>&, double, double);
   Eigen::Vector2d ToFace(const Eigen::Vector3d& p) const;
   int Cell(const Eigen::Vector2d& q) const;  // -1 outside the grid
   void Bin();

@@ -39,11 +39,11 @@
 // receiver) and bounds the search for a finite impulse-response length.
 #include "sim/image_sources.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-
-#include <fmt/format.h>
 
 #include "core/check.h"
 #include "core/error.h"
@@ -238,7 +238,8 @@ void ImageSourceSolver::BeamCandidates(const Chain& chain, std::vector<int>& fac
     const BvhNode& node = bvh_[index];
     const Eigen::Vector3d centre = node.box.center();
     const Eigen::Vector3d half = 0.5 * node.box.sizes();
-    const double reach = parent.normal.dot(centre) + parent.normal.cwiseAbs().dot(half) - parent.offset;
+    const double reach =
+        parent.normal.dot(centre) + parent.normal.cwiseAbs().dot(half) - parent.offset;
     if (reach <= -edge_band_) continue;
     uint32_t still = active;
     bool outside = false;
@@ -290,10 +291,10 @@ void ImageSourceSolver::MakeBeam(Chain& chain) const {
   std::vector<Eigen::Vector4d>& planes = chain.beams[chain.order];
   planes.clear();
 
-  const size_t n = shape.grown_hull.size();
-  for (size_t i = 0; i < n; ++i) {
+  const size_t corners = shape.grown_hull.size();
+  for (size_t i = 0; i < corners; ++i) {
     const Eigen::Vector3d a = shape.grown_hull[i] - apex;
-    const Eigen::Vector3d b = shape.grown_hull[(i + 1) % n] - apex;
+    const Eigen::Vector3d b = shape.grown_hull[(i + 1) % corners] - apex;
     Eigen::Vector3d m = a.cross(b);
     const double norm = m.norm();
     if (!(norm > 0.0)) continue;  // a degenerate edge bounds nothing
@@ -325,7 +326,8 @@ bool ImageSourceSolver::InBeam(const Chain& chain, int face) const {
   const FaceShape& shape = face_shapes_[face];
   if (SignedDistance(parent_face, shape.centre) + shape.radius <= -edge_band_) return false;
   double highest = -std::numeric_limits<double>::infinity();
-  for (const Eigen::Vector3d& p : shape.hull) highest = std::max(highest, SignedDistance(parent_face, p));
+  for (const Eigen::Vector3d& p : shape.hull)
+    highest = std::max(highest, SignedDistance(parent_face, p));
   if (highest <= -edge_band_) return false;
 
   // ...and have a point inside every side plane of the beam (sphere first).
@@ -428,9 +430,9 @@ std::vector<SpecularPath> ImageSourceSolver::FindPaths(const Eigen::Vector3d& so
   chain.mirrored_receivers.resize(faces_.size());
   for (size_t f = 0; f < faces_.size(); ++f) {
     const double distance = SignedDistance(static_cast<int>(f), receiver);
-    chain.mirrored_receivers[f] = distance > plane_epsilon_
-                                      ? Eigen::Vector3d(receiver - 2.0 * distance * faces_[f].normal)
-                                      : Eigen::Vector3d::Constant(std::nan(""));
+    chain.mirrored_receivers[f] =
+        distance > plane_epsilon_ ? Eigen::Vector3d(receiver - 2.0 * distance * faces_[f].normal)
+                                  : Eigen::Vector3d::Constant(std::nan(""));
   }
   SpecularPath scratch;  // reused by every candidate, copied out when valid
   auto visit = [&](const Chain& c) {
@@ -510,8 +512,8 @@ std::vector<SpecularPath> ImageSourceSolver::FindPaths(const ImageTree& tree,
 }
 
 void ImageSourceSolver::SortAndDropEdgeDuplicates(std::vector<SpecularPath>& paths,
-                                           std::vector<bool>& on_edge,
-                                           ImageSourceStats& stats) const {
+                                                  std::vector<bool>& on_edge,
+                                                  ImageSourceStats& stats) const {
   // The exhaustive search's depth-first order (the beam visits faces in its
   // hierarchy's order): by face sequence from the source, a prefix first.
   std::vector<size_t> order(paths.size());
@@ -632,16 +634,16 @@ bool ImageSourceSolver::TraceBack(const Chain& chain, const Eigen::Vector3d& rec
     if (!hit || std::abs(hit->t - length) > hit_tolerance_) return false;
     const int hit_face = triangle_face_[hit->triangle];
     const FaceLocation& at = locations[i];
-    const bool across_edge =
-        at.kind == FaceLocation::Kind::kOnInteriorEdge &&
-        std::find(at.neighbour_faces.begin(), at.neighbour_faces.end(), hit_face) !=
-            at.neighbour_faces.end();
+    const bool across_edge = at.kind == FaceLocation::Kind::kOnInteriorEdge &&
+                             std::find(at.neighbour_faces.begin(), at.neighbour_faces.end(),
+                                       hit_face) != at.neighbour_faces.end();
     if (hit_face != face && !across_edge) return false;
   }
 
   // Embree: the last leg, to the source, is unoccluded.
   Eigen::Vector3d from = path.points[order];
-  if (order > 0) from += ray_epsilon_ * OffsetDirection(path.faces[order - 1], locations[order - 1]);
+  if (order > 0)
+    from += ray_epsilon_ * OffsetDirection(path.faces[order - 1], locations[order - 1]);
   ++stats.embree_queries;
   if (scene_.Occluded(from, source, ray_epsilon_)) return false;
   path.length = (receiver - chain.images[order]).norm();

@@ -125,7 +125,7 @@ class ImageSourceSolver {
  private:
   // A face's outline for the beam test: its convex hull and bounding sphere.
   struct FaceShape {
-    std::vector<Eigen::Vector3d> hull;  // counter-clockwise about the normal
+    std::vector<Eigen::Vector3d> hull;        // counter-clockwise about the normal
     std::vector<Eigen::Vector3d> grown_hull;  // grown outward by the edge band
     Eigen::Vector3d centre = Eigen::Vector3d::Zero();
     double radius = 0.0;

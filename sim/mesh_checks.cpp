@@ -189,7 +189,8 @@ void CheckClosed(const TriangleMesh& mesh, const std::string& name) {
       const int b = w[(k + 1) % 3];
       const size_t count = edges.at(EdgeKey(a, b)).size();
       if (count == 2 || !seen.insert(EdgeKey(a, b)).second) continue;
-      const std::string edge = FormatPoint(mesh.vertices[a]) + " - " + FormatPoint(mesh.vertices[b]);
+      const std::string edge =
+          FormatPoint(mesh.vertices[a]) + " - " + FormatPoint(mesh.vertices[b]);
       if (bad == 0) {
         first = "edge " + edge + " of triangle " + std::to_string(t) + " is shared by " +
                 std::to_string(count) + " triangle(s), not exactly 2";

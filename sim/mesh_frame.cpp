@@ -41,20 +41,23 @@ std::optional<std::string> MeshFrameHint(const TriangleMesh& mesh) {
   const Eigen::Vector3d size = mesh.Bounds().sizes();
   const double diagonal = size.norm();
   if (diagonal > kMillimetreDiagonal) {
-    return fmt::format("the mesh is {:g} x {:g} x {:g} units: if it is in millimetres, set "
-                       "mesh_unit_scale = 0.001",
-                       size.x(), size.y(), size.z());
+    return fmt::format(
+        "the mesh is {:g} x {:g} x {:g} units: if it is in millimetres, set "
+        "mesh_unit_scale = 0.001",
+        size.x(), size.y(), size.z());
   }
   if (diagonal > kCentimetreDiagonal) {
-    return fmt::format("the mesh is {:g} x {:g} x {:g} units: if it is in centimetres, set "
-                       "mesh_unit_scale = 0.01",
-                       size.x(), size.y(), size.z());
+    return fmt::format(
+        "the mesh is {:g} x {:g} x {:g} units: if it is in centimetres, set "
+        "mesh_unit_scale = 0.01",
+        size.x(), size.y(), size.z());
   }
   if (size.z() >= size.maxCoeff() && size.z() > kSideRatio * size.minCoeff()) {
     const char up = size.x() < size.y() ? 'x' : 'y';
-    return fmt::format("the mesh is {:g} x {:g} x {:g} m, its longest side along z: if it is "
-                       "{}-up, set mesh_up = \"{}\"",
-                       size.x(), size.y(), size.z(), up, up);
+    return fmt::format(
+        "the mesh is {:g} x {:g} x {:g} m, its longest side along z: if it is "
+        "{}-up, set mesh_up = \"{}\"",
+        size.x(), size.y(), size.z(), up, up);
   }
   return std::nullopt;
 }

@@ -5,6 +5,8 @@
 // naming the line and element of the first fault.
 #include "sim/mesh_prescan.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <array>
 #include <cctype>
@@ -18,8 +20,6 @@
 #include <string>
 #include <string_view>
 #include <vector>
-
-#include <fmt/format.h>
 
 #include "core/error.h"
 
@@ -145,8 +145,7 @@ void CheckObjIsText(const std::string& file, std::string_view text) {
     const auto c = static_cast<unsigned char>(text[i]);
     if (c == '\n') ++line;
     if ((c < 0x20 && c != '\t' && c != '\r' && c != '\n' && c != '\f' && c != '\v') || c == 0x7f) {
-      throw Error(file, line,
-                  fmt::format("control character 0x{:02x}: an OBJ file is text", c));
+      throw Error(file, line, fmt::format("control character 0x{:02x}: an OBJ file is text", c));
     }
   }
 }

@@ -480,10 +480,10 @@ std::vector<TimeWindow> ReadWindows(const Context& ctx, const toml::node& node, 
 
 Scenario ReadScenario(const Context& ctx, const toml::table& root,
                       const std::filesystem::path& file, bool check_files) {
-  KeyReader r(ctx, root, "",
-              {"name", "mesh", "mesh_up", "mesh_unit_scale", "duration", "frame_rate", "max_order",
-               "seed", "materials", "air", "sources", "array", "front_end", "map", "windows",
-               "audio"});
+  KeyReader r(
+      ctx, root, "",
+      {"name", "mesh", "mesh_up", "mesh_unit_scale", "duration", "frame_rate", "max_order", "seed",
+       "materials", "air", "sources", "array", "front_end", "map", "windows", "audio"});
   Scenario scenario;
   scenario.file = file;
   scenario.name = file.stem().string();

@@ -122,11 +122,11 @@ Command AddImportOdasCommand(CLI::App& parent) {
                       "the array's pose track (JSON lines with time and array, e.g. a "
                       "truth.jsonl), interpolated at each frame's time")
           ->check(CLI::ExistingFile);
-  CLI::Option* position =
-      app->add_option("--position", a.position, "a fixed array position x y z (m), instead of "
-                                                "--poses")
-          ->expected(3)
-          ->check(kFiniteNumber);
+  CLI::Option* position = app->add_option("--position", a.position,
+                                          "a fixed array position x y z (m), instead of "
+                                          "--poses")
+                              ->expected(3)
+                              ->check(kFiniteNumber);
   app->add_option("--orientation", a.orientation,
                   "the fixed array's orientation qw qx qy qz, with --position (default "
                   "identity)")

@@ -17,9 +17,9 @@ int main(int argc, char** argv) {
   app.failure_message(CLI::FailureMessage::help);
 
   std::vector<rassl::tools::Command> commands = {
-      rassl::tools::AddSimulateCommand(app), rassl::tools::AddVoxelizeCommand(app),
-      rassl::tools::AddLocalizeCommand(app), rassl::tools::AddEvaluateCommand(app),
-      rassl::tools::AddDoaCommand(app),      rassl::tools::AddImportOdasCommand(app),
+      rassl::tools::AddSimulateCommand(app),   rassl::tools::AddVoxelizeCommand(app),
+      rassl::tools::AddLocalizeCommand(app),   rassl::tools::AddEvaluateCommand(app),
+      rassl::tools::AddDoaCommand(app),        rassl::tools::AddImportOdasCommand(app),
       rassl::tools::AddOdasConfigCommand(app), rassl::tools::AddGenerateCommand(app),
   };
 

@@ -27,8 +27,8 @@ int RunOdasConfig(const OdasConfigArgs& a) {
   CheckOutputFile(a.out, {a.array});
   const MicrophoneArray array = ReadMicrophoneArray(a.array);
   WriteFileAtomically(a.out, [&](std::ostream& out) { WriteOdasConfig(out, array, a.options); });
-  std::printf("odas-config: %d microphones at %.0f Hz, wrote %s\n", array.size(),
-              array.sample_rate, a.out.string().c_str());
+  std::printf("odas-config: %d microphones at %.0f Hz, wrote %s\n", array.size(), array.sample_rate,
+              a.out.string().c_str());
   return 0;
 }
 

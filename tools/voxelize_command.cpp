@@ -89,7 +89,10 @@ Command AddVoxelizeCommand(CLI::App& parent) {
       "overlaps is occupied), optionally degraded like a SLAM-built map.");
 
   // Input, output, grid and seed.
-  app->add_option("MESH", o.mesh, "room mesh, any format assimp reads (z-up metres unless --mesh-up, --mesh-unit-scale)")->required();
+  app->add_option(
+         "MESH", o.mesh,
+         "room mesh, any format assimp reads (z-up metres unless --mesh-up, --mesh-unit-scale)")
+      ->required();
   app->add_option("--out", o.out, "output map, OctoMap binary (.bt)")->required();
   app->add_option("--resolution", o.resolution, "voxel edge length, m (> 0)")
       ->required()

@@ -30,15 +30,15 @@ void CheckHopFraming(const HopFraming& f) {
   RequireOption(f.hop_size > 0, "hop", "must be > 0 samples");
   RequireOption(f.frame_size >= f.hop_size, "frame-size", "must be >= the hop size");
   RequireOption(std::isfinite(f.frame_rate) && f.frame_rate > 0.0 && f.frame_rate <= f.sample_rate,
-          "frame-rate", "must be > 0 and at most the sample rate");
+                "frame-rate", "must be > 0 and at most the sample rate");
   RequireOption(std::isfinite(f.min_energy) && f.min_energy > 0.0, "min-energy",
-          "must be > 0 (rassl's energies are > 0)");
-  RequireOption(std::isfinite(f.merge_deg) && f.merge_deg >= 0.0 && f.merge_deg <= 180.0, "merge-deg",
-          "must be in [0, 180] degrees");
+                "must be > 0 (rassl's energies are > 0)");
+  RequireOption(std::isfinite(f.merge_deg) && f.merge_deg >= 0.0 && f.merge_deg <= 180.0,
+                "merge-deg", "must be in [0, 180] degrees");
   RequireOption(f.max_signals >= 1 && f.max_signals <= 1024, "max-signals", "must be in [1, 1024]");
   RequireOption(std::isfinite(f.frequency) && f.frequency > 0.0, "frequency", "must be > 0 Hz");
   RequireOption(f.array_R_odas.coeffs().allFinite() && std::abs(f.array_R_odas.norm() - 1.0) < 1e-6,
-          "rotation", "must be a unit quaternion");
+                "rotation", "must be a unit quaternion");
 }
 
 HopFramer::HopFramer(HopFraming framing, std::function<Pose(double)> pose_at)
@@ -81,9 +81,9 @@ std::vector<Observation> HopFramer::Add(const OdasHop& hop, const std::string& n
     if (source.value < framing_.min_energy) continue;
     const double norm = source.direction.norm();
     if (!(norm > 0.0)) {
-      throw Error(name, hop.line,
-                  fmt::format("src[{}] has a value of {} but no direction (0, 0, 0)", i,
-                              source.value));
+      throw Error(
+          name, hop.line,
+          fmt::format("src[{}] has a value of {} but no direction (0, 0, 0)", i, source.value));
     }
     Merge(framing_.array_R_odas * (source.direction / norm), source.value);
   }

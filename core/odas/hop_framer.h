@@ -23,12 +23,11 @@
 // frequency; every signal gets `frequency`.
 #pragma once
 
+#include <Eigen/Geometry>
 #include <cstdint>
 #include <functional>
 #include <optional>
 #include <vector>
-
-#include <Eigen/Geometry>
 
 #include "core/observation.h"
 #include "core/odas/odas_reader.h"

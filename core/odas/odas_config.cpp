@@ -8,15 +8,13 @@
 namespace rassl::odas {
 namespace {
 
-bool PlainString(const std::string& s) {
-  return s.find_first_of("\"\\\n\r") == std::string::npos;
-}
+bool PlainString(const std::string& s) { return s.find_first_of("\"\\\n\r") == std::string::npos; }
 
 void CheckSink(const OdasSink& sink, const char* path_option, const char* port_option) {
   RequireOption(sink.port >= 0 && sink.port <= 65535, port_option, "must be in [0, 65535]");
   RequireOption(sink.port > 0 || !sink.path.empty(), path_option, "must not be empty");
   RequireOption(PlainString(sink.path) && PlainString(sink.ip), path_option,
-          "must not contain a double quote, a backslash or a line break");
+                "must not contain a double quote, a backslash or a line break");
 }
 
 // One sink as ODAS's `interface` block.
@@ -31,23 +29,22 @@ std::string Interface(const OdasSink& sink) {
 
 void CheckOdasConfigOptions(const OdasConfigOptions& o) {
   RequireOption(o.bits == 8 || o.bits == 16 || o.bits == 24 || o.bits == 32, "bits",
-          "must be 8, 16, 24 or 32");
+                "must be 8, 16, 24 or 32");
   RequireOption(o.hop_size > 0 && o.hop_size <= 65536, "hop", "must be in [1, 65536] samples");
   RequireOption(o.frame_size >= o.hop_size && o.frame_size <= 65536 &&
-              (o.frame_size & (o.frame_size - 1)) == 0,
-          "frame-size", "must be a power of two, at least the hop and at most 65536");
+                    (o.frame_size & (o.frame_size - 1)) == 0,
+                "frame-size", "must be a power of two, at least the hop and at most 65536");
   RequireOption(o.speed_of_sound > 0.0 && o.speed_of_sound < 1e4, "speed-of-sound",
-          "must be in (0, 10000) m/s");
+                "must be in (0, 10000) m/s");
   RequireOption(o.potential_sources >= 1 && o.potential_sources <= 16, "potential-sources",
-          "must be in [1, 16]");
+                "must be in [1, 16]");
   RequireOption(!o.raw_path.empty() && PlainString(o.raw_path), "raw",
-          "must be a non-empty path without a double quote, a backslash or a line break");
+                "must be a non-empty path without a double quote, a backslash or a line break");
   CheckSink(o.ssl, "ssl-out", "ssl-port");
   CheckSink(o.sst, "sst-out", "sst-port");
 }
 
-void WriteOdasConfig(std::ostream& out, const MicrophoneArray& array,
-                     const OdasConfigOptions& o) {
+void WriteOdasConfig(std::ostream& out, const MicrophoneArray& array, const OdasConfigOptions& o) {
   CheckOdasConfigOptions(o);
   const int channels = array.size();
   const auto rate = static_cast<long>(array.sample_rate + 0.5);
@@ -69,8 +66,7 @@ void WriteOdasConfig(std::ostream& out, const MicrophoneArray& array,
   out << ");\n};\n\n";
 
   out << "general:\n{\n    epsilon = 1E-20;\n"
-      << fmt::format("    size: {{ hopSize = {}; frameSize = {}; }};\n", o.hop_size,
-                     o.frame_size)
+      << fmt::format("    size: {{ hopSize = {}; frameSize = {}; }};\n", o.hop_size, o.frame_size)
       << fmt::format("    samplerate: {{ mu = {}; sigma2 = 0.01; }};\n", rate)
       << fmt::format("    speedofsound: {{ mu = {:.1f}; sigma2 = 25.0; }};\n", o.speed_of_sound)
       << "    mics = (\n";
@@ -84,7 +80,8 @@ void WriteOdasConfig(std::ostream& out, const MicrophoneArray& array,
   }
   out << "    );\n"
          "    # The whole sphere: floor reflections come from below the horizon.\n"
-         "    spatialfilters = ( { direction = ( +0.0, +0.0, +1.0 ); angle = ( 180.0, 180.0 ); } );\n"
+         "    spatialfilters = ( { direction = ( +0.0, +0.0, +1.0 ); angle = ( 180.0, 180.0 ); } "
+         ");\n"
          "    nThetas = 181;\n    gainMin = 0.25;\n};\n\n";
 
   out << "sne:\n{\n    b = 3;\n    alphaS = 0.1;\n    L = 150;\n    delta = 3.0;\n"
@@ -123,12 +120,16 @@ void WriteOdasConfig(std::ostream& out, const MicrophoneArray& array,
          "          winSizeFrame = 256; };\n"
          "    ss: { Gmin = 0.01; Gmid = 0.9; Gslope = 10.0; };\n"
       << fmt::format(
-             "    separated: {{ fS = {}; hopSize = {}; nBits = 16; interface: {{ type = \"blackhole\"; }}; }};\n"
-             "    postfiltered: {{ fS = {}; hopSize = {}; nBits = 16; interface: {{ type = \"blackhole\"; }}; }};\n",
+             "    separated: {{ fS = {}; hopSize = {}; nBits = 16; interface: {{ type = "
+             "\"blackhole\"; }}; }};\n"
+             "    postfiltered: {{ fS = {}; hopSize = {}; nBits = 16; interface: {{ type = "
+             "\"blackhole\"; }}; }};\n",
              rate, o.hop_size, rate, o.hop_size)
       << "};\n\n"
-         "classify:\n{\n    frameSize = 1024;\n    winSize = 3;\n    tauMin = 32;\n    tauMax = 200;\n"
-         "    deltaTauMax = 7;\n    alpha = 0.3;\n    gamma = 0.05;\n    phiMin = 0.15;\n    r0 = 0.2;\n"
+         "classify:\n{\n    frameSize = 1024;\n    winSize = 3;\n    tauMin = 32;\n    tauMax = "
+         "200;\n"
+         "    deltaTauMax = 7;\n    alpha = 0.3;\n    gamma = 0.05;\n    phiMin = 0.15;\n    r0 = "
+         "0.2;\n"
          "    category: { format = \"undefined\"; interface: { type = \"blackhole\"; }; };\n};\n";
 }
 

@@ -118,8 +118,9 @@ std::optional<std::string> OdasReader::NextObjectText(long& start_line) {
       if (ch != '{') {
         throw Error(name_, line_,
                     fmt::format("expected an ODAS hop object '{{', found '{}'",
-                                std::isprint(static_cast<unsigned char>(ch)) ? std::string(1, ch)
-                                                                             : fmt::format("\\x{:02x}", c)));
+                                std::isprint(static_cast<unsigned char>(ch))
+                                    ? std::string(1, ch)
+                                    : fmt::format("\\x{:02x}", c)));
       }
       start_line = line_;
     }
@@ -168,9 +169,9 @@ std::optional<OdasHop> OdasReader::Next() {
   }
   OdasHop hop = HopParser(name_, start_line, kind_).Parse(root);
   if (last_time_stamp_ && hop.time_stamp <= *last_time_stamp_) {
-    throw Error(name_, start_line,
-                fmt::format("timeStamp must increase: {} follows {}", hop.time_stamp,
-                            *last_time_stamp_));
+    throw Error(
+        name_, start_line,
+        fmt::format("timeStamp must increase: {} follows {}", hop.time_stamp, *last_time_stamp_));
   }
   last_time_stamp_ = hop.time_stamp;
   return hop;

@@ -18,14 +18,13 @@
 // (0, 0, 0) for an empty track slot). Values are printed with 3 decimals.
 #pragma once
 
+#include <Eigen/Core>
 #include <cstddef>
 #include <cstdint>
 #include <istream>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 namespace rassl::odas {
 

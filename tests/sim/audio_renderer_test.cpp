@@ -350,8 +350,8 @@ TEST(AudioRenderer, RandomOnsetsFallInTheFramesFirstHalfAndAreSeeded) {
   const std::string top = "duration = 4.0\nframe_rate = 10.0\nmax_order = 0\n";
   const std::string source = "position = [1.5, 2.0, 1.2]";
   const std::string array = "position = [4.0, 3.0, 1.5]";
-  const double direct = (Eigen::Vector3d(1.5, 2.0, 1.2) - Eigen::Vector3d(4.0, 3.0, 1.5)).norm() /
-                        kC;
+  const double direct =
+      (Eigen::Vector3d(1.5, 2.0, 1.2) - Eigen::Vector3d(4.0, 3.0, 1.5)).norm() / kC;
   const Scenario aligned = Parse(Text(top, source, array, kQuiet));
   const Scenario random = Parse(Text(top, source, array, kQuiet + "random_onsets = true\n"));
   ASSERT_TRUE(random.audio->random_onsets);

@@ -296,9 +296,9 @@ TEST(FrontEndModel, ClutterUnderTheCapReplacesWeakArrivalsAtTheRateItSays) {
       }
       reported_clutter += !is_path;
     }
-    differing_frames += out.signals.size() != none.signals.size() ||
-                        (out.signals.back().direction_array - none.signals.back().direction_array)
-                                .norm() > 1e-12;
+    differing_frames +=
+        out.signals.size() != none.signals.size() ||
+        (out.signals.back().direction_array - none.signals.back().direction_array).norm() > 1e-12;
   }
   // Poisson(0.3) per frame, about 0.26 clutter directions a frame; the
   // upper 10 dB's draws beat the 4th arrival (-6 dB) in 40% of cases and
@@ -310,7 +310,8 @@ TEST(FrontEndModel, ClutterUnderTheCapReplacesWeakArrivalsAtTheRateItSays) {
   EXPECT_GT(differing_frames, kFrames / 20);
 }
 
-TEST(FrontEndModel, DelaysAreAfterTheEarliestWithTheConfiguredNoiseAndSpreadIsTheAngularNoiseOnRequest) {
+TEST(FrontEndModel,
+     DelaysAreAfterTheEarliestWithTheConfiguredNoiseAndSpreadIsTheAngularNoiseOnRequest) {
   // Two arrivals 3 ms apart: the earliest reported has delay 0, the other
   // 3 ms plus the difference of two N(0, sigma) errors (standard deviation
   // sqrt(2) sigma, estimated from 20,000 frames to about 1%: tolerance 5%).

@@ -66,10 +66,10 @@ inline TriangleMesh TiledBox(const Eigen::Vector3d& min, const Eigen::Vector3d& 
     for (int i = 0; i < n; ++i) {
       for (int j = 0; j < n; ++j) {
         const int v00 = base + i * (n + 1) + j, v10 = v00 + n + 1, v01 = v00 + 1, v11 = v10 + 1;
-        const Eigen::Vector3i t0 = flip ? Eigen::Vector3i(v00, v11, v10)
-                                        : Eigen::Vector3i(v00, v10, v11);
-        const Eigen::Vector3i t1 = flip ? Eigen::Vector3i(v00, v01, v11)
-                                        : Eigen::Vector3i(v00, v11, v01);
+        const Eigen::Vector3i t0 =
+            flip ? Eigen::Vector3i(v00, v11, v10) : Eigen::Vector3i(v00, v10, v11);
+        const Eigen::Vector3i t1 =
+            flip ? Eigen::Vector3i(v00, v01, v11) : Eigen::Vector3i(v00, v11, v01);
         for (const Eigen::Vector3i& t : {t0, t1}) {
           mesh.triangles.push_back(t);
           if (surface_per_tile) {
@@ -93,10 +93,9 @@ inline TriangleMesh TiledBox(const Eigen::Vector3d& min, const Eigen::Vector3d& 
 // touch, placed by a seeded RNG; the room's sides cut into
 // `tiles_per_side`^2 quads (2 triangles each), like a scanned room's.
 inline TriangleMesh FurnishedRoom(int count, uint64_t seed, int tiles_per_side = 1) {
-  TriangleMesh room =
-      tiles_per_side > 1
-          ? TiledBox({0, 0, 0}, {12, 10, 3}, tiles_per_side, false)
-          : MakeBox({0, 0, 0}, {12, 10, 3}, kRoomSideNames, Facing::kInward);
+  TriangleMesh room = tiles_per_side > 1
+                          ? TiledBox({0, 0, 0}, {12, 10, 3}, tiles_per_side, false)
+                          : MakeBox({0, 0, 0}, {12, 10, 3}, kRoomSideNames, Facing::kInward);
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   const int columns = 12;
@@ -111,8 +110,8 @@ inline TriangleMesh FurnishedRoom(int count, uint64_t seed, int tiles_per_side =
     const double ox = x0 + (cell_x - wx) * 0.9 * unit(rng);
     const double oy = y0 + (cell_y - wy) * 0.9 * unit(rng);
     // Boxes on the floor stand 2 mm above it, so they share no plane with it.
-    AppendMesh(room, MakeBox({ox, oy, std::max(z0, 0.002)}, {ox + wx, oy + wy, z1},
-                             "box", Facing::kOutward));
+    AppendMesh(room, MakeBox({ox, oy, std::max(z0, 0.002)}, {ox + wx, oy + wy, z1}, "box",
+                             Facing::kOutward));
   }
   return room;
 }

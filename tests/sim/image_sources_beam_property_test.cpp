@@ -49,9 +49,9 @@ TriangleMesh RandomRoom(std::mt19937_64& rng, int trial) {
   if (trial % 3 == 2) {
     TriangleMesh room = test_rooms::LRoom();
     const double x = 0.8 + 2.0 * unit(rng), y = 0.8 + 2.0 * unit(rng);
-    AppendMesh(room, MakeBox({x, y, 0.3 * unit(rng) + 0.002}, {x + 0.4 + 0.6 * unit(rng),
-                                                               y + 0.4 + 0.6 * unit(rng), 1.9},
-                             "box", Facing::kOutward));
+    AppendMesh(room, MakeBox({x, y, 0.3 * unit(rng) + 0.002},
+                             {x + 0.4 + 0.6 * unit(rng), y + 0.4 + 0.6 * unit(rng), 1.9}, "box",
+                             Facing::kOutward));
     return room;
   }
   const Eigen::Vector3d size(5 + 4 * unit(rng), 4 + 4 * unit(rng), 2.5 + unit(rng));
@@ -86,9 +86,9 @@ TEST(ImageSourcesBeam, FindsEveryPathOfTheExhaustiveSearchOnRandomRoomsWithObsta
     const auto expected =
         OrdersAndLengths(reference.FindPaths(source, receiver, order, &reference_stats));
     const auto actual = OrdersAndLengths(beam.FindPaths(source, receiver, order, &beam_stats));
-    SCOPED_TRACE(testing::Message() << "trial " << trial << " faces " << beam.faces().size()
-                                    << " source " << source.transpose() << " receiver "
-                                    << receiver.transpose());
+    SCOPED_TRACE(testing::Message()
+                 << "trial " << trial << " faces " << beam.faces().size() << " source "
+                 << source.transpose() << " receiver " << receiver.transpose());
     ASSERT_EQ(actual.size(), expected.size());
     for (size_t i = 0; i < actual.size(); ++i) {
       EXPECT_EQ(actual[i].first, expected[i].first) << "path " << i;
@@ -142,7 +142,9 @@ TEST(ImageSourcesBeam, ReusedImageTreeGivesTheSamePathsForEveryReceiver) {
       // a fresh beam search also skips last reflections its receiver cannot see.
       EXPECT_EQ(reused_stats.candidates, tree.size());
       EXPECT_LE(fresh_stats.candidates, tree.size());
-      if (search == ImageSearch::kExhaustive) EXPECT_EQ(fresh_stats.candidates, tree.size());
+      if (search == ImageSearch::kExhaustive) {
+        EXPECT_EQ(fresh_stats.candidates, tree.size());
+      }
       paths += static_cast<int>(fresh.size());
     }
     EXPECT_GT(paths, 6);
@@ -208,7 +210,8 @@ TEST(ImageSourcesBeam, TiledWallsReflectLikeOneWallWithEachTilesMaterial) {
         const Eigen::Vector3d& q = path.points[i + 1];
         std::vector<int> holding;
         for (int t : solver.faces()[path.faces[i]].triangles) {
-          if (InTriangle(solver.mesh(), t, q)) holding.push_back(solver.mesh().triangle_surfaces[t]);
+          if (InTriangle(solver.mesh(), t, q))
+            holding.push_back(solver.mesh().triangle_surfaces[t]);
         }
         ASSERT_FALSE(holding.empty()) << q.transpose();
         EXPECT_NE(std::find(holding.begin(), holding.end(), path.surfaces[i]), holding.end())

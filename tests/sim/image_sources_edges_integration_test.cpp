@@ -40,7 +40,11 @@ struct Benchmark {
 
 const Benchmark kBenchmarks[] = {
     {"scenes/classroom/classroom.obj", {4.5, 5.0, 1.2}, {2.0, 2.0, 0.6}, true, true},  // stationary
-    {"scenes/classroom/classroom_obstacle.obj", {1.0, 3.5, 1.3}, {3.0, 3.5, 0.6}, false, true},  // hidden
+    {"scenes/classroom/classroom_obstacle.obj",
+     {1.0, 3.5, 1.3},
+     {3.0, 3.5, 0.6},
+     false,
+     true},                                                                      // hidden
     {"scenes/hidden/hidden.obj", {6.0, 3.0, 1.2}, {2.0, 3.0, 0.6}, true, true},  // partition
     {"scenes/l_room/l_room.obj", {6.5, 2.0, 1.2}, {2.0, 6.0, 1.0}, true, true},  // corner
     {"scenes/obstacles/obstacles.obj", {6.3, 3.0, 1.2}, {1.5, 3.0, 1.0}, false, false},
@@ -50,8 +54,8 @@ TEST(ImageSourceEdgesOnShippedScenes, ExactPositionsCountWhatNearbyGenericOnesCo
   std::mt19937_64 rng(135);
   std::normal_distribution<double> normal(0.0, 1.0);
   const auto nudge = [&](const Eigen::Vector3d& p) {
-    return Eigen::Vector3d(p + kNudge * Eigen::Vector3d(normal(rng), normal(rng), normal(rng))
-                                            .normalized());
+    return Eigen::Vector3d(
+        p + kNudge * Eigen::Vector3d(normal(rng), normal(rng), normal(rng)).normalized());
   };
   for (const Benchmark& b : kBenchmarks) {
     const TriangleMesh mesh = LoadMesh(std::filesystem::path(RASSL_SOURCE_DIR) / b.mesh);
@@ -61,9 +65,9 @@ TEST(ImageSourceEdgesOnShippedScenes, ExactPositionsCountWhatNearbyGenericOnesCo
       const ImageSourceSolver solver(mesh, options);
       ImageSourceStats stats;
       const size_t exact = solver.FindPaths(b.source, b.array, 4, &stats).size();
-      SCOPED_TRACE(testing::Message() << b.mesh << (search == ImageSearch::kBeam ? " beam" : " exhaustive")
-                                      << ": " << exact << " paths, " << stats.edge_duplicates
-                                      << " edge duplicates dropped");
+      SCOPED_TRACE(testing::Message()
+                   << b.mesh << (search == ImageSearch::kBeam ? " beam" : " exhaustive") << ": "
+                   << exact << " paths, " << stats.edge_duplicates << " edge duplicates dropped");
       std::printf("%s %s: %zu paths at order <= 4, %lld edge duplicates dropped\n", b.mesh,
                   search == ImageSearch::kBeam ? "beam" : "exhaustive", exact,
                   static_cast<long long>(stats.edge_duplicates));
@@ -88,7 +92,9 @@ TEST(ImageSourceEdgesOnShippedScenes, ExactPositionsCountWhatNearbyGenericOnesCo
                                  << " has no twin";
           }
         }
-        if (b.equal_counts) EXPECT_EQ(nudged.size(), exact);
+        if (b.equal_counts) {
+          EXPECT_EQ(nudged.size(), exact);
+        }
       }
     }
   }

@@ -57,9 +57,9 @@ void ExpectEachLatticeImageOnce(const Eigen::Vector3d& size, const Eigen::Vector
     ImageSourceStats stats;
     const std::vector<SpecularPath> paths = solver.FindPaths(source, receiver, 4, &stats);
     const std::vector<Eigen::Vector3d> lattice = ShoeboxLattice(source, size, 4);
-    SCOPED_TRACE(testing::Message() << (search == ImageSearch::kBeam ? "beam" : "exhaustive")
-                                    << " source " << source.transpose() << " receiver "
-                                    << receiver.transpose());
+    SCOPED_TRACE(testing::Message()
+                 << (search == ImageSearch::kBeam ? "beam" : "exhaustive") << " source "
+                 << source.transpose() << " receiver " << receiver.transpose());
     EXPECT_EQ(paths.size(), lattice.size());
     std::vector<int> found(lattice.size(), 0);
     for (const SpecularPath& path : paths) {
@@ -110,7 +110,8 @@ int TopReflections(double x_reflection) {
   TriangleMesh room = MakeBox({0, 0, 0}, {6, 5, 3}, kRoomSideNames, Facing::kInward);
   AppendMesh(room, MakeBox({2, 2, 0.002}, {3, 3, 1}, "box", Facing::kOutward));
   const ImageSourceSolver solver(room);
-  const Eigen::Vector3d source(x_reflection - 0.5, 2.5, 1.6), receiver(x_reflection + 0.5, 2.5, 1.6);
+  const Eigen::Vector3d source(x_reflection - 0.5, 2.5, 1.6),
+      receiver(x_reflection + 0.5, 2.5, 1.6);
   int count = 0;
   for (const SpecularPath& path : solver.FindPaths(source, receiver, 1)) {
     if (path.order == 1 && std::abs(path.points[1].z() - 1.0) < 1e-9) ++count;

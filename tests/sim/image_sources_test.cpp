@@ -8,8 +8,8 @@
 #include <cstdlib>
 #include <limits>
 #include <random>
-#include <thread>
 #include <string>
+#include <thread>
 #include <utility>
 #include <vector>
 

@@ -148,7 +148,8 @@ TEST(CheckClosed, OpenMeshRefusalSaysWhichEdgesAreOpen) {
     EXPECT_NE(message.find("4 such edges in all"), std::string::npos) << message;
     // Every open edge runs at the ceiling's height, and all four are named.
     size_t named = 0;
-    for (size_t at = message.find(" - "); at != std::string::npos; at = message.find(" - ", at + 1)) {
+    for (size_t at = message.find(" - "); at != std::string::npos;
+         at = message.find(" - ", at + 1)) {
       ++named;
     }
     EXPECT_EQ(named, 4u) << message;

@@ -52,10 +52,9 @@ TEST(MeshFrame, HintNamesTheKeyThatFixesTheMesh) {
   ASSERT_TRUE(cm.has_value());
   EXPECT_NE(cm->find("mesh_unit_scale = 0.01"), std::string::npos) << *cm;
   // A y-up room in metres (7 x 3 x 7, z its longest side): mesh_up = "y".
-  const std::optional<std::string> side =
-      MeshFrameHint(ToWorldFrame(AsYUpMillimetres(MakeBox({0, 0, 0}, {7, 7, 3}, kRoomSideNames,
-                                                          Facing::kInward)),
-                                 {'z', 0.001}));
+  const std::optional<std::string> side = MeshFrameHint(
+      ToWorldFrame(AsYUpMillimetres(MakeBox({0, 0, 0}, {7, 7, 3}, kRoomSideNames, Facing::kInward)),
+                   {'z', 0.001}));
   ASSERT_TRUE(side.has_value());
   EXPECT_NE(side->find("mesh_up = \"y\""), std::string::npos) << *side;
 }

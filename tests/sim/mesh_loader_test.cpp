@@ -130,7 +130,7 @@ TEST_F(MeshLoaderTest, ParseMeshReadsFromMemoryWhatLoadMeshReadsFromTheFile) {
 TEST_F(MeshLoaderTest, ObjCoordinateThatIsNotADecimalNumberIsRefusedBeforeAssimp) {
   // assimp read "0x1p3" as 0 (a silently wrong room) and leaked 1.5 kB on
   // "abc" (found by fuzzing, issue 11).
-  for (const std::string& bad : {"abc", "0x1p3", "1.0.0", "1e", "--1", "1,5", ".5", "-.5"}) {
+  for (const std::string bad : {"abc", "0x1p3", "1.0.0", "1e", "--1", "1,5", ".5", "-.5"}) {
     const std::string obj = "o a\nv 0 0 0\nv 1 " + bad + " 0\nv 0 1 0\nf 1 2 3\n";
     ExpectRefused(Write("bad.obj", obj),
                   {"bad.obj:3: vertex 2 has a coordinate '" + bad + "' that is not a decimal"});
@@ -149,8 +149,8 @@ TEST_F(MeshLoaderTest, ObjControlCharacterIsRefusedBeforeAssimp) {
   const std::string obj = std::string("v 0 0 0\nv 1 0 0\nv 0 1 0\nf\x01") + '\0' + " 2 3\n";
   ExpectRefused(Write("binary.obj", obj), {"binary.obj:4: control character 0x01"});
   // Tabs, CR line ends and form feeds are white space, not refused.
-  const TriangleMesh mesh = LoadMesh(
-      Write("tabs.obj", "o a\r\nv\t0 0 0\r\nv 1 0 0\r\n\fv 0 1 0\r\nv 0 0 1\r\nf 1 2 3\r\nf 1 2 4\r\n"));
+  const TriangleMesh mesh = LoadMesh(Write(
+      "tabs.obj", "o a\r\nv\t0 0 0\r\nv 1 0 0\r\n\fv 0 1 0\r\nv 0 0 1\r\nf 1 2 3\r\nf 1 2 4\r\n"));
   EXPECT_EQ(mesh.triangles.size(), 2u);
 }
 

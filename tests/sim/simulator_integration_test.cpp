@@ -101,8 +101,8 @@ TEST(Simulator, YUpMillimetreMeshWithItsKeysSimulatesLikeTheOriginal) {
     EXPECT_THAT(e.what(), HasSubstr("mesh_unit_scale = 0.001")) << e.what();
   }
   const Simulator original(Parse(body));
-  const Simulator fixed(ParseScenario("mesh_up = \"y\"\nmesh_unit_scale = 0.001\n" + scan_text,
-                                      dir / "scan.toml"));
+  const Simulator fixed(
+      ParseScenario("mesh_up = \"y\"\nmesh_unit_scale = 0.001\n" + scan_text, dir / "scan.toml"));
   const auto a = original.Run(1), b = fixed.Run(1);
   ASSERT_EQ(a.size(), b.size());
   ASSERT_EQ(a[0].truth.paths.size(), b[0].truth.paths.size());

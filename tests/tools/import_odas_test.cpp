@@ -34,7 +34,8 @@ namespace fs = std::filesystem;
 using namespace std::chrono_literals;
 using ::testing::HasSubstr;
 
-const fs::path kFixture = fs::path(RASSL_SOURCE_DIR) / "tests/tools/fixtures/odas_ssl_classroom.json";
+const fs::path kFixture =
+    fs::path(RASSL_SOURCE_DIR) / "tests/tools/fixtures/odas_ssl_classroom.json";
 
 std::vector<Observation> ReadObservations(const std::string& text) {
   std::istringstream in(text);
@@ -52,7 +53,9 @@ class ImportOdas : public ::testing::Test {
  protected:
   void SetUp() override { dir_ = testing::MakeTempDir("import-odas"); }
   void TearDown() override { fs::remove_all(dir_); }
-  testing::RunResult Run(const std::string& arguments) { return testing::RunRassl(arguments, dir_); }
+  testing::RunResult Run(const std::string& arguments) {
+    return testing::RunRassl(arguments, dir_);
+  }
   fs::path dir_;
 };
 
@@ -87,8 +90,8 @@ TEST_F(ImportOdas, SstTracksWithActivityAreRead) {
          "\"activity\": 0.913 },\n"
          "        { \"id\": 0, \"tag\": \"\", \"x\": 0.000, \"y\": 0.000, \"z\": 0.000, "
          "\"activity\": 0.000 }\n    ]\n}\n";
-  const auto r = Run("import-odas '" + (dir_ / "sst.json").string() +
-                     "' --tracks --position 2 2 0.6 --out -");
+  const auto r =
+      Run("import-odas '" + (dir_ / "sst.json").string() + "' --tracks --position 2 2 0.6 --out -");
   ASSERT_EQ(r.status, 0) << r.err;
   const std::vector<Observation> frames = ReadObservations(r.out);
   ASSERT_EQ(frames.size(), 1u);
@@ -118,7 +121,8 @@ TEST_F(ImportOdas, BadInputAndUsageAreRefused) {
   EXPECT_THAT(r.err, HasSubstr("--poses or --position"));
   r = Run("import-odas '" + kFixture.string() + "' --position 0 0 0 --min-energy 0 --out -");
   EXPECT_EQ(r.status, 2);
-  r = Run("import-odas '" + kFixture.string() + "' --position 0 0 0 --hop 256 --frame-size 128 --out -");
+  r = Run("import-odas '" + kFixture.string() +
+          "' --position 0 0 0 --hop 256 --frame-size 128 --out -");
   EXPECT_EQ(r.status, 2);
   r = Run("import-odas '" + kFixture.string() + "' --position 0 0 0 --rotation 0 0 0 0 --out -");
   EXPECT_EQ(r.status, 1);
@@ -167,10 +171,10 @@ TEST_F(ImportOdas, TheLivePipelineAnswersEachFrameBeforeTheNextIsSent) {
   for (const auto& image : testing::ShoeboxImages(room, source, 1)) {
     directions.push_back((image.position - array).normalized());
   }
-  const std::string pipeline =
-      std::string("'") + RASSL_BINARY + "' import-odas - --position 2 3 1.2 --max-signals 8 --out - | '" +
-      RASSL_BINARY + "' localize --map '" + (dir_ / "map.bt").string() +
-      "' --observations - --out - --seed 2";
+  const std::string pipeline = std::string("'") + RASSL_BINARY +
+                               "' import-odas - --position 2 3 1.2 --max-signals 8 --out - | '" +
+                               RASSL_BINARY + "' localize --map '" + (dir_ / "map.bt").string() +
+                               "' --observations - --out - --seed 2";
   testing::LiveProcess shell("/bin/sh", {"-c", pipeline}, (dir_ / "stderr.txt").string());
   ASSERT_TRUE(shell.started());
   // 31 hops per 0.25 s frame (8 ms hops); a frame is done when a hop of the
@@ -196,7 +200,9 @@ TEST_F(ImportOdas, TheLivePipelineAnswersEachFrameBeforeTheNextIsSent) {
     const auto estimate = reader.Next();
     ASSERT_TRUE(estimate.has_value());
     EXPECT_EQ(estimate->frame, frame);
-    if (estimate->position) EXPECT_LT((*estimate->position - source).norm(), 1.0) << frame;
+    if (estimate->position) {
+      EXPECT_LT((*estimate->position - source).norm(), 1.0) << frame;
+    }
   }
   EXPECT_EQ(shell.Wait(30s), 0) << testing::ReadAll(dir_ / "stderr.txt");
 }

@@ -64,8 +64,8 @@ class LocalizeStream : public ::testing::Test {
 
   testing::LiveProcess Start() {
     return testing::LiveProcess(RASSL_BINARY,
-                                {"localize", "--map", (dir_ / "map.bt").string(),
-                                 "--observations", "-", "--out", "-", "--seed", "3"},
+                                {"localize", "--map", (dir_ / "map.bt").string(), "--observations",
+                                 "-", "--out", "-", "--seed", "3"},
                                 (dir_ / "stderr.txt").string());
   }
 

@@ -46,15 +46,15 @@ TEST(SuiteSlurm, ArrayJobAndMergeJobGiveTheUnshardedResult) {
                                        scratch);
   ASSERT_EQ(generated.status, 0) << generated.err;
 
-  ASSERT_EQ(Shell("'" + script_dir + "slurm-single-node.sh' start '" + cluster.string() +
-                  "' >'" + (scratch / "start.txt").string() + "' 2>&1"),
+  ASSERT_EQ(Shell("'" + script_dir + "slurm-single-node.sh' start '" + cluster.string() + "' >'" +
+                  (scratch / "start.txt").string() + "' 2>&1"),
             0)
       << ReadAll(scratch / "start.txt");
   const std::string env = "SLURM_CONF='" + (cluster / "slurm.conf").string() + "' ";
-  const int submitted = Shell(env + "'" + script_dir + "suite-slurm.sh' '" +
-                              (scratch / "tiny").string() + "' '" + (scratch / "slurm").string() +
-                              "' --shards 2 --cpus 1 --time 00:10:00 --rassl '" + RASSL_BINARY +
-                              "' >'" + (scratch / "submit.txt").string() + "' 2>&1");
+  const int submitted =
+      Shell(env + "'" + script_dir + "suite-slurm.sh' '" + (scratch / "tiny").string() + "' '" +
+            (scratch / "slurm").string() + "' --shards 2 --cpus 1 --time 00:10:00 --rassl '" +
+            RASSL_BINARY + "' >'" + (scratch / "submit.txt").string() + "' 2>&1");
   // Wait for the merge job's result.
   const auto deadline = std::chrono::steady_clock::now() + kJobTimeout;
   while (submitted == 0 && !fs::exists(scratch / "slurm" / "categories.csv") &&
@@ -66,8 +66,8 @@ TEST(SuiteSlurm, ArrayJobAndMergeJobGiveTheUnshardedResult) {
   ASSERT_TRUE(fs::exists(scratch / "slurm" / "categories.csv"))
       << ReadAll(scratch / "submit.txt") << ReadAll(cluster / "slurmctld.log");
 
-  const RunResult full = RunRassl("evaluate --suite '" + (scratch / "tiny").string() +
-                                      "' --out '" + (scratch / "full").string() + "'",
+  const RunResult full = RunRassl("evaluate --suite '" + (scratch / "tiny").string() + "' --out '" +
+                                      (scratch / "full").string() + "'",
                                   scratch);
   ASSERT_EQ(full.status, 0) << full.err;
   EXPECT_EQ(FilesUnder(scratch / "full"), FilesUnder(scratch / "slurm"));

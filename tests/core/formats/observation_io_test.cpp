@@ -356,7 +356,8 @@ TEST(ObservationIo, WriteThenReadRoundTripsEveryBit) {
 TEST(ObservationIo, OptionalDelayAndSpreadRoundTripAndStayAbsentWhenUnset) {
   // Signals with both optional keys, one of them, or neither (interfaces.md).
   Observation o;
-  o.signals = {{Eigen::Vector3d::UnitX(), 1.0, 3150.0}, {Eigen::Vector3d::UnitY(), 0.5, 2000.0},
+  o.signals = {{Eigen::Vector3d::UnitX(), 1.0, 3150.0},
+               {Eigen::Vector3d::UnitY(), 0.5, 2000.0},
                {Eigen::Vector3d::UnitZ(), 0.25, 1000.0}};
   o.signals[0].delay = 0.0;
   o.signals[0].direction_std_deg = 1.25;
@@ -393,10 +394,11 @@ TEST(ObservationReader, IllTypedOrOutOfRangeOptionalKeysAreRefusedNamingTheLine)
     EXPECT_THAT(error, HasSubstr(what)) << extra << ": " << error;
   }
   // Valid values are read.
-  EXPECT_EQ(SecondLineError(Frame1(Replace(
-                kValid, first,
-                R"("energy": 0.82, "frequency": 3150.0, "delay": 0.002, "direction_std_deg": 3})"))),
-            "");
+  EXPECT_EQ(
+      SecondLineError(Frame1(Replace(
+          kValid, first,
+          R"("energy": 0.82, "frequency": 3150.0, "delay": 0.002, "direction_std_deg": 3})"))),
+      "");
 }
 
 TEST(EstimateIo, WriteThenReadRoundTripsWithNulls) {

@@ -540,7 +540,9 @@ TEST(LikelihoodCovariance, ThreeOrthogonalRaysGiveTheClosedForm) {
   for (int a = 0; a < 3; ++a) {
     EXPECT_NEAR(covariance(a, a), expected, kRelativeTolerance * expected) << "axis " << a;
     for (int b = 0; b < 3; ++b) {
-      if (a != b) EXPECT_NEAR(covariance(a, b), 0.0, kRelativeTolerance * expected);
+      if (a != b) {
+        EXPECT_NEAR(covariance(a, b), 0.0, kRelativeTolerance * expected);
+      }
     }
   }
   // One ray alone bounds nothing along itself: that axis gets max_std^2.

@@ -96,9 +96,9 @@ TEST(HopFramer, WeakSourcesAreDroppedAndRepeatsMergeKeepingTheStrongest) {
   HopFramer framer(framing, FixedPose);
   const Eigen::Vector3d a(1, 0, 0);
   const Eigen::Vector3d a_near = Eigen::Vector3d(1, std::tan(4.0 * M_PI / 180.0), 0);
-  framer.Add(Hop(1, {Source(a.x(), a.y(), a.z(), 0.3), Source(0, 0, 1, 0.05),
-                     Source(0, 1, 0, 0.2)}),
-             "ssl.json");
+  framer.Add(
+      Hop(1, {Source(a.x(), a.y(), a.z(), 0.3), Source(0, 0, 1, 0.05), Source(0, 1, 0, 0.2)}),
+      "ssl.json");
   framer.Add(Hop(2, {Source(a_near.x(), a_near.y(), a_near.z(), 0.6), Source(0, -1, 0, 0.15)}),
              "ssl.json");
   const auto frames = framer.Finish();

@@ -3,10 +3,9 @@
 // the settings odaslive looks up (demo/odaslive/parameters.c).
 #include "core/odas/odas_config.h"
 
-#include <libconfig.h>
-
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <libconfig.h>
 
 #include <sstream>
 #include <string>
@@ -21,7 +20,8 @@ class ParsedConfig {
   explicit ParsedConfig(const std::string& text) {
     config_init(&config_);
     ok_ = config_read_string(&config_, text.c_str()) == CONFIG_TRUE;
-    if (!ok_) error_ = std::to_string(config_error_line(&config_)) + ": " + config_error_text(&config_);
+    if (!ok_)
+      error_ = std::to_string(config_error_line(&config_)) + ": " + config_error_text(&config_);
   }
   ~ParsedConfig() { config_destroy(&config_); }
   bool ok() const { return ok_; }

@@ -40,7 +40,8 @@ std::string ErrorOf(const std::string& text, OdasStream kind = OdasStream::kPote
 TEST(OdasReader, ReadsSslHopsAsOdasPrintsThem) {
   std::istringstream in(
       SslHop(1, kSilence) +
-      SslHop(2, "        { \"x\": 0.132, \"y\": 0.851, \"z\": 0.508, \"E\": 0.312 },\n" + kSilence.substr(kSilence.find('\n') + 1)));
+      SslHop(2, "        { \"x\": 0.132, \"y\": 0.851, \"z\": 0.508, \"E\": 0.312 },\n" +
+                    kSilence.substr(kSilence.find('\n') + 1)));
   OdasReader reader(in, "ssl.json", OdasStream::kPotentials);
   const auto first = reader.Next();
   ASSERT_TRUE(first.has_value());
