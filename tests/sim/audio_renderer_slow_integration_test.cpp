@@ -58,7 +58,7 @@ TEST(AudioRendererSlow, IntermittentSourceIsSilentWhenOff) {
 }
 
 TEST(AudioRendererSlow, EveryClassroomScenarioRenders) {
-  for (const char* name : {"tiny", "hidden", "moving"}) {
+  for (const char* name : {"tiny", "hidden", "moving", "speech"}) {
     const Simulator simulator(
         LoadScenario(std::string(RASSL_SOURCE_DIR) + "/scenes/classroom/" + name + ".toml"));
     const AudioRecording recording = simulator.RenderAudio(1);

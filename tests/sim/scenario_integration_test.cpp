@@ -31,6 +31,7 @@ struct Shipped {
 const Shipped kShipped[] = {
     {"scenes/classroom/stationary.toml", "scenes/classroom/classroom.obj"},
     {"scenes/classroom/intermittent.toml", "scenes/classroom/classroom.obj"},
+    {"scenes/classroom/speech.toml", "scenes/classroom/classroom.obj"},
     {"scenes/classroom/moving.toml", "scenes/classroom/classroom_obstacle.obj"},
     {"scenes/classroom/tiny.toml", "scenes/classroom/classroom.obj"},
     {"scenes/hidden/behind_partition.toml", "scenes/hidden/hidden.obj"},
@@ -86,6 +87,15 @@ TEST(Scenario, ShippedBenchmarksHaveTheirGeometryAndTiming) {
   EXPECT_TRUE(IsActive(intermittent.sources[0].schedule, 4.9));
   EXPECT_FALSE(IsActive(intermittent.sources[0].schedule, 5.1));
   EXPECT_TRUE(IsActive(intermittent.sources[0].schedule, 10.1));
+  // Speech: stationary's source and array, talking (a mono 16 kHz WAV).
+  const Scenario speech = load("scenes/classroom/speech.toml");
+  EXPECT_EQ(speech.duration, stationary.duration);
+  EXPECT_EQ(speech.sources[0].trajectory[0].position, stationary.sources[0].trajectory[0].position);
+  EXPECT_EQ(PoseAt(speech.array, 3.0).position, PoseAt(stationary.array, 3.0).position);
+  EXPECT_EQ(speech.sources[0].schedule.kind, SignalSchedule::Kind::kContinuous);
+  EXPECT_EQ(speech.sources[0].sound.kind, SoundSpec::Kind::kFile);
+  EXPECT_TRUE(std::filesystem::is_regular_file(speech.sources[0].sound.file))
+      << speech.sources[0].sound.file;
   // Moving: the legs and the sounding windows.
   const Scenario moving = load("scenes/classroom/moving.toml");
   const auto& source = moving.sources[0];
