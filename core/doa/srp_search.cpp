@@ -21,15 +21,15 @@ namespace {
 
 using Complex = std::complex<double>;
 
-constexpr int kInterpolation = 4;         // inverse FFT length / fft_size
-constexpr int kLagMargin = 3;             // lags kept beyond the largest delay
-constexpr int kCoarseLevel = 3;           // 642 coarse points
-constexpr double kCapScale = 0.6;         // coarse cap radius / largest neighbour angle
-constexpr int kCandidates = 3;            // coarse maxima refined per search
-constexpr double kMinStep = 1e-4;         // rad, the pattern search's last step
-constexpr int kMaxRefineRounds = 400;     // bounds a pattern search
-constexpr double kPhatFloor = 1e-8;       // of a pair's largest |R_ij|
-constexpr int kKernelOversample = 16;     // kernel table steps per interpolated lag
+constexpr int kInterpolation = 4;      // inverse FFT length / fft_size
+constexpr int kLagMargin = 3;          // lags kept beyond the largest delay
+constexpr int kCoarseLevel = 3;        // 642 coarse points
+constexpr double kCapScale = 0.6;      // coarse cap radius / largest neighbour angle
+constexpr int kCandidates = 3;         // coarse maxima refined per search
+constexpr double kMinStep = 1e-4;      // rad, the pattern search's last step
+constexpr int kMaxRefineRounds = 400;  // bounds a pattern search
+constexpr double kPhatFloor = 1e-8;    // of a pair's largest |R_ij|
+constexpr int kKernelOversample = 16;  // kernel table steps per interpolated lag
 
 struct Pair {
   int i = 0, j = 0;
@@ -243,9 +243,9 @@ void SrpSearch::Impl::SetUpCoarseCaps() {
   }
 }
 
-void SrpSearch::Impl::Accumulate(const AudioBuffer& recording, int64_t start,
-                                       Spectra* spectra, std::vector<double>* scratch,
-                                       std::vector<Complex>* channel_spectra) const {
+void SrpSearch::Impl::Accumulate(const AudioBuffer& recording, int64_t start, Spectra* spectra,
+                                 std::vector<double>* scratch,
+                                 std::vector<Complex>* channel_spectra) const {
   const int m = array.size();
   const int64_t length = recording.FrameCount();
   spectra->cross.assign(pairs.size() * bins, Complex(0.0, 0.0));
@@ -298,7 +298,7 @@ std::vector<double> SrpSearch::Impl::WhiteningWeights(const Spectra& spectra) co
 }
 
 void SrpSearch::Impl::Correlations(const Spectra& spectra,
-                                         std::vector<double>* correlations) const {
+                                   std::vector<double>* correlations) const {
   const int big = inverse.size();
   std::vector<Complex> padded(inverse.bins());
   std::vector<double> r(big);
@@ -333,7 +333,7 @@ void SrpSearch::Impl::Correlations(const Spectra& spectra,
 }
 
 double SrpSearch::Impl::Srp(const std::vector<double>& correlations,
-                                  const Eigen::Vector3d& d) const {
+                            const Eigen::Vector3d& d) const {
   double sum = 0.0;
   const double highest = lag_count - 3;  // keeps the cubic's four samples inside
   for (size_t p = 0; p < pairs.size(); ++p) {
@@ -345,7 +345,7 @@ double SrpSearch::Impl::Srp(const std::vector<double>& correlations,
 }
 
 Peak SrpSearch::Impl::Refine(const std::vector<double>& correlations,
-                                   const Eigen::Vector3d& start) const {
+                             const Eigen::Vector3d& start) const {
   // Pattern search in the tangent plane: eight directions, step halved when
   // none improves.
   Peak best{start, Srp(correlations, start)};
@@ -370,8 +370,8 @@ Peak SrpSearch::Impl::Refine(const std::vector<double>& correlations,
 }
 
 std::optional<Peak> SrpSearch::Impl::FindPeak(const std::vector<double>& correlations,
-                                                    const std::vector<Peak>& accepted,
-                                                    double min_srp) const {
+                                              const std::vector<Peak>& accepted,
+                                              double min_srp) const {
   // Coarse scores: per cap, the sum over pairs of the correlation's maximum
   // over the cap's lags.
   const int g_count = coarse.size();
@@ -423,7 +423,7 @@ std::optional<Peak> SrpSearch::Impl::FindPeak(const std::vector<double>& correla
 }
 
 void SrpSearch::Impl::RemovePeak(const Eigen::Vector3d& d,
-                                       std::vector<double>* correlations) const {
+                                 std::vector<double>* correlations) const {
   if (options.peak_removal == DoaPeakRemoval::kSubtract) {
     // Subtract from each pair a unit source's kernel at the peak's lag,
     // scaled by the pair's correlation there: the peak and all its side
@@ -552,6 +552,18 @@ std::vector<SrpPeak> SrpSearch::Peaks(SrpBlock* block, int max_peaks) const {
 
 double SrpSearch::CoherentPower(const SrpBlock& block, const Eigen::Vector3d& d) const {
   return impl_->CoherentPower(block, d);
+}
+
+std::vector<double> SrpSearch::PairValues(const SrpBlock& block, const Eigen::Vector3d& d) const {
+  const Impl& m = *impl_;
+  std::vector<double> values;
+  const double highest = m.lag_count - 3;  // keeps the cubic's four samples inside
+  for (size_t p = 0; p < m.pairs.size(); ++p) {
+    const double x = std::clamp(m.pairs[p].delay.dot(d) * m.lag_rate + m.max_lag, 1.0, highest);
+    const int i = static_cast<int>(x);
+    values.push_back(CubicAt(block.correlations.data() + p * m.lag_count + i, x - i));
+  }
+  return values;
 }
 
 double SrpSearch::Srp(const SrpBlock& block, const Eigen::Vector3d& d) const {

@@ -69,6 +69,9 @@ class SrpSearch {
   // coherent comes from d.
   double CoherentPower(const SrpBlock& block, const Eigen::Vector3d& d) const;
 
+  // Each pair's correlation at d's lag, on the block's correlations as they are now.
+  std::vector<double> PairValues(const SrpBlock& block, const Eigen::Vector3d& d) const;
+
   int pair_count() const;
 
  private:
