@@ -3,9 +3,9 @@
 // those hops finds it within the correlation's noise (a degree or so at
 // 20 dB); a reflection or its mirror partner arrives from another direction,
 // so it seeds its own cluster whether it comes in the same hop or a later one.
-// The seed is the strongest peak, not a running mean, so a cluster cannot
-// drift along a chain of peaks toward a neighbour. The spread is what the
-// hops disagree by; with one peak it is 0 (the caller floors it).
+// The seed is the strongest peak (by score, core/doa/hop_peaks.cpp), not a running mean, so a
+// cluster cannot drift along a chain of peaks toward a neighbour. The spread is what the hops
+// disagree by; with one peak it is 0 (the caller floors it).
 #include "core/doa/direction_clusters.h"
 
 #include <Eigen/Geometry>
@@ -24,11 +24,11 @@ double Angle(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
 
 std::vector<DirectionCluster> ClusterHopPeaks(const std::vector<HopPeak>& peaks,
                                               double cluster_angle_deg) {
-  // Peaks strongest first (ties keep their order).
+  // Peaks strongest (by score) first (ties keep their order).
   std::vector<size_t> order(peaks.size());
   std::iota(order.begin(), order.end(), size_t{0});
   std::stable_sort(order.begin(), order.end(),
-                   [&](size_t a, size_t b) { return peaks[a].energy > peaks[b].energy; });
+                   [&](size_t a, size_t b) { return peaks[a].score > peaks[b].score; });
   const double limit = cluster_angle_deg * M_PI / 180.0;
   std::vector<bool> taken(peaks.size(), false);
   std::vector<DirectionCluster> clusters;
@@ -50,6 +50,7 @@ std::vector<DirectionCluster> ClusterHopPeaks(const std::vector<HopPeak>& peaks,
     double squares = 0.0;
     for (size_t j : members) {
       c.energy += peaks[j].energy;
+      c.score += peaks[j].score;
       c.first_hop = std::min(c.first_hop, peaks[j].hop);
       const double a = Angle(c.direction, peaks[j].direction);
       squares += peaks[j].energy * a * a;

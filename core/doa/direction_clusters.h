@@ -12,15 +12,16 @@ namespace rassl {
 struct DirectionCluster {
   Eigen::Vector3d direction;  // unit, the energy-weighted mean of its peaks
   double energy = 0.0;        // the sum of its peaks' hop energies
+  double score = 0.0;         // the sum of its peaks' scores (HopPeak::score)
   double frequency = 0.0;     // Hz, of its strongest peak
   double spread_deg = 0.0;    // energy-weighted RMS angle of its peaks about `direction`
   int first_hop = 0;          // the earliest hop it was seen in
   int peaks = 0;
 };
 
-// Greedy from the strongest peak (by energy): each peak not yet taken seeds a
+// Greedy from the strongest peak (by score): each peak not yet taken seeds a
 // cluster of every untaken peak within cluster_angle_deg of the seed.
-// Clusters strongest first.
+// Clusters strongest (by score) first.
 std::vector<DirectionCluster> ClusterHopPeaks(const std::vector<HopPeak>& peaks,
                                               double cluster_angle_deg);
 

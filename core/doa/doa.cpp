@@ -129,12 +129,19 @@
 // into hops of H = hop s, each searched on its own 2H samples
 // (core/doa/hop_peaks.h: the hop's peaks, phantoms dropped by
 // core/doa/phantom_rejection.h), and the frame's hop peaks are clustered into
-// directions (core/doa/direction_clusters.h: greedy from the strongest, 5
+// directions (core/doa/direction_clusters.h: greedy from the best-scored, 5
 // degrees). A direction's energy is the sum over its hops of the steered
 // cross-power toward it (the pairs' steered cross-spectra without the
 // microphones' own powers, so a hop full of other sound does not lend it
-// the beam's 1/M leakage); directions more than kMinClusterShareDb below the
-// strongest are dropped and at most max_directions kept, strongest first.
+// the beam's 1/M leakage); directions whose energy is more than
+// kMinClusterShareDb below the strongest energy are dropped, and at most
+// max_directions kept, ranked (and reported) by their score, the sum over
+// their hops of the hop's power times the peak's trimmed pair coherence
+// (core/doa/hop_peaks.cpp: the cross-power is inflated between coherent
+// arrivals, and ranking by it put phantoms first in 12-22% of the
+// benchmarks' frames). The cut stays on the energy: on the score (whose
+// coherence^3 variant was tried) it dropped a reflection 6 dB below its
+// direct sound in every geometry of tests/core/doa/hop_directions_test.cpp.
 // Each direction's arrival time comes from the samples (core/doa/
 // arrival_times.h), its delay is that time after the earliest reported,
 // and its direction_std_deg the energy-weighted RMS angle of its hop peaks
@@ -172,9 +179,10 @@
 namespace rassl {
 namespace {
 
-constexpr double kClusterAngleDeg = 5.0;      // hop peaks within this of a seed are one direction
-constexpr double kMinClusterShareDb = 15.0;   // a direction this far below the strongest is dropped
-constexpr double kMinDirectionStdDeg = 1.0;   // the reported spread's floor
+constexpr double kClusterAngleDeg = 5.0;  // hop peaks within this of a seed are one direction
+constexpr double kMinClusterShareDb =
+    15.0;  // a direction this far below the strongest energy is dropped
+constexpr double kMinDirectionStdDeg = 1.0;  // the reported spread's floor
 
 }  // namespace
 
@@ -223,18 +231,20 @@ struct DirectionFinder::Impl {
 std::vector<Signal> DirectionFinder::Impl::HopDirections(const AudioBuffer& recording,
                                                          int64_t start, int64_t span,
                                                          double threshold) const {
-  // The hops' peaks gathered into directions, the strongest few kept.
+  // The hops' peaks gathered into directions, the best-scored few kept of
+  // those within kMinClusterShareDb of the strongest energy.
   std::vector<DirectionCluster> clusters =
       ClusterHopPeaks(hops.Find(recording, start, span, threshold), kClusterAngleDeg);
-  std::stable_sort(clusters.begin(), clusters.end(),
-                   [](const DirectionCluster& a, const DirectionCluster& b) {
-                     return a.energy > b.energy;
-                   });
+  std::stable_sort(
+      clusters.begin(), clusters.end(),
+      [](const DirectionCluster& a, const DirectionCluster& b) { return a.score > b.score; });
   if (clusters.empty()) return {};
-  const double min_energy = clusters.front().energy * std::pow(10.0, -kMinClusterShareDb / 10.0);
-  while (!clusters.empty() && (static_cast<int>(clusters.size()) > options.max_directions ||
-                               clusters.back().energy < min_energy)) {
-    clusters.pop_back();
+  double strongest = 0.0;
+  for (const DirectionCluster& c : clusters) strongest = std::max(strongest, c.energy);
+  const double min_energy = strongest * std::pow(10.0, -kMinClusterShareDb / 10.0);
+  std::erase_if(clusters, [&](const DirectionCluster& c) { return c.energy < min_energy; });
+  if (static_cast<int>(clusters.size()) > options.max_directions) {
+    clusters.resize(options.max_directions);
   }
 
   // Their arrival times, searched from each one's first hop.
@@ -303,11 +313,11 @@ std::vector<DoaFrame> DirectionFinder::Run(const AudioBuffer& recording,
     const bool hops = impl_->options.mode == DoaMode::kHops;
     // kHops covers the frame's whole period, kWindow its window.
     const int64_t span =
-        hops ? std::max<int64_t>(1, std::llround((k + 1) / impl_->options.frame_rate * impl_->fs) -
-                                        start)
+        hops ? std::max<int64_t>(
+                   1, std::llround((k + 1) / impl_->options.frame_rate * impl_->fs) - start)
              : impl_->window_samples;
-    frame.power = LoudestBlockPower(recording, start, static_cast<int>(span),
-                                    impl_->options.fft_size);
+    frame.power =
+        LoudestBlockPower(recording, start, static_cast<int>(span), impl_->options.fft_size);
     if (frame.power > 0.0 && frame.power >= threshold) {
       frame.signals = hops ? impl_->HopDirections(recording, start, span, threshold)
                            : impl_->Directions(recording, start);

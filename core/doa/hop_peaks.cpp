@@ -1,14 +1,41 @@
 // The peaks of each hop. A hop of H samples analyses 2H (one periodic sine
 // window: consecutive hops overlap by half and the squared windows sum to
-// one, so the hops' powers of a sound sum to its energy wherever it falls), searched as the whole window is
-// (core/doa/srp_search.h) for up to kPeaksPerHop peaks: the first is the
-// hop's dominant arrival, and three leave room for a phantom and the two
-// arrivals that make it, which core/doa/phantom_rejection.h then drops.
-// Hops more than kHopRangeDb below the span's loudest are not searched, nor
-// those more than kEarlySpan after the first loud one: a clap's reverberant
-// tail there holds no specular arrival the 4-direction cap would keep, and
-// it is most of the cost. For a continuous sound this means that only the
-// span's first 50 loud milliseconds are searched.
+// one, so the hops' powers of a sound sum to its energy wherever it falls), searched as the whole
+// window is (core/doa/srp_search.h) for up to kPeaksPerHop peaks: the first is the hop's dominant
+// arrival, and three leave room for a phantom and the two arrivals that make it, which
+// core/doa/phantom_rejection.h then drops. Hops more than kHopRangeDb below the span's loudest are
+// not searched, nor those more than kEarlySpan after the first loud one: a clap's reverberant tail
+// there holds no specular arrival the 4-direction cap would keep, and it is most of the cost. For a
+// continuous sound this means that only the span's first 50 loud milliseconds are searched.
+//
+// Each peak's score, which ranks a frame's directions (core/doa/doa.cpp):
+// the hop's power times the peak's coherence, the mean of the pairs'
+// whitened correlations at its lags (on the hop's correlations before any
+// peak was removed) with the highest kTrimmedShare of the pairs left out.
+// The steered cross-power (the energy) ranked them before, and it is
+// inflated between coherent arrivals of one hop, which it collects the
+// cross terms of: on the classroom's hidden benchmark a phantom between a
+// south-wall reflection and its mirror partner had 1.8e-3 cross-power
+// against the reflection's 1.7e-3 (SRP 3.6 against 4.3). A pair's whitened
+// correlation at a lone plane wave's lag is its share of the hop's power
+// (1 for one wave), whatever the pair; an interference peak draws on the
+// few pairs in which the arrivals add up (seen: 4 of 28 pairs at 0.8-1.3
+// for a phantom in the mirror plane, the rest 0.1-0.3), which the trimmed
+// mean leaves out. Measured with `rassl doa` on 3 seeds each of the
+// classroom's stationary / hidden / moving benchmarks, l_room around_corner
+// and hidden behind_partition (the last two with the classroom's [audio]
+// table added), as spurious directions / strongest spurious (issue 10's
+// definitions; tools/evaluate):
+//   cross-power (before):       18/12%, 25/20%, 9/2%, 30/22%, 41/13%
+//   power x SRP, untrimmed:      11/0%, 19/23%, 3/0%, 23/11%, 35/15% (cut on the score)
+//   power x coherence (this):    3/0%, 17/8%, 3/0%, 18/6%, 33/14%
+//   power x coherence^2:         0/0%, 11/3%, 2/0%, 15/0%, 41/17%
+//   power x coherence^3:         0/0%, 8/1%, 2/0%, 14/0%, 45/31%
+// The higher powers rank behind_partition's mirror-plane phantoms (their
+// pairs without a y offset hear the two reflections as one wave) first,
+// and its audio-chain position error went from 1.36 m (before) to 2.76 m
+// (squared) and 4.14 m (cubed); with the first power it is 0.62 m.
+// Hidden's is 2.69 m (2.67 m before; 2.09 / 2.03 m with the higher powers).
 #include "core/doa/hop_peaks.h"
 
 #include <algorithm>
@@ -23,6 +50,7 @@ namespace rassl {
 namespace {
 
 constexpr int kPeaksPerHop = 4;
+constexpr double kTrimmedShare = 0.25;  // of the pairs, left out of the coherence
 // Inside one hop a reflection is coherent with the sound it copies: PHAT
 // leaves a half-amplitude copy ~0.05 of the direct SRP, the whitened
 // weighting 0.12 .. 0.22 (core/doa/doa.cpp), so hops use the whitened
@@ -46,6 +74,22 @@ DoaOptions HopOptions(const DoaOptions& options, double sample_rate) {
   return o;
 }
 
+// A peak's coherence: the mean over the pairs of their correlations at its
+// lags, on the hop's correlations before any peak was removed, leaving out
+// the highest kTrimmedShare of the pairs; at least 0.
+double RobustCoherence(const SrpSearch& search, const std::vector<double>& unremoved,
+                       const Eigen::Vector3d& d) {
+  SrpBlock view;
+  view.correlations = unremoved;
+  std::vector<double> values = search.PairValues(view, d);
+  std::sort(values.begin(), values.end());
+  const size_t kept =
+      std::max<size_t>(1, static_cast<size_t>(std::lround((1.0 - kTrimmedShare) * values.size())));
+  double sum = 0.0;
+  for (size_t i = 0; i < kept; ++i) sum += values[i];
+  return std::max(0.0, sum / kept);
+}
+
 }  // namespace
 
 HopPeakFinder::HopPeakFinder(const MicrophoneArray& array, const DoaOptions& options)
@@ -54,8 +98,8 @@ HopPeakFinder::HopPeakFinder(const MicrophoneArray& array, const DoaOptions& opt
       fs_(array.sample_rate),
       search_(array, HopOptions(options, array.sample_rate), SrpTaper::kSine) {}
 
-std::vector<HopPeak> HopPeakFinder::Find(const AudioBuffer& recording, int64_t start,
-                                         int64_t span, double threshold) const {
+std::vector<HopPeak> HopPeakFinder::Find(const AudioBuffer& recording, int64_t start, int64_t span,
+                                         double threshold) const {
   // Each hop's power; the loudest sets the range searched.
   const int h = hop_samples_;
   const int hops = static_cast<int>((span + h - 1) / h);
@@ -74,6 +118,7 @@ std::vector<HopPeak> HopPeakFinder::Find(const AudioBuffer& recording, int64_t s
     if (!(power[k] > 0.0) || power[k] < floor) continue;
     // The hop's peaks with their beams, then its phantoms dropped.
     SrpBlock block = search_.Analyse(recording, start + static_cast<int64_t>(k) * h);
+    const std::vector<double> unremoved = block.correlations;
     const std::vector<SrpPeak> found = search_.Peaks(&block, kPeaksPerHop);
     std::vector<HopPeak> hop_peaks;
     std::vector<PhantomCandidate> candidates;
@@ -81,7 +126,8 @@ std::vector<HopPeak> HopPeakFinder::Find(const AudioBuffer& recording, int64_t s
       const Signal beam = search_.Describe(block, p.direction);
       const double coherent = search_.CoherentPower(block, p.direction);
       if (!std::isfinite(coherent) || !(coherent > 0.0)) continue;
-      hop_peaks.push_back({p.direction, p.srp, coherent, beam.frequency, k});
+      const double coherence = RobustCoherence(search_, unremoved, p.direction);
+      hop_peaks.push_back({p.direction, p.srp, coherent, beam.frequency, k, power[k] * coherence});
       candidates.push_back({p.direction, coherent});
     }
     const std::vector<bool> phantom = FindPhantoms(candidates, 2.0 * min_separation_deg_);

@@ -20,6 +20,9 @@ struct HopPeak {
   double energy = 0.0;        // the hop's steered cross-power toward it (SrpSearch::CoherentPower)
   double frequency = 0.0;     // Hz, the beam's strongest third-octave band
   int hop = 0;                // index of its hop in the span
+  // What ranks the frame's directions: the hop's power x the peak's
+  // trimmed pair coherence (core/doa/hop_peaks.cpp explains).
+  double score = 0.0;
 };
 
 class HopPeakFinder {

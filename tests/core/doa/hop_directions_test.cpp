@@ -1,7 +1,8 @@
 // The time-resolved direction finder (DoaMode::kHops, core/doa/doa.h) on
 // arrivals that interfere in one window: two coherent plane waves at once
 // (the phantom between them), a direct sound and its reflection 1 ms later
-// (their delay), and the phantom rule itself (core/doa/phantom_rejection.h).
+// (their delay), the clusters' ranking by score (core/doa/direction_clusters.h)
+// and the phantom rule itself (core/doa/phantom_rejection.h).
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
@@ -10,6 +11,7 @@
 #include <random>
 #include <vector>
 
+#include "core/doa/direction_clusters.h"
 #include "core/doa/doa.h"
 #include "core/doa/phantom_rejection.h"
 #include "tests/core/doa/doa_signals.h"
@@ -26,8 +28,8 @@ using testing::RandomUnit;
 using testing::SilentRecording;
 
 constexpr double kRate = 16000.0;
-constexpr int64_t kTotal = 9600;   // 0.6 s: one clap in frame 0, the rest noise for the floor
-constexpr double kOnset = 0.03;    // s into frame 0, inside neither hop's edge on purpose
+constexpr int64_t kTotal = 9600;  // 0.6 s: one clap in frame 0, the rest noise for the floor
+constexpr double kOnset = 0.03;   // s into frame 0, inside neither hop's edge on purpose
 constexpr double kRms = 0.1;
 constexpr double kNoisePower = 1e-3 * kRms * kRms;  // 30 dB below the clap
 // A found direction: within 2 degrees (the finder's noise-free error is
@@ -106,7 +108,7 @@ TEST(HopDirections, DirectSoundAndReflectionOneMsLaterFortyDegreesApartBothWithT
   // within 0.1 ms in at least kMinDelayWithin of the geometries.
   constexpr int kTrials = 20;
   constexpr int kMinReflectionFound = 17;  // measured 19
-  constexpr int kMinDelayWithin = 7;  // measured 8
+  constexpr int kMinDelayWithin = 7;       // measured 8
   const MicrophoneArray array = CubeArray(kDefaultCubeEdge, kRate);
   const DirectionFinder finder(array, DoaOptions{});
   std::mt19937_64 rng(103);
@@ -137,6 +139,37 @@ TEST(HopDirections, DirectSoundAndReflectionOneMsLaterFortyDegreesApartBothWithT
               delay_within);
   EXPECT_GE(reflection_found, kMinReflectionFound);
   EXPECT_GE(delay_within, kMinDelayWithin);
+}
+
+TEST(DirectionClusters, PeaksAreSeededAndClustersRankedByScoreNotEnergy) {
+  // The steered cross-power (energy) is inflated between coherent arrivals
+  // (core/doa/hop_peaks.cpp), so the score seeds and ranks the clusters.
+  // Three peaks on one great circle, 4.5 degrees apart: seeded by the
+  // energy, the middle one (energy 3) would take both neighbours into one
+  // cluster; seeded by the score, the first (score 5) takes the middle one
+  // and the third (9 degrees from it) seeds its own.
+  const Eigen::Vector3d x = Eigen::Vector3d::UnitX();
+  const Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();
+  auto at = [&](double deg) { return Eigen::AngleAxisd(deg * M_PI / 180.0, axis) * x; };
+  std::vector<HopPeak> peaks(3);
+  peaks[0] = {at(0.0), 1.0, 1.0, 4000.0, 2, 5.0};
+  peaks[1] = {at(4.5), 1.0, 3.0, 4000.0, 1, 1.0};
+  peaks[2] = {at(9.0), 1.0, 0.1, 4000.0, 3, 0.1};
+  const std::vector<DirectionCluster> clusters = ClusterHopPeaks(peaks, 5.0);
+  ASSERT_EQ(clusters.size(), 2u);
+  EXPECT_DOUBLE_EQ(clusters[0].score, 6.0);
+  EXPECT_DOUBLE_EQ(clusters[0].energy, 4.0);
+  EXPECT_EQ(clusters[0].peaks, 2);
+  EXPECT_EQ(clusters[0].first_hop, 1);
+  EXPECT_DOUBLE_EQ(clusters[1].score, 0.1);
+  EXPECT_LT(AngleDeg(clusters[1].direction, at(9.0)), 1e-9);
+
+  // Ranked by score: a cluster of less energy but a higher score comes first.
+  peaks = {{at(0.0), 1.0, 2.0, 4000.0, 0, 1.0}, {at(90.0), 1.0, 1.0, 4000.0, 0, 3.0}};
+  const std::vector<DirectionCluster> ranked = ClusterHopPeaks(peaks, 5.0);
+  ASSERT_EQ(ranked.size(), 2u);
+  EXPECT_LT(AngleDeg(ranked[0].direction, at(90.0)), 1e-9);
+  EXPECT_LT(AngleDeg(ranked[1].direction, at(0.0)), 1e-9);
 }
 
 TEST(PhantomRejection, TheBisectorOfTwoStrongerArrivalsIsAPhantomAndNothingElse) {
