@@ -103,7 +103,8 @@
 // (1000 x 2^(n/3) Hz) of the third-octave band, clipped to the used band,
 // where the beamformed band power (its sum over the band's bins, the usual
 // band level) is largest. The directions of a frame are reported strongest
-// (by energy) first.
+// (by energy) first in the whole-window mode; the time-resolved mode ranks
+// its own by a score (below).
 //
 // Activity. The noise floor is the 10th percentile of the mean power (over
 // channels) of the recording's consecutive N-sample blocks: the quietest tenth
