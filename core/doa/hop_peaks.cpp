@@ -128,6 +128,9 @@ std::vector<HopPeak> HopPeakFinder::Find(const AudioBuffer& recording, int64_t s
       if (!std::isfinite(coherent) || !(coherent > 0.0)) continue;
       const double coherence = RobustCoherence(search_, unremoved, p.direction);
       hop_peaks.push_back({p.direction, p.srp, coherent, beam.frequency, k, power[k] * coherence});
+      // The phantom rule compares cross-powers. With the score instead it
+      // left 30% / 14% spurious on behind_partition (33% / 14% with this),
+      // but that scene's position error rose from 0.62 to 1.47 m (3 seeds).
       candidates.push_back({p.direction, coherent});
     }
     const std::vector<bool> phantom = FindPhantoms(candidates, 2.0 * min_separation_deg_);
