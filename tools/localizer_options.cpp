@@ -134,6 +134,14 @@ void AddFilterOptions(CLI::App* app, ParticleFilterOptions& f, std::string& init
       ->capture_default_str()
       ->check(kFiniteNumber)
       ->check(CLI::Range(0.0, 100.0));
+  app->add_option("--delay-std", f.delay_std_m,
+                  "the delays' consistency term: where the observations give each signal's "
+                  "delay, the spread over a frame's signals of (length travelled to a point - "
+                  "speed of sound x delay) costs spread / (2 sigma^2), sigma in m in [0, 100] "
+                  "(0: off)")
+      ->capture_default_str()
+      ->check(kFiniteNumber)
+      ->check(CLI::Range(0.0, 100.0));
   app->add_option("--energy-exponent", f.energy_exponent,
                   "a signal's weight in the robust likelihood is (energy / the frame's "
                   "strongest)^this, in [0, 4] (0: all signals count the same)")

@@ -9,6 +9,7 @@
 #include <sstream>
 #include <utility>
 
+#include "core/air.h"
 #include "core/check.h"
 #include "core/error.h"
 
@@ -30,8 +31,10 @@ void FillFromSummary(const FilterSummary& summary, Estimate& estimate) {
 }
 
 // Each path's share of its frame's strongest energy, and the front end's
-// angular error where the observation gives one.
-void AttachSignalTerms(const Observation& observation, std::vector<RayPath>& paths) {
+// angular error and the arrival's delay (as a length, at the speed of sound)
+// where the observation gives them.
+void AttachSignalTerms(const Observation& observation, double speed_of_sound,
+                       std::vector<RayPath>& paths) {
   double strongest = 0.0;
   for (const Signal& s : observation.signals) strongest = std::max(strongest, s.energy);
   for (RayPath& path : paths) {
@@ -39,6 +42,7 @@ void AttachSignalTerms(const Observation& observation, std::vector<RayPath>& pat
     const Signal& signal = observation.signals[path.signal];
     path.relative_energy = std::clamp(signal.energy / strongest, 1e-300, 1.0);
     path.direction_std_deg = std::min(signal.direction_std_deg.value_or(0.0), 90.0);
+    path.delay_length = signal.delay ? speed_of_sound * *signal.delay : -1.0;
   }
 }
 
@@ -127,7 +131,12 @@ Estimate Localizer::Update(const Observation& observation, std::vector<RayPath> 
   };
   // Pool the paths of the last K frames (a silent frame counts, with no
   // paths, so paths from before a silence never mix with new ones).
-  AttachSignalTerms(observation, paths);
+  AttachSignalTerms(observation, SpeedOfSound(options_.tracer.air), paths);
+  // Delays count from their own frame's first arrival: only the frame being
+  // localized ties its signals together by time.
+  for (std::vector<RayPath>& earlier : pool_) {
+    for (RayPath& path : earlier) path.delay_length = -1.0;
+  }
   pool_.push_back(std::move(paths));
   while (static_cast<int>(pool_.size()) > options_.pool_frames) pool_.pop_front();
   if (observation.signals.empty()) return report_without_update();

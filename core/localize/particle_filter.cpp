@@ -84,6 +84,8 @@ std::string ParticleFilterOptions::Validate() const {
     out << "energy_exponent must be in [0, 4], got " << energy_exponent;
   } else if (!(energy_std_db >= 0.0 && energy_std_db <= 100.0)) {
     out << "energy_std_db must be in [0, 100], got " << energy_std_db;
+  } else if (!(delay_std_m >= 0.0 && delay_std_m <= 100.0)) {
+    out << "delay_std_m must be in [0, 100], got " << delay_std_m;
   }
   return out.str();
 }
@@ -138,6 +140,8 @@ SegmentSet MakeSegmentSet(const std::vector<RayPath>& paths, double near_field_r
     set.path_begin.push_back(static_cast<int>(set.ox.size()));
     set.relative_energy.push_back(path.relative_energy);
     set.direction_std_deg.push_back(path.direction_std_deg);
+    RASSL_CHECK_MSG(std::isfinite(path.delay_length), "signal " << path.signal);
+    set.delay_length.push_back(path.delay_length);
   }
   return set;
 }
@@ -289,17 +293,22 @@ struct SegmentArrays {
 // signal's weight.
 struct RobustArrays {
   const double* s0;
-  const double* log_amp;     // per segment: ln(relative energy x i^k / i^0)
-  const double* var_per_m2;  // sigma_theta,n^2, rad^2
-  const double* weight;      // w_n
-  double var_w;              // sigma_w^2, m^2
-  double eps;                // outlier floor
-  double neg_inv_two_var_e;  // -1 / (2 sigma_E^2), ln units; 0: no energy term
+  const double* log_amp;       // per segment: ln(relative energy x i^k / i^0)
+  const double* var_per_m2;    // sigma_theta,n^2, rad^2
+  const double* weight;        // w_n
+  double var_w;                // sigma_w^2, m^2
+  double eps;                  // outlier floor
+  double neg_inv_two_var_e;    // -1 / (2 sigma_E^2), ln units; 0: no energy term
+  const double* delay_length;  // per path: c delay_n, m
+  const double* has_delay;     // per path: 1 with a delay, else 0
+  double inv_var_d;            // 1 / delay_std_m^2
+  double* scratch;             // kDelay: 2 x paths x kBlock doubles
 };
 
 // The robust kernel; with kEnergy, also the energies' consistency term (it
-// tracks the best segment's travel and amplification, which costs 3.7x).
-template <bool kEnergy>
+// tracks the best segment's travel and amplification, which costs 3.7x); with
+// kDelay, the delays' consistency term (the best segment's travel).
+template <bool kEnergy, bool kDelay>
 [[gnu::always_inline]] inline void RobustBlocks(const double* __restrict px,
                                                 const double* __restrict py,
                                                 const double* __restrict pz, size_t num_blocks,
@@ -311,12 +320,18 @@ template <bool kEnergy>
     const size_t o = b * kBlock;
     double x[kBlock], y[kBlock], z[kBlock], acc[kBlock];
     double sum_r[kBlock], sum_rl[kBlock], sum_rll[kBlock];
+    double sum_d[kBlock], sum_dl[kBlock];
     for (int j = 0; j < kBlock; ++j) {
       x[j] = px[o + j];
       y[j] = py[o + j];
       z[j] = pz[o + j];
       acc[j] = sum_r[j] = sum_rl[j] = sum_rll[j] = 0.0;
+      sum_d[j] = sum_dl[j] = 0.0;
     }
+    // kDelay: per signal with a delay, its q and the first-arrival length it
+    // implies, kept for the second pass below.
+    double* const q_of = kDelay ? r.scratch : nullptr;
+    double* const first_of = kDelay ? r.scratch + s.num_paths * kBlock : nullptr;
     for (size_t n = 0; n < s.num_paths; ++n) {
       // The smallest squared distance over the cone's variance on path n (a
       // division per pair measured as fast as comparing by cross-products).
@@ -339,15 +354,35 @@ template <bool kEnergy>
           const double q = d2 / (r.var_w + travel * travel * var_theta);
           const bool closer = (t >= lo) & (t <= hi) & (q < m[j]);
           m[j] = closer ? q : m[j];
-          if constexpr (kEnergy) {
-            travel_best[j] = closer ? travel : travel_best[j];
-            amp_best[j] = closer ? amp : amp_best[j];
-          }
+          if constexpr (kEnergy || kDelay) travel_best[j] = closer ? travel : travel_best[j];
+          if constexpr (kEnergy) amp_best[j] = closer ? amp : amp_best[j];
         }
       }
       // The signal's term: its weight times the log of the floored kernel;
       // and, for the energy term, its responsibility and implied source level.
       const double w = r.weight[n];
+      if constexpr (kDelay) {
+        if (r.has_delay[n] > 0.0) {
+          // The length of the frame's first arrival that this signal implies,
+          // and the signal's geometric responsibility for the estimate of it.
+          for (int j = 0; j < kBlock; ++j) {
+            const double kernel = keep * ExpNonPositive(-0.5 * m[j]);
+            const double resp = w * kernel / (r.eps + kernel);
+            const double first = travel_best[j] - r.delay_length[n];
+            q_of[n * kBlock + j] = m[j];
+            first_of[n * kBlock + j] = first;
+            sum_d[j] += resp;
+            sum_dl[j] += resp * first;
+            if constexpr (kEnergy) {
+              const double level = amp_best[j] + 2.0 * LogPositive(std::max(travel_best[j], 0.1));
+              sum_r[j] += resp;
+              sum_rl[j] += resp * level;
+              sum_rll[j] += resp * level * level;
+            }
+          }
+          continue;  // its term is added in the second pass
+        }
+      }
       for (int j = 0; j < kBlock; ++j) {
         const double kernel = keep * ExpNonPositive(-0.5 * m[j]);
         const double mixture = r.eps + kernel;
@@ -364,11 +399,31 @@ template <bool kEnergy>
     // The energy term: the responsibility-weighted spread of the implied
     // source levels, -(S2 - S1^2 / R) / (2 sigma_E^2).
     for (int j = 0; j < kBlock; ++j) {
+      double log_l = acc[j];
       if constexpr (kEnergy) {
         const double spread = sum_rll[j] - sum_rl[j] * sum_rl[j] / std::max(sum_r[j], 1e-300);
-        out[o + j] = acc[j] + r.neg_inv_two_var_e * std::max(spread, 0.0);
-      } else {
-        out[o + j] = acc[j];
+        log_l += r.neg_inv_two_var_e * std::max(spread, 0.0);
+      }
+      out[o + j] = log_l;
+    }
+    if constexpr (kDelay) {
+      // Second pass: a signal with a delay is explained where its cone holds
+      // the point and its implied first-arrival length agrees with the
+      // others' (their responsibility-weighted mean, L); one mixture with the
+      // outlier floor for both, so a signal off in time is an outlier, not a
+      // penalty without bound.
+      double mean_first[kBlock];
+      for (int j = 0; j < kBlock; ++j) {
+        mean_first[j] = sum_dl[j] / std::max(sum_d[j], 1e-300);
+      }
+      for (size_t n = 0; n < s.num_paths; ++n) {
+        if (!(r.has_delay[n] > 0.0)) continue;
+        const double w = r.weight[n];
+        for (int j = 0; j < kBlock; ++j) {
+          const double off = first_of[n * kBlock + j] - mean_first[j];
+          const double q = q_of[n * kBlock + j] + off * off * r.inv_var_d;
+          out[o + j] += w * LogPositive(r.eps + keep * ExpNonPositive(-0.5 * q));
+        }
       }
     }
   }
@@ -377,13 +432,25 @@ template <bool kEnergy>
 [[gnu::target_clones("arch=x86-64-v3", "default")]] void RobustLogLikelihoodBlocks(
     const double* __restrict px, const double* __restrict py, const double* __restrict pz,
     size_t num_blocks, const SegmentArrays& s, const RobustArrays& r, double* __restrict out) {
-  RobustBlocks<false>(px, py, pz, num_blocks, s, r, out);
+  RobustBlocks<false, false>(px, py, pz, num_blocks, s, r, out);
+}
+
+[[gnu::target_clones("arch=x86-64-v3", "default")]] void RobustDelayLogLikelihoodBlocks(
+    const double* __restrict px, const double* __restrict py, const double* __restrict pz,
+    size_t num_blocks, const SegmentArrays& s, const RobustArrays& r, double* __restrict out) {
+  RobustBlocks<false, true>(px, py, pz, num_blocks, s, r, out);
+}
+
+[[gnu::target_clones("arch=x86-64-v3", "default")]] void RobustEnergyDelayLogLikelihoodBlocks(
+    const double* __restrict px, const double* __restrict py, const double* __restrict pz,
+    size_t num_blocks, const SegmentArrays& s, const RobustArrays& r, double* __restrict out) {
+  RobustBlocks<true, true>(px, py, pz, num_blocks, s, r, out);
 }
 
 [[gnu::target_clones("arch=x86-64-v3", "default")]] void RobustEnergyLogLikelihoodBlocks(
     const double* __restrict px, const double* __restrict py, const double* __restrict pz,
     size_t num_blocks, const SegmentArrays& s, const RobustArrays& r, double* __restrict out) {
-  RobustBlocks<true>(px, py, pz, num_blocks, s, r, out);
+  RobustBlocks<true, false>(px, py, pz, num_blocks, s, r, out);
 }
 
 [[gnu::target_clones("arch=x86-64-v3", "default")]] void LikelihoodBlocks(
@@ -487,22 +554,34 @@ std::vector<double> RobustLogLikelihoods(const ParticleSet& particles, const Seg
                              segments.lo.data(),  segments.hi.data(), segments.path_begin.data(),
                              segments.num_paths()};
   const double sigma_e = options.energy_std_db * std::log(10.0) / 10.0;  // ln units
+  std::vector<double> has_delay(segments.num_paths());
+  bool any_delay = false;
+  for (size_t n = 0; n < segments.num_paths(); ++n) {
+    has_delay[n] = segments.delay_length[n] >= 0.0 ? 1.0 : 0.0;
+    any_delay = any_delay || has_delay[n] > 0.0;
+  }
+  const double sigma_d = options.delay_std_m;
+  const bool delay = sigma_d > 0.0 && any_delay;
+  std::vector<double> scratch(delay ? 2 * segments.num_paths() * kBlock : 0);
   const RobustArrays robust{segments.s0.data(),
                             segments.log_amp.data(),
                             var_per_m2.data(),
                             weight.data(),
                             sigma_w * sigma_w,
                             options.outlier_share,
-                            sigma_e > 0.0 ? -0.5 / (sigma_e * sigma_e) : 0.0};
+                            sigma_e > 0.0 ? -0.5 / (sigma_e * sigma_e) : 0.0,
+                            segments.delay_length.data(),
+                            has_delay.data(),
+                            delay ? 1.0 / (sigma_d * sigma_d) : 0.0,
+                            scratch.data()};
   std::vector<double> out(particles.padded_size());
   const size_t num_blocks = particles.padded_size() / kBlock;
-  if (robust.neg_inv_two_var_e < 0.0) {
-    RobustEnergyLogLikelihoodBlocks(particles.x(), particles.y(), particles.z(), num_blocks, arrays,
-                                    robust, out.data());
-  } else {
-    RobustLogLikelihoodBlocks(particles.x(), particles.y(), particles.z(), num_blocks, arrays,
-                              robust, out.data());
-  }
+  const bool energy = robust.neg_inv_two_var_e < 0.0;
+  const auto kernel = energy && delay ? RobustEnergyDelayLogLikelihoodBlocks
+                      : energy        ? RobustEnergyLogLikelihoodBlocks
+                      : delay         ? RobustDelayLogLikelihoodBlocks
+                                      : RobustLogLikelihoodBlocks;
+  kernel(particles.x(), particles.y(), particles.z(), num_blocks, arrays, robust, out.data());
   out.resize(particles.size());
   return out;
 }
@@ -513,6 +592,11 @@ double ReferenceRobustLogLikelihood(const Eigen::Vector3d& p, const SegmentSet& 
   std::vector<double> var_per_m2, weight;
   RobustPathTerms(segments, options, var_per_m2, weight);
   double sum = 0.0, sum_r = 0.0, sum_rl = 0.0, sum_rll = 0.0;
+  // Signals with a delay: their q and implied first-arrival length, scored
+  // after the others against the responsibility-weighted mean length.
+  const bool delay = options.delay_std_m > 0.0;
+  double sum_d = 0.0, sum_dl = 0.0;
+  std::vector<std::pair<size_t, std::pair<double, double>>> timed;  // n, (q, first)
   for (size_t n = 0; n < segments.num_paths(); ++n) {
     double best = std::numeric_limits<double>::infinity(), travel_best = 1.0, amp_best = 0.0;
     for (int k = segments.path_begin[n]; k < segments.path_begin[n + 1]; ++k) {
@@ -532,6 +616,18 @@ double ReferenceRobustLogLikelihood(const Eigen::Vector3d& p, const SegmentSet& 
     const double kernel =
         std::isfinite(best) ? (1.0 - options.outlier_share) * std::exp(-0.5 * best) : 0.0;
     const double mixture = options.outlier_share + kernel;
+    if (delay && segments.delay_length[n] >= 0.0) {
+      const double first = travel_best - segments.delay_length[n];
+      const double resp = weight[n] * kernel / mixture;
+      sum_d += resp;
+      sum_dl += resp * first;
+      timed.push_back({n, {best, first}});
+      const double level = amp_best + 2.0 * std::log(std::max(travel_best, 0.1));
+      sum_r += resp;
+      sum_rl += resp * level;
+      sum_rll += resp * level * level;
+      continue;
+    }
     sum += weight[n] * std::log(mixture);
     // The implied source level, ln(E x amplification x s^2), and its responsibility.
     const double resp = weight[n] * kernel / mixture;
@@ -543,6 +639,14 @@ double ReferenceRobustLogLikelihood(const Eigen::Vector3d& p, const SegmentSet& 
   const double sigma_e = options.energy_std_db * std::log(10.0) / 10.0;
   if (sigma_e > 0.0 && sum_r > 0.0) {
     sum -= std::max(sum_rll - sum_rl * sum_rl / sum_r, 0.0) / (2.0 * sigma_e * sigma_e);
+  }
+  const double mean_first = sum_dl / std::max(sum_d, 1e-300);
+  for (const auto& [n, q_first] : timed) {
+    const double off = (q_first.second - mean_first) / options.delay_std_m;
+    const double q = q_first.first + off * off;
+    const double kernel =
+        std::isfinite(q) ? (1.0 - options.outlier_share) * std::exp(-0.5 * q) : 0.0;
+    sum += weight[n] * std::log(options.outlier_share + kernel);
   }
   return sum;
 }

@@ -121,6 +121,29 @@ struct ParticleFilterOptions {
   // sound's energy (stationary 0.16 -> 0.86 -> 0.19, hidden 1.36 -> 1.50 ->
   // 1.82; but L-room 2.87 -> 1.05 -> 2.73). It costs 3.7x in the kernel.
   double energy_std_db = 0.0;
+  // The delays' consistency (the signals' optional `delay`): a source at x
+  // puts each signal's best segment at a length travelled s_n(x), and the
+  // true source makes s_n - c delay_n the same for every arrival of a frame
+  // (the length of its first arrival). The responsibility-weighted spread of
+  // s_n - c delay_n costs spread / (2 delay_std_m^2). It ties the signals of
+  // a frame together by their times, where directions alone leave chance
+  // crossings of a few rays (behind a corner every arrival is a reflection).
+  // 0: off. Only the current frame's signals take part (a pooled frame's
+  // delays count from its own first arrival). A signal with a delay gets one
+  // mixture for both: q + (s_n - c delay_n - L)^2 / delay_std_m^2, L the
+  // responsibility-weighted mean of s_n - c delay_n over the frame's signals,
+  // so a signal off in time is an outlier (the floor), not an unbounded cost
+  // (a spread penalty rewarded points that explain fewer signals: measured,
+  // it took the suite's line-of-sight median from 0.52 to 1.60 m).
+  // 0.2 m, measured on the standard suite (216 worlds, `paper` front end,
+  // `slam` map, order 4; median error off / 0.2 / 0.3 / 0.5 m): all 0.86 /
+  // 0.69 / 0.71 / 0.71 m; around the corner static 2.56 / 1.89 / 1.96 /
+  // 1.92, moving 4.39 / 3.49 / 3.30 / 3.91, intermittent 2.32 / 1.74 / 1.88 /
+  // 1.71; line of sight static 0.52 / 0.48 / 0.50 / 0.47; occluded static
+  // 0.64 / 0.60 / 0.63 / 0.63. The delays' own error (25 us in the `paper`
+  // preset, 9 mm) is far below it: the width is the rays' (direction noise,
+  // map normals) error in length travelled.
+  double delay_std_m = 0.2;
 
   // Along the rays is the default: on the same 60-path frames it converged in
   // fewer iterations than uniform (5.7 vs 7.7 at 2 degrees of noise, 20.6 vs
@@ -187,6 +210,7 @@ struct SegmentSet {
   std::vector<int> path_begin;            // segments of path n: [path_begin[n], path_begin[n+1])
   std::vector<double> relative_energy;    // per path, RayPath::relative_energy
   std::vector<double> direction_std_deg;  // per path, RayPath::direction_std_deg (0: default)
+  std::vector<double> delay_length;       // per path, RayPath::delay_length (< 0: none)
 
   size_t num_segments() const { return ox.size(); }
   size_t num_paths() const { return path_begin.empty() ? 0 : path_begin.size() - 1; }

@@ -25,6 +25,11 @@ struct RayPath {
   // The front end's angular standard deviation for this signal, degrees, where
   // the observation gives one (`direction_std_deg`); 0: the filter's default.
   double direction_std_deg = 0.0;
+  // The signal's arrival time after its frame's first arrival, times the
+  // speed of sound (m), where the observation gives a `delay` and the path
+  // belongs to the frame being localized; negative: none (see
+  // ParticleFilterOptions::delay_std_m).
+  double delay_length = -1.0;
 };
 
 }  // namespace rassl

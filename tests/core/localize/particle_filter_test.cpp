@@ -408,6 +408,8 @@ TEST(RobustLikelihood, FastKernelEqualsThePlainFormula) {
       paths.push_back(TraceShoebox(kRoom, array, d, num_segments(rng) - 1, n));
       paths.back().relative_energy = 0.05 + 0.95 * unit(rng);
       paths.back().direction_std_deg = n % 3 == 0 ? 1.0 + 4.0 * unit(rng) : 0.0;
+      // Some signals with a delay (as a length), some without.
+      paths.back().delay_length = n % 2 == 0 ? 6.0 * unit(rng) : -1.0;
     }
     std::vector<Eigen::Vector3d> points;
     for (int i = 0; i < 137; ++i) points.push_back(RandomPointInRoom(rng, -0.5));
@@ -415,6 +417,7 @@ TEST(RobustLikelihood, FastKernelEqualsThePlainFormula) {
     options.outlier_share = 0.01 + 0.5 * unit(rng);
     options.energy_exponent = 2.0 * unit(rng);
     options.energy_std_db = trial % 2 == 0 ? 0.0 : 2.0 + 8.0 * unit(rng);
+    options.delay_std_m = trial % 3 == 0 ? 0.0 : 0.05 + unit(rng);
     const double sigma_w = 0.02 + unit(rng);
     const SegmentSet segments = MakeSegmentSet(paths, trial % 2 == 0 ? 1.0 : 0.0);
     const std::vector<double> fast =
@@ -515,6 +518,41 @@ TEST(RobustLikelihood, EnergyTermCostsNothingWhereTheEnergiesAgreeAndActsWhereTh
   paths[1].segments.insert(paths[1].segments.begin(), RaySegment{b, {0, 0, 1}, 0.0, 1.0, 0});
   EXPECT_LT(ReferenceRobustLogLikelihood(source, MakeSegmentSet(paths, 0.0), 0.05, on),
             log_l(0.25, on) - kTolerance);
+}
+
+TEST(RobustLikelihood, DelayTermCostsNothingWhereTheTimesAgreeAndMakesALateSignalAnOutlier) {
+  // Three rays cross at the source, 2, 3 and 4 m from where they start (as
+  // from an array, the first arrival being 2 m long). Delays that say 0, 1
+  // and 2 m (over c) agree with the crossing: with the delay term the point
+  // scores as without it. A delay 1.5 m off makes that signal all but an
+  // outlier there: its term falls toward log(eps), the others' barely move.
+  constexpr double kTolerance = 1e-9;
+  const Eigen::Vector3d source(4.0, 4.0, 1.5);
+  const std::vector<Eigen::Vector3d> starts = {source - Eigen::Vector3d(2.0, 0.0, 0.0),
+                                               source - Eigen::Vector3d(0.0, 3.0, 0.0),
+                                               source - Eigen::Vector3d(0.0, 0.0, 4.0) * 0.3};
+  const std::vector<double> lengths = {2.0, 3.0, 1.2};
+  ParticleFilterOptions off, on;
+  off.delay_std_m = 0.0;
+  on.delay_std_m = 0.2;
+  auto log_l = [&](const std::vector<double>& delay_lengths, const ParticleFilterOptions& options) {
+    std::vector<RayPath> paths;
+    for (int n = 0; n < 3; ++n) {
+      paths.push_back(Straight(n, starts[n], source - starts[n], lengths[n] + 1.0));
+      paths.back().delay_length = delay_lengths[n];
+    }
+    return ReferenceRobustLogLikelihood(source, MakeSegmentSet(paths, 0.0), 0.05, options);
+  };
+  // First arrival 1.2 m long: the others come 0.8 m and 1.8 m later.
+  const std::vector<double> agree = {0.8, 1.8, 0.0};
+  EXPECT_NEAR(log_l(agree, on), log_l(agree, off), kTolerance);
+  const std::vector<double> late = {0.8, 3.3, 0.0};
+  const double eps = on.outlier_share;
+  const double one_term = std::log(eps + (1.0 - eps));  // a signal the point explains: 0
+  EXPECT_NEAR(log_l(late, off), 3.0 * one_term, 1e-6);
+  EXPECT_LT(log_l(late, on), log_l(agree, on) + 0.5 * std::log(eps));
+  // No delays: the term is off whatever delay_std_m says.
+  EXPECT_NEAR(log_l({-1.0, -1.0, -1.0}, on), log_l({-1.0, -1.0, -1.0}, off), kTolerance);
 }
 
 TEST(LikelihoodCovariance, ThreeOrthogonalRaysGiveTheClosedForm) {
