@@ -35,6 +35,28 @@ class JsonLineWriter {
   void String(std::string_view value);
   void Vector(const Eigen::Vector3d& v);
 
+  // A key and its value.
+  void NumberField(std::string_view key, double value) {
+    Key(key);
+    Number(value);
+  }
+  void IntegerField(std::string_view key, int64_t value) {
+    Key(key);
+    Integer(value);
+  }
+  void BoolField(std::string_view key, bool value) {
+    Key(key);
+    Bool(value);
+  }
+  void StringField(std::string_view key, std::string_view value) {
+    Key(key);
+    String(value);
+  }
+  void VectorField(std::string_view key, const Eigen::Vector3d& v) {
+    Key(key);
+    Vector(v);
+  }
+
   // The line so far; a finished line has every object and array closed.
   const std::string& text() const { return text_; }
 

@@ -191,17 +191,13 @@ void WriteObservationLine(std::ostream& out, const Observation& observation) {
   // (core/formats/json_line_writer.h).
   internal::JsonLineWriter w;
   w.BeginObject();
-  w.Key("schema");
-  w.String(kObservationSchema);
-  w.Key("frame");
-  w.Integer(observation.frame);
-  w.Key("time");
-  w.Number(observation.time);
+  w.StringField("schema", kObservationSchema);
+  w.IntegerField("frame", observation.frame);
+  w.NumberField("time", observation.time);
   const Eigen::Quaterniond& q = pose.orientation;
   w.Key("array");
   w.BeginObject();
-  w.Key("position");
-  w.Vector(pose.position);
+  w.VectorField("position", pose.position);
   w.Key("orientation");
   w.BeginArray();
   for (const double c : {q.w(), q.x(), q.y(), q.z()}) w.Number(c);
@@ -216,20 +212,11 @@ void WriteObservationLine(std::ostream& out, const Observation& observation) {
                     "frame " << observation.frame << " direction " << s.direction_array.transpose()
                              << " energy " << s.energy << " frequency " << s.frequency);
     w.BeginObject();
-    w.Key("direction");
-    w.Vector(s.direction_array);
-    w.Key("energy");
-    w.Number(s.energy);
-    w.Key("frequency");
-    w.Number(s.frequency);
-    if (s.delay) {
-      w.Key("delay");
-      w.Number(*s.delay);
-    }
-    if (s.direction_std_deg) {
-      w.Key("direction_std_deg");
-      w.Number(*s.direction_std_deg);
-    }
+    w.VectorField("direction", s.direction_array);
+    w.NumberField("energy", s.energy);
+    w.NumberField("frequency", s.frequency);
+    if (s.delay) w.NumberField("delay", *s.delay);
+    if (s.direction_std_deg) w.NumberField("direction_std_deg", *s.direction_std_deg);
     w.EndObject();
   }
   w.EndArray();

@@ -135,12 +135,9 @@ void WriteTruthLine(std::ostream& out, const TruthFrame& frame) {
   // line's in the order of interfaces.md.
   internal::JsonLineWriter w;
   w.BeginObject();
-  w.Key("schema");
-  w.String(kTruthSchema);
-  w.Key("frame");
-  w.Integer(frame.frame);
-  w.Key("time");
-  w.Number(frame.time);
+  w.StringField("schema", kTruthSchema);
+  w.IntegerField("frame", frame.frame);
+  w.NumberField("time", frame.time);
   const Eigen::Quaterniond& q = frame.world_T_array.orientation;
   w.Key("array");
   w.BeginObject();
@@ -148,19 +145,15 @@ void WriteTruthLine(std::ostream& out, const TruthFrame& frame) {
   w.BeginArray();
   for (const double c : {q.w(), q.x(), q.y(), q.z()}) w.Number(c);
   w.EndArray();
-  w.Key("position");
-  w.Vector(frame.world_T_array.position);
+  w.VectorField("position", frame.world_T_array.position);
   w.EndObject();
   w.Key("sources");
   w.BeginArray();
   for (const SourceTruth& s : frame.sources) {
     w.BeginObject();
-    w.Key("active");
-    w.Bool(s.active);
-    w.Key("id");
-    w.Integer(s.id);
-    w.Key("position");
-    w.Vector(s.position);
+    w.BoolField("active", s.active);
+    w.IntegerField("id", s.id);
+    w.VectorField("position", s.position);
     w.EndObject();
   }
   w.EndArray();
@@ -168,22 +161,16 @@ void WriteTruthLine(std::ostream& out, const TruthFrame& frame) {
   w.BeginArray();
   for (const PathTruth& p : frame.paths) {
     w.BeginObject();
-    w.Key("delay");
-    w.Number(p.delay);
-    w.Key("direction");
-    w.Vector(p.direction_array);
-    w.Key("energy");
-    w.Number(p.energy);
-    w.Key("length");
-    w.Number(p.length);
-    w.Key("order");
-    w.Integer(p.order);
+    w.NumberField("delay", p.delay);
+    w.VectorField("direction", p.direction_array);
+    w.NumberField("energy", p.energy);
+    w.NumberField("length", p.length);
+    w.IntegerField("order", p.order);
     w.Key("points");
     w.BeginArray();
     for (const Eigen::Vector3d& point : p.points) w.Vector(point);
     w.EndArray();
-    w.Key("source");
-    w.Integer(p.source);
+    w.IntegerField("source", p.source);
     w.Key("surfaces");
     w.BeginArray();
     for (const std::string& surface : p.surfaces) w.String(surface);
