@@ -12,9 +12,9 @@
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
-#include <iostream>
 #include <cmath>
 #include <filesystem>
+#include <iostream>
 #include <memory>
 #include <optional>
 #include <string>
@@ -73,18 +73,18 @@ int RunDoa(const DoaArgs& a) {
   const AudioBuffer recording = ReadWav(a.recording);
   CheckRecordingFitsArray(recording, a.recording.string(), array, a.array.string());
   std::optional<PoseTrack> poses;
-  if (a.poses) poses = poses_from_stdin ? ParsePoseTrack(std::cin, "stdin") : ReadPoseTrack(*a.poses);
+  if (a.poses)
+    poses = poses_from_stdin ? ParsePoseTrack(std::cin, "stdin") : ReadPoseTrack(*a.poses);
   DoaOptions options = a.options;
   if (poses && !a.frame_rate_given) {
     if (const std::optional<double> rate = FrameRateOf(*poses)) options.frame_rate = *rate;
   }
   const double frame_count = std::ceil(recording.Duration() * options.frame_rate);
   if (frame_count > static_cast<double>(kMaxDoaFrames)) {
-    throw Error(
-        a.recording.string(), 0,
-        fmt::format("{:.1f} s at --frame-rate {:g} is {:.0f} frames, more than the {} "
-                    "frames one run may have",
-                    recording.Duration(), options.frame_rate, frame_count, kMaxDoaFrames));
+    throw Error(a.recording.string(), 0,
+                fmt::format("{:.1f} s at --frame-rate {:g} is {:.0f} frames, more than the {} "
+                            "frames one run may have",
+                            recording.Duration(), options.frame_rate, frame_count, kMaxDoaFrames));
   }
 
   // Directions per frame, then observations with the array's pose.
@@ -170,8 +170,8 @@ void AddModeOptions(CLI::App* app, DoaArgs& a) {
   app->add_option("--hop-ms", a.hop_ms,
                   "with --mode hops: ms between hops (each analyses two), in [2, 64]")
       ->capture_default_str()
-      ->check(FiniteIn(1e3 * kMinDoaHop, 1e3 * kMaxDoaHop, false, "--hop-ms",
-                       "a hop in [2, 64] ms"));
+      ->check(
+          FiniteIn(1e3 * kMinDoaHop, 1e3 * kMaxDoaHop, false, "--hop-ms", "a hop in [2, 64] ms"));
 }
 
 void AddWeightingOption(CLI::App* app, std::string& weighting) {

@@ -32,8 +32,7 @@ double NoiseFloor(const AudioBuffer& recording, int n) {
   return block_power[at];
 }
 
-double LoudestBlockPower(const AudioBuffer& recording, int64_t start, int window_samples,
-                         int n) {
+double LoudestBlockPower(const AudioBuffer& recording, int64_t start, int window_samples, int n) {
   // The loudest N-sample block of the window (hop N/2, as the STFT frames),
   // each block's power the mean square over the channels and its samples
   // inside the recording.

@@ -26,7 +26,7 @@
 namespace rassl {
 namespace {
 
-constexpr double kSmoothing = 0.0005;  // s
+constexpr double kSmoothing = 0.0005;     // s
 constexpr double kWhiteningFloor = 1e-8;  // of the largest mean power
 
 }  // namespace
@@ -43,8 +43,8 @@ ArrivalTimes::ArrivalTimes(const MicrophoneArray& array, const DoaOptions& optio
   smoothing_ = std::max(1, static_cast<int>(std::lround(kSmoothing * fs_)));
 }
 
-std::vector<double> ArrivalTimes::Onsets(const AudioBuffer& recording, int64_t start,
-                                         int64_t span, const std::vector<OnsetQuery>& queries) const {
+std::vector<double> ArrivalTimes::Onsets(const AudioBuffer& recording, int64_t start, int64_t span,
+                                         const std::vector<OnsetQuery>& queries) const {
   using Complex = std::complex<double>;
   std::vector<double> onsets(queries.size(), 0.0);
   if (queries.empty() || span <= 0) return onsets;
@@ -78,8 +78,8 @@ std::vector<double> ArrivalTimes::Onsets(const AudioBuffer& recording, int64_t s
   for (int k = 0; k < bins; ++k) {
     const double f = k * fs_ / size;
     const bool inside = k > 0 && k < bins - 1 && f >= min_frequency_ && f <= f_hi;
-    weight[k] = inside ? 1.0 / std::sqrt(std::max(weight[k], kWhiteningFloor * largest + 1e-300))
-                       : 0.0;
+    weight[k] =
+        inside ? 1.0 / std::sqrt(std::max(weight[k], kWhiteningFloor * largest + 1e-300)) : 0.0;
   }
 
   std::vector<Complex> shifted(bins);
@@ -93,8 +93,8 @@ std::vector<double> ArrivalTimes::Onsets(const AudioBuffer& recording, int64_t s
       const double advance = -positions_[c].dot(queries[q].direction) / speed_of_sound_;
       for (int k = 0; k < bins; ++k) {
         const double w = 2.0 * M_PI * k * fs_ / size;
-        shifted[k] = spectra[static_cast<size_t>(c) * bins + k] * weight[k] *
-                     std::polar(1.0, w * advance);
+        shifted[k] =
+            spectra[static_cast<size_t>(c) * bins + k] * weight[k] * std::polar(1.0, w * advance);
       }
       fft.Inverse(shifted, time);
       for (int t = 0; t < size; ++t) {
@@ -117,8 +117,8 @@ std::vector<double> ArrivalTimes::Onsets(const AudioBuffer& recording, int64_t s
 
     // The maximum where the direction was loud, then back to half of it.
     const int64_t lo = std::clamp<int64_t>(margin_ + queries[q].search_begin, 0, size - 1);
-    const int64_t hi = std::clamp<int64_t>(lo + std::max<int64_t>(1, queries[q].search_length),
-                                           lo + 1, size);
+    const int64_t hi =
+        std::clamp<int64_t>(lo + std::max<int64_t>(1, queries[q].search_length), lo + 1, size);
     int64_t peak = lo;
     for (int64_t t = lo; t < hi; ++t) {
       if (smooth[t] > smooth[peak]) peak = t;

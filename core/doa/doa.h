@@ -61,7 +61,7 @@ inline constexpr double kMaxDoaHop = 0.064;                          // s
 inline constexpr int64_t kMaxDoaFrames = 10000000;
 
 struct DoaOptions {
-  double frame_rate = 10.0;        // frames per second; frame k starts at k / frame_rate
+  double frame_rate = 10.0;  // frames per second; frame k starts at k / frame_rate
   DoaMode mode = DoaMode::kHops;
   double window = 0.064;           // s analysed from each frame's start (kWindow)
   double hop = 0.004;              // s between hops, each analysing 2 hops (kHops)
@@ -77,10 +77,10 @@ struct DoaOptions {
   DoaPeakRemoval peak_removal = DoaPeakRemoval::kSubtract;
 
   // Every value finite and in its range above: frame_rate in (0, 1000] Hz,
-  // window in (0, 10] s, hop in [0.002, 0.064] s, speed_of_sound in [100, 5000] m/s; fft_size a power
-  // of two in 64 .. 2^16; max_directions in 1 .. 64; min_frequency and
-  // max_frequency in [0, 384 kHz], max_frequency 0 or above min_frequency;
-  // min_peak_ratio in [0, 1]; min_separation_deg in [0, 180); activity_db in
+  // window in (0, 10] s, hop in [0.002, 0.064] s, speed_of_sound in [100, 5000] m/s; fft_size a
+  // power of two in 64 .. 2^16; max_directions in 1 .. 64; min_frequency and max_frequency in [0,
+  // 384 kHz], max_frequency 0 or above min_frequency; min_peak_ratio in [0, 1]; min_separation_deg
+  // in [0, 180); activity_db in
   // [-200, 200] dB (< 0 admits frames below the floor); a known weighting
   // and mode.
   bool IsValid() const;

@@ -34,9 +34,9 @@
 namespace rassl {
 namespace {
 
-constexpr double kEquidistantShare = 0.3;   // |angle(a, c) - angle(b, c)| / angle(a, b), at most
-constexpr double kStrength = 1.0;           // a's and b's energy / the candidate's, above
-constexpr double kReach = 1.25;             // max(angle(a, c), angle(b, c)) / angle(a, b), at most
+constexpr double kEquidistantShare = 0.3;  // |angle(a, c) - angle(b, c)| / angle(a, b), at most
+constexpr double kStrength = 1.0;          // a's and b's energy / the candidate's, above
+constexpr double kReach = 1.25;            // max(angle(a, c), angle(b, c)) / angle(a, b), at most
 
 double Angle(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   return std::atan2(a.cross(b).norm(), a.dot(b));
@@ -61,8 +61,8 @@ std::vector<bool> FindPhantoms(const std::vector<PhantomCandidate>& candidates,
         const double ab = Angle(da, db);
         if (ab < min_pair || (da + db).norm() < 1e-9) continue;
         const double to_a = Angle(da, x.direction), to_b = Angle(db, x.direction);
-        phantom[c] = std::abs(to_a - to_b) <= kEquidistantShare * ab &&
-                     std::max(to_a, to_b) <= kReach * ab;
+        phantom[c] =
+            std::abs(to_a - to_b) <= kEquidistantShare * ab && std::max(to_a, to_b) <= kReach * ab;
       }
     }
   }

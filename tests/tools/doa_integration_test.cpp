@@ -4,9 +4,8 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
-#include <cstdlib>
-
 #include <chrono>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -136,10 +135,10 @@ TEST_F(DoaCommand, FramesComeFromThePosesFileUnlessTheRateIsGiven) {
   const std::vector<double> truth = frame_times(ReadAll(sim / "truth.jsonl"));
   ASSERT_GE(truth.size(), 2u);
   const auto obs = dir_ / "obs.jsonl";
-  result = RunRassl(fmt::format("doa {} --array {} --poses {} --out {}",
-                                Quote(sim / "recording.wav"), Quote(sim / "array.json"),
-                                Quote(sim / "truth.jsonl"), Quote(obs)),
-                    dir_);
+  result =
+      RunRassl(fmt::format("doa {} --array {} --poses {} --out {}", Quote(sim / "recording.wav"),
+                           Quote(sim / "array.json"), Quote(sim / "truth.jsonl"), Quote(obs)),
+               dir_);
   ASSERT_EQ(result.status, 0) << result.err;
   const std::vector<double> times = frame_times(ReadAll(obs));
   ASSERT_EQ(times.size(), truth.size());
@@ -172,10 +171,10 @@ TEST_F(DoaCommand, StreamsPosesFromStdinAndObservationsToStdout) {
   auto result = RunRassl(fmt::format("simulate '{}' --out {}", tiny, Quote(sim)), dir_);
   ASSERT_EQ(result.status, 0) << result.err;
   const auto obs = dir_ / "obs.jsonl";
-  result = RunRassl(fmt::format("doa {} --array {} --poses {} --out {}",
-                                Quote(sim / "recording.wav"), Quote(sim / "array.json"),
-                                Quote(sim / "truth.jsonl"), Quote(obs)),
-                    dir_);
+  result =
+      RunRassl(fmt::format("doa {} --array {} --poses {} --out {}", Quote(sim / "recording.wav"),
+                           Quote(sim / "array.json"), Quote(sim / "truth.jsonl"), Quote(obs)),
+               dir_);
   ASSERT_EQ(result.status, 0) << result.err;
   const auto streamed = dir_ / "streamed.jsonl";
   const auto err = dir_ / "streamed.err";
