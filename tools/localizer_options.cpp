@@ -135,9 +135,9 @@ void AddFilterOptions(CLI::App* app, ParticleFilterOptions& f, std::string& init
       ->check(kFiniteNumber)
       ->check(CLI::Range(0.0, 100.0));
   app->add_option("--delay-std", f.delay_std_m,
-                  "the delays' consistency term: where the observations give each signal's "
-                  "delay, the spread over a frame's signals of (length travelled to a point - "
-                  "speed of sound x delay) costs spread / (2 sigma^2), sigma in m in [0, 100] "
+                  "the delays' consistency: where the observations give a signal's delay, it "
+                  "explains a point only if (length travelled to the point - speed of sound x "
+                  "delay) agrees with the frame's other signals' within this, m, in [0, 100] "
                   "(0: off)")
       ->capture_default_str()
       ->check(kFiniteNumber)

@@ -30,6 +30,11 @@ void FillFromSummary(const FilterSummary& summary, Estimate& estimate) {
   estimate.generalized_variance = covariance.determinant();
 }
 
+// A delay longer than this (as a length) matches no ray of any map: it is kept
+// at this value, an outlier for every point, so that no hostile delay (1e308
+// s is a valid number) overflows the likelihood.
+constexpr double kMaxDelayLength = 1e6;  // m
+
 // Each path's share of its frame's strongest energy, and the front end's
 // angular error and the arrival's delay (as a length, at the speed of sound)
 // where the observation gives them.
@@ -42,7 +47,8 @@ void AttachSignalTerms(const Observation& observation, double speed_of_sound,
     const Signal& signal = observation.signals[path.signal];
     path.relative_energy = std::clamp(signal.energy / strongest, 1e-300, 1.0);
     path.direction_std_deg = std::min(signal.direction_std_deg.value_or(0.0), 90.0);
-    path.delay_length = signal.delay ? speed_of_sound * *signal.delay : -1.0;
+    path.delay_length =
+        signal.delay ? std::min(speed_of_sound * *signal.delay, kMaxDelayLength) : -1.0;
   }
 }
 

@@ -12,6 +12,7 @@
 #include <cstring>
 #include <limits>
 #include <sstream>
+#include <utility>
 
 #include "core/check.h"
 
@@ -282,6 +283,38 @@ inline double LogPositive(double x) {
   return 2.0 * z * p + e * kLn2;
 }
 
+// A robust centre of (value, weight) pairs (reordered): the weighted mean of
+// the values within `radius` of their weighted median (the smallest value
+// whose cumulative weight reaches half the total). The centre of the
+// first-arrival lengths the signals imply: a signal far off in time does not
+// move it, and the ones that agree are averaged. The first value if no weight
+// is positive.
+double RobustCentre(std::vector<std::pair<double, double>>& items, double radius) {
+  if (items.empty()) return 0.0;
+  std::sort(items.begin(), items.end());
+  double total = 0.0;
+  for (const auto& [value, weight] : items) total += weight;
+  double median = items.front().first, cumulative = 0.0;
+  for (const auto& [value, weight] : items) {
+    cumulative += weight;
+    if (cumulative >= 0.5 * total) {
+      median = value;
+      break;
+    }
+  }
+  double sum_w = 0.0, sum_wv = 0.0;
+  for (const auto& [value, weight] : items) {
+    if (std::abs(value - median) > radius) continue;
+    sum_w += weight;
+    sum_wv += weight * value;
+  }
+  return sum_w > 0.0 ? sum_wv / sum_w : median;
+}
+
+// The signals that agree in time within this many delay_std_m of the median
+// are averaged into the centre (RobustCentre).
+constexpr double kCentreRadius = 3.0;
+
 struct SegmentArrays {
   const double *ox, *oy, *oz, *dx, *dy, *dz, *lo, *hi;
   const int* path_begin;
@@ -302,7 +335,9 @@ struct RobustArrays {
   const double* delay_length;  // per path: c delay_n, m
   const double* has_delay;     // per path: 1 with a delay, else 0
   double inv_var_d;            // 1 / delay_std_m^2
-  double* scratch;             // kDelay: 2 x paths x kBlock doubles
+  double* scratch;             // kDelay: 3 x paths x kBlock doubles
+  std::vector<std::pair<double, double>>* median_items;  // kDelay: a buffer
+  double centre_radius;                                  // m, RobustCentre's
 };
 
 // The robust kernel; with kEnergy, also the energies' consistency term (it
@@ -320,18 +355,17 @@ template <bool kEnergy, bool kDelay>
     const size_t o = b * kBlock;
     double x[kBlock], y[kBlock], z[kBlock], acc[kBlock];
     double sum_r[kBlock], sum_rl[kBlock], sum_rll[kBlock];
-    double sum_d[kBlock], sum_dl[kBlock];
     for (int j = 0; j < kBlock; ++j) {
       x[j] = px[o + j];
       y[j] = py[o + j];
       z[j] = pz[o + j];
       acc[j] = sum_r[j] = sum_rl[j] = sum_rll[j] = 0.0;
-      sum_d[j] = sum_dl[j] = 0.0;
     }
-    // kDelay: per signal with a delay, its q and the first-arrival length it
-    // implies, kept for the second pass below.
+    // kDelay: per signal with a delay, its q, the first-arrival length it
+    // implies and its geometric responsibility, kept for the second pass.
     double* const q_of = kDelay ? r.scratch : nullptr;
     double* const first_of = kDelay ? r.scratch + s.num_paths * kBlock : nullptr;
+    double* const resp_of = kDelay ? r.scratch + 2 * s.num_paths * kBlock : nullptr;
     for (size_t n = 0; n < s.num_paths; ++n) {
       // The smallest squared distance over the cone's variance on path n (a
       // division per pair measured as fast as comparing by cross-products).
@@ -371,8 +405,7 @@ template <bool kEnergy, bool kDelay>
             const double first = travel_best[j] - r.delay_length[n];
             q_of[n * kBlock + j] = m[j];
             first_of[n * kBlock + j] = first;
-            sum_d[j] += resp;
-            sum_dl[j] += resp * first;
+            resp_of[n * kBlock + j] = resp;
             if constexpr (kEnergy) {
               const double level = amp_best[j] + 2.0 * LogPositive(std::max(travel_best[j], 0.1));
               sum_r[j] += resp;
@@ -409,18 +442,24 @@ template <bool kEnergy, bool kDelay>
     if constexpr (kDelay) {
       // Second pass: a signal with a delay is explained where its cone holds
       // the point and its implied first-arrival length agrees with the
-      // others' (their responsibility-weighted mean, L); one mixture with the
-      // outlier floor for both, so a signal off in time is an outlier, not a
-      // penalty without bound.
-      double mean_first[kBlock];
+      // others' (their responsibility-weighted median, L); one mixture with
+      // the outlier floor for both, so a signal off in time is an outlier,
+      // not a penalty without bound.
+      double median_first[kBlock];
       for (int j = 0; j < kBlock; ++j) {
-        mean_first[j] = sum_dl[j] / std::max(sum_d[j], 1e-300);
+        r.median_items->clear();
+        for (size_t n = 0; n < s.num_paths; ++n) {
+          if (r.has_delay[n] > 0.0) {
+            r.median_items->push_back({first_of[n * kBlock + j], resp_of[n * kBlock + j]});
+          }
+        }
+        median_first[j] = RobustCentre(*r.median_items, r.centre_radius);
       }
       for (size_t n = 0; n < s.num_paths; ++n) {
         if (!(r.has_delay[n] > 0.0)) continue;
         const double w = r.weight[n];
         for (int j = 0; j < kBlock; ++j) {
-          const double off = first_of[n * kBlock + j] - mean_first[j];
+          const double off = first_of[n * kBlock + j] - median_first[j];
           const double q = q_of[n * kBlock + j] + off * off * r.inv_var_d;
           out[o + j] += w * LogPositive(r.eps + keep * ExpNonPositive(-0.5 * q));
         }
@@ -562,7 +601,9 @@ std::vector<double> RobustLogLikelihoods(const ParticleSet& particles, const Seg
   }
   const double sigma_d = options.delay_std_m;
   const bool delay = sigma_d > 0.0 && any_delay;
-  std::vector<double> scratch(delay ? 2 * segments.num_paths() * kBlock : 0);
+  std::vector<double> scratch(delay ? 3 * segments.num_paths() * kBlock : 0);
+  std::vector<std::pair<double, double>> median_items;
+  median_items.reserve(segments.num_paths());
   const RobustArrays robust{segments.s0.data(),
                             segments.log_amp.data(),
                             var_per_m2.data(),
@@ -573,7 +614,9 @@ std::vector<double> RobustLogLikelihoods(const ParticleSet& particles, const Seg
                             segments.delay_length.data(),
                             has_delay.data(),
                             delay ? 1.0 / (sigma_d * sigma_d) : 0.0,
-                            scratch.data()};
+                            scratch.data(),
+                            &median_items,
+                            kCentreRadius * sigma_d};
   std::vector<double> out(particles.padded_size());
   const size_t num_blocks = particles.padded_size() / kBlock;
   const bool energy = robust.neg_inv_two_var_e < 0.0;
@@ -595,8 +638,8 @@ double ReferenceRobustLogLikelihood(const Eigen::Vector3d& p, const SegmentSet& 
   // Signals with a delay: their q and implied first-arrival length, scored
   // after the others against the responsibility-weighted mean length.
   const bool delay = options.delay_std_m > 0.0;
-  double sum_d = 0.0, sum_dl = 0.0;
   std::vector<std::pair<size_t, std::pair<double, double>>> timed;  // n, (q, first)
+  std::vector<std::pair<double, double>> firsts;                    // (first, resp)
   for (size_t n = 0; n < segments.num_paths(); ++n) {
     double best = std::numeric_limits<double>::infinity(), travel_best = 1.0, amp_best = 0.0;
     for (int k = segments.path_begin[n]; k < segments.path_begin[n + 1]; ++k) {
@@ -619,9 +662,8 @@ double ReferenceRobustLogLikelihood(const Eigen::Vector3d& p, const SegmentSet& 
     if (delay && segments.delay_length[n] >= 0.0) {
       const double first = travel_best - segments.delay_length[n];
       const double resp = weight[n] * kernel / mixture;
-      sum_d += resp;
-      sum_dl += resp * first;
       timed.push_back({n, {best, first}});
+      firsts.push_back({first, resp});
       const double level = amp_best + 2.0 * std::log(std::max(travel_best, 0.1));
       sum_r += resp;
       sum_rl += resp * level;
@@ -640,9 +682,9 @@ double ReferenceRobustLogLikelihood(const Eigen::Vector3d& p, const SegmentSet& 
   if (sigma_e > 0.0 && sum_r > 0.0) {
     sum -= std::max(sum_rll - sum_rl * sum_rl / sum_r, 0.0) / (2.0 * sigma_e * sigma_e);
   }
-  const double mean_first = sum_dl / std::max(sum_d, 1e-300);
+  const double median_first = RobustCentre(firsts, kCentreRadius * options.delay_std_m);
   for (const auto& [n, q_first] : timed) {
-    const double off = (q_first.second - mean_first) / options.delay_std_m;
+    const double off = (q_first.second - median_first) / options.delay_std_m;
     const double q = q_first.first + off * off;
     const double kernel =
         std::isfinite(q) ? (1.0 - options.outlier_share) * std::exp(-0.5 * q) : 0.0;

@@ -130,19 +130,23 @@ struct ParticleFilterOptions {
   // crossings of a few rays (behind a corner every arrival is a reflection).
   // 0: off. Only the current frame's signals take part (a pooled frame's
   // delays count from its own first arrival). A signal with a delay gets one
-  // mixture for both: q + (s_n - c delay_n - L)^2 / delay_std_m^2, L the
-  // responsibility-weighted mean of s_n - c delay_n over the frame's signals,
-  // so a signal off in time is an outlier (the floor), not an unbounded cost
-  // (a spread penalty rewarded points that explain fewer signals: measured,
-  // it took the suite's line-of-sight median from 0.52 to 1.60 m).
+  // mixture for both: q + (s_n - c delay_n - L)^2 / delay_std_m^2, L a
+  // robust centre of s_n - c delay_n over the frame's signals: the
+  // responsibility-weighted mean of those within 3 delay_std_m of their
+  // weighted median. So a signal off in time is an outlier (the floor), not
+  // an unbounded cost (a spread penalty rewarded points that explain fewer
+  // signals: measured, it took the suite's line-of-sight median from 0.52 to
+  // 1.60 m), and one absurd delay does not make every signal an outlier (a
+  // plain weighted mean did, and lost that frame's fix).
   // 0.2 m, measured on the standard suite (216 worlds, `paper` front end,
-  // `slam` map, order 4; median error off / 0.2 / 0.3 / 0.5 m): all 0.86 /
-  // 0.69 / 0.71 / 0.71 m; around the corner static 2.56 / 1.89 / 1.96 /
-  // 1.92, moving 4.39 / 3.49 / 3.30 / 3.91, intermittent 2.32 / 1.74 / 1.88 /
-  // 1.71; line of sight static 0.52 / 0.48 / 0.50 / 0.47; occluded static
-  // 0.64 / 0.60 / 0.63 / 0.63. The delays' own error (25 us in the `paper`
-  // preset, 9 mm) is far below it: the width is the rays' (direction noise,
-  // map normals) error in length travelled.
+  // `slam` map, order 4; median error, off -> on): all 0.86 -> 0.70 m;
+  // around the corner static / moving / intermittent 2.56 / 4.39 / 2.32 ->
+  // 2.28 / 3.97 / 2.11; line of sight 0.52 / 0.47 / 0.44 -> 0.47 / 0.38 /
+  // 0.33; occluded 0.64 / 0.73 / 0.61 -> 0.58 / 0.54 / 0.51. The plain mean
+  // did better around the corner (1.89 / 3.49 / 1.74 m, all 0.69 m); with the
+  // median alone 0.2 / 0.3 / 0.5 m gave 0.71 / 0.69 / 0.71 m overall. The
+  // delays' own error (25 us in the `paper` preset, 9 mm) is far below the
+  // width: that is the rays' (direction noise, map normals) error in length.
   double delay_std_m = 0.2;
 
   // Along the rays is the default: on the same 60-path frames it converged in

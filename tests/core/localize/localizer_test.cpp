@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "core/air.h"
 #include "core/error.h"
 #include "tests/core/localize/shoebox_paths.h"
 
@@ -81,6 +82,30 @@ TEST(Localizer, NoiseFreeFrameInABoxIsWithinTwoVoxelsOfTheSource) {
         << " estimate " << e.position->transpose();
     EXPECT_EQ(e.paths, 25);
     EXPECT_GT(e.latency_ms, 0.0);
+  }
+}
+
+TEST(Localizer, TrueDelaysKeepTheFixAndAbsurdOnesAreOutliers) {
+  // The box frame's signals with their true delays (image distance over c,
+  // after the direct sound's) still give a fix within two voxels; with a
+  // delay of 1e308 s on every other signal (a valid number in a file) the
+  // filter neither aborts nor loses the fix: those signals are outliers.
+  const VoxelMap map = BoxMap();
+  const Eigen::Vector3d array(1.5, 2.0, 1.2), source(5.0, 4.5, 1.6);
+  const double c = SpeedOfSound(LocalizerOptions().tracer.air);
+  for (const bool absurd : {false, true}) {
+    Observation frame = BoxFrame(0, 0.0, ArrayPose(array), source, 2);
+    const auto images = ShoeboxImages(kRoom, source, 2);
+    ASSERT_EQ(images.size(), frame.signals.size());
+    const double direct = (source - array).norm();
+    for (size_t n = 0; n < images.size(); ++n) {
+      frame.signals[n].delay = ((images[n].position - array).norm() - direct) / c;
+      if (absurd && n % 2 == 1) frame.signals[n].delay = 1e308;
+    }
+    Localizer localizer(map, TwoVoxelOptions());
+    const Estimate e = localizer.ProcessFrame(frame);
+    ASSERT_EQ(e.status, EstimateStatus::kConverged) << localizer.last_summary()->BriefReport();
+    EXPECT_LT((*e.position - source).norm(), kTwoVoxels) << "absurd " << absurd;
   }
 }
 
