@@ -336,7 +336,7 @@ struct RobustArrays {
   const double* has_delay;     // per path: 1 with a delay, else 0
   double inv_var_d;            // 1 / delay_std_m^2
   double* scratch;             // kDelay: 3 x paths x kBlock doubles
-  std::vector<std::pair<double, double>>* median_items;  // kDelay: a buffer
+  std::vector<std::pair<double, double>>* centre_items;  // kDelay: a buffer
   double centre_radius;                                  // m, RobustCentre's
 };
 
@@ -445,21 +445,21 @@ template <bool kEnergy, bool kDelay>
       // others' (their responsibility-weighted median, L); one mixture with
       // the outlier floor for both, so a signal off in time is an outlier,
       // not a penalty without bound.
-      double median_first[kBlock];
+      double centre_first[kBlock];
       for (int j = 0; j < kBlock; ++j) {
-        r.median_items->clear();
+        r.centre_items->clear();
         for (size_t n = 0; n < s.num_paths; ++n) {
           if (r.has_delay[n] > 0.0) {
-            r.median_items->push_back({first_of[n * kBlock + j], resp_of[n * kBlock + j]});
+            r.centre_items->push_back({first_of[n * kBlock + j], resp_of[n * kBlock + j]});
           }
         }
-        median_first[j] = RobustCentre(*r.median_items, r.centre_radius);
+        centre_first[j] = RobustCentre(*r.centre_items, r.centre_radius);
       }
       for (size_t n = 0; n < s.num_paths; ++n) {
         if (!(r.has_delay[n] > 0.0)) continue;
         const double w = r.weight[n];
         for (int j = 0; j < kBlock; ++j) {
-          const double off = first_of[n * kBlock + j] - median_first[j];
+          const double off = first_of[n * kBlock + j] - centre_first[j];
           const double q = q_of[n * kBlock + j] + off * off * r.inv_var_d;
           out[o + j] += w * LogPositive(r.eps + keep * ExpNonPositive(-0.5 * q));
         }
@@ -602,8 +602,8 @@ std::vector<double> RobustLogLikelihoods(const ParticleSet& particles, const Seg
   const double sigma_d = options.delay_std_m;
   const bool delay = sigma_d > 0.0 && any_delay;
   std::vector<double> scratch(delay ? 3 * segments.num_paths() * kBlock : 0);
-  std::vector<std::pair<double, double>> median_items;
-  median_items.reserve(segments.num_paths());
+  std::vector<std::pair<double, double>> centre_items;
+  centre_items.reserve(segments.num_paths());
   const RobustArrays robust{segments.s0.data(),
                             segments.log_amp.data(),
                             var_per_m2.data(),
@@ -615,7 +615,7 @@ std::vector<double> RobustLogLikelihoods(const ParticleSet& particles, const Seg
                             has_delay.data(),
                             delay ? 1.0 / (sigma_d * sigma_d) : 0.0,
                             scratch.data(),
-                            &median_items,
+                            &centre_items,
                             kCentreRadius * sigma_d};
   std::vector<double> out(particles.padded_size());
   const size_t num_blocks = particles.padded_size() / kBlock;
@@ -682,9 +682,9 @@ double ReferenceRobustLogLikelihood(const Eigen::Vector3d& p, const SegmentSet& 
   if (sigma_e > 0.0 && sum_r > 0.0) {
     sum -= std::max(sum_rll - sum_rl * sum_rl / sum_r, 0.0) / (2.0 * sigma_e * sigma_e);
   }
-  const double median_first = RobustCentre(firsts, kCentreRadius * options.delay_std_m);
+  const double centre_first = RobustCentre(firsts, kCentreRadius * options.delay_std_m);
   for (const auto& [n, q_first] : timed) {
-    const double off = (q_first.second - median_first) / options.delay_std_m;
+    const double off = (q_first.second - centre_first) / options.delay_std_m;
     const double q = q_first.first + off * off;
     const double kernel =
         std::isfinite(q) ? (1.0 - options.outlier_share) * std::exp(-0.5 * q) : 0.0;
