@@ -332,8 +332,7 @@ struct RobustArrays {
   double var_w;                // sigma_w^2, m^2
   double eps;                  // outlier floor
   double neg_inv_two_var_e;    // -1 / (2 sigma_E^2), ln units; 0: no energy term
-  const double* delay_length;  // per path: c delay_n, m
-  const double* has_delay;     // per path: 1 with a delay, else 0
+  const double* delay_length;  // per path: c delay_n, m; < 0: no delay
   double inv_var_d;            // 1 / delay_std_m^2
   double* scratch;             // kDelay: 3 x paths x kBlock doubles
   std::vector<std::pair<double, double>>* centre_items;  // kDelay: a buffer
@@ -396,7 +395,7 @@ template <bool kEnergy, bool kDelay>
       // and, for the energy term, its responsibility and implied source level.
       const double w = r.weight[n];
       if constexpr (kDelay) {
-        if (r.has_delay[n] > 0.0) {
+        if (r.delay_length[n] >= 0.0) {
           // The length of the frame's first arrival that this signal implies,
           // and the signal's geometric responsibility for the estimate of it.
           for (int j = 0; j < kBlock; ++j) {
@@ -449,14 +448,14 @@ template <bool kEnergy, bool kDelay>
       for (int j = 0; j < kBlock; ++j) {
         r.centre_items->clear();
         for (size_t n = 0; n < s.num_paths; ++n) {
-          if (r.has_delay[n] > 0.0) {
+          if (r.delay_length[n] >= 0.0) {
             r.centre_items->push_back({first_of[n * kBlock + j], resp_of[n * kBlock + j]});
           }
         }
         centre_first[j] = RobustCentre(*r.centre_items, r.centre_radius);
       }
       for (size_t n = 0; n < s.num_paths; ++n) {
-        if (!(r.has_delay[n] > 0.0)) continue;
+        if (r.delay_length[n] < 0.0) continue;
         const double w = r.weight[n];
         for (int j = 0; j < kBlock; ++j) {
           const double off = first_of[n * kBlock + j] - centre_first[j];
@@ -593,12 +592,8 @@ std::vector<double> RobustLogLikelihoods(const ParticleSet& particles, const Seg
                              segments.lo.data(),  segments.hi.data(), segments.path_begin.data(),
                              segments.num_paths()};
   const double sigma_e = options.energy_std_db * std::log(10.0) / 10.0;  // ln units
-  std::vector<double> has_delay(segments.num_paths());
-  bool any_delay = false;
-  for (size_t n = 0; n < segments.num_paths(); ++n) {
-    has_delay[n] = segments.delay_length[n] >= 0.0 ? 1.0 : 0.0;
-    any_delay = any_delay || has_delay[n] > 0.0;
-  }
+  const bool any_delay = std::any_of(segments.delay_length.begin(), segments.delay_length.end(),
+                                     [](double length) { return length >= 0.0; });
   const double sigma_d = options.delay_std_m;
   const bool delay = sigma_d > 0.0 && any_delay;
   std::vector<double> scratch(delay ? 3 * segments.num_paths() * kBlock : 0);
@@ -612,7 +607,6 @@ std::vector<double> RobustLogLikelihoods(const ParticleSet& particles, const Seg
                             options.outlier_share,
                             sigma_e > 0.0 ? -0.5 / (sigma_e * sigma_e) : 0.0,
                             segments.delay_length.data(),
-                            has_delay.data(),
                             delay ? 1.0 / (sigma_d * sigma_d) : 0.0,
                             scratch.data(),
                             &centre_items,
