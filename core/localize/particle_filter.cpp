@@ -311,6 +311,17 @@ double RobustCentre(std::vector<std::pair<double, double>>& items, double radius
   return sum_w > 0.0 ? sum_wv / sum_w : median;
 }
 
+// max(x, floor), selected by bit masks as in ExpNonPositive: std::max (a ?:
+// on doubles) stays a branch under -ftrapping-math, and the branch kept the
+// energy kernel's per-path loop from vectorising (-fopt-info-vec-missed:
+// "control flow in loop"; the kernel ran at 120 M pairs/s against the robust
+// one's 456 M).
+inline double AtLeast(double x, double floor) {
+  const int64_t below = -static_cast<int64_t>(x < floor);  // all ones below the floor
+  return std::bit_cast<double>((std::bit_cast<int64_t>(x) & ~below) |
+                               (std::bit_cast<int64_t>(floor) & below));
+}
+
 // The signals that agree in time within this many delay_std_m of the median
 // are averaged into the centre (RobustCentre).
 constexpr double kCentreRadius = 3.0;
@@ -340,7 +351,7 @@ struct RobustArrays {
 };
 
 // The robust kernel; with kEnergy, also the energies' consistency term (it
-// tracks the best segment's travel and amplification, which costs 3.7x); with
+// tracks the best segment's travel and amplification, which costs 1.2x); with
 // kDelay, the delays' consistency term (the best segment's travel).
 template <bool kEnergy, bool kDelay>
 [[gnu::always_inline]] inline void RobustBlocks(const double* __restrict px,
@@ -406,7 +417,7 @@ template <bool kEnergy, bool kDelay>
             first_of[n * kBlock + j] = first;
             resp_of[n * kBlock + j] = resp;
             if constexpr (kEnergy) {
-              const double level = amp_best[j] + 2.0 * LogPositive(std::max(travel_best[j], 0.1));
+              const double level = amp_best[j] + 2.0 * LogPositive(AtLeast(travel_best[j], 0.1));
               sum_r[j] += resp;
               sum_rl[j] += resp * level;
               sum_rll[j] += resp * level * level;
@@ -421,7 +432,7 @@ template <bool kEnergy, bool kDelay>
         acc[j] += w * LogPositive(mixture);
         if constexpr (kEnergy) {
           const double resp = w * kernel / mixture;
-          const double level = amp_best[j] + 2.0 * LogPositive(std::max(travel_best[j], 0.1));
+          const double level = amp_best[j] + 2.0 * LogPositive(AtLeast(travel_best[j], 0.1));
           sum_r[j] += resp;
           sum_rl[j] += resp * level;
           sum_rll[j] += resp * level * level;
@@ -433,8 +444,8 @@ template <bool kEnergy, bool kDelay>
     for (int j = 0; j < kBlock; ++j) {
       double log_l = acc[j];
       if constexpr (kEnergy) {
-        const double spread = sum_rll[j] - sum_rl[j] * sum_rl[j] / std::max(sum_r[j], 1e-300);
-        log_l += r.neg_inv_two_var_e * std::max(spread, 0.0);
+        const double spread = sum_rll[j] - sum_rl[j] * sum_rl[j] / AtLeast(sum_r[j], 1e-300);
+        log_l += r.neg_inv_two_var_e * AtLeast(spread, 0.0);
       }
       out[o + j] = log_l;
     }
