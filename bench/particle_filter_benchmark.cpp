@@ -81,6 +81,7 @@ BENCHMARK(BM_ParticleWeighting)->Arg(2000);
 // energies' consistency term it also tracks the best segment's travel.
 void BM_RobustWeighting(benchmark::State& state) {
   WeighParticles(state, [](const ParticleSet& p, const SegmentSet& s, ParticleFilterOptions o) {
+    o.energy_std_db = 0.0;
     return RobustLogLikelihoods(p, s, 0.2, o);
   });
 }

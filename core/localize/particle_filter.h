@@ -105,22 +105,46 @@ struct ParticleFilterOptions {
   double outlier_share = 0.1;
   // A signal's weight in the product is (its energy / the frame's strongest)^gamma:
   // strong arrivals (the direct sound, early reflections) count more than weak
-  // late ones. 0: every signal counts the same.
-  double energy_exponent = 0.5;
+  // late ones. 0: every signal counts the same, the default since the
+  // energies' consistency term below is on: the energies then say where the
+  // source is through the levels they imply, and a strong signal no longer
+  // outweighs the others in the cones. Behind a corner the strongest signals
+  // are the front end's merged peaks, whose directions are biased (measured
+  // with the `paper` preset made noise-free on the standard suite's static
+  // around-the-corner worlds: 0.09 m median without merging or the
+  // 4-direction cap, 1.42 m with them). Measured below with the energy term.
+  double energy_exponent = 0.0;
   // The energies' consistency: a source at x implies, through each signal's
   // best segment, a source level ln(E_n / E_max x i^k / i^0 x s^2) (the
   // inverse energy of Eqs. 2-3 with a point source's spreading, s the length
   // travelled). The true source implies one level for all its arrivals, so the
   // responsibility-weighted spread of these levels costs
-  // spread / (2 sigma_E^2); sigma_E in dB of energy. 0: off. Off by default,
-  // by measurement (rassl evaluate, six shipped scenes, 2 seeds, order 4,
-  // mean error `paper` model / audio chain, off -> 6 dB -> 10 dB): it helps
-  // the model's directions (stationary 0.55 -> 0.50 -> 0.52 m, moving left
-  // 0.92 -> 0.74 -> 0.83, hidden 0.69 -> 0.60 -> 0.62, L-room 1.21 -> 0.92 ->
-  // 1.09) and hurts the audio finder's, whose side lobes carry the direct
-  // sound's energy (stationary 0.16 -> 0.86 -> 0.19, hidden 1.36 -> 1.50 ->
-  // 1.82; but L-room 2.87 -> 1.05 -> 2.73). It costs 3.7x in the kernel.
-  double energy_std_db = 0.0;
+  // spread / (2 sigma_E^2); sigma_E in dB of energy. 0: off. It costs 1.2x
+  // in the kernel (bench/particle_filter_benchmark.cpp; 7% of a suite
+  // evaluation's time).
+  // 6 dB with energy_exponent 0, by measurement on the standard suite (216
+  // worlds, `paper` front end, `slam` map, order 4, median error per
+  // category: line of sight, occluded, around the corner, each static /
+  // moving / intermittent; then all, and the share within 1 m):
+  //   exponent 0.5, off (before):  .47 .38 .33  .58 .54 .51  2.28 3.97 2.11  0.70 61%
+  //   exponent 0.5, 6 dB:          .45 .39 .32  .56 .53 .53  1.91 3.47 1.76  0.67 63%
+  //   exponent 0, off:             .48 .39 .34  .54 .53 .48  1.99 4.07 1.73  0.67 63%
+  //   exponent 0, 3 dB:            .74 .67 .48  .68 .63 .58  1.94 2.73 1.35  0.88 54%
+  //   exponent 0, 4 dB:            .53 .48 .41  .58 .54 .55  1.54 2.24 1.48  0.71 62%
+  //   exponent 0, 6 dB (this):     .44 .39 .34  .55 .52 .51  1.50 3.21 1.39  0.65 65%
+  //   exponent 0, 10 dB:           .45 .39 .33  .53 .53 .51  1.83 3.90 1.56  0.65 64%
+  // and confirmed on a held-out suite (the same file with seed 2019, chosen
+  // after the above), before -> this: line of sight .35 .34 .33 -> .35 .35
+  // .36, occluded .45 .55 .48 -> .42 .53 .46, around the corner 1.86 3.98
+  // 2.03 -> 1.41 2.52 1.56, all 0.62 -> 0.58, within 1 m 62% -> 69%. On the
+  // shipped scenes (3 seeds, mean, `paper` model / audio chain) it changes
+  // little but four obstacles (model 0.97 -> 0.63 m), the L-room (0.75 ->
+  // 0.66) and moving left (0.76 -> 0.62); the audio chain's hidden benchmark
+  // lost (2.67 -> 3.04 m). It was off before the time-resolved direction
+  // finder: the whole-window finder's side lobes carried the direct sound's
+  // energy (its stationary benchmark went from 0.16 to 0.86 m at 6 dB); with
+  // the hops finder that benchmark stays at 0.06 m.
+  double energy_std_db = 6.0;
   // The delays' consistency (the signals' optional `delay`): a source at x
   // puts each signal's best segment at a length travelled s_n(x), and the
   // true source makes s_n - c delay_n the same for every arrival of a frame

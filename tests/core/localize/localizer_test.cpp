@@ -149,10 +149,14 @@ TEST(Localizer, SilentFramesReportTrackingWithGrowingCovariance) {
 TEST(Localizer, ReConvergesWhenSoundReturnsFromAMovedSource) {
   // The paper's likelihood is exactly 0 around the old fix, so the cloud is
   // re-spread on the new rays and lands within two voxels. The robust one is
-  // never 0: the diffused cloud walks to the new crossing and the fix ends
-  // short of it (measured: 0.35 m with the local SVD normals, 0.53 m with the
-  // segmented planes), hence its looser bound.
-  constexpr double kRobustReturnTolerance = 0.6;  // m
+  // never 0: the diffused cloud walks to the new crossing and the first fix
+  // ends short of it (measured: 0.35 m with the local SVD normals, 0.53 m with
+  // the segmented planes; 0.69-1.05 m over seeds 0-3 since every signal
+  // weighs the same, energy_exponent 0, as the many weak second-order
+  // signals then hold the walk back), and the next frame's lands near it
+  // (0.10-0.45 m), hence its looser bounds.
+  constexpr double kRobustFirstReturnTolerance = 1.2;  // m, 2.6 m from the old fix
+  constexpr double kRobustReturnTolerance = 0.6;       // m
   const VoxelMap map = BoxMap();
   const Pose pose = ArrayPose({1.5, 2.0, 0.6});
   const Eigen::Vector3d before(4.2, 5.1, 1.2), after(5.5, 3.0, 2.0);
@@ -166,8 +170,13 @@ TEST(Localizer, ReConvergesWhenSoundReturnsFromAMovedSource) {
     const Estimate e = localizer.ProcessFrame(BoxFrame(10, 1.0, pose, after, 2));
     ASSERT_EQ(e.status, EstimateStatus::kConverged) << localizer.last_summary()->BriefReport();
     EXPECT_LT((*e.position - after).norm(),
-              model == LikelihoodModel::kPaper ? kTwoVoxels : kRobustReturnTolerance)
+              model == LikelihoodModel::kPaper ? kTwoVoxels : kRobustFirstReturnTolerance)
         << ToString(model) << " " << e.position->transpose();
+    const Estimate next = localizer.ProcessFrame(BoxFrame(11, 1.1, pose, after, 2));
+    ASSERT_EQ(next.status, EstimateStatus::kConverged);
+    EXPECT_LT((*next.position - after).norm(),
+              model == LikelihoodModel::kPaper ? kTwoVoxels : kRobustReturnTolerance)
+        << ToString(model) << " " << next.position->transpose();
   }
 }
 

@@ -501,6 +501,7 @@ TEST(RobustLikelihood, EnergyTermCostsNothingWhereTheEnergiesAgreeAndActsWhereTh
   const Eigen::Vector3d a = source - Eigen::Vector3d(2.0, 0.0, 0.0);
   const Eigen::Vector3d b = source - Eigen::Vector3d(0.0, 4.0, 0.0);
   ParticleFilterOptions off, on;
+  off.energy_std_db = 0.0;
   on.energy_std_db = 6.0;
   auto log_l = [&](double energy_b, const ParticleFilterOptions& options) {
     const std::vector<RayPath> paths = {Straight(0, a, source - a, 3.0, 1.0),
@@ -535,6 +536,7 @@ TEST(RobustLikelihood, DelayTermCostsNothingWhereTheTimesAgreeAndMakesALateSigna
   ParticleFilterOptions off, on;
   off.delay_std_m = 0.0;
   on.delay_std_m = 0.2;
+  off.energy_std_db = on.energy_std_db = 0.0;  // the delays' term alone
   auto log_l = [&](const std::vector<double>& delay_lengths, const ParticleFilterOptions& options) {
     std::vector<RayPath> paths;
     for (int n = 0; n < 3; ++n) {
