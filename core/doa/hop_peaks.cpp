@@ -5,8 +5,10 @@
 // arrival, and three leave room for a phantom and the two arrivals that make it, which
 // core/doa/phantom_rejection.h then drops. Hops more than kHopRangeDb below the span's loudest are
 // not searched, nor those more than kEarlySpan after the first loud one: a clap's reverberant tail
-// there holds no specular arrival the 4-direction cap would keep, and it is most of the cost. For a
-// continuous sound this means that only the span's first 50 loud milliseconds are searched.
+// there holds no specular arrival the 4-direction cap would keep, and it is most of the cost. Where
+// the sound was already on before the first loud hop (continuous sound: speech, music, machines),
+// that hop is no onset, and kOnsetSpan from the loud hop with the strongest onset is searched
+// instead (HopPeakFinder::StrongestOnset).
 //
 // Each peak's score, which ranks a frame's directions (core/doa/doa.cpp):
 // the hop's power times the peak's coherence, the mean of the pairs'
@@ -40,6 +42,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "core/check.h"
 #include "core/doa/activity.h"
@@ -62,6 +65,21 @@ constexpr double kHopRangeDb = 15.0;
 // on the stationary benchmark); later hops hold the reverberant tail, whose
 // peaks are spurious directions, and were three quarters of the run time.
 constexpr double kEarlySpan = 0.05;  // s
+// Where the sound was already on before the first loud hop (its kOnsetHistory
+// hops before, those before the span included, average at least the loud
+// hops' floor: continuous sound, speech), the early span starts instead at
+// the loud hop with the strongest onset, its power over the mean of the
+// kOnsetHistory hops before it: there the new sound's direct path leads its
+// reflections, as after a clap. A clap in quiet keeps its first loud hop.
+constexpr int kOnsetHistory = 4;  // hops: 16 ms at the default 4 ms
+// How long after such an onset is searched: after it the sound goes on, and
+// later hops mix its direct path with its reflections. Measured on the
+// classroom's speech scenario (audio chain, 3 seeds, order 4, mean / median
+// position error): searched from the first loud hop for 50 ms (before) 1.64 /
+// 1.31 m; from the strongest onset for 8 / 12 / 16 / 24 / 50 ms: 1.24 / 1.05 /
+// 1.03 / 1.10 / 1.21 m mean (16 ms: 0.84 m median). The seven clap
+// benchmarks, whose claps start after quiet, moved by at most 0.0012 m.
+constexpr double kOnsetSpan = 0.016;  // s
 
 // The options of one hop's search: one FFT over its 2H samples.
 DoaOptions HopOptions(const DoaOptions& options, double sample_rate) {
@@ -92,6 +110,44 @@ double RobustCoherence(const SrpSearch& search, const std::vector<double>& unrem
 
 }  // namespace
 
+double HopPeakFinder::HistoryPower(const AudioBuffer& recording, int64_t start,
+                                   const std::vector<double>& power, int k) const {
+  // The mean power of the kOnsetHistory hops before hop k; those before the
+  // span from the recording, 0 before its start.
+  const int h = hop_samples_;
+  double sum = 0.0;
+  for (int i = k - kOnsetHistory; i < k; ++i) {
+    if (i >= 0) {
+      sum += power[i];
+    } else if (const int64_t at = start + static_cast<int64_t>(i) * h; at >= 0) {
+      sum += LoudestBlockPower(recording, at, 2 * h, 2 * h);
+    }
+  }
+  return sum / kOnsetHistory;
+}
+
+bool HopPeakFinder::AfterQuiet(const AudioBuffer& recording, int64_t start,
+                               const std::vector<double>& power, int first, double floor) const {
+  return HistoryPower(recording, start, power, first) < floor;
+}
+
+int HopPeakFinder::StrongestOnset(const AudioBuffer& recording, int64_t start,
+                                  const std::vector<double>& power, int first,
+                                  double floor) const {
+  int best = first;
+  double best_ratio = -1.0;
+  for (int k = first; k < static_cast<int>(power.size()); ++k) {
+    if (!(power[k] > 0.0) || power[k] < floor) continue;
+    const double history = HistoryPower(recording, start, power, k);
+    const double ratio = power[k] / std::max(history, std::numeric_limits<double>::min());
+    if (ratio > best_ratio) {
+      best_ratio = ratio;
+      best = k;
+    }
+  }
+  return best;
+}
+
 HopPeakFinder::HopPeakFinder(const MicrophoneArray& array, const DoaOptions& options)
     : hop_samples_(std::max(1, static_cast<int>(std::lround(options.hop * array.sample_rate)))),
       min_separation_deg_(options.min_separation_deg),
@@ -113,7 +169,12 @@ std::vector<HopPeak> HopPeakFinder::Find(const AudioBuffer& recording, int64_t s
   std::vector<HopPeak> peaks;
   int first = 0;
   while (first < hops && (!(power[first] > 0.0) || power[first] < floor)) ++first;
-  const int last = std::min(hops, first + static_cast<int>(std::ceil(kEarlySpan * fs_ / h)));
+  double early_span = kEarlySpan;
+  if (first < hops && !AfterQuiet(recording, start, power, first, floor)) {
+    first = StrongestOnset(recording, start, power, first, floor);
+    early_span = kOnsetSpan;
+  }
+  const int last = std::min(hops, first + static_cast<int>(std::ceil(early_span * fs_ / h)));
   for (int k = first; k < last; ++k) {
     if (!(power[k] > 0.0) || power[k] < floor) continue;
     // The hop's peaks with their beams, then its phantoms dropped.

@@ -33,13 +33,24 @@ class HopPeakFinder {
 
   // The peaks of the hops that start in start .. start + span - 1, whose
   // power is at least `threshold` and within kHopRangeDb of the span's
-  // loudest hop, and that start within kEarlySpan of the first such hop.
+  // loudest hop, and that start within kEarlySpan of the first such hop
+  // (or, in continuous sound, of the one with the strongest onset).
   std::vector<HopPeak> Find(const AudioBuffer& recording, int64_t start, int64_t span,
                             double threshold) const;
 
   int hop_samples() const { return hop_samples_; }
 
  private:
+  // Onsets (hop_peaks.cpp): the mean power of the hops just before hop k;
+  // whether the first loud hop comes after quiet; and, where it does not,
+  // the loud hop from it on with the strongest onset.
+  double HistoryPower(const AudioBuffer& recording, int64_t start,
+                      const std::vector<double>& power, int k) const;
+  bool AfterQuiet(const AudioBuffer& recording, int64_t start, const std::vector<double>& power,
+                  int first, double floor) const;
+  int StrongestOnset(const AudioBuffer& recording, int64_t start,
+                     const std::vector<double>& power, int first, double floor) const;
+
   int hop_samples_ = 0;
   double min_separation_deg_ = 0.0;
   double fs_ = 0.0;

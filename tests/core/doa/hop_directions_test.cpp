@@ -1,7 +1,7 @@
 // The time-resolved direction finder (DoaMode::kHops, core/doa/doa.h) on
 // arrivals that interfere in one window: two coherent plane waves at once
 // (the phantom between them), a direct sound and its reflection 1 ms later
-// (their delay), the clusters' ranking by score (core/doa/direction_clusters.h)
+// (their delay), continuous sound searched from its onset, the clusters' ranking by score (core/doa/direction_clusters.h)
 // and the phantom rule itself (core/doa/phantom_rejection.h).
 #include <gtest/gtest.h>
 
@@ -139,6 +139,44 @@ TEST(HopDirections, DirectSoundAndReflectionOneMsLaterFortyDegreesApartBothWithT
               delay_within);
   EXPECT_GE(reflection_found, kMinReflectionFound);
   EXPECT_GE(delay_within, kMinDelayWithin);
+}
+
+TEST(HopDirections, ContinuousSoundIsSearchedFromItsStrongestOnset) {
+  // A source that sounds all along (white noise from `steady`) and a louder
+  // one that starts 60 ms into frame 1 (at 10 frames/s) and sounds on (from
+  // `onset`), 10 geometries. Frame 1 is loud from its first hop, so the first
+  // loud hop is no onset: searched from there, its early span (50 ms) would
+  // end before the new sound begins. Searched from the strongest onset, the
+  // new source is the frame's strongest direction. (Its delay is not held:
+  // the steady sound, found beside it, has no arrival time to count from.)
+  // Frame 0 starts the steady sound after quiet (the recording's start) and
+  // finds it.
+  constexpr int kTrials = 10;
+  constexpr int64_t kLength = 12800;    // 0.8 s, quiet after kEnd (the noise floor)
+  constexpr int64_t kEnd = 5600;        // 0.35 s: both sounds stop
+  constexpr double kStart = 0.16;       // s, 60 ms into frame 1
+  constexpr double kSteadyRms = 0.03;   // 10 dB below the new sound
+  const MicrophoneArray array = CubeArray(kDefaultCubeEdge, kRate);
+  DoaOptions options;
+  options.frame_rate = 10.0;
+  const DirectionFinder finder(array, options);
+  std::mt19937_64 rng(107);
+  for (int trial = 0; trial < kTrials; ++trial) {
+    SCOPED_TRACE(trial);
+    const Eigen::Vector3d steady = RandomUnit(rng);
+    const Eigen::Vector3d onset = Rotated(steady, 60.0, rng);
+    AudioBuffer recording = SilentRecording(array, kLength);
+    AddSource(array, {steady, testing::WhiteNoise(kEnd, kSteadyRms, rng)}, &recording);
+    const auto late = static_cast<int64_t>(kStart * kRate);
+    AddSource(array, {onset, testing::WhiteNoise(kEnd - late, kRms, rng), kStart}, &recording);
+    AddNoise(kNoisePower, rng, &recording);
+    const std::vector<DoaFrame> frames = finder.Run(recording);
+    ASSERT_GE(frames.size(), 2u);
+    ASSERT_FALSE(frames[0].signals.empty());
+    EXPECT_LT(AngleDeg(frames[0].signals.front().direction_array, steady), kFoundDeg);
+    ASSERT_FALSE(frames[1].signals.empty());
+    EXPECT_LT(AngleDeg(frames[1].signals.front().direction_array, onset), kFoundDeg);
+  }
 }
 
 TEST(DirectionClusters, PeaksAreSeededAndClustersRankedByScoreNotEnergy) {
