@@ -132,8 +132,7 @@ bool HopPeakFinder::AfterQuiet(const AudioBuffer& recording, int64_t start,
 }
 
 int HopPeakFinder::StrongestOnset(const AudioBuffer& recording, int64_t start,
-                                  const std::vector<double>& power, int first,
-                                  double floor) const {
+                                  const std::vector<double>& power, int first, double floor) const {
   int best = first;
   double best_ratio = -1.0;
   for (int k = first; k < static_cast<int>(power.size()); ++k) {

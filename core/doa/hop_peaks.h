@@ -44,12 +44,12 @@ class HopPeakFinder {
   // Onsets (hop_peaks.cpp): the mean power of the hops just before hop k;
   // whether the first loud hop comes after quiet; and, where it does not,
   // the loud hop from it on with the strongest onset.
-  double HistoryPower(const AudioBuffer& recording, int64_t start,
-                      const std::vector<double>& power, int k) const;
+  double HistoryPower(const AudioBuffer& recording, int64_t start, const std::vector<double>& power,
+                      int k) const;
   bool AfterQuiet(const AudioBuffer& recording, int64_t start, const std::vector<double>& power,
                   int first, double floor) const;
-  int StrongestOnset(const AudioBuffer& recording, int64_t start,
-                     const std::vector<double>& power, int first, double floor) const;
+  int StrongestOnset(const AudioBuffer& recording, int64_t start, const std::vector<double>& power,
+                     int first, double floor) const;
 
   int hop_samples_ = 0;
   double min_separation_deg_ = 0.0;

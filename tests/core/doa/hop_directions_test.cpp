@@ -1,8 +1,8 @@
 // The time-resolved direction finder (DoaMode::kHops, core/doa/doa.h) on
 // arrivals that interfere in one window: two coherent plane waves at once
 // (the phantom between them), a direct sound and its reflection 1 ms later
-// (their delay), continuous sound searched from its onset, the clusters' ranking by score (core/doa/direction_clusters.h)
-// and the phantom rule itself (core/doa/phantom_rejection.h).
+// (their delay), continuous sound searched from its onset, the clusters' ranking by score
+// (core/doa/direction_clusters.h) and the phantom rule itself (core/doa/phantom_rejection.h).
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
@@ -152,10 +152,10 @@ TEST(HopDirections, ContinuousSoundIsSearchedFromItsStrongestOnset) {
   // Frame 0 starts the steady sound after quiet (the recording's start) and
   // finds it.
   constexpr int kTrials = 10;
-  constexpr int64_t kLength = 12800;    // 0.8 s, quiet after kEnd (the noise floor)
-  constexpr int64_t kEnd = 5600;        // 0.35 s: both sounds stop
-  constexpr double kStart = 0.16;       // s, 60 ms into frame 1
-  constexpr double kSteadyRms = 0.03;   // 10 dB below the new sound
+  constexpr int64_t kLength = 12800;   // 0.8 s, quiet after kEnd (the noise floor)
+  constexpr int64_t kEnd = 5600;       // 0.35 s: both sounds stop
+  constexpr double kStart = 0.16;      // s, 60 ms into frame 1
+  constexpr double kSteadyRms = 0.03;  // 10 dB below the new sound
   const MicrophoneArray array = CubeArray(kDefaultCubeEdge, kRate);
   DoaOptions options;
   options.frame_rate = 10.0;
