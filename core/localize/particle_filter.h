@@ -171,6 +171,11 @@ struct ParticleFilterOptions {
   // median alone 0.2 / 0.3 / 0.5 m gave 0.71 / 0.69 / 0.71 m overall. The
   // delays' own error (25 us in the `paper` preset, 9 mm) is far below the
   // width: that is the rays' (direction noise, map normals) error in length.
+  // Measured again with the energies' term on (the same suite, medians as in
+  // the energy term's table above): 0.1 m .43 .39 .32 .57 .54 .54 1.71 3.10
+  // 1.58 0.66 64%; 0.2 m .44 .39 .34 .55 .52 .51 1.50 3.21 1.39 0.65 65%;
+  // 0.3 m .45 .40 .36 .55 .52 .51 1.80 3.10 1.63 0.65 65%; 0.5 m .45 .42 .38
+  // .57 .54 .54 1.70 3.44 1.44 0.67 65%: 0.2 m stays.
   double delay_std_m = 0.2;
 
   // Along the rays is the default: on the same 60-path frames it converged in
