@@ -8,7 +8,8 @@
 // there holds no specular arrival the 4-direction cap would keep, and it is most of the cost. Where
 // the sound was already on before the first loud hop (continuous sound: speech, music, machines),
 // that hop is no onset, and kOnsetSpan from the loud hop with the strongest onset is searched
-// instead (HopPeakFinder::StrongestOnset).
+// instead (HopPeakFinder::StrongestOnset). A peak heard by one plane of pairs only is a phantom
+// too, and dropped before the bisector rule (kPlanarShare).
 //
 // Each peak's score, which ranks a frame's directions (core/doa/doa.cpp):
 // the hop's power times the peak's coherence, the mean of the pairs'
@@ -80,6 +81,29 @@ constexpr int kOnsetHistory = 4;  // hops: 16 ms at the default 4 ms
 // 1.03 / 1.10 / 1.21 m mean (16 ms: 0.84 m median). The seven clap
 // benchmarks, whose claps start after quiet, moved by at most 0.0012 m.
 constexpr double kOnsetSpan = 0.016;  // s
+// A peak heard in one plane of pairs (core/doa/phantom_rejection.h:
+// PlanarSupport::Ratio below this) is a phantom and dropped. Measured with
+// `rassl evaluate SCENARIO... --seeds 3 --orders 4 --front-end audio` on the
+// classroom's stationary, intermittent, moving (all frames), hidden,
+// l_room/around_corner, hidden/behind_partition (the last two with the
+// classroom's [audio] table) and obstacles/hidden_obstacles, mean position
+// error (m), no rule / 0.15 / 0.2 / 0.25 / 0.3:
+//   stationary    0.055  0.054  0.054  0.053  0.052
+//   intermittent  0.060  0.056  0.058  0.057  0.058
+//   moving        0.701  0.701  0.704  0.702  0.704
+//   hidden        3.039  1.406  0.316  0.342  1.331
+//   around corner 0.119  0.118  0.118  0.118  0.118
+//   partition     1.424  0.268  0.269  1.605  1.573
+//   four obstacles 0.086 0.086  0.086  0.085  0.085
+// and on the same seven with their seeds moved by 50 (held out, run after
+// the choice), no rule / 0.2 / 0.25: hidden 1.743 / 0.343 / 0.366,
+// partition 0.661 / 0.410 / 1.621, the other five within 0.007 m. Hidden
+// and partition flip between a right and a wrong fix with a few frames'
+// directions, hence the steps; 0.2 is the one that kept both. Ranking by
+// the directional minimum itself instead of dropping (the score power x
+// that minimum) gave hidden 1.45 m and partition 2.25 m; scaling the score
+// by min(1, ratio / 0.25), 2.71 / 0.27 m.
+constexpr double kPlanarShare = 0.2;
 
 // The options of one hop's search: one FFT over its 2H samples.
 DoaOptions HopOptions(const DoaOptions& options, double sample_rate) {
@@ -93,13 +117,9 @@ DoaOptions HopOptions(const DoaOptions& options, double sample_rate) {
 }
 
 // A peak's coherence: the mean over the pairs of their correlations at its
-// lags, on the hop's correlations before any peak was removed, leaving out
+// lags (on the hop's correlations before any peak was removed), leaving out
 // the highest kTrimmedShare of the pairs; at least 0.
-double RobustCoherence(const SrpSearch& search, const std::vector<double>& unremoved,
-                       const Eigen::Vector3d& d) {
-  SrpBlock view;
-  view.correlations = unremoved;
-  std::vector<double> values = search.PairValues(view, d);
+double RobustCoherence(std::vector<double> values) {
   std::sort(values.begin(), values.end());
   const size_t kept =
       std::max<size_t>(1, static_cast<size_t>(std::lround((1.0 - kTrimmedShare) * values.size())));
@@ -151,7 +171,8 @@ HopPeakFinder::HopPeakFinder(const MicrophoneArray& array, const DoaOptions& opt
     : hop_samples_(std::max(1, static_cast<int>(std::lround(options.hop * array.sample_rate)))),
       min_separation_deg_(options.min_separation_deg),
       fs_(array.sample_rate),
-      search_(array, HopOptions(options, array.sample_rate), SrpTaper::kSine) {}
+      search_(array, HopOptions(options, array.sample_rate), SrpTaper::kSine),
+      planar_(search_.PairBaselines()) {}
 
 std::vector<HopPeak> HopPeakFinder::Find(const AudioBuffer& recording, int64_t start, int64_t span,
                                          double threshold) const {
@@ -178,7 +199,8 @@ std::vector<HopPeak> HopPeakFinder::Find(const AudioBuffer& recording, int64_t s
     if (!(power[k] > 0.0) || power[k] < floor) continue;
     // The hop's peaks with their beams, then its phantoms dropped.
     SrpBlock block = search_.Analyse(recording, start + static_cast<int64_t>(k) * h);
-    const std::vector<double> unremoved = block.correlations;
+    SrpBlock unremoved;
+    unremoved.correlations = block.correlations;
     const std::vector<SrpPeak> found = search_.Peaks(&block, kPeaksPerHop);
     std::vector<HopPeak> hop_peaks;
     std::vector<PhantomCandidate> candidates;
@@ -186,7 +208,9 @@ std::vector<HopPeak> HopPeakFinder::Find(const AudioBuffer& recording, int64_t s
       const Signal beam = search_.Describe(block, p.direction);
       const double coherent = search_.CoherentPower(block, p.direction);
       if (!std::isfinite(coherent) || !(coherent > 0.0)) continue;
-      const double coherence = RobustCoherence(search_, unremoved, p.direction);
+      const std::vector<double> pair_values = search_.PairValues(unremoved, p.direction);
+      if (planar_.Ratio(pair_values) < kPlanarShare) continue;
+      const double coherence = RobustCoherence(pair_values);
       hop_peaks.push_back({p.direction, p.srp, coherent, beam.frequency, k, power[k] * coherence});
       // The phantom rule compares cross-powers. With the score instead it
       // left 30% / 14% spurious on behind_partition (33% / 14% with this),

@@ -1,6 +1,7 @@
 // The time-resolved search's first stage (core/doa/doa.cpp explains): the
 // peaks of every loud hop of a span, each with its hop's time, its beam's
-// energy and frequency, phantoms dropped (core/doa/phantom_rejection.h).
+// energy and frequency, phantoms dropped (core/doa/phantom_rejection.h: the
+// bisector rule and the planar support).
 #pragma once
 
 #include <Eigen/Core>
@@ -9,6 +10,7 @@
 
 #include "core/audio.h"
 #include "core/doa/doa.h"
+#include "core/doa/phantom_rejection.h"
 #include "core/doa/srp_search.h"
 #include "core/formats/microphone_array.h"
 
@@ -55,6 +57,7 @@ class HopPeakFinder {
   double min_separation_deg_ = 0.0;
   double fs_ = 0.0;
   SrpSearch search_;
+  PlanarSupport planar_;
 };
 
 }  // namespace rassl

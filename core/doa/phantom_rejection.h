@@ -1,6 +1,7 @@
-// Phantom rejection (issue 10): two coherent plane waves that arrive
-// together put a steered-response peak between them, at their bisector,
-// where no sound comes from (core/doa/phantom_rejection.cpp explains).
+// Phantom rejection (issue 10): coherent plane waves that arrive together
+// put steered-response peaks where no sound comes from: at the bisector of
+// two, and in the mirror plane of waves mirrored across a plane of the
+// array's symmetry (core/doa/phantom_rejection.cpp explains both rules).
 #pragma once
 
 #include <Eigen/Core>
@@ -22,5 +23,29 @@ struct PhantomCandidate {
 // min_pair_angle_deg apart.
 std::vector<bool> FindPhantoms(const std::vector<PhantomCandidate>& candidates,
                                double min_pair_angle_deg);
+
+// The second rule: whether the pairs that hear a peak are only those whose
+// baselines lie in one plane. A plane wave is heard by every pair (each
+// pair's whitened correlation at its lag is its share of the hop's power);
+// an interference peak by the pairs that cannot tell the waves apart, those
+// whose baselines are perpendicular to the difference of their directions.
+class PlanarSupport {
+ public:
+  // The pairs' baselines (p_i - p_j, any length; a zero baseline counts in
+  // no direction).
+  explicit PlanarSupport(const std::vector<Eigen::Vector3d>& baselines);
+
+  // For the pairs' correlations at a peak's lags (in the baselines' order):
+  // the lowest over unit normals n of their mean weighted by (b.n)^2 (the
+  // pairs along n), over their plain mean; 0 when the mean is <= 0, 1 when
+  // no normal is seen by any pair. A plane wave gives about 1, a peak heard
+  // only by the pairs perpendicular to some n about 0.
+  double Ratio(const std::vector<double>& pair_values) const;
+
+ private:
+  // Per normal, the pairs' weights (b.n)^2 / |b|^2 over their sum; normals
+  // no pair sees are left out.
+  std::vector<std::vector<double>> weights_;
+};
 
 }  // namespace rassl

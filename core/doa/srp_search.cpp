@@ -523,6 +523,15 @@ SrpSearch::SrpSearch(SrpSearch&&) noexcept = default;
 
 int SrpSearch::pair_count() const { return static_cast<int>(impl_->pairs.size()); }
 
+std::vector<Eigen::Vector3d> SrpSearch::PairBaselines() const {
+  std::vector<Eigen::Vector3d> baselines;
+  for (const Pair& pair : impl_->pairs) {
+    baselines.push_back(impl_->array.positions_array[pair.i] -
+                        impl_->array.positions_array[pair.j]);
+  }
+  return baselines;
+}
+
 SrpBlock SrpSearch::Analyse(const AudioBuffer& recording, int64_t start) const {
   // Cross-spectra, then the weighted correlations.
   SrpBlock block;

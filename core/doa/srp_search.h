@@ -73,6 +73,8 @@ class SrpSearch {
   std::vector<double> PairValues(const SrpBlock& block, const Eigen::Vector3d& d) const;
 
   int pair_count() const;
+  // Each pair's baseline p_i - p_j (m, array frame), in PairValues' order.
+  std::vector<Eigen::Vector3d> PairBaselines() const;
 
  private:
   struct Impl;
