@@ -150,6 +150,51 @@ void CheckObjIsText(const std::string& file, std::string_view text) {
   }
 }
 
+// Whether a token is a vertex reference, "i", "i/t", "i//n" or "i/t/n", each
+// a whole integer (negative ones are relative).
+bool IsVertexReference(std::string_view token) {
+  size_t i = 0;
+  const auto integer = [&] {
+    const size_t start = i;
+    if (i < token.size() && token[i] == '-') ++i;
+    const size_t digits = i;
+    while (i < token.size() && token[i] >= '0' && token[i] <= '9') ++i;
+    if (i == digits) i = start;
+    return i > digits;
+  };
+  if (!integer()) return false;
+  for (int part = 0; part < 2 && i < token.size(); ++part) {
+    if (token[i] != '/') return false;
+    ++i;
+    // The texture index may be empty ("i//n"); the normal index may not.
+    if (!integer() && (part == 1 || i >= token.size() || token[i] != '/')) return false;
+  }
+  return i == token.size();
+}
+
+// assimp's OBJ reader takes a line by its first character: one that starts
+// with 'f', 'l' or 'p' is a face, line or point element whatever follows,
+// and "lf1!2 6" reached it as a line with a broken reference, on which it
+// leaks (found by fuzzing, tests/fuzz/corpus/mesh_loader/
+// leak_obj_line_element.obj). So such a line must be exactly that statement,
+// and its references well formed.
+void CheckObjElement(const std::string& file, const TokenLine& line) {
+  const std::string_view keyword = line.tokens[0];
+  if (keyword != "f" && keyword != "l" && keyword != "p") {
+    throw Error(
+        file, line.line,
+        "'" + Printable(keyword) +
+            "' is not an OBJ statement rassl reads (a face is 'f', a line 'l', a point 'p')");
+  }
+  for (size_t k = 1; k < line.tokens.size(); ++k) {
+    if (!IsVertexReference(line.tokens[k])) {
+      throw Error(
+          file, line.line,
+          "'" + Printable(line.tokens[k]) + "' is not a vertex reference (i, i/t, i//n or i/t/n)");
+    }
+  }
+}
+
 // OBJ: "v x y z" and "f i[/t[/n]] ..." with 1-based or negative (relative) indices.
 void ScanObj(const std::string& file, std::string_view text) {
   CheckObjIsText(file, text);
@@ -173,15 +218,18 @@ void ScanObj(const std::string& file, std::string_view text) {
                           Printable(line.tokens[k]) + "' that is not a decimal number");
         }
       }
-    } else if (line.tokens[0] == "f") {
-      ++faces;
+    } else if (const char first = line.tokens[0][0]; first == 'f' || first == 'l' || first == 'p') {
+      CheckObjElement(file, line);
+      const std::string element = first == 'f' ? "face" : first == 'l' ? "line" : "point";
+      faces += first == 'f';
       for (size_t k = 1; k < line.tokens.size(); ++k) {
         const std::optional<long> index = ParseIndex(line.tokens[k]);
-        if (!index) continue;  // assimp judges malformed syntax
+        if (!index) continue;  // well formed (checked above), so only an overflow
         const long resolved = *index < 0 ? vertices + 1 + *index : *index;
         if (*index == 0 || resolved < 1 || resolved > total_vertices) {
           throw Error(file, line.line,
-                      "face " + std::to_string(faces) + ": vertex index " + std::to_string(*index) +
+                      (first == 'f' ? "face " + std::to_string(faces) : element) +
+                          ": vertex index " + std::to_string(*index) +
                           " is out of range (the file has " + std::to_string(total_vertices) +
                           " vertices)");
         }

@@ -154,6 +154,27 @@ TEST_F(MeshLoaderTest, ObjControlCharacterIsRefusedBeforeAssimp) {
   EXPECT_EQ(mesh.triangles.size(), 2u);
 }
 
+TEST_F(MeshLoaderTest, ObjElementThatIsNotAWellFormedStatementIsRefusedBeforeAssimp) {
+  // assimp takes any line starting with 'f', 'l' or 'p' for an element and
+  // leaked on "lf1!2 6" (found by fuzzing,
+  // tests/fuzz/corpus/mesh_loader/leak_obj_line_element.obj).
+  const std::string head = "o a\nv 0 0 0\nv 1 0 0\nv 0 1 0\n";
+  ExpectRefused(Write("line.obj", head + "f 1 2 3\nlf1!2 6\n"),
+                {"line.obj:6: 'lf1!2' is not an OBJ statement rassl reads"});
+  ExpectRefused(Write("fa.obj", head + "fa 1 2 3\n"), {"fa.obj:5: 'fa' is not an OBJ statement"});
+  for (const std::string bad : {"x", "1!2", "1/", "1/2/", "1///3", "/1", "1/-", "--1"}) {
+    ExpectRefused(Write("ref.obj", head + "f 1 2 " + bad + "\n"),
+                  {"ref.obj:5: '" + bad + "' is not a vertex reference"});
+  }
+  ExpectRefused(Write("range.obj", head + "f 1 2 3\nl 1 9\n"),
+                {"range.obj:6: line: vertex index 9 is out of range (the file has 3 vertices)"});
+  // Every reference form, relative indices, lines and points are read.
+  const TriangleMesh mesh = LoadMesh(Write("forms.obj",
+                                           "o a\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvn 0 0 1\n"
+                                           "f 1/1/1 2//1 3/1\nf -3 -2 -1\nl 1 2\np 3\n"));
+  EXPECT_EQ(mesh.triangles.size(), 2u);
+}
+
 TEST_F(MeshLoaderTest, CapFileSizeIsRefusedBeforeReading) {
   // A sparse file a byte over the cap: refused from its size alone.
   const auto path = Write("huge.obj", "v 0 0 0\n");
