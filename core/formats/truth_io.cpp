@@ -54,8 +54,12 @@ Pose ReadPose(const json& value, const std::string& path, const LineContext& con
                                  ReadNumber(q[1], path + ".orientation[1]", context),
                                  ReadNumber(q[2], path + ".orientation[2]", context),
                                  ReadNumber(q[3], path + ".orientation[3]", context));
-  if (orientation.norm() == 0.0) context.Fail(path + ".orientation", "is zero");
-  pose.orientation = orientation.normalized();
+  // stableNorm: huge or tiny finite components must not overflow or
+  // underflow the norm (normalized() divides by norm(), which does).
+  const double norm = orientation.coeffs().stableNorm();
+  if (!(norm > 0.0)) context.Fail(path + ".orientation", "is zero");
+  if (!std::isfinite(norm)) context.Fail(path + ".orientation", "is too large to normalise");
+  pose.orientation.coeffs() = orientation.coeffs() / norm;
   return pose;
 }
 

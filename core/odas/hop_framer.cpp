@@ -79,8 +79,11 @@ std::vector<Observation> HopFramer::Add(const OdasHop& hop, const std::string& n
   for (size_t i = 0; i < hop.sources.size(); ++i) {
     const OdasSource& source = hop.sources[i];
     if (source.value < framing_.min_energy) continue;
-    const double norm = source.direction.norm();
-    if (!(norm > 0.0)) {
+    // stableNorm: a finite but huge or tiny component (4e206, 1e-320) must
+    // not overflow or underflow the norm into a zero direction (found by
+    // fuzzing: the writer's check then aborted).
+    const double norm = source.direction.stableNorm();
+    if (!(norm > 0.0) || !std::isfinite(norm)) {
       throw Error(
           name, hop.line,
           fmt::format("src[{}] has a value of {} but no direction (0, 0, 0)", i, source.value));

@@ -141,6 +141,16 @@ TEST(HopFramer, BadHopsAndOptionsAreRefused) {
   } catch (const Error& e) {
     EXPECT_THAT(e.what(), HasSubstr("ssl.json:3: src[0] has a value of 0.5 but no direction"));
   }
+  // A huge or a tiny finite component is still a direction (its norm
+  // overflowed into (0, 0, 0) once, and the writer aborted: found by fuzzing,
+  // tests/fuzz/corpus/odas_reader/crash_direction_norm_overflow.json).
+  HopFramer extreme(HopFraming{}, FixedPose);
+  extreme.Add(Hop(1, {Source(0.414, 4e206, 0.07, 0.5), Source(1e-320, 0, 0, 0.5)}), "ssl.json");
+  const auto extremes = extreme.Finish();
+  ASSERT_EQ(extremes.size(), 1u);
+  ASSERT_EQ(extremes[0].signals.size(), 2u);
+  EXPECT_LT(AngleDeg(extremes[0].signals[0].direction_array, Eigen::Vector3d::UnitY()), 1e-9);
+  EXPECT_LT(AngleDeg(extremes[0].signals[1].direction_array, Eigen::Vector3d::UnitX()), 1e-9);
   HopFramer jumpy(HopFraming{}, FixedPose);
   jumpy.Add(Hop(1, {}), "ssl.json");
   EXPECT_THROW(jumpy.Add(Hop(uint64_t{1} << 40, {}), "ssl.json"), Error);  // 10^10 frames ahead
