@@ -125,6 +125,45 @@ double Mean(const std::vector<double>& values) {
   return values.empty() ? 0.0 : sum / values.size();
 }
 
+// Per signal of a frame: whether it is near a path of order <= the
+// spurious bound in direction and, aligned, in time (ScoreDirections); no
+// value for a signal without a delay.
+std::vector<std::optional<bool>> TimedMatches(const Observation& o, const TruthFrame& t) {
+  // Each signal's candidate offsets: path delay - reported delay, for the
+  // paths near it in direction.
+  std::vector<std::vector<double>> offsets(o.signals.size());
+  for (size_t i = 0; i < o.signals.size(); ++i) {
+    if (!o.signals[i].delay) continue;
+    for (const PathTruth& path : t.paths) {
+      if (path.order > kSpuriousMaxOrder) continue;
+      if (AngleDeg(o.signals[i].direction_array, path.direction_array) > kMatchAngleDeg) continue;
+      offsets[i].push_back(path.delay - *o.signals[i].delay);
+    }
+  }
+  const auto agrees = [&](size_t i, double offset) {
+    return std::any_of(offsets[i].begin(), offsets[i].end(),
+                       [&](double c) { return std::abs(c - offset) <= kMatchDelay; });
+  };
+  // The alignment most signals agree with (the first such, for ties).
+  double best = 0.0;
+  int best_count = -1;
+  for (const std::vector<double>& candidates : offsets) {
+    for (double c : candidates) {
+      int count = 0;
+      for (size_t j = 0; j < offsets.size(); ++j) count += agrees(j, c);
+      if (count > best_count) {
+        best_count = count;
+        best = c;
+      }
+    }
+  }
+  std::vector<std::optional<bool>> matches(o.signals.size());
+  for (size_t i = 0; i < o.signals.size(); ++i) {
+    if (o.signals[i].delay) matches[i] = best_count > 0 && agrees(i, best);
+  }
+  return matches;
+}
+
 }  // namespace
 
 std::string RunLabel(const sim::Scenario& scenario, bool audio) {
@@ -142,6 +181,7 @@ DirectionScoreRow ScoreDirections(const std::string& label,
   std::vector<double> delay_errors;
   int frames_with_direct = 0, direct_found = 0, first_is_direct = 0, matched = 0;
   int spurious = 0, frames_with_directions = 0, strongest_spurious = 0;
+  int timed = 0, spurious_timed = 0, frames_timed = 0, strongest_spurious_timed = 0;
   for (size_t run = 0; run < truth.size(); ++run) {
     RASSL_CHECK(observations[run].size() == truth[run].size());
     for (size_t k = 0; k < truth[run].size(); ++k) {
@@ -171,6 +211,18 @@ DirectionScoreRow ScoreDirections(const std::string& label,
         if (&signal == &o.signals.front()) {
           ++frames_with_directions;
           strongest_spurious += nearest_low > kMatchAngleDeg;
+        }
+      }
+
+      // Spurious in direction or time.
+      const std::vector<std::optional<bool>> timed_match = TimedMatches(o, t);
+      for (size_t i = 0; i < timed_match.size(); ++i) {
+        if (!timed_match[i]) continue;
+        ++timed;
+        spurious_timed += !*timed_match[i];
+        if (i == 0) {
+          ++frames_timed;
+          strongest_spurious_timed += !*timed_match[i];
         }
       }
 
@@ -210,6 +262,11 @@ DirectionScoreRow ScoreDirections(const std::string& label,
   }
   if (frames_with_directions > 0) {
     row.strongest_spurious = static_cast<double>(strongest_spurious) / frames_with_directions;
+  }
+  row.timed = timed;
+  if (timed > 0) row.spurious_timed = static_cast<double>(spurious_timed) / timed;
+  if (frames_timed > 0) {
+    row.strongest_spurious_timed = static_cast<double>(strongest_spurious_timed) / frames_timed;
   }
   if (frames_with_direct > 0) {
     row.direct_found = static_cast<double>(direct_found) / frames_with_direct;

@@ -97,6 +97,17 @@ struct DirectionScoreRow {
   double delay_error_median = 0.0;  // s
   double delay_error_p90 = 0.0;     // s
   double delay_within_0_2ms = 0.0;  // share
+  // Spurious in direction or time (signals that carry a delay): no path of
+  // order <= kSpuriousMaxOrder within kMatchAngleDeg whose delay, aligned
+  // to the frame, is within kMatchDelay of the signal's. The frame's
+  // alignment is the offset (path delay - reported delay) that most of its
+  // signals agree with, so a phantom reported first does not shift the
+  // others. A direction-only match can be a phantom that happens to lie
+  // near a weak path (the classroom's hidden benchmark had one in most
+  // frames); this one asks that the time agree too.
+  int timed = 0;                          // directions with a delay, in those frames
+  double spurious_timed = 0.0;            // share of them
+  double strongest_spurious_timed = 0.0;  // share of frames whose first direction has a delay
 };
 
 // The highest order a true path may have to count against spurious directions.
@@ -104,6 +115,12 @@ inline constexpr int kSpuriousMaxOrder = 4;
 
 // The angle within which a reported direction counts as finding a path.
 inline constexpr double kMatchAngleDeg = 10.0;
+
+// The time within which an aligned delay counts as its path's (s): about
+// twice the 90th percentile of `rassl doa`'s delay error where the source is
+// in view (1.0-1.3 ms on the classroom's benchmarks, README); the `paper`
+// model's delays are within 0.1 ms.
+inline constexpr double kMatchDelay = 2e-3;
 
 // What one scenario needs for the pictures: its first seed's data.
 struct ScenarioSample {
