@@ -38,8 +38,11 @@ Signal ParseSignal(const Json& value, const std::string& path, const Place& plac
   const Eigen::Vector3d d =
       RequireVector<3>(Require(value, "direction", path + ".direction", place), path + ".direction",
                        place, kWording);
-  const double norm = d.norm();
-  if (!(norm > 0.0) || !std::isfinite(norm)) place.Fail(path + ".direction", "is zero");
+  // stableNorm: a huge or tiny finite direction ([1e200, 0, 0], [1e-200,
+  // 0, 0]) is still a direction; norm() overflowed or underflowed it.
+  const double norm = d.stableNorm();
+  if (!(norm > 0.0)) place.Fail(path + ".direction", "is zero");
+  if (!std::isfinite(norm)) place.Fail(path + ".direction", "is too large to normalise");
   signal.direction_array = d / norm;
   signal.energy =
       RequireNumber(Require(value, "energy", path + ".energy", place), path + ".energy", place);

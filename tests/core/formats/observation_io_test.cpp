@@ -146,6 +146,16 @@ TEST(ObservationReader, DirectionZeroOrNotFiniteIsRefused) {
               HasSubstr("obs.jsonl:2: signals[1].direction is not finite"));
   EXPECT_THAT(SecondLineError(Replace(line, "[0.60, 0.55, 0.58]", "[NaN, 0.55, 0.58]")),
               HasSubstr("obs.jsonl:2: not JSON"));
+  EXPECT_THAT(SecondLineError(Replace(line, "[0.60, 0.55, 0.58]", "[1.5e308, 1.5e308, 0]")),
+              HasSubstr("obs.jsonl:2: signals[1].direction is too large to normalise"));
+  // Huge or tiny but finite: a direction, normalised without overflow.
+  for (const char* d : {"[1e200, 0, 0]", "[1e-200, 0, 0]"}) {
+    std::istringstream in(Replace(kValid, "[0.60, 0.55, 0.58]", d) + "\n");
+    ObservationReader reader(in, "obs.jsonl");
+    const auto read = reader.Next();
+    ASSERT_TRUE(read.has_value()) << d;
+    EXPECT_NEAR(read->signals[1].direction_array.x(), 1.0, 1e-12) << d;
+  }
 }
 
 TEST(ObservationReader, EnergyNotFiniteOrNotPositiveIsRefused) {
