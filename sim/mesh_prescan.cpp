@@ -224,7 +224,15 @@ void ScanObj(const std::string& file, std::string_view text) {
       faces += first == 'f';
       for (size_t k = 1; k < line.tokens.size(); ++k) {
         const std::optional<long> index = ParseIndex(line.tokens[k]);
-        if (!index) continue;  // well formed (checked above), so only an overflow
+        // Well formed (checked above), so no value is an index beyond a
+        // long, which assimp leaked on (found by fuzzing).
+        if (!index) {
+          throw Error(file, line.line,
+                      (first == 'f' ? "face " + std::to_string(faces) : element) +
+                          ": vertex index " + Printable(line.tokens[k]) +
+                          " is out of range (the file has " + std::to_string(total_vertices) +
+                          " vertices)");
+        }
         const long resolved = *index < 0 ? vertices + 1 + *index : *index;
         if (*index == 0 || resolved < 1 || resolved > total_vertices) {
           throw Error(file, line.line,

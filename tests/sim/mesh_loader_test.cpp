@@ -168,6 +168,10 @@ TEST_F(MeshLoaderTest, ObjElementThatIsNotAWellFormedStatementIsRefusedBeforeAss
   }
   ExpectRefused(Write("range.obj", head + "f 1 2 3\nl 1 9\n"),
                 {"range.obj:6: line: vertex index 9 is out of range (the file has 3 vertices)"});
+  // An index beyond a long (assimp leaked on it: found by fuzzing,
+  // tests/fuzz/corpus/mesh_loader/leak_obj_index_overflow.obj).
+  ExpectRefused(Write("huge.obj", head + "f 99999999999999999999999 2 3\n"),
+                {"huge.obj:5: face 1: vertex index 99999999999999999999999 is out of range"});
   // Every reference form, relative indices, lines and points are read.
   const TriangleMesh mesh = LoadMesh(Write("forms.obj",
                                            "o a\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvn 0 0 1\n"
