@@ -211,7 +211,16 @@ void ScanObj(const std::string& file, std::string_view text) {
         throw Error(file, line.line,
                     "vertex " + std::to_string(vertices) + " has fewer than three coordinates");
       }
-      for (size_t k = 1; k < 4; ++k) {
+      // x y z, x y z w, or x y z r g b: assimp misreads other counts (a
+      // vertex of five values, then two materials, leaked: found by fuzzing,
+      // tests/fuzz/corpus/mesh_loader/leak_obj_vertex_of_five_values.obj).
+      const size_t values = line.tokens.size() - 1;
+      if (values != 3 && values != 4 && values != 6) {
+        throw Error(file, line.line,
+                    "vertex " + std::to_string(vertices) + " has " + std::to_string(values) +
+                        " values (an OBJ vertex is x y z, x y z w or x y z r g b)");
+      }
+      for (size_t k = 1; k < line.tokens.size(); ++k) {
         if (!IsDecimal(line.tokens[k])) {
           throw Error(file, line.line,
                       "vertex " + std::to_string(vertices) + " has a coordinate '" +

@@ -137,6 +137,17 @@ TEST_F(MeshLoaderTest, ObjCoordinateThatIsNotADecimalNumberIsRefusedBeforeAssimp
   }
   ExpectRefused(Write("short.obj", "v 0 0 0\nv 1 0\nv 0 1 0\nf 1 2 3\n"),
                 {"short.obj:2: vertex 2 has fewer than three coordinates"});
+  // Five or seven values are no OBJ vertex (assimp leaked after one of five:
+  // found by fuzzing); a weight or a colour may follow, each a decimal.
+  for (const std::string extra : {" 2 0", " 1 1 1 1"}) {
+    ExpectRefused(Write("count.obj", "v 0 0 0\nv 1 0 0" + extra + "\nv 0 1 0\nf 1 2 3\n"),
+                  {"count.obj:2: vertex 2 has"});
+  }
+  ExpectRefused(Write("colour.obj", "v 0 0 0\nv 1 0 0 0.5 red 0\nv 0 1 0\nf 1 2 3\n"),
+                {"colour.obj:2: vertex 2 has a coordinate 'red' that is not a decimal"});
+  EXPECT_EQ(LoadMesh(Write("wrgb.obj", "o a\nv 0 0 0 1\nv 1 0 0 0.5 0.5 0.5\nv 0 1 0\nf 1 2 3\n"))
+                .triangles.size(),
+            1u);
   // Every plain decimal form is read.
   const TriangleMesh mesh = LoadMesh(Write(
       "ok.obj", "o a\nv 0 0 0\nv +1.5 0. -0.\nv 0 1E0 2.5e-1\nv 1 1e+0 1 1.0\nf 1 2 3\nf 1 2 4\n"));
