@@ -62,8 +62,9 @@ namespace {
 constexpr double kEquidistantShare = 0.3;  // |angle(a, c) - angle(b, c)| / angle(a, b), at most
 constexpr double kStrength = 1.0;          // a's and b's energy / the candidate's, above
 constexpr double kReach = 1.25;            // max(angle(a, c), angle(b, c)) / angle(a, b), at most
-// 162 normals, 81 up to sign, about 17 degrees apart: a cube's axes and
-// diagonals, and any array's planes, lie within half that of one.
+// 162 normals, 81 up to sign, about 17 degrees apart: any normal is within
+// about 10 degrees of one, and the axes are among them (level 1 adds the
+// icosahedron's edge midpoints), so a cube's mid-planes are judged exactly.
 constexpr int kNormalLevel = 2;
 
 double Angle(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {

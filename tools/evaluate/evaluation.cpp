@@ -144,17 +144,33 @@ std::vector<std::optional<bool>> TimedMatches(const Observation& o, const TruthF
     return std::any_of(offsets[i].begin(), offsets[i].end(),
                        [&](double c) { return std::abs(c - offset) <= kMatchDelay; });
   };
-  // The alignment most signals agree with (the first such, for ties).
+  // The alignment most signals agree with (the smallest such offset, for
+  // ties): every candidate in offset order, with a window of +-kMatchDelay
+  // about it counting the distinct signals inside, so a frame of thousands
+  // of signals and paths (the `ideal` front end at a high order) costs
+  // n log n, not n^2.
+  std::vector<std::pair<double, size_t>> all;
+  for (size_t i = 0; i < offsets.size(); ++i) {
+    for (double c : offsets[i]) all.push_back({c, i});
+  }
+  std::sort(all.begin(), all.end());
+  std::vector<int> in_window(offsets.size(), 0);
+  int distinct = 0, best_count = 0;
   double best = 0.0;
-  int best_count = -1;
-  for (const std::vector<double>& candidates : offsets) {
-    for (double c : candidates) {
-      int count = 0;
-      for (size_t j = 0; j < offsets.size(); ++j) count += agrees(j, c);
-      if (count > best_count) {
-        best_count = count;
-        best = c;
-      }
+  size_t lo = 0, hi = 0;
+  for (const auto& entry : all) {
+    const double centre = entry.first;
+    while (hi < all.size() && all[hi].first <= centre + kMatchDelay) {
+      distinct += in_window[all[hi].second]++ == 0;
+      ++hi;
+    }
+    while (all[lo].first < centre - kMatchDelay) {
+      distinct -= --in_window[all[lo].second] == 0;
+      ++lo;
+    }
+    if (distinct > best_count) {
+      best_count = distinct;
+      best = centre;
     }
   }
   std::vector<std::optional<bool>> matches(o.signals.size());
