@@ -14,6 +14,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
+#include <limits>
 #include <map>
 #include <optional>
 #include <sstream>
@@ -90,14 +91,6 @@ double ParseReal(std::string_view token) {
   return std::strtod(s.c_str(), nullptr);
 }
 
-// The leading integer of a token ("12/3/4" -> 12), or nullopt.
-std::optional<long> ParseIndex(std::string_view token) {
-  long value = 0;
-  const auto result = std::from_chars(token.data(), token.data() + token.size(), value);
-  if (result.ec != std::errc() || result.ptr == token.data()) return std::nullopt;
-  return value;
-}
-
 // Refuses a vertex with a non-finite coordinate among its first three tokens.
 void CheckFiniteTokens(const std::string& file, const TokenLine& line, size_t first,
                        const std::string& element) {
@@ -135,122 +128,231 @@ bool IsDecimal(std::string_view token) {
   return i == token.size();
 }
 
-// OBJ is text: a control character (other than tab, CR, LF, form feed and
-// vertical tab) means a binary or corrupt file. assimp's OBJ reader takes any
-// line that starts with 'f' for a face, so "f\x01\x00 6 8" reached it as a
-// face with a broken index, on which it leaks (found by fuzzing).
-void CheckObjIsText(const std::string& file, std::string_view text) {
-  long line = 1;
-  for (size_t i = 0; i < text.size(); ++i) {
-    const auto c = static_cast<unsigned char>(text[i]);
-    if (c == '\n') ++line;
-    if ((c < 0x20 && c != '\t' && c != '\r' && c != '\n' && c != '\f' && c != '\v') || c == 0x7f) {
-      throw Error(file, line, fmt::format("control character 0x{:02x}: an OBJ file is text", c));
-    }
+// OBJ is read here the way assimp 5.2's OBJ reader reads it, so that the
+// two never disagree about which vertex a face names: each disagreement
+// found so far (by fuzzing or by trying) was a silently wrong room or a leak
+// inside assimp. The rules, each measured on assimp 5.2.5:
+//   - a line ends at LF, CR or form feed; words are separated by spaces and
+//     tabs only (a vertical tab is a space inside a face only, so
+//     "usemtl floor\vf 1 3 4" was a material to one reader and a face to the
+//     other, and assimp leaked: found by fuzzing);
+//   - a line that starts with white space is skipped by assimp ("  v 1 0 0"
+//     lost its vertex and shifted every index after it), so it is refused;
+//   - a backslash joins lines, a UTF-8 byte-order mark hides the first
+//     statement, "01" in a face is read as two indices: all refused;
+//   - the first word is the statement, and assimp dispatches on its first
+//     letter alone ("lf1!2 6" was a line element; found by fuzzing), so only
+//     the statements rassl reads are accepted, each in its full form.
+struct ObjLine {
+  long line = 0;  // 1-based, counted by LF
+  std::vector<std::string_view> tokens;
+};
+
+std::vector<ObjLine> ObjLines(const std::string& file, std::string_view text) {
+  if (text.substr(0, 3) == "\xEF\xBB\xBF") {
+    throw Error(file, 1,
+                "a UTF-8 byte-order mark: assimp skips the statement after it; save the file "
+                "without one");
   }
+  std::vector<ObjLine> lines;
+  long number = 1;
+  size_t start = 0;
+  while (start <= text.size()) {
+    size_t end = start;
+    while (end < text.size() && text[end] != '\n' && text[end] != '\r' && text[end] != '\f') {
+      const auto c = static_cast<unsigned char>(text[end]);
+      if ((c < 0x20 && c != '\t') || c == 0x7f) {
+        throw Error(file, number, fmt::format("control character 0x{:02x}: an OBJ file is text", c));
+      }
+      if (c == '\\') {
+        throw Error(file, number,
+                    "a backslash: assimp joins lines at one (OBJ line continuation), which "
+                    "rassl does not read; join the lines");
+      }
+      ++end;
+    }
+    std::string_view line = text.substr(start, end - start);
+    line = line.substr(0, std::min(line.size(), line.find('#')));
+    ObjLine tokens{number, {}};
+    size_t i = 0;
+    while (i < line.size()) {
+      while (i < line.size() && (line[i] == ' ' || line[i] == '\t')) ++i;
+      size_t j = i;
+      while (j < line.size() && line[j] != ' ' && line[j] != '\t') ++j;
+      if (j > i) tokens.tokens.push_back(line.substr(i, j - i));
+      i = j;
+    }
+    if (!tokens.tokens.empty()) {
+      if (line[0] == ' ' || line[0] == '\t') {
+        throw Error(file, number,
+                    "'" + Printable(tokens.tokens[0]) +
+                        "' is indented: assimp skips a line that starts with white space");
+      }
+      lines.push_back(std::move(tokens));
+    }
+    if (end < text.size() && text[end] == '\n') ++number;
+    start = end + 1;
+  }
+  return lines;
 }
 
-// Whether a token is a vertex reference, "i", "i/t", "i//n" or "i/t/n", each
-// a whole integer (negative ones are relative).
-bool IsVertexReference(std::string_view token) {
+// A vertex reference "i", "i/t", "i//n" or "i/t/n", each index a whole
+// integer without a sign other than '-' and without leading zeros (assimp
+// reads "01" as two indices); an empty texture index is 0.
+struct ObjReference {
+  long vertex = 0;
+  long texture = 0;
+  long normal = 0;
+};
+
+std::optional<ObjReference> ParseObjReference(std::string_view token) {
+  ObjReference reference;
   size_t i = 0;
-  const auto integer = [&] {
+  // The integer at i, or nullopt; LONG_MIN marks one beyond a long.
+  const auto integer = [&]() -> std::optional<long> {
     const size_t start = i;
     if (i < token.size() && token[i] == '-') ++i;
     const size_t digits = i;
     while (i < token.size() && token[i] >= '0' && token[i] <= '9') ++i;
-    if (i == digits) i = start;
-    return i > digits;
+    if (i == digits || (token[digits] == '0' && i - digits > 1)) return std::nullopt;
+    long value = 0;
+    const auto result = std::from_chars(token.data() + start, token.data() + i, value);
+    return result.ec == std::errc() ? value : std::numeric_limits<long>::min();
   };
-  if (!integer()) return false;
+  const std::optional<long> vertex = integer();
+  if (!vertex) return std::nullopt;
+  reference.vertex = *vertex;
   for (int part = 0; part < 2 && i < token.size(); ++part) {
-    if (token[i] != '/') return false;
+    if (token[i] != '/') return std::nullopt;
     ++i;
+    const bool empty = i < token.size() && token[i] == '/';
     // The texture index may be empty ("i//n"); the normal index may not.
-    if (!integer() && (part == 1 || i >= token.size() || token[i] != '/')) return false;
+    if (part == 0 && empty) continue;
+    const std::optional<long> index = integer();
+    if (!index) return std::nullopt;
+    (part == 0 ? reference.texture : reference.normal) = *index;
   }
-  return i == token.size();
+  if (i != token.size()) return std::nullopt;
+  return reference;
 }
 
-// assimp's OBJ reader takes a line by its first character: one that starts
-// with 'f', 'l' or 'p' is a face, line or point element whatever follows,
-// and "lf1!2 6" reached it as a line with a broken reference, on which it
-// leaks (found by fuzzing, tests/fuzz/corpus/mesh_loader/
-// leak_obj_line_element.obj). So such a line must be exactly that statement,
-// and its references well formed.
-void CheckObjElement(const std::string& file, const TokenLine& line) {
+// Counts of what an OBJ file defines: in the whole file (positive indices
+// may name what comes later) and so far (relative indices count back).
+struct ObjCounts {
+  std::array<long, 3> total{};  // vertices, texture coordinates, normals
+  std::array<long, 3> so_far{};
+};
+
+// Refuses a face, line or point whose references are malformed or out of range.
+void CheckObjElement(const std::string& file, const ObjLine& line, const ObjCounts& counts,
+                     long faces) {
   const std::string_view keyword = line.tokens[0];
-  if (keyword != "f" && keyword != "l" && keyword != "p") {
-    throw Error(
-        file, line.line,
-        "'" + Printable(keyword) +
-            "' is not an OBJ statement rassl reads (a face is 'f', a line 'l', a point 'p')");
-  }
+  const std::string element = keyword == "f" ? "face " + std::to_string(faces)
+                              : keyword == "l" ? "line"
+                                               : "point";
+  static constexpr std::array<const char*, 3> kWhat = {"vertex", "texture coordinate",
+                                                       "normal"};
+  static constexpr std::array<const char*, 3> kHave = {"vertices", "texture coordinates",
+                                                       "normals"};
   for (size_t k = 1; k < line.tokens.size(); ++k) {
-    if (!IsVertexReference(line.tokens[k])) {
-      throw Error(
-          file, line.line,
-          "'" + Printable(line.tokens[k]) + "' is not a vertex reference (i, i/t, i//n or i/t/n)");
+    const std::optional<ObjReference> reference = ParseObjReference(line.tokens[k]);
+    if (!reference) {
+      throw Error(file, line.line,
+                  "'" + Printable(line.tokens[k]) +
+                      "' is not a vertex reference (i, i/t, i//n or i/t/n, no leading zeros)");
+    }
+    const std::array<long, 3> indices = {reference->vertex, reference->texture, reference->normal};
+    for (size_t kind = 0; kind < 3; ++kind) {
+      const long index = indices[kind];
+      if (kind > 0 && index == 0) continue;  // not given
+      const long resolved = index < 0 ? counts.so_far[kind] + 1 + index : index;
+      if (index == 0 || index == std::numeric_limits<long>::min() || resolved < 1 ||
+          resolved > counts.total[kind]) {
+        const std::string shown = index == std::numeric_limits<long>::min()
+                                      ? Printable(line.tokens[k])
+                                      : std::to_string(index);
+        throw Error(file, line.line,
+                    element + ": " + kWhat[kind] + " index " + shown +
+                        " is out of range (the file has " + std::to_string(counts.total[kind]) +
+                        " " + kHave[kind] + ")");
+      }
     }
   }
 }
 
-// OBJ: "v x y z" and "f i[/t[/n]] ..." with 1-based or negative (relative) indices.
+// Refuses a statement of `count` values outside [lo, hi] or one that is not a decimal.
+void CheckObjValues(const std::string& file, const ObjLine& line, size_t lo, size_t hi,
+                    const std::string& what) {
+  const size_t values = line.tokens.size() - 1;
+  if (values < lo || values > hi) {
+    throw Error(file, line.line,
+                what + " has " + std::to_string(values) + " values (assimp reads " +
+                    (lo == hi ? std::to_string(lo) : std::to_string(lo) + " to " + std::to_string(hi)) +
+                    ")");
+  }
+  for (size_t k = 1; k < line.tokens.size(); ++k) {
+    if (!IsDecimal(line.tokens[k])) {
+      throw Error(file, line.line,
+                  what + " has a value '" + Printable(line.tokens[k]) +
+                      "' that is not a decimal number");
+    }
+  }
+}
+
+// OBJ: the statements rassl reads, each in the form assimp reads it (above).
 void ScanObj(const std::string& file, std::string_view text) {
-  CheckObjIsText(file, text);
-  const std::vector<TokenLine> lines = Tokenize(text, true);
-  long total_vertices = 0;
-  for (const TokenLine& line : lines) total_vertices += line.tokens[0] == "v";
-  long vertices = 0;
+  const std::vector<ObjLine> lines = ObjLines(file, text);
+  ObjCounts counts;
+  for (const ObjLine& line : lines) {
+    const std::string_view keyword = line.tokens[0];
+    counts.total[0] += keyword == "v";
+    counts.total[1] += keyword == "vt";
+    counts.total[2] += keyword == "vn";
+  }
   long faces = 0;
-  for (const TokenLine& line : lines) {
-    if (line.tokens[0] == "v") {
-      ++vertices;
-      CheckFiniteTokens(file, line, 1, "vertex " + std::to_string(vertices));
-      if (line.tokens.size() < 4) {
-        throw Error(file, line.line,
-                    "vertex " + std::to_string(vertices) + " has fewer than three coordinates");
-      }
+  for (const ObjLine& line : lines) {
+    const std::string_view keyword = line.tokens[0];
+    const size_t words = line.tokens.size() - 1;
+    if (keyword == "v") {
+      const long vertex = ++counts.so_far[0];
+      const std::string what = "vertex " + std::to_string(vertex);
+      CheckFiniteTokens(file, TokenLine{line.line, line.tokens}, 1, what);
+      if (words < 3) throw Error(file, line.line, what + " has fewer than three coordinates");
       // x y z, x y z w, or x y z r g b: assimp misreads other counts (a
       // vertex of five values, then two materials, leaked: found by fuzzing,
       // tests/fuzz/corpus/mesh_loader/leak_obj_vertex_of_five_values.obj).
-      const size_t values = line.tokens.size() - 1;
-      if (values != 3 && values != 4 && values != 6) {
+      if (words != 3 && words != 4 && words != 6) {
         throw Error(file, line.line,
-                    "vertex " + std::to_string(vertices) + " has " + std::to_string(values) +
+                    what + " has " + std::to_string(words) +
                         " values (an OBJ vertex is x y z, x y z w or x y z r g b)");
       }
       for (size_t k = 1; k < line.tokens.size(); ++k) {
         if (!IsDecimal(line.tokens[k])) {
           throw Error(file, line.line,
-                      "vertex " + std::to_string(vertices) + " has a coordinate '" +
-                          Printable(line.tokens[k]) + "' that is not a decimal number");
+                      what + " has a coordinate '" + Printable(line.tokens[k]) +
+                          "' that is not a decimal number");
         }
       }
-    } else if (const char first = line.tokens[0][0]; first == 'f' || first == 'l' || first == 'p') {
-      CheckObjElement(file, line);
-      const std::string element = first == 'f' ? "face" : first == 'l' ? "line" : "point";
-      faces += first == 'f';
-      for (size_t k = 1; k < line.tokens.size(); ++k) {
-        const std::optional<long> index = ParseIndex(line.tokens[k]);
-        // Well formed (checked above), so no value is an index beyond a
-        // long, which assimp leaked on (found by fuzzing).
-        if (!index) {
-          throw Error(file, line.line,
-                      (first == 'f' ? "face " + std::to_string(faces) : element) +
-                          ": vertex index " + Printable(line.tokens[k]) +
-                          " is out of range (the file has " + std::to_string(total_vertices) +
-                          " vertices)");
-        }
-        const long resolved = *index < 0 ? vertices + 1 + *index : *index;
-        if (*index == 0 || resolved < 1 || resolved > total_vertices) {
-          throw Error(file, line.line,
-                      (first == 'f' ? "face " + std::to_string(faces) : element) +
-                          ": vertex index " + std::to_string(*index) +
-                          " is out of range (the file has " + std::to_string(total_vertices) +
-                          " vertices)");
-        }
+    } else if (keyword == "vt") {
+      CheckObjValues(file, line, 2, 3, "texture coordinate " + std::to_string(++counts.so_far[1]));
+    } else if (keyword == "vn") {
+      CheckObjValues(file, line, 3, 3, "normal " + std::to_string(++counts.so_far[2]));
+    } else if (keyword == "vp") {
+      CheckObjValues(file, line, 1, 3, "parameter-space vertex");
+    } else if (keyword == "f" || keyword == "l" || keyword == "p") {
+      faces += keyword == "f";
+      CheckObjElement(file, line, counts, faces);
+    } else if (keyword == "o" || keyword == "usemtl" || keyword == "mtllib") {
+      if (words == 0) throw Error(file, line.line, "'" + std::string(keyword) + "' without a name");
+    } else if (keyword == "s") {
+      if (words != 1) {
+        throw Error(file, line.line, "a smoothing group is 's' and one number or 'off'");
       }
+    } else if (keyword != "g") {
+      throw Error(file, line.line,
+                  "'" + Printable(keyword) +
+                      "' is not an OBJ statement rassl reads (v, vt, vn, vp, f, l, p, o, g, s, "
+                      "usemtl, mtllib)");
     }
   }
 }
@@ -344,6 +446,20 @@ int PlyTypeSize(std::string_view type) {
   return 0;
 }
 
+// Whether a PLY element or property name is a word: a letter or '_', then
+// letters, digits, '_' or '-'. assimp 5.2 read "element 6666666666vertex 4"
+// as a vertex element of 6666666666 and asked for 57 GB (found by fuzzing,
+// tests/fuzz/corpus/mesh_loader/oom_ply_element_name_of_digits.ply).
+bool IsPlyName(std::string_view name) {
+  const auto letter = [](char c) {
+    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || c == '_';
+  };
+  if (name.empty() || !letter(name[0])) return false;
+  return std::all_of(name.begin(), name.end(), [&](char c) {
+    return letter(c) || (c >= '0' && c <= '9') || c == '-';
+  });
+}
+
 // PLY, strictly, because assimp 5.2's PLY reader loops forever on an unknown
 // header line or on binary data shorter than the header promises (measured).
 // The header must be well formed; the data must hold every element the header
@@ -389,6 +505,15 @@ class PlyScanner {
       if (!text.empty() && text.back() == '\r') text.remove_suffix(1);
       at = end + 1;
       ++line;
+      // assimp 5.2 never returned on a header line that starts with a CR
+      // (found by fuzzing, tests/fuzz/corpus/mesh_loader/
+      // hang_ply_header_carriage_return.ply); CR LF line ends are read.
+      for (const char c : text) {
+        const auto u = static_cast<unsigned char>(c);
+        if ((u < 0x20 && u != '\t') || u == 0x7f) {
+          Fail(line, fmt::format("control character 0x{:02x} in the header", u));
+        }
+      }
       const std::vector<TokenLine> tokens = Tokenize(text, false);
       const std::vector<std::string_view> t =
           tokens.empty() ? std::vector<std::string_view>{} : tokens[0].tokens;
@@ -397,12 +522,14 @@ class PlyScanner {
       } else if (t.empty() || t[0] == "comment" || t[0] == "obj_info") {
         continue;
       } else if (t[0] == "format" && t.size() == 3 && format_.empty()) {
+        if (t[2] != "1.0") Fail(line, "format version '" + Printable(t[2]) + "' (PLY is 1.0)");
         format_ = std::string(t[1]);
         if (format_ != "ascii" && format_ != "binary_little_endian" &&
             format_ != "binary_big_endian") {
           Fail(line, "unknown format '" + Printable(format_) + "'");
         }
       } else if (t[0] == "element" && t.size() == 3) {
+        if (!IsPlyName(t[1])) Fail(line, "element name '" + Printable(t[1]) + "'");
         unsigned long long count = 0;
         const auto r = std::from_chars(t[2].data(), t[2].data() + t[2].size(), count);
         if (r.ec != std::errc() || r.ptr != t[2].data() + t[2].size()) {
@@ -410,11 +537,12 @@ class PlyScanner {
         }
         elements_.push_back({std::string(t[1]), count, {}});
       } else if (t[0] == "property" && !elements_.empty() && t.size() == 3 &&
-                 PlyTypeSize(t[1]) > 0) {
+                 PlyTypeSize(t[1]) > 0 && IsPlyName(t[2])) {
         elements_.back().properties.push_back({std::string(t[2]), PlyTypeSize(t[1]), 0});
       } else if (t[0] == "property" && !elements_.empty() && t.size() == 5 && t[1] == "list" &&
                  PlyTypeSize(t[2]) > 0 && t[2] != "float" && t[2] != "float32" &&
-                 t[2] != "double" && t[2] != "float64" && PlyTypeSize(t[3]) > 0) {
+                 t[2] != "double" && t[2] != "float64" && PlyTypeSize(t[3]) > 0 &&
+                 IsPlyName(t[4])) {
         elements_.back().properties.push_back(
             {std::string(t[4]), PlyTypeSize(t[3]), PlyTypeSize(t[2])});
       } else if (t[0] == "end_header" && t.size() == 1) {

@@ -190,6 +190,50 @@ TEST_F(MeshLoaderTest, ObjElementThatIsNotAWellFormedStatementIsRefusedBeforeAss
   EXPECT_EQ(mesh.triangles.size(), 2u);
 }
 
+TEST_F(MeshLoaderTest, ObjThatAssimpWouldReadOtherwiseIsRefusedBeforeAssimp) {
+  // Each of these, measured on assimp 5.2.5, is read by assimp differently
+  // from how it reads: an indented line is skipped (its vertex lost and every
+  // index after it shifted), a byte-order mark hides the first statement, a
+  // backslash joins two lines, "01" is two indices, a vertical tab is a space
+  // only inside a face (a leak: found by fuzzing,
+  // tests/fuzz/corpus/mesh_loader/leak_obj_form_feed_vertical_tab.obj).
+  const std::string head = "o a\nv 0 0 0\nv 1 0 0\nv 0 1 0\n";
+  ExpectRefused(Write("indent.obj", "o a\nv 0 0 0\n  v 1 0 0\nv 0 1 0\nf 1 2 3\n"),
+                {"indent.obj:3: 'v' is indented: assimp skips"});
+  ExpectRefused(Write("tab.obj", head + "\tf 1 2 3\n"), {"tab.obj:5: 'f' is indented"});
+  ExpectRefused(Write("bom.obj", "\xEF\xBB\xBF" + head + "f 1 2 3\n"),
+                {"bom.obj:1: a UTF-8 byte-order mark"});
+  ExpectRefused(Write("join.obj", head + "f 1 2 \\\n3\n"), {"join.obj:5: a backslash"});
+  ExpectRefused(Write("vtab.obj", head + "usemtl floor\vf 1 2 3\n"),
+                {"vtab.obj:5: control character 0x0b"});
+  ExpectRefused(Write("zero.obj", head + "f 1 02 3\n"),
+                {"zero.obj:5: '02' is not a vertex reference"});
+  // Statements rassl does not read (free-form curves, which assimp skips to
+  // their "end" whatever lies between) and the ones it reads in a wrong form.
+  ExpectRefused(Write("curve.obj", head + "cstype bspline\nf 1 2 3\n"),
+                {"curve.obj:5: 'cstype' is not an OBJ statement rassl reads"});
+  ExpectRefused(Write("vt.obj", head + "vt 0.5\nf 1/1 2/1 3/1\n"),
+                {"vt.obj:5: texture coordinate 1 has 1 values (assimp reads 2 to 3)"});
+  ExpectRefused(Write("vn.obj", head + "vn 0 0 x\nf 1//1 2//1 3//1\n"),
+                {"vn.obj:5: normal 1 has a value 'x' that is not a decimal number"});
+  ExpectRefused(Write("uv.obj", head + "vt 0 0\nf 1/1 2/2 3/1\n"),
+                {"uv.obj:6: face 1: texture coordinate index 2 is out of range (the file has 1 "
+                 "texture coordinates)"});
+  ExpectRefused(Write("normal.obj", head + "f 1//1 2//1 3//1\n"),
+                {"normal.obj:5: face 1: normal index 1 is out of range (the file has 0 normals)"});
+  ExpectRefused(Write("smooth.obj", head + "s\nf 1 2 3\n"), {"smooth.obj:5: a smoothing group"});
+  ExpectRefused(Write("usemtl.obj", head + "usemtl\nf 1 2 3\n"),
+                {"usemtl.obj:5: 'usemtl' without a name"});
+  // Comments, blank and white-space lines, CR LF, a form feed (a line end to
+  // both readers), groups and smoothing are read.
+  const TriangleMesh mesh = LoadMesh(Write("ok.obj",
+                                           "# a room\r\n\r\n   \r\no a\r\ng walls\r\ns off\r\n"
+                                           "v 0 0 0\r\nv 1 0 0\fv 0 1 0\r\nvt 0 0 0\r\n"
+                                           "vn 0 0 1\r\nusemtl floor # wood\r\n"
+                                           "f 1/1/1 2/1/1 -1/-1/-1\r\n    # indented comment\r\n"));
+  EXPECT_EQ(mesh.triangles.size(), 1u);
+}
+
 TEST_F(MeshLoaderTest, CapFileSizeIsRefusedBeforeReading) {
   // A sparse file a byte over the cap: refused from its size alone.
   const auto path = Write("huge.obj", "v 0 0 0\n");
@@ -326,6 +370,42 @@ TEST_F(MeshLoaderTest, PlyThatHangsAssimpIsRefused) {
                 {"corrupt PLY", "ends in vertex 0"});
   ExpectRefused(Write("no_end.ply", "ply\nformat ascii 1.0\nelement vertex 3\n"), {"end_header"});
   ExpectRefused(Write("not_ply.ply", "solid x\n"), {"corrupt PLY"});
+  // A header line that starts with a CR (found by fuzzing); CR LF is read.
+  const std::string header = "element vertex 3\nproperty float x\nproperty float y\n"
+                             "property float z\n";
+  ExpectRefused(Write("cr.ply", "ply\nformat ascii 1.0\n" + header +
+                                    "\rend_header\n0 0 0\n1 0 0\n0 1 0\n"),
+                {"cr.ply:7: corrupt PLY: control character 0x0d in the header"});
+  EXPECT_NO_THROW(LoadMesh(Write("crlf.ply", "ply\r\nformat ascii 1.0\r\nelement vertex 3\r\n"
+                                            "property float x\r\nproperty float y\r\n"
+                                            "property float z\r\nelement face 1\r\n"
+                                            "property list uchar int vertex_indices\r\n"
+                                            "end_header\r\n0 0 0\r\n1 0 0\r\n0 1 0\r\n"
+                                            "3 0 1 2\r\n")));
+}
+
+// assimp 5.2.5's PLY reader took "element 6666666666vertex 4" for a vertex
+// element of 6666666666 and asked for 57 GB (found by fuzzing,
+// tests/fuzz/corpus/mesh_loader/oom_ply_element_name_of_digits.ply): names
+// are words, and the version is 1.0.
+TEST_F(MeshLoaderTest, PlyNameThatIsNotAWordOrAnotherVersionIsRefused) {
+  const std::string vertex = "property float x\nproperty float y\nproperty float z\n";
+  const std::string tail = "end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+  const std::string face = "element face 1\nproperty list uchar int vertex_indices\n";
+  ExpectRefused(Write("digits.ply", "ply\nformat ascii 1.0\nelement 6666666666vertex 3\n" +
+                                        vertex + face + tail),
+                {"digits.ply:3: corrupt PLY: element name '6666666666vertex'"});
+  ExpectRefused(Write("property.ply", "ply\nformat ascii 1.0\nelement vertex 3\n"
+                                      "property float x\nproperty float y\nproperty float 9z\n" +
+                                          face + tail),
+                {"property.ply:6: corrupt PLY: unexpected header line 'property float 9z'"});
+  ExpectRefused(Write("version.ply", "ply\nformat ascii 1.1\nelement vertex 3\n" + vertex +
+                                         face + tail),
+                {"version.ply:2: corrupt PLY: format version '1.1' (PLY is 1.0)"});
+  EXPECT_EQ(LoadMesh(Write("ok.ply", "ply\nformat ascii 1.0\nelement vertex 3\n" + vertex +
+                                         face + tail))
+                .triangles.size(),
+            1u);
 }
 
 // assimp 5.2.5's OFF reader read out of bounds on a face line shorter than
