@@ -30,6 +30,7 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ${RASSL_PYTHON})
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(RasslWarnings)
+include(RasslPrecompiledHeaders)
 
 # Every dependency is a Debian package (scripts/install-deps.sh); nothing is downloaded.
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)

@@ -11,3 +11,4 @@ target_link_libraries(rassl_sim
   PUBLIC rassl::core rassl::formats Eigen3::Eigen rassl::warnings
   PRIVATE embree assimp::assimp tomlplusplus::tomlplusplus
           nlohmann_json::nlohmann_json fmt::fmt TBB::tbb)
+rassl_precompile_headers(rassl_sim)

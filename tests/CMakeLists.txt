@@ -84,6 +84,7 @@ function(rassl_test_executable module label)
     target_compile_definitions(${target} PRIVATE RASSL_BINARY="$<TARGET_FILE:rassl>")
     add_dependencies(${target} rassl)
   endif()
+  rassl_precompile_headers(${target} <gtest/gtest.h> <gmock/gmock.h> <random>)
   gtest_discover_tests(${target}
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
     PROPERTIES LABELS "${label}"

@@ -14,3 +14,4 @@ target_link_libraries(rassl_tools
 set_target_properties(rassl_tools PROPERTIES LINKER_LANGUAGE CXX)
 add_executable(rassl main.cpp)
 target_link_libraries(rassl PRIVATE rassl::tools)
+rassl_precompile_headers(rassl_tools <CLI/CLI.hpp>)

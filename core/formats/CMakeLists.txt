@@ -8,3 +8,4 @@ target_link_libraries(rassl_formats
   PUBLIC rassl::core
   PRIVATE octomap octomath nlohmann_json::nlohmann_json fmt::fmt PkgConfig::SNDFILE)
 target_include_directories(rassl_formats SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
+rassl_precompile_headers(rassl_formats)

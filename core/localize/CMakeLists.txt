@@ -6,3 +6,4 @@ file(GLOB RASSL_LOCALIZE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*
 add_library(rassl_localize STATIC ${RASSL_LOCALIZE_SOURCES})
 add_library(rassl::localize ALIAS rassl_localize)
 target_link_libraries(rassl_localize PUBLIC rassl::core)
+rassl_precompile_headers(rassl_localize)

@@ -6,3 +6,4 @@ add_library(rassl::evaluation ALIAS rassl_evaluation)
 target_link_libraries(rassl_evaluation
   PUBLIC rassl::sim rassl::localize rassl::doa rassl::formats rassl::warnings
   PRIVATE nlohmann_json::nlohmann_json fmt::fmt TBB::tbb Threads::Threads)
+rassl_precompile_headers(rassl_evaluation)
