@@ -250,6 +250,18 @@ void CheckObjElement(const std::string& file, const ObjLine& line, const ObjCoun
   const std::string element = keyword == "f" ? "face " + std::to_string(faces)
                               : keyword == "l" ? "line"
                                                : "point";
+  // Fewer vertices than the element has corners: assimp 5.2 leaked on a
+  // face of one vertex and a line of one (found by fuzzing,
+  // tests/fuzz/corpus/mesh_loader/leak_obj_face_of_one_vertex.obj).
+  const size_t corners = keyword == "f" ? 3 : keyword == "l" ? 2 : 1;
+  if (line.tokens.size() - 1 < corners) {
+    throw Error(file, line.line,
+                element + " has " + std::to_string(line.tokens.size() - 1) + " vertices (" +
+                    (keyword == "f"   ? "a face has at least 3"
+                     : keyword == "l" ? "a line at least 2"
+                                      : "a point at least 1") +
+                    ")");
+  }
   static constexpr std::array<const char*, 3> kWhat = {"vertex", "texture coordinate",
                                                        "normal"};
   static constexpr std::array<const char*, 3> kHave = {"vertices", "texture coordinates",

@@ -222,6 +222,14 @@ TEST_F(MeshLoaderTest, ObjThatAssimpWouldReadOtherwiseIsRefusedBeforeAssimp) {
   ExpectRefused(Write("normal.obj", head + "f 1//1 2//1 3//1\n"),
                 {"normal.obj:5: face 1: normal index 1 is out of range (the file has 0 normals)"});
   ExpectRefused(Write("smooth.obj", head + "s\nf 1 2 3\n"), {"smooth.obj:5: a smoothing group"});
+  // Elements with fewer vertices than corners (assimp leaked on "f 2" then
+  // "l 2": found by fuzzing, leak_obj_face_of_one_vertex.obj).
+  ExpectRefused(Write("one.obj", head + "f 2\n"),
+                {"one.obj:5: face 1 has 1 vertices (a face has at least 3)"});
+  ExpectRefused(Write("empty.obj", head + "f 1 2 3\nf\n"), {"empty.obj:6: face 2 has 0 vertices"});
+  ExpectRefused(Write("line.obj", head + "f 1 2 3\nl 2\n"),
+                {"line.obj:6: line has 1 vertices (a line at least 2)"});
+  ExpectRefused(Write("point.obj", head + "f 1 2 3\np\n"), {"point.obj:6: point has 0 vertices"});
   ExpectRefused(Write("usemtl.obj", head + "usemtl\nf 1 2 3\n"),
                 {"usemtl.obj:5: 'usemtl' without a name"});
   // Comments, blank and white-space lines, CR LF, a form feed (a line end to
