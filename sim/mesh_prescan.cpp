@@ -385,12 +385,32 @@ bool IsNumber(std::string_view token) {
   return !s.empty() && end == s.c_str() + s.size();
 }
 
+// Refuses a control character in a text mesh other than tab, line feed and
+// the CR of a CR LF: assimp 5.2's OFF reader ends a line at a lone CR where
+// the prescan read white space, and read out of bounds on the face line it
+// cut short (found by fuzzing, tests/fuzz/corpus/mesh_loader/
+// crash_off_lone_carriage_return.off).
+void CheckPlainText(const std::string& file, std::string_view text, const std::string& format) {
+  long line = 1;
+  for (size_t i = 0; i < text.size(); ++i) {
+    const auto c = static_cast<unsigned char>(text[i]);
+    if (c == '\n') ++line;
+    const bool crlf = c == '\r' && i + 1 < text.size() && text[i + 1] == '\n';
+    if ((c < 0x20 && c != '\t' && c != '\n' && !crlf) || c == 0x7f) {
+      throw Error(file, line,
+                  fmt::format("control character 0x{:02x}: {} is text (a CR only before a LF)", c,
+                              format));
+    }
+  }
+}
+
 // OFF, strictly, because assimp 5.2's OFF reader clamps out-of-range indices
 // and reads out of bounds on a face line shorter than its count (found by
 // fuzzing): "OFF" (or COFF, NOFF, ...), the counts "nv nf [ne]", nv vertex
 // lines of at least three finite numbers, nf face lines "n i0 .. in-1" with
 // every index in range (trailing colour values allowed).
 void ScanOff(const std::string& file, std::string_view text) {
+  CheckPlainText(file, text, "an OFF file");
   const std::vector<TokenLine> lines = Tokenize(text, true);
   const auto fail = [&](long line, const std::string& message) {
     throw Error(file, line, "corrupt OFF: " + message);
@@ -681,6 +701,7 @@ class PlyScanner {
 // numbers, "endloop", "endfacet", and "endsolid [name]"; several solids may
 // follow one another.
 void ScanAsciiStl(const std::string& file, std::string_view text) {
+  CheckPlainText(file, text, "an ASCII STL file");
   const std::vector<TokenLine> lines = Tokenize(text, false);
   size_t row = 0;
   const auto fail = [&](const std::string& message) {

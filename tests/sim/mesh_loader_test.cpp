@@ -422,6 +422,14 @@ TEST_F(MeshLoaderTest, OffFaceLineShorterThanItsCountIsRefused) {
   ExpectRefused(
       Write("short_face.off", "OFF\n4 2 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3  1 0\n"),
       {"corrupt OFF", ":8:", "face 1"});
+  // A lone CR ends assimp's line where the prescan read a space, and it read
+  // out of bounds on the face cut short (found by fuzzing,
+  // crash_off_lone_carriage_return.off); CR LF line ends are read.
+  ExpectRefused(Write("cr.off", "OFF\n4 1 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2\r1\n"),
+                {"cr.off:7: control character 0x0d: an OFF file is text"});
+  EXPECT_EQ(LoadMesh(Write("crlf.off", "OFF\r\n3 1 0\r\n0 0 0\r\n1 0 0\r\n0 1 0\r\n3 0 1 2\r\n"))
+                .triangles.size(),
+            1u);
   ExpectRefused(Write("truncated.off", "OFF\n4 4 0\n0 0 0\n1 0 0\n"), {"corrupt OFF", "ends"});
   ExpectRefused(Write("words.off", "OFF\n3 1 0\n0 0 0\n1 zero 0\n0 1 0\n3 0 1 2\n"),
                 {"corrupt OFF", "vertex 1"});
