@@ -248,6 +248,23 @@ void CompactVertices(TriangleMesh& mesh) {
 }  // namespace
 
 namespace {
+// Turns each OBJ "mtllib" statement into a comment (its first letter '#');
+// statements start their lines (the prescan refuses indented ones), and
+// assimp's lines end at LF, CR or form feed.
+void CommentOutMaterialLibraries(std::string* text) {
+  constexpr std::string_view kKeyword = "mtllib";
+  for (size_t at = 0; at < text->size(); ++at) {
+    const bool line_start = at == 0 || (*text)[at - 1] == '\n' || (*text)[at - 1] == '\r' ||
+                            (*text)[at - 1] == '\f';
+    if (!line_start || text->compare(at, kKeyword.size(), kKeyword) != 0) continue;
+    const size_t next = at + kKeyword.size();
+    if (next == text->size() || std::string_view(" \t\n\r\f").find((*text)[next]) !=
+                                     std::string_view::npos) {
+      (*text)[at] = '#';
+    }
+  }
+}
+
 TriangleMesh ReadMesh(std::string_view bytes, const std::filesystem::path& path, bool from_memory,
                       double unit_scale = 1.0);
 TriangleMesh LoadScaledMesh(const std::filesystem::path& path, double unit_scale);
@@ -316,8 +333,21 @@ TriangleMesh ReadMesh(std::string_view bytes, const std::filesystem::path& path,
   importer.SetPropertyBool(AI_CONFIG_IMPORT_COLLADA_IGNORE_UP_DIRECTION, true);
   importer.SetPropertyBool(AI_CONFIG_FBX_CONVERT_TO_M, false);
   importer.SetPropertyBool(AI_CONFIG_IMPORT_FBX_PRESERVE_PIVOTS, false);
+  // From memory an OBJ has no folder to find its material library in, and
+  // assimp then falls back to a name that its memory reader answers with
+  // these same bytes, read as a library (it leaked on that: found by fuzzing,
+  // tests/fuzz/corpus/mesh_loader/leak_obj_material_library_in_memory.obj).
+  // Materials are known by their usemtl names, so each mtllib statement is
+  // made a comment.
+  std::string_view in_memory = bytes;
+  std::string edited;
+  if (from_memory && extension == ".obj") {
+    edited.assign(bytes);
+    CommentOutMaterialLibraries(&edited);
+    in_memory = edited;
+  }
   const aiScene* scene =
-      from_memory ? importer.ReadFileFromMemory(bytes.data(), bytes.size(), 0,
+      from_memory ? importer.ReadFileFromMemory(in_memory.data(), in_memory.size(), 0,
                                                 extension.empty() ? "" : extension.c_str() + 1)
                   : importer.ReadFile(file, 0);
   if (scene == nullptr) {

@@ -125,6 +125,18 @@ TEST_F(MeshLoaderTest, ParseMeshReadsFromMemoryWhatLoadMeshReadsFromTheFile) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("bad.off"), std::string::npos) << e.what();
   }
+  // From memory an OBJ's material library is not read: there is no folder to
+  // find it in, and assimp's fallback read these bytes as one and leaked
+  // (found by fuzzing, leak_obj_material_library_in_memory.obj). The usemtl
+  // names still name the surfaces.
+  const std::string body = "o a\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nusemtl floor\nf 1 2 3\n"
+                           "usemtl wall\nf 1 2 4\n";
+  const TriangleMesh with_library = ParseMesh("mtllib room.mtl\n" + body, "room.obj");
+  const TriangleMesh without = ParseMesh(body, "room.obj");
+  EXPECT_EQ(with_library.triangles, without.triangles);
+  EXPECT_EQ(with_library.triangle_surfaces, without.triangle_surfaces);
+  EXPECT_EQ(with_library.surface_names, (std::vector<std::string>{"floor", "wall"}));
+  EXPECT_EQ(without.surface_names, with_library.surface_names);
 }
 
 TEST_F(MeshLoaderTest, ObjCoordinateThatIsNotADecimalNumberIsRefusedBeforeAssimp) {
