@@ -162,7 +162,8 @@ std::vector<ObjLine> ObjLines(const std::string& file, std::string_view text) {
     while (end < text.size() && text[end] != '\n' && text[end] != '\r' && text[end] != '\f') {
       const auto c = static_cast<unsigned char>(text[end]);
       if ((c < 0x20 && c != '\t') || c == 0x7f) {
-        throw Error(file, number, fmt::format("control character 0x{:02x}: an OBJ file is text", c));
+        throw Error(file, number,
+                    fmt::format("control character 0x{:02x}: an OBJ file is text", c));
       }
       if (c == '\\') {
         throw Error(file, number,
@@ -297,10 +298,10 @@ void CheckObjValues(const std::string& file, const ObjLine& line, size_t lo, siz
                     const std::string& what) {
   const size_t values = line.tokens.size() - 1;
   if (values < lo || values > hi) {
+    const std::string range =
+        lo == hi ? std::to_string(lo) : std::to_string(lo) + " to " + std::to_string(hi);
     throw Error(file, line.line,
-                what + " has " + std::to_string(values) + " values (assimp reads " +
-                    (lo == hi ? std::to_string(lo) : std::to_string(lo) + " to " + std::to_string(hi)) +
-                    ")");
+                what + " has " + std::to_string(values) + " values (assimp reads " + range + ")");
   }
   for (size_t k = 1; k < line.tokens.size(); ++k) {
     if (!IsDecimal(line.tokens[k])) {
