@@ -84,7 +84,24 @@ function(rassl_test_executable module label)
     target_compile_definitions(${target} PRIVATE RASSL_BINARY="$<TARGET_FILE:rassl>")
     add_dependencies(${target} rassl)
   endif()
-  rassl_precompile_headers(${target} <gtest/gtest.h> <gmock/gmock.h> <random>)
+  # GCC 12 reports std::string's operator+ on a literal as a copy out of
+  # bounds wherever a test joins RASSL_SOURCE_DIR with a path, once the
+  # standard headers come precompiled (a false positive of GCC 12's
+  # -Warray-bounds and -Wstringop-overflow on basic_string; 22 and more in a
+  # clean build, none before).
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+    target_compile_options(${target} PRIVATE -Wno-array-bounds -Wno-stringop-overflow)
+  endif()
+  # One precompiled header for every test executable (each compiling its own
+  # took 18-21 s, 15 times per build): core_unit_tests makes it, the others
+  # reuse it. Their flags differ only in definitions and include folders that
+  # the header does not read; GCC would parse the headers instead of a
+  # mismatched one.
+  if(target STREQUAL "core_unit_tests")
+    rassl_precompile_headers(${target} <gtest/gtest.h> <gmock/gmock.h> <random>)
+  else()
+    target_precompile_headers(${target} REUSE_FROM core_unit_tests)
+  endif()
   gtest_discover_tests(${target}
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
     PROPERTIES LABELS "${label}"
