@@ -254,12 +254,12 @@ namespace {
 void CommentOutMaterialLibraries(std::string* text) {
   constexpr std::string_view kKeyword = "mtllib";
   for (size_t at = 0; at < text->size(); ++at) {
-    const bool line_start = at == 0 || (*text)[at - 1] == '\n' || (*text)[at - 1] == '\r' ||
-                            (*text)[at - 1] == '\f';
+    const bool line_start =
+        at == 0 || (*text)[at - 1] == '\n' || (*text)[at - 1] == '\r' || (*text)[at - 1] == '\f';
     if (!line_start || text->compare(at, kKeyword.size(), kKeyword) != 0) continue;
     const size_t next = at + kKeyword.size();
-    if (next == text->size() || std::string_view(" \t\n\r\f").find((*text)[next]) !=
-                                     std::string_view::npos) {
+    if (next == text->size() ||
+        std::string_view(" \t\n\r\f").find((*text)[next]) != std::string_view::npos) {
       (*text)[at] = '#';
     }
   }

@@ -248,7 +248,7 @@ struct ObjCounts {
 void CheckObjElement(const std::string& file, const ObjLine& line, const ObjCounts& counts,
                      long faces) {
   const std::string_view keyword = line.tokens[0];
-  const std::string element = keyword == "f" ? "face " + std::to_string(faces)
+  const std::string element = keyword == "f"   ? "face " + std::to_string(faces)
                               : keyword == "l" ? "line"
                                                : "point";
   // Fewer vertices than the element has corners: assimp 5.2 leaked on a
@@ -263,8 +263,7 @@ void CheckObjElement(const std::string& file, const ObjLine& line, const ObjCoun
                                       : "a point at least 1") +
                     ")");
   }
-  static constexpr std::array<const char*, 3> kWhat = {"vertex", "texture coordinate",
-                                                       "normal"};
+  static constexpr std::array<const char*, 3> kWhat = {"vertex", "texture coordinate", "normal"};
   static constexpr std::array<const char*, 3> kHave = {"vertices", "texture coordinates",
                                                        "normals"};
   for (size_t k = 1; k < line.tokens.size(); ++k) {
@@ -305,9 +304,9 @@ void CheckObjValues(const std::string& file, const ObjLine& line, size_t lo, siz
   }
   for (size_t k = 1; k < line.tokens.size(); ++k) {
     if (!IsDecimal(line.tokens[k])) {
-      throw Error(file, line.line,
-                  what + " has a value '" + Printable(line.tokens[k]) +
-                      "' that is not a decimal number");
+      throw Error(
+          file, line.line,
+          what + " has a value '" + Printable(line.tokens[k]) + "' that is not a decimal number");
     }
   }
 }
@@ -398,9 +397,9 @@ void CheckPlainText(const std::string& file, std::string_view text, const std::s
     if (c == '\n') ++line;
     const bool crlf = c == '\r' && i + 1 < text.size() && text[i + 1] == '\n';
     if ((c < 0x20 && c != '\t' && c != '\n' && !crlf) || c == 0x7f) {
-      throw Error(file, line,
-                  fmt::format("control character 0x{:02x}: {} is text (a CR only before a LF)", c,
-                              format));
+      throw Error(
+          file, line,
+          fmt::format("control character 0x{:02x}: {} is text (a CR only before a LF)", c, format));
     }
   }
 }
@@ -488,9 +487,8 @@ bool IsPlyName(std::string_view name) {
     return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || c == '_';
   };
   if (name.empty() || !letter(name[0])) return false;
-  return std::all_of(name.begin(), name.end(), [&](char c) {
-    return letter(c) || (c >= '0' && c <= '9') || c == '-';
-  });
+  return std::all_of(name.begin(), name.end(),
+                     [&](char c) { return letter(c) || (c >= '0' && c <= '9') || c == '-'; });
 }
 
 // PLY, strictly, because assimp 5.2's PLY reader loops forever on an unknown

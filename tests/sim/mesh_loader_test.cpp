@@ -129,8 +129,9 @@ TEST_F(MeshLoaderTest, ParseMeshReadsFromMemoryWhatLoadMeshReadsFromTheFile) {
   // find it in, and assimp's fallback read these bytes as one and leaked
   // (found by fuzzing, leak_obj_material_library_in_memory.obj). The usemtl
   // names still name the surfaces.
-  const std::string body = "o a\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nusemtl floor\nf 1 2 3\n"
-                           "usemtl wall\nf 1 2 4\n";
+  const std::string body =
+      "o a\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nusemtl floor\nf 1 2 3\n"
+      "usemtl wall\nf 1 2 4\n";
   const TriangleMesh with_library = ParseMesh("mtllib room.mtl\n" + body, "room.obj");
   const TriangleMesh without = ParseMesh(body, "room.obj");
   EXPECT_EQ(with_library.triangles, without.triangles);
@@ -391,17 +392,19 @@ TEST_F(MeshLoaderTest, PlyThatHangsAssimpIsRefused) {
   ExpectRefused(Write("no_end.ply", "ply\nformat ascii 1.0\nelement vertex 3\n"), {"end_header"});
   ExpectRefused(Write("not_ply.ply", "solid x\n"), {"corrupt PLY"});
   // A header line that starts with a CR (found by fuzzing); CR LF is read.
-  const std::string header = "element vertex 3\nproperty float x\nproperty float y\n"
-                             "property float z\n";
-  ExpectRefused(Write("cr.ply", "ply\nformat ascii 1.0\n" + header +
-                                    "\rend_header\n0 0 0\n1 0 0\n0 1 0\n"),
-                {"cr.ply:7: corrupt PLY: control character 0x0d in the header"});
-  EXPECT_NO_THROW(LoadMesh(Write("crlf.ply", "ply\r\nformat ascii 1.0\r\nelement vertex 3\r\n"
-                                            "property float x\r\nproperty float y\r\n"
-                                            "property float z\r\nelement face 1\r\n"
-                                            "property list uchar int vertex_indices\r\n"
-                                            "end_header\r\n0 0 0\r\n1 0 0\r\n0 1 0\r\n"
-                                            "3 0 1 2\r\n")));
+  const std::string header =
+      "element vertex 3\nproperty float x\nproperty float y\n"
+      "property float z\n";
+  ExpectRefused(
+      Write("cr.ply", "ply\nformat ascii 1.0\n" + header + "\rend_header\n0 0 0\n1 0 0\n0 1 0\n"),
+      {"cr.ply:7: corrupt PLY: control character 0x0d in the header"});
+  EXPECT_NO_THROW(LoadMesh(Write("crlf.ply",
+                                 "ply\r\nformat ascii 1.0\r\nelement vertex 3\r\n"
+                                 "property float x\r\nproperty float y\r\n"
+                                 "property float z\r\nelement face 1\r\n"
+                                 "property list uchar int vertex_indices\r\n"
+                                 "end_header\r\n0 0 0\r\n1 0 0\r\n0 1 0\r\n"
+                                 "3 0 1 2\r\n")));
 }
 
 // assimp 5.2.5's PLY reader took "element 6666666666vertex 4" for a vertex
@@ -412,20 +415,21 @@ TEST_F(MeshLoaderTest, PlyNameThatIsNotAWordOrAnotherVersionIsRefused) {
   const std::string vertex = "property float x\nproperty float y\nproperty float z\n";
   const std::string tail = "end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
   const std::string face = "element face 1\nproperty list uchar int vertex_indices\n";
-  ExpectRefused(Write("digits.ply", "ply\nformat ascii 1.0\nelement 6666666666vertex 3\n" +
-                                        vertex + face + tail),
+  ExpectRefused(Write("digits.ply",
+                      "ply\nformat ascii 1.0\nelement 6666666666vertex 3\n" + vertex + face + tail),
                 {"digits.ply:3: corrupt PLY: element name '6666666666vertex'"});
-  ExpectRefused(Write("property.ply", "ply\nformat ascii 1.0\nelement vertex 3\n"
-                                      "property float x\nproperty float y\nproperty float 9z\n" +
-                                          face + tail),
+  ExpectRefused(Write("property.ply",
+                      "ply\nformat ascii 1.0\nelement vertex 3\n"
+                      "property float x\nproperty float y\nproperty float 9z\n" +
+                          face + tail),
                 {"property.ply:6: corrupt PLY: unexpected header line 'property float 9z'"});
-  ExpectRefused(Write("version.ply", "ply\nformat ascii 1.1\nelement vertex 3\n" + vertex +
-                                         face + tail),
-                {"version.ply:2: corrupt PLY: format version '1.1' (PLY is 1.0)"});
-  EXPECT_EQ(LoadMesh(Write("ok.ply", "ply\nformat ascii 1.0\nelement vertex 3\n" + vertex +
-                                         face + tail))
-                .triangles.size(),
-            1u);
+  ExpectRefused(
+      Write("version.ply", "ply\nformat ascii 1.1\nelement vertex 3\n" + vertex + face + tail),
+      {"version.ply:2: corrupt PLY: format version '1.1' (PLY is 1.0)"});
+  EXPECT_EQ(
+      LoadMesh(Write("ok.ply", "ply\nformat ascii 1.0\nelement vertex 3\n" + vertex + face + tail))
+          .triangles.size(),
+      1u);
 }
 
 // assimp 5.2.5's OFF reader read out of bounds on a face line shorter than
