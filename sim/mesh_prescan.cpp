@@ -143,18 +143,14 @@ bool IsDecimal(std::string_view token) {
 //   - the first word is the statement, and assimp dispatches on its first
 //     letter alone ("lf1!2 6" was a line element; found by fuzzing), so only
 //     the statements rassl reads are accepted, each in its full form.
-struct ObjLine {
-  long line = 0;  // 1-based, counted by LF
-  std::vector<std::string_view> tokens;
-};
-
-std::vector<ObjLine> ObjLines(const std::string& file, std::string_view text) {
+// The lines as TokenLine, numbered by LF.
+std::vector<TokenLine> ObjLines(const std::string& file, std::string_view text) {
   if (text.substr(0, 3) == "\xEF\xBB\xBF") {
     throw Error(file, 1,
                 "a UTF-8 byte-order mark: assimp skips the statement after it; save the file "
                 "without one");
   }
-  std::vector<ObjLine> lines;
+  std::vector<TokenLine> lines;
   long number = 1;
   size_t start = 0;
   while (start <= text.size()) {
@@ -174,7 +170,7 @@ std::vector<ObjLine> ObjLines(const std::string& file, std::string_view text) {
     }
     std::string_view line = text.substr(start, end - start);
     line = line.substr(0, std::min(line.size(), line.find('#')));
-    ObjLine tokens{number, {}};
+    TokenLine tokens{number, {}};
     size_t i = 0;
     while (i < line.size()) {
       while (i < line.size() && (line[i] == ' ' || line[i] == '\t')) ++i;
@@ -245,7 +241,7 @@ struct ObjCounts {
 };
 
 // Refuses a face, line or point whose references are malformed or out of range.
-void CheckObjElement(const std::string& file, const ObjLine& line, const ObjCounts& counts,
+void CheckObjElement(const std::string& file, const TokenLine& line, const ObjCounts& counts,
                      long faces) {
   const std::string_view keyword = line.tokens[0];
   const std::string element = keyword == "f"   ? "face " + std::to_string(faces)
@@ -293,7 +289,7 @@ void CheckObjElement(const std::string& file, const ObjLine& line, const ObjCoun
 }
 
 // Refuses a statement of `count` values outside [lo, hi] or one that is not a decimal.
-void CheckObjValues(const std::string& file, const ObjLine& line, size_t lo, size_t hi,
+void CheckObjValues(const std::string& file, const TokenLine& line, size_t lo, size_t hi,
                     const std::string& what) {
   const size_t values = line.tokens.size() - 1;
   if (values < lo || values > hi) {
@@ -313,22 +309,22 @@ void CheckObjValues(const std::string& file, const ObjLine& line, size_t lo, siz
 
 // OBJ: the statements rassl reads, each in the form assimp reads it (above).
 void ScanObj(const std::string& file, std::string_view text) {
-  const std::vector<ObjLine> lines = ObjLines(file, text);
+  const std::vector<TokenLine> lines = ObjLines(file, text);
   ObjCounts counts;
-  for (const ObjLine& line : lines) {
+  for (const TokenLine& line : lines) {
     const std::string_view keyword = line.tokens[0];
     counts.total[0] += keyword == "v";
     counts.total[1] += keyword == "vt";
     counts.total[2] += keyword == "vn";
   }
   long faces = 0;
-  for (const ObjLine& line : lines) {
+  for (const TokenLine& line : lines) {
     const std::string_view keyword = line.tokens[0];
     const size_t words = line.tokens.size() - 1;
     if (keyword == "v") {
       const long vertex = ++counts.so_far[0];
       const std::string what = "vertex " + std::to_string(vertex);
-      CheckFiniteTokens(file, TokenLine{line.line, line.tokens}, 1, what);
+      CheckFiniteTokens(file, line, 1, what);
       if (words < 3) throw Error(file, line.line, what + " has fewer than three coordinates");
       // x y z, x y z w, or x y z r g b: assimp misreads other counts (a
       // vertex of five values, then two materials, leaked: found by fuzzing,
