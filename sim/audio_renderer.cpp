@@ -80,6 +80,7 @@
 #include <chrono>
 #include <cmath>
 #include <complex>
+#include <limits>
 #include <numbers>
 #include <random>
 #include <string>
@@ -384,6 +385,30 @@ class Renderer {
     return tail;
   }
 
+  // The power at its loudest of source s's sound before SourceScale (see
+  // AudioSummary::noise_floor_energy).
+  double UnitSoundPower(size_t s) const {
+    switch (scenario_.sources[s].sound.kind) {
+      case SoundSpec::Kind::kClap: {
+        // The envelope peaks within the attack (after it, it only decays).
+        const double duration = scenario_.sources[s].sound.duration;
+        const double attack = std::min(kClapAttack, 0.25 * duration);
+        double peak = 0.0;
+        for (int i = 0; i <= 1000; ++i)
+          peak = std::max(peak, ClapEnvelope(attack * i / 1000.0, duration));
+        return peak * peak;
+      }
+      case SoundSpec::Kind::kTone:
+        return 0.5;
+      case SoundSpec::Kind::kFile: {
+        double sum = 0.0;
+        for (float v : sounds_[s]) sum += static_cast<double>(v) * v;
+        return sounds_[s].empty() ? 0.0 : sum / static_cast<double>(sounds_[s].size());
+      }
+    }
+    return 1.0;
+  }
+
   // The amplitude factor of a source's emission.
   static double SourceScale(const SourceSpec& source) {
     return source.sound.level * std::sqrt(source.power);
@@ -451,22 +476,27 @@ class Renderer {
     for (double v : noise) power += v * v;
     const double rms = std::sqrt(power / size);
     if (!(rms > 0.0)) return;
-    // Envelope: sin^2 attack, exponential decay by 60 dB over the duration.
-    const double attack = std::min(kClapAttack, 0.25 * duration);
-    const double decay_time = duration / (kClapDecayDb / (20.0 * std::log10(std::numbers::e)));
     for (size_t j = 0; j < segment.size(); ++j) {
       const double t = static_cast<double>(n0 + static_cast<int64_t>(j)) / fs_ - t_k;
       if (t < 0.0 || t >= duration) continue;
-      const double rise =
-          t < attack ? std::pow(std::sin(0.5 * std::numbers::pi * t / attack), 2) : 1.0;
-      segment[j] = scale * noise[j] / rms * rise * std::exp(-t / decay_time);
+      segment[j] = scale * noise[j] / rms * ClapEnvelope(t, duration);
     }
   }
 
-  // The band gains of a path of the given surfaces and length, times `scale`.
-  std::array<double, 7> PathGains(const SpecularPath& path, double scale) const {
+  // A clap's envelope t s after its start: sin^2 attack, exponential decay
+  // by 60 dB over the duration.
+  static double ClapEnvelope(double t, double duration) {
+    const double attack = std::min(kClapAttack, 0.25 * duration);
+    const double decay_time = duration / (kClapDecayDb / (20.0 * std::log10(std::numbers::e)));
+    const double rise =
+        t < attack ? std::pow(std::sin(0.5 * std::numbers::pi * t / attack), 2) : 1.0;
+    return rise * std::exp(-t / decay_time);
+  }
+
+  // The band gains of a path of the given surfaces and length.
+  std::array<double, 7> PathGains(const SpecularPath& path) const {
     std::array<double, 7> gains;
-    const double spreading = scale / (std::sqrt(4.0 * std::numbers::pi) * path.length);
+    const double spreading = 1.0 / (std::sqrt(4.0 * std::numbers::pi) * path.length);
     for (size_t b = 0; b < gains.size(); ++b) {
       double reflected = 1.0;
       for (int surface : path.surfaces)
@@ -506,7 +536,7 @@ class Renderer {
         const std::vector<SpecularPath> found =
             solver_.FindPaths(p_source, p_mic, scenario_.max_order);
         paths += static_cast<int64_t>(found.size());
-        response.irs.push_back(Response(s, m, found, SourceScale(source)));
+        response.irs.push_back(Response(s, m, found));
       }
     }
     return responses;
@@ -548,8 +578,8 @@ class Renderer {
   }
 
   // A microphone's response to source s: every path's kernel, then the tail.
-  std::vector<double> Response(size_t s, size_t m, const std::vector<SpecularPath>& paths,
-                               double scale) const {
+  // The room's alone: the emitted segment carries the source's SourceScale.
+  std::vector<double> Response(size_t s, size_t m, const std::vector<SpecularPath>& paths) const {
     double longest = 0.0;
     for (const SpecularPath& path : paths) longest = std::max(longest, path.length);
     size_t size = static_cast<size_t>(lead_ + std::ceil(longest / c_ * fs_) + kernel_.half() + 2);
@@ -557,12 +587,12 @@ class Renderer {
       size = std::max(size, static_cast<size_t>(lead_ + tail_begin_) + tails_[s][0].size());
     std::vector<double> ir(size, 0.0);
     for (const SpecularPath& path : paths) {
-      kernel_.Add(PathGains(path, scale), static_cast<double>(lead_) + path.length / c_ * fs_, ir);
+      kernel_.Add(PathGains(path), static_cast<double>(lead_) + path.length / c_ * fs_, ir);
     }
     if (!tails_.empty()) {
       const std::vector<double>& tail = tails_[s][m];
       const size_t offset = static_cast<size_t>(lead_ + tail_begin_);
-      for (size_t j = 0; j < tail.size(); ++j) ir[offset + j] += scale * tail[j];
+      for (size_t j = 0; j < tail.size(); ++j) ir[offset + j] += tail[j];
     }
     return ir;
   }
@@ -654,6 +684,18 @@ class Renderer {
     summary.samples = samples_;
     summary.paths = paths;
     summary.noise_std = noise_std * summary.gain;
+    for (size_t s = 0; s < scenario_.sources.size(); ++s) {
+      const double scale = SourceScale(scenario_.sources[s]);
+      const double loudest = scale * scale * UnitSoundPower(s);
+      // No noise: every arrival is above the floor; a silent source (level 0
+      // or a WAV of zeros): none is.
+      double floor = 0.0;
+      if (noise_std > 0.0) {
+        floor = loudest > 0.0 ? noise_std * noise_std / loudest
+                              : std::numeric_limits<double>::infinity();
+      }
+      summary.noise_floor_energy.push_back(floor);
+    }
     if (!tails_.empty()) {
       summary.reverberation_times = t60_;
       summary.reverberation_time = t60_[3];

@@ -7,6 +7,7 @@
 
 #include <array>
 #include <cstdint>
+#include <vector>
 
 #include "core/audio.h"
 #include "core/formats/microphone_array.h"
@@ -23,6 +24,15 @@ struct AudioSummary {
   double tail_start = 0.0;    // s after emission where the late tail begins (0 if off)
   double signal_power = 0.0;  // of the noise-free sound where it arrives, before `gain`
   double noise_std = 0.0;     // of the sensor noise, in the recording's units
+  // Per source: the path energy (truth.jsonl's `energy`) at which an
+  // arrival's power at its loudest equals the sensor noise's; 0 without
+  // noise. An arrival's level above the noise floor is 10 log10(energy /
+  // this). The emitted sound's power at its loudest is its level^2 x power
+  // times, for a clap, its envelope's peak squared (unit-RMS noise; the
+  // peak ends the onset: 0.51 for 10 ms), for a tone 1/2 (a sine at the
+  // window's peak), for a file the WAV's mean square (its loudness while it
+  // plays).
+  std::vector<double> noise_floor_energy;
   double gain = 1.0;          // the one factor that puts the peak at -6 dBFS (0.5)
   double seconds = 0.0;       // wall time
 };

@@ -378,6 +378,61 @@ TEST(AudioRenderer, RandomOnsetsFallInTheFramesFirstHalfAndAreSeeded) {
   EXPECT_NE(onsets, ClapOnsets(RenderAudio(random, solver, 8), 10.0, direct));
 }
 
+TEST(AudioRenderer, NoiseFloorIsThePathEnergyWhosePeakPowerEqualsTheNoise) {
+  // A tone of 20 ms at level 0.5, direct sound only (no tail): at microphone m its
+  // arrival is 0.5 sin(2 pi f t) hann(t) / (sqrt(4 pi) L_m), of mean square
+  // 0.25 x 1/2 x 3/8 x E_m over its 20 ms, E_m = 1 / (4 pi L_m^2) being the
+  // path's energy as truth.jsonl has it. So the measured energy per unit
+  // path energy gives the arrival's peak power (1/2 x 0.25 x E_m), and the
+  // floor is the path energy whose peak power is the noise's variance.
+  // The level below 1 also pins that it scales the amplitude once (it was
+  // applied to the emission and to the room's response: 0.25 x 0.125).
+  const ImageSourceSolver solver = BoxSolver();
+  const Eigen::Vector3d p_source(1.5, 2.0, 1.2), p_array(4.0, 3.0, 1.5);
+  const std::string top = "duration = 1.0\nframe_rate = 10.0\nmax_order = 0\n";
+  const std::string source =
+      "position = [1.5, 2.0, 1.2]\nfrequency = 3000.0\n[sources.sound]\nkind = \"tone\"\n"
+      "duration = 0.02\nlevel = 0.5";
+  const std::string array = "position = [4.0, 3.0, 1.5]";
+  const AudioRecording clean = RenderAudio(Parse(Text(top, source, array, kQuiet)), solver, 3);
+  const AudioRecording noisy = RenderAudio(
+      Parse(Text(top, source, array, "reverb_tail = false\nsnr_db = 10.0\n")), solver, 3);
+  const auto x = Raw(clean);
+  double peak_power_per_energy = 0.0;  // mean over microphones
+  for (size_t m = 0; m < x.size(); ++m) {
+    const double length = (p_source - (p_array + clean.array.positions_array[m])).norm();
+    const double energy = 1.0 / (4.0 * std::numbers::pi * length * length);
+    double sum = 0.0;
+    int64_t count = 0;
+    for (size_t n = 0; n < x[m].size(); ++n) {
+      const double t = n / kFs - length / kC;
+      const double phase = t - 0.1 * std::floor(t / 0.1 + 1e-9);
+      if (t < 0.0 || phase >= 0.02) continue;
+      sum += x[m][n] * x[m][n];
+      ++count;
+    }
+    const double mean_square = sum / (10 * 0.02 * kFs);  // over the 10 tones' samples
+    ASSERT_GT(count, 0);
+    peak_power_per_energy += mean_square / (3.0 / 8.0) / energy / x.size();
+  }
+  EXPECT_NEAR(peak_power_per_energy, 0.5 * 0.25, 0.01 * 0.5 * 0.25);
+  const double noise = noisy.summary.noise_std / noisy.summary.gain;
+  ASSERT_EQ(noisy.summary.noise_floor_energy.size(), 1u);
+  EXPECT_NEAR(noisy.summary.noise_floor_energy[0], noise * noise / peak_power_per_energy,
+              0.01 * noise * noise / peak_power_per_energy);
+  // 190 dB less noise: a floor 190 dB lower.
+  ASSERT_EQ(clean.summary.noise_floor_energy.size(), 1u);
+  EXPECT_NEAR(clean.summary.noise_floor_energy[0] / noisy.summary.noise_floor_energy[0], 1e-19,
+              0.03e-19);
+  // A clap of 10 ms peaks at 0.72 of its unit amplitude (power 0.51): its
+  // floor is the noise's variance over 0.51 level^2.
+  const AudioRecording clap = RenderAudio(
+      Parse(Text(top, "position = [1.5, 2.0, 1.2]", array, "snr_db = 10.0\n")), solver, 3);
+  const double clap_noise = clap.summary.noise_std / clap.summary.gain;
+  EXPECT_NEAR(clap.summary.noise_floor_energy[0] * 0.5134, clap_noise * clap_noise,
+              1e-3 * clap_noise * clap_noise);
+}
+
 TEST(AudioRenderer, ToneSpectrumPeaksAtItsFrequency) {
   const ImageSourceSolver solver = BoxSolver();
   const Scenario scenario =
