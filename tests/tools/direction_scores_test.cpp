@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <cmath>
 #include <vector>
 
 #include "tools/evaluate/evaluation.h"
@@ -72,6 +73,42 @@ TEST(DirectionScores, APhantomNearAWeakPathIsSpuriousInTimeNotInDirection) {
   const tools::DirectionScoreRow far = tools::ScoreDirections("hand", {{o}}, {{t}});
   EXPECT_DOUBLE_EQ(far.spurious, 0.5);
   EXPECT_DOUBLE_EQ(far.spurious_timed, 0.5);
+}
+
+TEST(DirectionScores, DelaysAboveTheNoiseFloorCountOnlyArrivalsAtLeast6dBAboveIt) {
+  // The first path at 10 dB above a floor of 1e-4, the second at 8 dB, the
+  // third at 3 dB; each reported delay is off by a known error.
+  const double floor = 1e-4;
+  const Eigen::Vector3d a(1, 0, 0), b(0, 1, 0), c(0, 0, 1);
+  std::vector<PathTruth> paths = {Path(0, a, 0.010), Path(1, b, 0.013), Path(1, c, 0.016)};
+  paths[0].energy = floor * std::pow(10.0, 1.0);
+  paths[1].energy = floor * std::pow(10.0, 0.8);
+  paths[2].energy = floor * std::pow(10.0, 0.3);
+  const TruthFrame t = Frame(paths);
+  Observation o;
+  o.signals = {Reported(a, 0.0), Reported(b, 0.003 + 1e-4), Reported(c, 0.006 + 1e-3)};
+  const tools::DirectionScoreRow row = tools::ScoreDirections("hand", {{o}}, {{t}}, {floor});
+  EXPECT_EQ(row.delays, 3);
+  EXPECT_NEAR(row.delay_within_0_2ms, 2.0 / 3.0, 1e-12);
+  EXPECT_EQ(row.delays_above_floor, 2);  // the 3 dB arrival is left out
+  EXPECT_NEAR(row.delay_above_floor_error_median, 0.5e-4, 1e-12);
+  EXPECT_NEAR(row.delay_above_floor_error_p90, 0.9e-4, 1e-12);
+  EXPECT_DOUBLE_EQ(row.delay_above_floor_within_0_2ms, 1.0);
+
+  // A reference (the first-reported arrival) below the margin leaves none.
+  paths[0].energy = floor * std::pow(10.0, 0.5);
+  const tools::DirectionScoreRow weak =
+      tools::ScoreDirections("hand", {{o}}, {{Frame(paths)}}, {floor});
+  EXPECT_EQ(weak.delays, 3);
+  EXPECT_EQ(weak.delays_above_floor, 0);
+  EXPECT_DOUBLE_EQ(weak.delay_above_floor_within_0_2ms, 0.0);
+
+  // Without a floor (no sensor noise, or none given) every delay counts.
+  for (const std::vector<double>& none : {std::vector<double>{}, std::vector<double>{0.0}}) {
+    const tools::DirectionScoreRow all = tools::ScoreDirections("hand", {{o}}, {{t}}, none);
+    EXPECT_EQ(all.delays_above_floor, 3);
+    EXPECT_DOUBLE_EQ(all.delay_above_floor_within_0_2ms, all.delay_within_0_2ms);
+  }
 }
 
 }  // namespace

@@ -29,6 +29,7 @@ struct Rendered {
   std::vector<Observation> observations;
   std::vector<TruthFrame> truth;  // aligned with observations
   std::shared_ptr<const VoxelMap> map;
+  double noise_floor_energy = 0.0;  // the audio chain's, source 0 (ScoreDirections)
 };
 
 // The audio chain of one seed: the rendered recording through rassl's
@@ -38,9 +39,12 @@ struct Rendered {
 std::vector<Observation> AudioObservations(const sim::Scenario& scenario,
                                            const sim::Simulator& simulator, uint64_t seed,
                                            const DoaOptions& base,
-                                           const std::vector<TruthFrame>& truth) {
+                                           const std::vector<TruthFrame>& truth,
+                                           double& noise_floor_energy) {
   const sim::AudioRecording recording =
       simulator.RenderAudio(seed, scenario.audio.value_or(sim::AudioSpec{}));
+  const std::vector<double>& floors = recording.summary.noise_floor_energy;
+  noise_floor_energy = floors.empty() ? 0.0 : floors.front();
   DoaOptions options = base;
   options.frame_rate = scenario.frame_rate;
   options.speed_of_sound = sim::SpeedOfSound(scenario.air);
@@ -188,18 +192,24 @@ std::string RunLabel(const sim::Scenario& scenario, bool audio) {
 
 DirectionScoreRow ScoreDirections(const std::string& label,
                                   const std::vector<std::vector<Observation>>& observations,
-                                  const std::vector<std::vector<TruthFrame>>& truth) {
+                                  const std::vector<std::vector<TruthFrame>>& truth,
+                                  const std::vector<double>& noise_floors) {
   RASSL_CHECK(observations.size() == truth.size());
+  RASSL_CHECK(noise_floors.empty() || noise_floors.size() == truth.size());
   DirectionScoreRow row;
   row.scenario = label;
   std::vector<double> errors;
   std::vector<double> direct_errors;
   std::vector<double> delay_errors;
+  std::vector<double> delay_errors_above_floor;
   int frames_with_direct = 0, direct_found = 0, first_is_direct = 0, matched = 0;
   int spurious = 0, frames_with_directions = 0, strongest_spurious = 0;
   int timed = 0, spurious_timed = 0, frames_timed = 0, strongest_spurious_timed = 0;
   for (size_t run = 0; run < truth.size(); ++run) {
     RASSL_CHECK(observations[run].size() == truth[run].size());
+    // An arrival counts above the floor from this path energy up.
+    const double loud_energy =
+        noise_floors.empty() ? 0.0 : noise_floors[run] * std::pow(10.0, kDelayFloorMarginDb / 10.0);
     for (size_t k = 0; k < truth[run].size(); ++k) {
       const TruthFrame& t = truth[run][k];
       const Observation& o = observations[run][k];
@@ -250,7 +260,11 @@ DirectionScoreRow ScoreDirections(const std::string& label,
       for (size_t i = 0; reference && i < o.signals.size(); ++i) {
         if (!o.signals[i].delay || !nearest_path[i]) continue;
         const double truth_delay = nearest_path[i]->delay - reference->delay;
-        delay_errors.push_back(std::abs(*o.signals[i].delay - truth_delay));
+        const double error = std::abs(*o.signals[i].delay - truth_delay);
+        delay_errors.push_back(error);
+        if (nearest_path[i]->energy >= loud_energy && reference->energy >= loud_energy) {
+          delay_errors_above_floor.push_back(error);
+        }
       }
 
       // The direct path (order 0), when there is one, against the reports.
@@ -290,14 +304,22 @@ DirectionScoreRow ScoreDirections(const std::string& label,
   }
   row.direct_error_mean_deg = Mean(direct_errors);
   if (!direct_errors.empty()) row.direct_error_median_deg = *Percentile(direct_errors, 50.0);
+  const auto within_0_2ms = [](const std::vector<double>& sample) {
+    return static_cast<double>(
+               std::count_if(sample.begin(), sample.end(), [](double e) { return e <= 2e-4; })) /
+           static_cast<double>(sample.size());
+  };
   row.delays = static_cast<int>(delay_errors.size());
   if (!delay_errors.empty()) {
     row.delay_error_median = *Percentile(delay_errors, 50.0);
     row.delay_error_p90 = *Percentile(delay_errors, 90.0);
-    row.delay_within_0_2ms =
-        static_cast<double>(std::count_if(delay_errors.begin(), delay_errors.end(),
-                                          [](double e) { return e <= 2e-4; })) /
-        delay_errors.size();
+    row.delay_within_0_2ms = within_0_2ms(delay_errors);
+  }
+  row.delays_above_floor = static_cast<int>(delay_errors_above_floor.size());
+  if (!delay_errors_above_floor.empty()) {
+    row.delay_above_floor_error_median = *Percentile(delay_errors_above_floor, 50.0);
+    row.delay_above_floor_error_p90 = *Percentile(delay_errors_above_floor, 90.0);
+    row.delay_above_floor_within_0_2ms = within_0_2ms(delay_errors_above_floor);
   }
   return row;
 }
@@ -393,8 +415,8 @@ EvaluationResult RunEvaluation(const EvaluationOptions& options,
       if (options.audio) {
         Rendered audio = run;
         audio.label = RunLabel(scenarios[s], true);
-        audio.observations =
-            AudioObservations(scenarios[s], *simulators[s], seed, options.doa, run.truth);
+        audio.observations = AudioObservations(scenarios[s], *simulators[s], seed, options.doa,
+                                               run.truth, audio.noise_floor_energy);
         rendered.push_back(std::move(audio));
       }
       if (options.directions) {
@@ -429,12 +451,14 @@ EvaluationResult RunEvaluation(const EvaluationOptions& options,
   for (const auto& [label, scenario] : labels) {
     std::vector<std::vector<Observation>> observations;
     std::vector<std::vector<TruthFrame>> truth;
+    std::vector<double> noise_floors;
     for (const Rendered& run : rendered) {
       if (run.label != label) continue;
       observations.push_back(run.observations);
       truth.push_back(run.truth);
+      noise_floors.push_back(run.noise_floor_energy);
     }
-    result.direction_rows.push_back(ScoreDirections(label, observations, truth));
+    result.direction_rows.push_back(ScoreDirections(label, observations, truth, noise_floors));
   }
   for (const Rendered& run : rendered) {
     if (run.seed != scenarios[run.scenario].seed) continue;

@@ -97,6 +97,14 @@ struct DirectionScoreRow {
   double delay_error_median = 0.0;  // s
   double delay_error_p90 = 0.0;     // s
   double delay_within_0_2ms = 0.0;  // share
+  // The same for the arrivals at least kDelayFloorMarginDb above the sensor
+  // noise floor (both the direction's path and the first-reported one's;
+  // sim::AudioSummary::noise_floor_energy): every arrival where a run has
+  // no sensor noise (the direction-level model).
+  int delays_above_floor = 0;
+  double delay_above_floor_error_median = 0.0;  // s
+  double delay_above_floor_error_p90 = 0.0;     // s
+  double delay_above_floor_within_0_2ms = 0.0;  // share
   // Spurious in direction or time (signals that carry a delay): no path of
   // order <= kSpuriousMaxOrder within kMatchAngleDeg whose delay, aligned
   // to the frame, is within kMatchDelay of the signal's. The frame's
@@ -115,6 +123,11 @@ inline constexpr int kSpuriousMaxOrder = 4;
 
 // The angle within which a reported direction counts as finding a path.
 inline constexpr double kMatchAngleDeg = 10.0;
+
+// How far above the sensor noise floor an arrival must be for its delay to
+// count in the delays scored above the floor (issue 10's target: within
+// 0.2 ms for the arrivals at least 6 dB above the noise floor).
+inline constexpr double kDelayFloorMarginDb = 6.0;
 
 // The time within which an aligned delay counts as its path's (s): about
 // twice the 90th percentile of `rassl doa`'s delay error where the source is
@@ -149,8 +162,12 @@ std::vector<ScoreRow> ScoreFrames(
     const std::vector<std::pair<std::string, const sim::Scenario*>>& labels);
 
 // Scores a front end's directions against the truth of the same frames.
+// `noise_floors` holds each run's noise floor as a path energy
+// (sim::AudioSummary::noise_floor_energy of source 0); empty, or 0 for a
+// run, means no sensor noise.
 DirectionScoreRow ScoreDirections(const std::string& label,
                                   const std::vector<std::vector<Observation>>& observations,
-                                  const std::vector<std::vector<TruthFrame>>& truth);
+                                  const std::vector<std::vector<TruthFrame>>& truth,
+                                  const std::vector<double>& noise_floors = {});
 
 }  // namespace rassl::tools

@@ -357,6 +357,11 @@ std::string MetricsJsonText(const EvaluationResult& result, bool timings) {
     d["delay_error_median_s"] = row.delay_error_median;
     d["delay_error_p90_s"] = row.delay_error_p90;
     d["delay_within_0_2ms"] = row.delay_within_0_2ms;
+    d["delay_floor_margin_db"] = kDelayFloorMarginDb;
+    d["delays_above_floor"] = row.delays_above_floor;
+    d["delay_above_floor_error_median_s"] = row.delay_above_floor_error_median;
+    d["delay_above_floor_error_p90_s"] = row.delay_above_floor_error_p90;
+    d["delay_above_floor_within_0_2ms"] = row.delay_above_floor_within_0_2ms;
     d["matched_within_s"] = kMatchDelay;
     d["timed"] = row.timed;
     d["spurious_timed"] = row.spurious_timed;
@@ -436,20 +441,26 @@ std::string FormatTable(const EvaluationResult& result) {
   // The front ends' directions against the true arrival directions.
   table += fmt::format(
       "\n{:<24} {:>6} {:>6} {:>9} {:>9} {:>9} {:>8} {:>8} {:>8} {:>8} {:>8} {:>10} {:>10} "
-      "{:>9} {:>9} {:>8} {:>8} {:>9}\n",
+      "{:>9} {:>9} {:>8} {:>10} {:>9} {:>8} {:>9}\n",
       "directions", "frames", "dirs", "err_deg", "med_deg", "p90_deg",
       fmt::format("<{:g}deg", kMatchAngleDeg), "spurious", "first_sp", "direct", "first",
-      "direct_deg", "direct_med", "dly_med_ms", "dly_p90_ms", "dly<0.2", "sp_time", "first_spt");
+      "direct_deg", "direct_med", "dly_med_ms", "dly_p90_ms", "dly<0.2",
+      fmt::format("+{:g}dB_med", kDelayFloorMarginDb),
+      fmt::format("+{:g}dB<0.2", kDelayFloorMarginDb), "sp_time", "first_spt");
   for (const DirectionScoreRow& row : result.direction_rows) {
     table += fmt::format(
         "{:<24} {:>6} {:>6} {:>9.2f} {:>9.2f} {:>9.2f} {:>8.2f} {:>8.2f} {:>8.2f} {:>8.2f} "
-        "{:>8.2f} {:>10.2f} {:>10.2f} {:>9} {:>9} {:>8} {:>8} {:>9}\n",
+        "{:>8.2f} {:>10.2f} {:>10.2f} {:>9} {:>9} {:>8} {:>10} {:>9} {:>8} {:>9}\n",
         row.scenario, row.frames, row.directions, row.error_mean_deg, row.error_median_deg,
         row.error_p90_deg, row.matched, row.spurious, row.strongest_spurious, row.direct_found,
         row.first_is_direct, row.direct_error_mean_deg, row.direct_error_median_deg,
         row.delays > 0 ? fmt::format("{:.3f}", 1e3 * row.delay_error_median) : "-",
         row.delays > 0 ? fmt::format("{:.3f}", 1e3 * row.delay_error_p90) : "-",
         row.delays > 0 ? fmt::format("{:.2f}", row.delay_within_0_2ms) : "-",
+        row.delays_above_floor > 0 ? fmt::format("{:.3f}", 1e3 * row.delay_above_floor_error_median)
+                                   : "-",
+        row.delays_above_floor > 0 ? fmt::format("{:.2f}", row.delay_above_floor_within_0_2ms)
+                                   : "-",
         row.timed > 0 ? fmt::format("{:.2f}", row.spurious_timed) : "-",
         row.timed > 0 ? fmt::format("{:.2f}", row.strongest_spurious_timed) : "-");
   }
