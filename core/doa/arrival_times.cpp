@@ -15,21 +15,75 @@
 // last rises through half that maximum before it, interpolated linearly
 // between samples. The onsets' differences are the delays; their common
 // bias (half the rise of the smoothed onset) cancels.
+//
+// An onset is an envelope's: a reflection 5-15 ms after the direct sound
+// rises while the direct sound's decay and other arrivals' products are
+// still there, which moved it by up to 1.5 ms (stationary classroom: 63% of
+// the delays within 0.2 ms). A reflection is a copy of the sound it
+// reflects, so each delay after the earliest direction's is then refined
+// on the waveforms: the cross-correlation of the two directions' whitened
+// beams, pairs of different microphones only, peaks at their arrivals'
+// difference, 0.1 ms wide for 2-7 kHz. (The same pair-product rule as
+// above: a microphone's product with itself, its own noise and every pair
+// of arrivals at their lag, is not filtered by direction at all; with it,
+// 53% of the stationary classroom's delays were within 0.2 ms, not 86%.)
+// It is searched within kDelayRefineWindow of the onsets' difference (a
+// wider search finds other arrivals' peaks) and interpolated by a parabola.
+// Share of delays within 0.2 ms of their path's (`rassl evaluate
+// --front-end audio --seeds 3 --orders 4`, dly<0.2), onsets alone ->
+// refined: stationary classroom 0.72 -> 0.89, moving 0.72 -> 0.82, four
+// obstacles 0.73 -> 0.80, hidden 0.48 -> 0.51; the two-arrival test of
+// tests/core/doa/hop_directions_test.cpp: 8 -> 18 of its 19 found
+// reflections within 0.1 ms. The window was chosen on the first, second,
+// third and hidden benchmarks' recordings (one seed, a script over `rassl
+// doa`'s output, each delay but the earliest's; within 0.2 ms at 1 / 1.5 /
+// 2 ms: 83 / 86 / 80%, 81 / 82 / 81%, 70 / 72 / 69%, 31 / 29 / 29%; onsets
+// alone 63, 62, 66, 24%).
 #include "core/doa/arrival_times.h"
 
 #include <algorithm>
 #include <cmath>
 #include <complex>
+#include <span>
+#include <vector>
 
 #include "core/fft.h"
 
 namespace rassl {
 namespace {
 
+using Complex = std::complex<double>;
+
 constexpr double kSmoothing = 0.0005;     // s
 constexpr double kWhiteningFloor = 1e-8;  // of the largest mean power
 
+// The search half-width of the cross-correlation around the onsets'
+// difference (see the top of this file).
+constexpr double kDelayRefineWindow = 0.0015;  // s
+
+// x[k] exp(i w_k advance), w_k = 2 pi k fs / size, for k = 0 .. bins - 1:
+// a delay as a phase ramp, the phasor advanced by one rotation per bin
+// (the rounding error grows by ~1e-16 a bin: 1e-12 after 8k bins).
+void Align(std::span<const Complex> x, double advance, double fs, int size,
+           std::span<Complex> out) {
+  const Complex step = std::polar(1.0, 2.0 * M_PI * fs / size * advance);
+  Complex phasor(1.0, 0.0);
+  for (size_t k = 0; k < x.size(); ++k) {
+    out[k] = x[k] * phasor;
+    phasor *= step;
+  }
+}
+
 }  // namespace
+
+struct ArrivalTimes::Spectra {
+  RealFft fft;
+  std::vector<Complex> channels;  // whitened, channel after channel, fft.bins() each
+
+  std::span<const Complex> Channel(int c) const {
+    return {channels.data() + static_cast<size_t>(c) * fft.bins(), static_cast<size_t>(fft.bins())};
+  }
+};
 
 ArrivalTimes::ArrivalTimes(const MicrophoneArray& array, const DoaOptions& options)
     : positions_(array.positions_array),
@@ -43,18 +97,16 @@ ArrivalTimes::ArrivalTimes(const MicrophoneArray& array, const DoaOptions& optio
   smoothing_ = std::max(1, static_cast<int>(std::lround(kSmoothing * fs_)));
 }
 
-std::vector<double> ArrivalTimes::Onsets(const AudioBuffer& recording, int64_t start, int64_t span,
-                                         const std::vector<OnsetQuery>& queries) const {
-  using Complex = std::complex<double>;
-  std::vector<double> onsets(queries.size(), 0.0);
-  if (queries.empty() || span <= 0) return onsets;
+ArrivalTimes::Spectra ArrivalTimes::Whitened(const AudioBuffer& recording, int64_t start,
+                                             int64_t span) const {
   const int m = static_cast<int>(positions_.size());
-  const int size = NextPowerOfTwo(static_cast<int>(span) + 2 * margin_);
-  const RealFft fft(size);
-  const int bins = fft.bins();
+  Spectra spectra{RealFft(NextPowerOfTwo(static_cast<int>(span) + 2 * margin_)), {}};
+  const int size = spectra.fft.size();
+  const int bins = spectra.fft.bins();
 
   // Every channel's spectrum over the span and its margins.
-  std::vector<Complex> spectra(static_cast<size_t>(m) * bins);
+  std::vector<Complex>& channels = spectra.channels;
+  channels.resize(static_cast<size_t>(m) * bins);
   std::vector<double> time(size);
   const int64_t length = recording.FrameCount();
   for (int c = 0; c < m; ++c) {
@@ -63,14 +115,15 @@ std::vector<double> ArrivalTimes::Onsets(const AudioBuffer& recording, int64_t s
       const int64_t at = start - margin_ + t;
       if (at >= 0 && at < length && t < span + 2 * margin_) time[t] = recording.channels[c][at];
     }
-    fft.Forward(time, std::span<Complex>(spectra.data() + static_cast<size_t>(c) * bins, bins));
+    spectra.fft.Forward(time,
+                        std::span<Complex>(channels.data() + static_cast<size_t>(c) * bins, bins));
   }
 
   // The whitening weights, zero outside the band.
   std::vector<double> weight(bins, 0.0);
   double largest = 0.0;
   for (int k = 0; k < bins; ++k) {
-    for (int c = 0; c < m; ++c) weight[k] += std::norm(spectra[static_cast<size_t>(c) * bins + k]);
+    for (int c = 0; c < m; ++c) weight[k] += std::norm(channels[static_cast<size_t>(c) * bins + k]);
     weight[k] /= m;
     largest = std::max(largest, weight[k]);
   }
@@ -81,9 +134,26 @@ std::vector<double> ArrivalTimes::Onsets(const AudioBuffer& recording, int64_t s
     weight[k] =
         inside ? 1.0 / std::sqrt(std::max(weight[k], kWhiteningFloor * largest + 1e-300)) : 0.0;
   }
+  for (int c = 0; c < m; ++c) {
+    for (int k = 0; k < bins; ++k) channels[static_cast<size_t>(c) * bins + k] *= weight[k];
+  }
+  return spectra;
+}
 
+std::vector<double> ArrivalTimes::Onsets(const AudioBuffer& recording, int64_t start, int64_t span,
+                                         const std::vector<OnsetQuery>& queries) const {
+  if (queries.empty() || span <= 0) return std::vector<double>(queries.size(), 0.0);
+  return Onsets(Whitened(recording, start, span), queries);
+}
+
+std::vector<double> ArrivalTimes::Onsets(const Spectra& spectra,
+                                         const std::vector<OnsetQuery>& queries) const {
+  std::vector<double> onsets(queries.size(), 0.0);
+  const int m = static_cast<int>(positions_.size());
+  const int size = spectra.fft.size();
+  const int bins = spectra.fft.bins();
   std::vector<Complex> shifted(bins);
-  std::vector<double> sum(size), squares(size), power(size), smooth(size);
+  std::vector<double> time(size), sum(size), squares(size), power(size), smooth(size);
   for (size_t q = 0; q < queries.size(); ++q) {
     // The channels whitened and aligned toward the direction, and P(t).
     std::fill(sum.begin(), sum.end(), 0.0);
@@ -91,12 +161,8 @@ std::vector<double> ArrivalTimes::Onsets(const AudioBuffer& recording, int64_t s
     for (int c = 0; c < m; ++c) {
       // Microphone c hears the direction's sound -p_c.d / c earlier than the centre.
       const double advance = -positions_[c].dot(queries[q].direction) / speed_of_sound_;
-      for (int k = 0; k < bins; ++k) {
-        const double w = 2.0 * M_PI * k * fs_ / size;
-        shifted[k] =
-            spectra[static_cast<size_t>(c) * bins + k] * weight[k] * std::polar(1.0, w * advance);
-      }
-      fft.Inverse(shifted, time);
+      Align(spectra.Channel(c), advance, fs_, size, shifted);
+      spectra.fft.Inverse(shifted, time);
       for (int t = 0; t < size; ++t) {
         sum[t] += time[t];
         squares[t] += time[t] * time[t];
@@ -133,6 +199,71 @@ std::vector<double> ArrivalTimes::Onsets(const AudioBuffer& recording, int64_t s
     onsets[q] = (onset - margin_) / fs_;
   }
   return onsets;
+}
+
+std::vector<double> ArrivalTimes::Delays(const AudioBuffer& recording, int64_t start, int64_t span,
+                                         const std::vector<OnsetQuery>& queries) const {
+  std::vector<double> delays(queries.size(), 0.0);
+  if (queries.empty() || span <= 0) return delays;
+  const Spectra spectra = Whitened(recording, start, span);
+  const std::vector<double> onsets = Onsets(spectra, queries);
+  const size_t first =
+      static_cast<size_t>(std::min_element(onsets.begin(), onsets.end()) - onsets.begin());
+
+  // The earliest direction's aligned channels, shared by every pair.
+  const int m = static_cast<int>(positions_.size());
+  const int size = spectra.fft.size();
+  const int bins = spectra.fft.bins();
+  std::vector<Complex> aligned_first(static_cast<size_t>(m) * bins);
+  for (int c = 0; c < m; ++c) {
+    const double advance = -positions_[c].dot(queries[first].direction) / speed_of_sound_;
+    Align(spectra.Channel(c), advance, fs_, size,
+          std::span<Complex>(aligned_first.data() + static_cast<size_t>(c) * bins, bins));
+  }
+  std::vector<Complex> beam_first(bins, Complex(0.0));
+  for (int c = 0; c < m; ++c) {
+    for (int k = 0; k < bins; ++k)
+      beam_first[k] += aligned_first[static_cast<size_t>(c) * bins + k];
+  }
+  std::vector<Complex> aligned(bins), beam(bins), cross(bins);
+  std::vector<double> correlation(size);
+  const int window = std::max(1, static_cast<int>(std::lround(kDelayRefineWindow * fs_)));
+  for (size_t q = 0; q < queries.size(); ++q) {
+    if (q == first) continue;
+    // The beams' cross-spectrum without each microphone's product with
+    // itself: B_q conj(B_first) - sum_c A_c,q conj(A_c,first).
+    std::fill(beam.begin(), beam.end(), Complex(0.0));
+    std::fill(cross.begin(), cross.end(), Complex(0.0));
+    for (int c = 0; c < m; ++c) {
+      const double advance = -positions_[c].dot(queries[q].direction) / speed_of_sound_;
+      Align(spectra.Channel(c), advance, fs_, size, aligned);
+      const Complex* b = aligned_first.data() + static_cast<size_t>(c) * bins;
+      for (int k = 0; k < bins; ++k) {
+        beam[k] += aligned[k];
+        cross[k] -= aligned[k] * std::conj(b[k]);
+      }
+    }
+    for (int k = 0; k < bins; ++k) cross[k] += beam[k] * std::conj(beam_first[k]);
+    spectra.fft.Inverse(cross, correlation);
+    // Its peak (lag > 0: q arrives later) near the onsets' difference.
+    const int centre = static_cast<int>(std::lround((onsets[q] - onsets[first]) * fs_));
+    const auto at = [&](int lag) { return correlation[((lag % size) + size) % size]; };
+    int best = centre - window;
+    for (int lag = centre - window; lag <= centre + window; ++lag) {
+      if (at(lag) > at(best)) best = lag;
+    }
+    double lag = best;
+    const double below = at(best - 1), peak = at(best), above = at(best + 1);
+    const double curvature = below - 2.0 * peak + above;
+    if (best > centre - window && best < centre + window && curvature < 0.0) {
+      lag += 0.5 * (below - above) / curvature;
+    }
+    delays[q] = lag / fs_;
+  }
+  // A refined delay can come out below the earliest's: count from the least.
+  const double least = *std::min_element(delays.begin(), delays.end());
+  for (double& d : delays) d -= least;
+  return delays;
 }
 
 }  // namespace rassl

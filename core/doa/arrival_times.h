@@ -1,5 +1,6 @@
 // When each direction's sound arrives (core/doa/arrival_times.cpp explains):
-// the onset of the steered cross-power toward it.
+// the onset of the steered cross-power toward it, then each delay after the
+// earliest refined by the cross-correlation of the two directions' beams.
 #pragma once
 
 #include <Eigen/Core>
@@ -30,7 +31,18 @@ class ArrivalTimes {
   std::vector<double> Onsets(const AudioBuffer& recording, int64_t start, int64_t span,
                              const std::vector<OnsetQuery>& queries) const;
 
+  // For each query, its sound's arrival in seconds after the earliest
+  // query's (>= 0, one of them 0): the onsets' differences, each refined to
+  // the peak of the pair cross-correlation of its beam with the earliest
+  // one's within kDelayRefineWindow of it.
+  std::vector<double> Delays(const AudioBuffer& recording, int64_t start, int64_t span,
+                             const std::vector<OnsetQuery>& queries) const;
+
  private:
+  struct Spectra;  // the span's whitened channel spectra
+  Spectra Whitened(const AudioBuffer& recording, int64_t start, int64_t span) const;
+  std::vector<double> Onsets(const Spectra& spectra, const std::vector<OnsetQuery>& queries) const;
+
   std::vector<Eigen::Vector3d> positions_;  // m, array frame
   double fs_ = 0.0;
   double speed_of_sound_ = 0.0;

@@ -254,13 +254,12 @@ std::vector<Signal> DirectionFinder::Impl::HopDirections(const AudioBuffer& reco
   for (const DirectionCluster& c : clusters) {
     queries.push_back({c.direction, static_cast<int64_t>(c.first_hop) * h, 2 * h});
   }
-  const std::vector<double> onsets = arrivals.Onsets(recording, start, span, queries);
-  const double first = *std::min_element(onsets.begin(), onsets.end());
+  const std::vector<double> delays = arrivals.Delays(recording, start, span, queries);
 
   std::vector<Signal> signals;
   for (size_t i = 0; i < clusters.size(); ++i) {
     Signal s{clusters[i].direction, clusters[i].energy, clusters[i].frequency};
-    s.delay = onsets[i] - first;
+    s.delay = delays[i];
     s.direction_std_deg = std::max(kMinDirectionStdDeg, clusters[i].spread_deg);
     signals.push_back(s);
   }

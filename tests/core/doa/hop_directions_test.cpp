@@ -172,7 +172,7 @@ TEST(HopDirections, DirectSoundAndReflectionOneMsLaterFortyDegreesApartBothWithT
   // within 0.1 ms in at least kMinDelayWithin of the geometries.
   constexpr int kTrials = 20;
   constexpr int kMinReflectionFound = 17;  // measured 19
-  constexpr int kMinDelayWithin = 7;       // measured 8
+  constexpr int kMinDelayWithin = 16;      // measured 18 (8 before the cross-correlation)
   const MicrophoneArray array = CubeArray(kDefaultCubeEdge, kRate);
   const DirectionFinder finder(array, DoaOptions{});
   std::mt19937_64 rng(103);
