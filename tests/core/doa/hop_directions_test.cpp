@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <random>
@@ -189,10 +190,16 @@ TEST(HopDirections, DirectSoundAndReflectionOneMsLaterFortyDegreesApartBothWithT
     ASSERT_LT(direct_error, kFoundDeg);
     ASSERT_TRUE(frame.signals[d].delay.has_value());
     EXPECT_NEAR(*frame.signals[d].delay, 0.0, kDelayTolerance);
+    // Delays count from the earliest: none negative, the least 0.
+    double least = 1.0;
     for (const Signal& s : frame.signals) {
       ASSERT_TRUE(s.direction_std_deg.has_value());
       EXPECT_GT(*s.direction_std_deg, 0.0);
+      ASSERT_TRUE(s.delay.has_value());
+      EXPECT_GE(*s.delay, 0.0);
+      least = std::min(least, *s.delay);
     }
+    EXPECT_EQ(least, 0.0);
     if (reflection_error > kFoundDeg) continue;
     ++reflection_found;
     delay_within += std::abs(*frame.signals[r].delay - 0.001) <= kDelayTolerance;
