@@ -23,6 +23,13 @@ std::pair<size_t, double> Locate(size_t n, const TimeOf& time_of, double t) {
   return {hi - 1, std::clamp((t - t0) / (t1 - t0), 0.0, 1.0)};
 }
 
+// (1 - s) a + s b, exactly a where a == b: rounding would otherwise move a
+// position held still between two waypoints by an ulp, and frames at one
+// position share their image sources and paths (sim/simulator.cpp).
+Eigen::Vector3d Lerp(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double s) {
+  return a == b ? a : Eigen::Vector3d((1.0 - s) * a + s * b);
+}
+
 }  // namespace
 
 Eigen::Vector3d PositionAt(const std::vector<Waypoint>& trajectory, double t) {
@@ -33,7 +40,7 @@ Eigen::Vector3d PositionAt(const std::vector<Waypoint>& trajectory, double t) {
   if (t >= trajectory.back().time) return trajectory.back().position;
   const auto [i, s] = Locate(
       trajectory.size(), [&](size_t k) { return trajectory[k].time; }, t);
-  return (1.0 - s) * trajectory[i].position + s * trajectory[i + 1].position;
+  return Lerp(trajectory[i].position, trajectory[i + 1].position, s);
 }
 
 Pose PoseAt(const std::vector<PoseWaypoint>& trajectory, double t) {
@@ -49,7 +56,7 @@ Pose PoseAt(const std::vector<PoseWaypoint>& trajectory, double t) {
   // Eigen's slerp takes the shorter arc (it flips the sign of b when the
   // dot product is negative); renormalise against rounding.
   Pose pose;
-  pose.position = (1.0 - s) * a.position + s * b.position;
+  pose.position = Lerp(a.position, b.position, s);
   pose.orientation = a.orientation.slerp(s, b.orientation).normalized();
   return pose;
 }

@@ -85,6 +85,25 @@ TEST(Trajectory, PoseSlerpHasUnitNormAndEndsAtTheWaypoints) {
   }
 }
 
+TEST(Trajectory, APauseBetweenTwoEqualWaypointsIsExactlyStill) {
+  // Frames at one position share their image sources and paths
+  // (sim/simulator.cpp), so a pause must not move by an ulp; the position
+  // 1/3 of the way, (2/3) a + (1/3) a, is not a in floating point.
+  std::mt19937_64 rng(13);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  for (int trial = 0; trial < 200; ++trial) {
+    const Eigen::Vector3d p = RandomPoint(rng);
+    const std::vector<Waypoint> still = {{0.0, p}, {2.0, p}, {3.0, RandomPoint(rng)}};
+    std::vector<PoseWaypoint> turning(2);
+    turning[1].time = 2.0;
+    turning[0].pose.position = turning[1].pose.position = p;
+    turning[1].pose.orientation = RandomRotation(rng);
+    const double t = 2.0 * unit(rng);
+    EXPECT_EQ(PositionAt(still, t), p) << trial << " t " << t;
+    EXPECT_EQ(PoseAt(turning, t).position, p) << trial << " t " << t;
+  }
+}
+
 TEST(Schedule, ContinuousIsAlwaysActive) {
   const SignalSchedule schedule;
   EXPECT_TRUE(IsActive(schedule, 0.0));
