@@ -5,7 +5,11 @@
 //   E = power * prod_reflections (1 - alpha_s(f)) * exp(-m(f) L) / (4 pi L^2)
 // (spherical spreading of a point source, ISO 9613-1 air attenuation).
 // A source position that several frames share has its image tree built once
-// (ImageSourceSolver::BuildImageTree) and traced for each frame's array position.
+// (ImageSourceSolver::BuildImageTree) and traced for each frame's array
+// position; a source and array position that several frames share have
+// their paths found once (a still source heard by a still array: every
+// frame of the stationary benchmarks), each frame making its own records
+// of them (the array may turn in place).
 #include "sim/simulator.h"
 
 #include <fmt/format.h>
@@ -47,6 +51,21 @@ using ImageTrees = std::map<TreeKey, ImageTree>;
 
 TreeKey MakeTreeKey(size_t source, const Eigen::Vector3d& p) {
   return {source, {p.x(), p.y(), p.z()}};
+}
+
+// A source at one position heard at one array position: frames that share
+// both share their paths (and the candidates tried to find them, counted
+// once).
+using PathsKey = std::pair<TreeKey, std::array<double, 3>>;
+struct FoundPaths {
+  std::vector<SpecularPath> paths;
+  int64_t candidates = 0;
+};
+using SharedPaths = std::map<PathsKey, FoundPaths>;
+
+PathsKey MakePathsKey(size_t source, const Eigen::Vector3d& p_source,
+                      const Eigen::Vector3d& p_array) {
+  return {MakeTreeKey(source, p_source), {p_array.x(), p_array.y(), p_array.z()}};
 }
 
 std::mt19937_64 StreamRng(uint64_t seed, uint64_t stream) {
@@ -155,8 +174,49 @@ struct Simulator::Impl {
     return trees;
   }
 
+  // One source's paths to one array position, through its shared tree if
+  // it has one.
+  FoundPaths FindPaths(size_t s, const Eigen::Vector3d& p_source, const Eigen::Vector3d& p_array,
+                       const ImageTrees& trees) const {
+    FoundPaths found;
+    ImageSourceStats stats;
+    const auto tree = trees.find(MakeTreeKey(s, p_source));
+    found.paths = tree != trees.end()
+                      ? solver->FindPaths(tree->second, p_array, &stats)
+                      : solver->FindPaths(p_source, p_array, scenario.max_order, &stats);
+    found.candidates = stats.candidates;
+    return found;
+  }
+
+  // The paths of every (source, source position, array position) that two
+  // or more active frames share, found in parallel.
+  SharedPaths FindSharedPaths(const ImageTrees& trees) const {
+    std::map<PathsKey, int> uses;
+    for (int64_t i = 0; i < frame_count; ++i) {
+      const double t = static_cast<double>(i) / scenario.frame_rate;
+      const Eigen::Vector3d p_array = PoseAt(scenario.array, t).position;
+      for (size_t s = 0; s < scenario.sources.size(); ++s) {
+        if (!IsActive(scenario.sources[s].schedule, t)) continue;
+        ++uses[MakePathsKey(s, PositionAt(scenario.sources[s].trajectory, t), p_array)];
+      }
+    }
+    SharedPaths shared;
+    std::vector<SharedPaths::iterator> to_find;
+    for (const auto& [key, count] : uses) {
+      if (count < 2) continue;
+      to_find.push_back(shared.emplace(key, FoundPaths{}).first);
+    }
+    tbb::parallel_for(size_t{0}, to_find.size(), [&](size_t k) {
+      const auto& [tree_key, a] = to_find[k]->first;
+      const std::array<double, 3>& p = tree_key.second;
+      to_find[k]->second = FindPaths(tree_key.first, Eigen::Vector3d(p[0], p[1], p[2]),
+                                     Eigen::Vector3d(a[0], a[1], a[2]), trees);
+    });
+    return shared;
+  }
+
   SimulatedFrame RenderFrame(int64_t index, uint64_t seed, const ImageTrees& trees,
-                             int64_t* candidates) const {
+                             const SharedPaths& shared, int64_t* candidates) const {
     SimulatedFrame frame;
     const double t = static_cast<double>(index) / scenario.frame_rate;
     const Pose world_T_array = PoseAt(scenario.array, t);
@@ -171,13 +231,14 @@ struct Simulator::Impl {
       const Eigen::Vector3d p_world = PositionAt(source.trajectory, t);
       frame.truth.sources.push_back({static_cast<int>(s), p_world, active});
       if (!active) continue;
-      ImageSourceStats stats;
-      const auto tree = trees.find(MakeTreeKey(s, p_world));
-      const std::vector<SpecularPath> paths =
-          tree != trees.end()
-              ? solver->FindPaths(tree->second, world_T_array.position, &stats)
-              : solver->FindPaths(p_world, world_T_array.position, scenario.max_order, &stats);
-      *candidates += stats.candidates;
+      const auto found = shared.find(MakePathsKey(s, p_world, world_T_array.position));
+      FoundPaths own;
+      if (found == shared.end()) {
+        own = FindPaths(s, p_world, world_T_array.position, trees);
+        *candidates += own.candidates;
+      }
+      const std::vector<SpecularPath>& paths =
+          found != shared.end() ? found->second.paths : own.paths;
       for (const SpecularPath& path : paths) {
         frame.truth.paths.push_back(
             MakePathTruth(static_cast<int>(s), source, path, world_T_array));
@@ -233,9 +294,10 @@ std::vector<SimulatedFrame> Simulator::Run(uint64_t seed, SimulationSummary* sum
   // Frames are independent: each has its own RNG stream, so the parallel
   // order cannot change a bit of the result.
   const ImageTrees trees = impl_->BuildSharedTrees();
+  const SharedPaths shared = impl_->FindSharedPaths(trees);
   tbb::parallel_for(int64_t{0}, n, [&](int64_t i) {
     frames[static_cast<size_t>(i)] =
-        impl_->RenderFrame(i, seed, trees, &candidates[static_cast<size_t>(i)]);
+        impl_->RenderFrame(i, seed, trees, shared, &candidates[static_cast<size_t>(i)]);
   });
 
   // Summary.
@@ -243,6 +305,7 @@ std::vector<SimulatedFrame> Simulator::Run(uint64_t seed, SimulationSummary* sum
     *summary = SimulationSummary{};
     summary->frames = n;
     summary->paths_by_order.assign(static_cast<size_t>(impl_->scenario.max_order) + 1, 0);
+    for (const auto& [key, found] : shared) summary->candidates += found.candidates;
     for (size_t i = 0; i < frames.size(); ++i) {
       const SimulatedFrame& frame = frames[i];
       summary->candidates += candidates[i];

@@ -27,7 +27,7 @@ struct SimulationSummary {
   int64_t paths = 0;                    // valid specular paths over all frames
   std::vector<int64_t> paths_by_order;  // index: reflection order
   int64_t signals = 0;                  // directions reported by the front end
-  int64_t candidates = 0;               // image sources tried
+  int64_t candidates = 0;               // image sources tried (once for frames sharing their paths)
   double seconds = 0.0;                 // wall time of Run
 };
 

@@ -193,6 +193,43 @@ TEST(Simulator, MovingSourceIsRecomputedAtEveryFrame) {
   }
 }
 
+TEST(Simulator, AStillSourceHeardByAnArrayTurningInPlaceHasItsPathsFoundOnce) {
+  // The array stays at one position and turns 90 degrees about z over the
+  // first second: every frame shares the source's paths (found once, their
+  // candidates counted once), and each frame's records are in its own pose.
+  const std::string turning =
+      "trajectory = [{ time = 0.0, position = [2.0, 2.0, 0.6] }, { time = 1.0, position = "
+      "[2.0, 2.0, 0.6], orientation = [0.7071067811865476, 0.0, 0.0, 0.7071067811865476] }]";
+  const Simulator simulator(Parse(ScenarioText(kSource, turning)));
+  SimulationSummary summary;
+  const std::vector<SimulatedFrame> frames = simulator.Run(1, &summary);
+  ASSERT_EQ(frames.size(), 8u);
+  const std::vector<PathTruth>& first = frames.front().truth.paths;
+  ASSERT_FALSE(first.empty());
+  for (const SimulatedFrame& frame : frames) {
+    ASSERT_EQ(frame.truth.paths.size(), first.size()) << frame.truth.time;
+    for (size_t i = 0; i < first.size(); ++i) {
+      const PathTruth& path = frame.truth.paths[i];
+      EXPECT_EQ(path.length, first[i].length);
+      EXPECT_EQ(path.points, first[i].points);
+      const Eigen::Vector3d world = (path.points[1] - path.points[0]).normalized();
+      EXPECT_LT((path.direction_array - frame.truth.world_T_array.DirectionToArray(world)).norm(),
+                1e-12);
+    }
+  }
+  // The last frames are turned by 90 degrees from the first.
+  EXPECT_GT((frames.back().truth.paths[0].direction_array - first[0].direction_array).norm(), 0.1);
+  // Two frames of the same still scene try as many candidates as all eight
+  // (both through the source's image tree, which a single frame would not
+  // build).
+  std::string two_frames = ScenarioText(kSource, kArray);
+  two_frames.replace(two_frames.find("duration = 2.0"), 14, "duration = 0.5");
+  SimulationSummary two;
+  EXPECT_EQ(Simulator(Parse(two_frames)).Run(1, &two).size(), 2u);
+  EXPECT_GT(two.candidates, 0);
+  EXPECT_EQ(summary.candidates, two.candidates);
+}
+
 TEST(Simulator, SilentFramesHaveNoPathsAndNoSignals) {
   const Scenario scenario =
       Parse(ScenarioText(kSource + "\nschedule = { intervals = [[0.0, 0.5], [1.5, 2.0]] }", kArray,
