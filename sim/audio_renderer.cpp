@@ -67,7 +67,8 @@
 // Finally the recording is scaled by one factor, so its peak is 0.5
 // (-6 dBFS), recorded in AudioSummary::gain. Frames render in parallel, each
 // with its own RNG streams, and are summed in frame order: the same seed
-// gives the same bits.
+// gives the same bits. A source and microphone that several frames share at
+// the same positions have their response (paths and tail) computed once.
 //
 // Why over 600 lines: the first 65 are this comment, and emission, path
 // kernels, the late tail and the noise share one render's state (paths per
@@ -81,9 +82,11 @@
 #include <cmath>
 #include <complex>
 #include <limits>
+#include <map>
 #include <numbers>
 #include <random>
 #include <string>
+#include <tuple>
 
 #include "core/air.h"
 #include "core/check.h"
@@ -223,6 +226,19 @@ struct SourceResponse {
   std::vector<std::vector<double>> irs;
 };
 
+// Source s at one position heard by microphone m at one position: frames
+// that share both share its response (the paths' kernels and the tail).
+using ResponseKey = std::tuple<size_t, size_t, std::array<double, 3>, std::array<double, 3>>;
+struct SharedResponse {
+  std::vector<double> ir;
+  int64_t paths = 0;
+};
+
+ResponseKey MakeResponseKey(size_t s, size_t m, const Eigen::Vector3d& p_source,
+                            const Eigen::Vector3d& p_mic) {
+  return {s, m, {p_source.x(), p_source.y(), p_source.z()}, {p_mic.x(), p_mic.y(), p_mic.z()}};
+}
+
 // One frame's contribution: channels starting at sample `start`.
 struct FrameAudio {
   int64_t start = 0;
@@ -252,6 +268,7 @@ class Renderer {
   }
 
   AudioRecording Render() {
+    FindSharedResponses();
     const int channels = static_cast<int>(microphones_.size());
     std::vector<std::vector<double>> sound(static_cast<size_t>(channels),
                                            std::vector<double>(static_cast<size_t>(samples_)));
@@ -519,6 +536,35 @@ class Renderer {
     return frame;
   }
 
+  // The responses that two or more active frames share (a still source
+  // heard by a still array: every frame of the stationary benchmarks),
+  // computed once, in parallel.
+  void FindSharedResponses() {
+    std::map<ResponseKey, int> uses;
+    for (int64_t k = 0; k < frame_count_; ++k) {
+      const double t_k = FrameTime(k);
+      const Pose world_T_array = PoseAt(scenario_.array, t_k);
+      for (size_t s = 0; s < scenario_.sources.size(); ++s) {
+        if (!IsActive(scenario_.sources[s].schedule, t_k)) continue;
+        const Eigen::Vector3d p_source = PositionAt(scenario_.sources[s].trajectory, t_k);
+        for (size_t m = 0; m < microphones_.size(); ++m) {
+          ++uses[MakeResponseKey(s, m, p_source, world_T_array.PointToWorld(microphones_[m]))];
+        }
+      }
+    }
+    std::vector<std::map<ResponseKey, SharedResponse>::iterator> to_find;
+    for (const auto& [key, count] : uses) {
+      if (count >= 2) to_find.push_back(shared_.emplace(key, SharedResponse{}).first);
+    }
+    tbb::parallel_for(size_t{0}, to_find.size(), [&](size_t i) {
+      const auto& [s, m, a, b] = to_find[i]->first;
+      const std::vector<SpecularPath> found =
+          solver_.FindPaths(Eigen::Vector3d(a[0], a[1], a[2]), Eigen::Vector3d(b[0], b[1], b[2]),
+                            scenario_.max_order);
+      to_find[i]->second = {Response(s, m, found), static_cast<int64_t>(found.size())};
+    });
+  }
+
   // Every active source's segment and its response at each microphone
   // (index lead_ = lag 0), at the positions of frame time t_k.
   std::vector<SourceResponse> Responses(int64_t k, int64_t n0, int64_t n1, int64_t& paths) const {
@@ -533,6 +579,12 @@ class Renderer {
       const Eigen::Vector3d p_source = PositionAt(source.trajectory, t_k);
       for (size_t m = 0; m < microphones_.size(); ++m) {
         const Eigen::Vector3d p_mic = world_T_array.PointToWorld(microphones_[m]);
+        const auto shared = shared_.find(MakeResponseKey(s, m, p_source, p_mic));
+        if (shared != shared_.end()) {
+          paths += shared->second.paths;
+          response.irs.push_back(shared->second.ir);
+          continue;
+        }
         const std::vector<SpecularPath> found =
             solver_.FindPaths(p_source, p_mic, scenario_.max_order);
         paths += static_cast<int64_t>(found.size());
@@ -718,6 +770,7 @@ class Renderer {
   std::vector<std::array<double, 7>> absorption_;  // per mesh surface
   std::array<double, 7> air_{};                    // energy attenuation per band, 1/m
   std::vector<std::vector<float>> sounds_;         // per source, file sounds
+  std::map<ResponseKey, SharedResponse> shared_;   // FindSharedResponses
   std::array<double, 7> t60_{};
   double tail_start_ = 0.0;
   int64_t tail_begin_ = 0;
