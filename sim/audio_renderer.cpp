@@ -116,6 +116,10 @@ constexpr double kTailLength = 1.5;    // x T60
 constexpr double kMaxTailTime = 10.0;  // s
 // Frames rendered at once before their overlap-add (bounds the memory).
 constexpr int64_t kFramesPerBlock = 32;
+// Shared responses kept at most (samples of all of them, 256 MB): a source
+// moving between many held positions would otherwise keep one response per
+// position and microphone, up to 10 s of tail each.
+constexpr int64_t kSharedResponseBudget = int64_t{1} << 25;
 // The peak of the final recording.
 constexpr double kPeak = 0.5;
 // RNG streams: a tag in the top byte, then source and frame or microphone.
@@ -538,7 +542,9 @@ class Renderer {
 
   // The responses that two or more active frames share (a still source
   // heard by a still array: every frame of the stationary benchmarks),
-  // computed once, in parallel.
+  // computed once, in parallel; the most used first, within
+  // kSharedResponseBudget (a response's size taken as its tail's end, or 1 s
+  // without a tail: the paths' part of it is a few thousand samples).
   void FindSharedResponses() {
     std::map<ResponseKey, int> uses;
     for (int64_t k = 0; k < frame_count_; ++k) {
@@ -552,9 +558,22 @@ class Renderer {
         }
       }
     }
-    std::vector<std::map<ResponseKey, SharedResponse>::iterator> to_find;
+    std::vector<std::pair<int, ResponseKey>> by_use;
     for (const auto& [key, count] : uses) {
-      if (count >= 2) to_find.push_back(shared_.emplace(key, SharedResponse{}).first);
+      if (count >= 2) by_use.emplace_back(count, key);
+    }
+    std::stable_sort(by_use.begin(), by_use.end(),
+                     [](const auto& a, const auto& b) { return a.first > b.first; });
+    std::vector<std::map<ResponseKey, SharedResponse>::iterator> to_find;
+    int64_t budget = kSharedResponseBudget;
+    for (const auto& [count, key] : by_use) {
+      const size_t s = std::get<0>(key);
+      const int64_t size =
+          lead_ + (tails_.empty() ? SampleAt(1.0, fs_)
+                                  : tail_begin_ + static_cast<int64_t>(tails_[s][0].size()));
+      if (size > budget) break;
+      budget -= size;
+      to_find.push_back(shared_.emplace(key, SharedResponse{}).first);
     }
     tbb::parallel_for(size_t{0}, to_find.size(), [&](size_t i) {
       const auto& [s, m, a, b] = to_find[i]->first;
