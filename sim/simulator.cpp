@@ -84,6 +84,24 @@ struct Simulator::Impl {
   double speed_of_sound = 343.0;
   int64_t frame_count = 0;
 
+  // Per source, at its frequency: each surface's 1 - alpha and the air's
+  // attenuation (1/m), the same for every path of every frame.
+  struct SourceLosses {
+    std::vector<double> reflected;
+    double air = 0.0;
+  };
+  std::vector<SourceLosses> source_losses;
+
+  void ComputeSourceLosses() {
+    for (const SourceSpec& source : scenario.sources) {
+      SourceLosses& losses = source_losses.emplace_back();
+      for (const auto& bands : surface_absorption) {
+        losses.reflected.push_back(1.0 - AbsorptionAt(bands, source.frequency));
+      }
+      losses.air = AirAttenuation(source.frequency, scenario.air.conditions);
+    }
+  }
+
   // Every mesh surface needs an absorption: by name, else the default.
   void AssignMaterials() {
     for (const std::string& surface : mesh.surface_names) {
@@ -135,14 +153,14 @@ struct Simulator::Impl {
     truth.direction_array = world_T_array.DirectionToArray(d_world);
 
     // Energy: reflections, air, spreading.
+    const SourceLosses& losses = source_losses[static_cast<size_t>(source_index)];
     double energy = source.power;
+    truth.surfaces.reserve(path.surfaces.size());
     for (int surface : path.surfaces) {
       truth.surfaces.push_back(mesh.surface_names[surface]);
-      energy *= 1.0 - AbsorptionAt(surface_absorption[surface], source.frequency);
+      energy *= losses.reflected[static_cast<size_t>(surface)];
     }
-    if (scenario.air.absorption) {
-      energy *= std::exp(-AirAttenuation(source.frequency, scenario.air.conditions) * path.length);
-    }
+    if (scenario.air.absorption) energy *= std::exp(-losses.air * path.length);
     energy /= 4.0 * M_PI * path.length * path.length;
     truth.energy = energy;
     return truth;
@@ -269,6 +287,7 @@ Simulator::Simulator(const Scenario& scenario) : impl_(std::make_unique<Impl>())
                             scenario.map.resolution, scenario.mesh.string(), e.what()));
   }
   impl_->AssignMaterials();
+  impl_->ComputeSourceLosses();
   impl_->speed_of_sound = SpeedOfSound(scenario.air);
   // Frames at t = k / frame_rate for every such t < duration.
   impl_->frame_count = std::max<int64_t>(
