@@ -4,11 +4,18 @@
 // image tree reused, as Simulator::Run does for a still source), a whole
 // simulated frame (image sources, path energies, the front-end model), and
 // writing the frame's truth and observation lines as `rassl simulate` does.
+// Since a still source heard by a still array has its paths found once for
+// all frames, the stationary frames no longer pay for image sources; the
+// moving benchmark (scenes/classroom/moving.toml: the source walks, every
+// frame's paths are new) measures the same three there.
 #include <benchmark/benchmark.h>
 #include <tbb/global_control.h>
 
+#include <cmath>
 #include <sstream>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "core/formats/observation_io.h"
 #include "core/formats/truth_io.h"
@@ -22,6 +29,7 @@ namespace rassl::sim {
 namespace {
 
 const std::string kScenario = std::string(RASSL_SOURCE_DIR) + "/scenes/classroom/stationary.toml";
+const std::string kMoving = std::string(RASSL_SOURCE_DIR) + "/scenes/classroom/moving.toml";
 
 void BM_StationaryImageSources(benchmark::State& state) {
   const Scenario scenario = LoadScenario(kScenario);
@@ -83,6 +91,64 @@ void BM_StationaryJsonLines(benchmark::State& state) {
       benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 BENCHMARK(BM_StationaryJsonLines)->Unit(benchmark::kMillisecond);
+
+// The moving benchmark: each active frame's image sources from scratch (its
+// source never repeats a position), then whole frames and their lines.
+void BM_MovingImageSources(benchmark::State& state) {
+  const Scenario scenario = LoadScenario(kMoving);
+  const ImageSourceSolver solver(LoadMesh(scenario.mesh));
+  std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> frames;
+  const int64_t count = static_cast<int64_t>(std::ceil(scenario.duration * scenario.frame_rate));
+  for (int64_t k = 0; k < count; ++k) {
+    const double t = static_cast<double>(k) / scenario.frame_rate;
+    if (!IsActive(scenario.sources[0].schedule, t)) continue;
+    frames.emplace_back(PositionAt(scenario.sources[0].trajectory, t),
+                        PoseAt(scenario.array, t).position);
+  }
+  size_t next = 0;
+  for (auto _ : state) {
+    const auto& [source, array] = frames[next++ % frames.size()];
+    std::vector<SpecularPath> paths = solver.FindPaths(source, array, scenario.max_order);
+    benchmark::DoNotOptimize(paths.data());
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_MovingImageSources)->Unit(benchmark::kMicrosecond);
+
+// Simulator::Run on one thread; us/frame over the active frames.
+void BM_MovingSimulatedFrames(benchmark::State& state) {
+  const tbb::global_control one_thread(tbb::global_control::max_allowed_parallelism, 1);
+  const Simulator simulator(LoadScenario(kMoving));
+  int64_t active = 0;
+  for (const SimulatedFrame& frame : simulator.Run(1)) active += frame.truth.sources[0].active;
+  for (auto _ : state) {
+    std::vector<SimulatedFrame> frames = simulator.Run(1);
+    benchmark::DoNotOptimize(frames.data());
+  }
+  state.counters["us/frame"] =
+      benchmark::Counter(static_cast<double>(state.iterations() * active),
+                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_MovingSimulatedFrames)->Unit(benchmark::kMillisecond);
+
+void BM_MovingJsonLines(benchmark::State& state) {
+  const Simulator simulator(LoadScenario(kMoving));
+  const std::vector<SimulatedFrame> frames = simulator.Run(1);
+  int64_t active = 0;
+  for (const SimulatedFrame& frame : frames) active += frame.truth.sources[0].active;
+  for (auto _ : state) {
+    std::ostringstream out;
+    for (const SimulatedFrame& frame : frames) {
+      WriteTruthLine(out, frame.truth);
+      WriteObservationLine(out, frame.observation);
+    }
+    benchmark::DoNotOptimize(out.tellp());
+  }
+  state.counters["us/frame"] =
+      benchmark::Counter(static_cast<double>(state.iterations() * active),
+                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_MovingJsonLines)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace rassl::sim
