@@ -92,8 +92,9 @@ void BM_StationaryJsonLines(benchmark::State& state) {
 }
 BENCHMARK(BM_StationaryJsonLines)->Unit(benchmark::kMillisecond);
 
-// The moving benchmark: each active frame's image sources from scratch (its
-// source never repeats a position), then whole frames and their lines.
+// The moving benchmark: every active frame's image sources from scratch (its
+// source moves between frames), then whole frames and their lines; us/frame
+// over the same active frames in all three.
 void BM_MovingImageSources(benchmark::State& state) {
   const Scenario scenario = LoadScenario(kMoving);
   const ImageSourceSolver solver(LoadMesh(scenario.mesh));
@@ -105,22 +106,31 @@ void BM_MovingImageSources(benchmark::State& state) {
     frames.emplace_back(PositionAt(scenario.sources[0].trajectory, t),
                         PoseAt(scenario.array, t).position);
   }
-  size_t next = 0;
+  int64_t found = 0;
   for (auto _ : state) {
-    const auto& [source, array] = frames[next++ % frames.size()];
-    std::vector<SpecularPath> paths = solver.FindPaths(source, array, scenario.max_order);
-    benchmark::DoNotOptimize(paths.data());
+    for (const auto& [source, array] : frames) {
+      std::vector<SpecularPath> paths = solver.FindPaths(source, array, scenario.max_order);
+      found += static_cast<int64_t>(paths.size());
+      benchmark::DoNotOptimize(paths.data());
+    }
   }
-  state.SetItemsProcessed(state.iterations());
+  const double runs = static_cast<double>(state.iterations() * frames.size());
+  state.counters["paths"] = static_cast<double>(found) / runs;
+  state.counters["us/frame"] =
+      benchmark::Counter(runs, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
-BENCHMARK(BM_MovingImageSources)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_MovingImageSources)->Unit(benchmark::kMillisecond);
 
 // Simulator::Run on one thread; us/frame over the active frames.
 void BM_MovingSimulatedFrames(benchmark::State& state) {
   const tbb::global_control one_thread(tbb::global_control::max_allowed_parallelism, 1);
   const Simulator simulator(LoadScenario(kMoving));
-  int64_t active = 0;
-  for (const SimulatedFrame& frame : simulator.Run(1)) active += frame.truth.sources[0].active;
+  int64_t active = 0, paths = 0;
+  for (const SimulatedFrame& frame : simulator.Run(1)) {
+    active += frame.truth.sources[0].active;
+    paths += static_cast<int64_t>(frame.truth.paths.size());
+  }
+  state.counters["paths"] = static_cast<double>(paths) / static_cast<double>(active);
   for (auto _ : state) {
     std::vector<SimulatedFrame> frames = simulator.Run(1);
     benchmark::DoNotOptimize(frames.data());
