@@ -4,29 +4,30 @@
 #include <fmt/compile.h>
 
 #include <cmath>
+#include <cstring>
 #include <nlohmann/json.hpp>
 #include <string_view>
 
 namespace rassl::internal {
 
 void JsonLineWriter::BeforeValue() {
-  if (after_value_) text_.push_back(',');
+  if (after_value_) Put(',');
 }
 
 void JsonLineWriter::Open(char bracket) {
   BeforeValue();
-  text_.push_back(bracket);
+  Put(bracket);
   after_value_ = false;
 }
 
 void JsonLineWriter::Close(char bracket) {
-  text_.push_back(bracket);
+  Put(bracket);
   after_value_ = true;
 }
 
 void JsonLineWriter::Key(std::string_view key) {
   String(key);
-  text_.push_back(':');
+  Put(':');
   after_value_ = false;
 }
 
@@ -34,31 +35,32 @@ void JsonLineWriter::Number(double value) {
   BeforeValue();
   after_value_ = true;
   if (!std::isfinite(value)) {
-    text_.append("null");
+    Put("null");
     return;
   }
   // The shortest round-trip text (at most 24 characters: "-2.2250738585072014e-308"),
-  // formatted into a local buffer with the format string compiled away.
-  char buffer[32];
-  char* const end = fmt::format_to(buffer, FMT_COMPILE("{}"), value);
-  const std::string_view digits(buffer, static_cast<std::size_t>(end - buffer));
-  text_.append(digits);
-  // fmt writes a whole number as "1"; a float stays a float: "1.0".
-  if (digits.find_first_of(".e") == std::string_view::npos) text_.append(".0");
+  // formatted in place with the format string compiled away.
+  char* const begin = Room(32);
+  char* end = fmt::format_to(begin, FMT_COMPILE("{}"), value);
+  // fmt writes a whole number as "1"; a float stays a float: "1.0". (A loop
+  // over the few characters: a memchr call per number cost 3% of a line.)
+  bool whole = true;
+  for (const char* c = begin; c != end; ++c) whole &= *c != '.' && *c != 'e';
+  if (whole) *end++ = '.', *end++ = '0';
+  size_ += static_cast<std::size_t>(end - begin);
 }
 
 void JsonLineWriter::Integer(int64_t value) {
   BeforeValue();
   after_value_ = true;
-  char buffer[24];
-  char* const end = fmt::format_to(buffer, FMT_COMPILE("{}"), value);
-  text_.append(buffer, end);
+  char* const begin = Room(24);
+  size_ += static_cast<std::size_t>(fmt::format_to(begin, FMT_COMPILE("{}"), value) - begin);
 }
 
 void JsonLineWriter::Bool(bool value) {
   BeforeValue();
   after_value_ = true;
-  text_.append(value ? "true" : "false");
+  Put(value ? "true" : "false");
 }
 
 void JsonLineWriter::String(std::string_view value) {
@@ -73,14 +75,16 @@ void JsonLineWriter::String(std::string_view value) {
     }
   }
   if (plain) {
-    text_.push_back('"');
-    text_.append(value);
-    text_.push_back('"');
+    char* const out = Room(value.size() + 2);
+    out[0] = '"';
+    std::memcpy(out + 1, value.data(), value.size());
+    out[value.size() + 1] = '"';
+    size_ += value.size() + 2;
     return;
   }
   // Escapes and UTF-8 (names from a user's mesh) as nlohmann writes them,
   // which also refuses a string that is not UTF-8.
-  text_.append(nlohmann::json(std::string(value)).dump());
+  Put(nlohmann::json(std::string(value)).dump());
 }
 
 void JsonLineWriter::Vector(const Eigen::Vector3d& v) {

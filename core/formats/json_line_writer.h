@@ -13,7 +13,10 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <algorithm>
+#include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <string>
 #include <string_view>
 
@@ -57,15 +60,38 @@ class JsonLineWriter {
     Vector(v);
   }
 
+  // Room for a line of about `bytes` (a truth line of ~130 paths is 52 kB:
+  // growing to it by doubling copied it twice over).
+  void Reserve(std::size_t bytes) {
+    if (bytes > text_.size()) text_.resize(bytes);
+  }
+
   // The line so far; a finished line has every object and array closed.
-  const std::string& text() const { return text_; }
+  std::string_view text() const { return {text_.data(), size_}; }
 
  private:
   void Open(char bracket);
   void Close(char bracket);
   void BeforeValue();
 
-  std::string text_;
+  // Room for n more characters at the end of the line: the buffer grows in
+  // steps, and characters are written into it in place (a std::string
+  // append per token, each a memmove call, cost a tenth of a truth line).
+  char* Room(std::size_t n) {
+    if (size_ + n > text_.size()) text_.resize(std::max(2 * text_.size(), size_ + n + 256));
+    return text_.data() + size_;
+  }
+  void Put(char c) {
+    *Room(1) = c;
+    ++size_;
+  }
+  void Put(std::string_view s) {
+    std::memcpy(Room(s.size()), s.data(), s.size());
+    size_ += s.size();
+  }
+
+  std::string text_;  // the line in its first size_ characters
+  std::size_t size_ = 0;
   bool after_value_ = false;  // a comma goes before the next value or key
 };
 

@@ -138,6 +138,7 @@ void WriteTruthLine(std::ostream& out, const TruthFrame& frame) {
   // and a source's, in the alphabetical order the file has always had; the
   // line's in the order of interfaces.md.
   internal::JsonLineWriter w;
+  w.Reserve(256 + 512 * frame.paths.size());  // a path of order 4 takes ~450 bytes
   w.BeginObject();
   w.StringField("schema", kTruthSchema);
   w.IntegerField("frame", frame.frame);

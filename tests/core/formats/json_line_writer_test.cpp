@@ -23,7 +23,7 @@ namespace {
 std::string NumberText(double value) {
   JsonLineWriter w;
   w.Number(value);
-  return w.text();
+  return std::string(w.text());
 }
 
 uint64_t Bits(double value) {
