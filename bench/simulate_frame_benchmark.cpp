@@ -11,6 +11,7 @@
 #include <benchmark/benchmark.h>
 #include <tbb/global_control.h>
 
+#include <chrono>
 #include <cmath>
 #include <sstream>
 #include <string>
@@ -159,6 +160,50 @@ void BM_MovingJsonLines(benchmark::State& state) {
                          benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 BENCHMARK(BM_MovingJsonLines)->Unit(benchmark::kMillisecond);
+
+// The three of the moving benchmark interleaved in every iteration, so that
+// a shared machine's drift (10-20% between runs of the three above) cancels
+// in their ratio: ratio = (whole frames + their lines) / image sources, the
+// issue's "a frame's total cost <= 1.5x its image-source time".
+void BM_MovingFrameCostRatio(benchmark::State& state) {
+  using Clock = std::chrono::steady_clock;
+  const tbb::global_control one_thread(tbb::global_control::max_allowed_parallelism, 1);
+  const Scenario scenario = LoadScenario(kMoving);
+  const Simulator simulator(scenario);
+  const ImageSourceSolver solver(LoadMesh(scenario.mesh));
+  std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> positions;
+  for (const SimulatedFrame& frame : simulator.Run(1)) {
+    if (!frame.truth.sources[0].active) continue;
+    positions.emplace_back(frame.truth.sources[0].position, frame.truth.world_T_array.position);
+  }
+  double image_sources = 0.0, frames = 0.0, lines = 0.0;  // s
+  for (auto _ : state) {
+    const auto t0 = Clock::now();
+    for (const auto& [source, array] : positions) {
+      std::vector<SpecularPath> paths = solver.FindPaths(source, array, scenario.max_order);
+      benchmark::DoNotOptimize(paths.data());
+    }
+    const auto t1 = Clock::now();
+    const std::vector<SimulatedFrame> run = simulator.Run(1);
+    const auto t2 = Clock::now();
+    std::ostringstream out;
+    for (const SimulatedFrame& frame : run) {
+      WriteTruthLine(out, frame.truth);
+      WriteObservationLine(out, frame.observation);
+    }
+    benchmark::DoNotOptimize(out.tellp());
+    const auto t3 = Clock::now();
+    image_sources += std::chrono::duration<double>(t1 - t0).count();
+    frames += std::chrono::duration<double>(t2 - t1).count();
+    lines += std::chrono::duration<double>(t3 - t2).count();
+  }
+  const double per_frame = 1e6 / static_cast<double>(state.iterations() * positions.size());
+  state.counters["image_sources_us"] = image_sources * per_frame;
+  state.counters["frame_us"] = frames * per_frame;
+  state.counters["lines_us"] = lines * per_frame;
+  state.counters["ratio"] = (frames + lines) / image_sources;
+}
+BENCHMARK(BM_MovingFrameCostRatio)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace rassl::sim
