@@ -139,17 +139,18 @@ struct Simulator::Impl {
   }
 
   // One path's truth record: geometry from the solver, physics from here.
+  // `points` are the path's, moved in where the frame owns its paths.
   PathTruth MakePathTruth(int source_index, const SourceSpec& source, const SpecularPath& path,
-                          const Pose& world_T_array) const {
+                          std::vector<Eigen::Vector3d> points, const Pose& world_T_array) const {
     PathTruth truth;
     truth.source = source_index;
     truth.order = path.order;
     truth.length = path.length;
-    truth.points = path.points;
+    truth.points = std::move(points);
     truth.delay = path.length / speed_of_sound;
     truth.frequency = source.frequency;
-    RASSL_CHECK_GE(path.points.size(), size_t{2});
-    const Eigen::Vector3d d_world = (path.points[1] - path.points[0]).normalized();
+    RASSL_CHECK_GE(truth.points.size(), size_t{2});
+    const Eigen::Vector3d d_world = (truth.points[1] - truth.points[0]).normalized();
     truth.direction_array = world_T_array.DirectionToArray(d_world);
 
     // Energy: reflections, air, spreading.
@@ -255,11 +256,18 @@ struct Simulator::Impl {
         own = FindPaths(s, p_world, world_T_array.position, trees);
         *candidates += own.candidates;
       }
-      const std::vector<SpecularPath>& paths =
-          found != shared.end() ? found->second.paths : own.paths;
-      for (const SpecularPath& path : paths) {
-        frame.truth.paths.push_back(
-            MakePathTruth(static_cast<int>(s), source, path, world_T_array));
+      frame.truth.paths.reserve(frame.truth.paths.size() +
+                                (found != shared.end() ? found->second.paths : own.paths).size());
+      if (found != shared.end()) {
+        for (const SpecularPath& path : found->second.paths) {
+          frame.truth.paths.push_back(
+              MakePathTruth(static_cast<int>(s), source, path, path.points, world_T_array));
+        }
+      } else {
+        for (SpecularPath& path : own.paths) {
+          frame.truth.paths.push_back(MakePathTruth(static_cast<int>(s), source, path,
+                                                    std::move(path.points), world_T_array));
+        }
       }
     }
 
