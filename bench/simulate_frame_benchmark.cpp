@@ -7,7 +7,7 @@
 // Since a still source heard by a still array has its paths found once for
 // all frames, the stationary frames no longer pay for image sources; the
 // moving benchmark (scenes/classroom/moving.toml: the source walks, every
-// frame's paths are new) measures the same three there.
+// frame's paths are new) measures the same three there, interleaved.
 #include <benchmark/benchmark.h>
 #include <tbb/global_control.h>
 
@@ -31,6 +31,17 @@ namespace {
 
 const std::string kScenario = std::string(RASSL_SOURCE_DIR) + "/scenes/classroom/stationary.toml";
 const std::string kMoving = std::string(RASSL_SOURCE_DIR) + "/scenes/classroom/moving.toml";
+
+// The frames' truth.jsonl and observations.jsonl lines, as `rassl simulate`
+// writes them; their length.
+std::streamoff WriteLines(const std::vector<SimulatedFrame>& frames) {
+  std::ostringstream out;
+  for (const SimulatedFrame& frame : frames) {
+    WriteTruthLine(out, frame.truth);
+    WriteObservationLine(out, frame.observation);
+  }
+  return out.tellp();
+}
 
 void BM_StationaryImageSources(benchmark::State& state) {
   const Scenario scenario = LoadScenario(kScenario);
@@ -78,14 +89,7 @@ BENCHMARK(BM_StationarySimulatedFrames)->Unit(benchmark::kMillisecond);
 void BM_StationaryJsonLines(benchmark::State& state) {
   const Simulator simulator(LoadScenario(kScenario));
   const std::vector<SimulatedFrame> frames = simulator.Run(1);
-  for (auto _ : state) {
-    std::ostringstream out;
-    for (const SimulatedFrame& frame : frames) {
-      WriteTruthLine(out, frame.truth);
-      WriteObservationLine(out, frame.observation);
-    }
-    benchmark::DoNotOptimize(out.tellp());
-  }
+  for (auto _ : state) benchmark::DoNotOptimize(WriteLines(frames));
   state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(frames.size()));
   state.counters["us/frame"] = benchmark::Counter(
       static_cast<double>(state.iterations() * static_cast<int64_t>(frames.size())),
@@ -93,78 +97,12 @@ void BM_StationaryJsonLines(benchmark::State& state) {
 }
 BENCHMARK(BM_StationaryJsonLines)->Unit(benchmark::kMillisecond);
 
-// The moving benchmark: every active frame's image sources from scratch (its
-// source moves between frames), then whole frames and their lines; us/frame
-// over the same active frames in all three.
-void BM_MovingImageSources(benchmark::State& state) {
-  const Scenario scenario = LoadScenario(kMoving);
-  const ImageSourceSolver solver(LoadMesh(scenario.mesh));
-  std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> frames;
-  const int64_t count = static_cast<int64_t>(std::ceil(scenario.duration * scenario.frame_rate));
-  for (int64_t k = 0; k < count; ++k) {
-    const double t = static_cast<double>(k) / scenario.frame_rate;
-    if (!IsActive(scenario.sources[0].schedule, t)) continue;
-    frames.emplace_back(PositionAt(scenario.sources[0].trajectory, t),
-                        PoseAt(scenario.array, t).position);
-  }
-  int64_t found = 0;
-  for (auto _ : state) {
-    for (const auto& [source, array] : frames) {
-      std::vector<SpecularPath> paths = solver.FindPaths(source, array, scenario.max_order);
-      found += static_cast<int64_t>(paths.size());
-      benchmark::DoNotOptimize(paths.data());
-    }
-  }
-  const double runs = static_cast<double>(state.iterations() * frames.size());
-  state.counters["paths"] = static_cast<double>(found) / runs;
-  state.counters["us/frame"] =
-      benchmark::Counter(runs, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
-}
-BENCHMARK(BM_MovingImageSources)->Unit(benchmark::kMillisecond);
-
-// Simulator::Run on one thread; us/frame over the active frames.
-void BM_MovingSimulatedFrames(benchmark::State& state) {
-  const tbb::global_control one_thread(tbb::global_control::max_allowed_parallelism, 1);
-  const Simulator simulator(LoadScenario(kMoving));
-  int64_t active = 0, paths = 0;
-  for (const SimulatedFrame& frame : simulator.Run(1)) {
-    active += frame.truth.sources[0].active;
-    paths += static_cast<int64_t>(frame.truth.paths.size());
-  }
-  state.counters["paths"] = static_cast<double>(paths) / static_cast<double>(active);
-  for (auto _ : state) {
-    std::vector<SimulatedFrame> frames = simulator.Run(1);
-    benchmark::DoNotOptimize(frames.data());
-  }
-  state.counters["us/frame"] =
-      benchmark::Counter(static_cast<double>(state.iterations() * active),
-                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
-}
-BENCHMARK(BM_MovingSimulatedFrames)->Unit(benchmark::kMillisecond);
-
-void BM_MovingJsonLines(benchmark::State& state) {
-  const Simulator simulator(LoadScenario(kMoving));
-  const std::vector<SimulatedFrame> frames = simulator.Run(1);
-  int64_t active = 0;
-  for (const SimulatedFrame& frame : frames) active += frame.truth.sources[0].active;
-  for (auto _ : state) {
-    std::ostringstream out;
-    for (const SimulatedFrame& frame : frames) {
-      WriteTruthLine(out, frame.truth);
-      WriteObservationLine(out, frame.observation);
-    }
-    benchmark::DoNotOptimize(out.tellp());
-  }
-  state.counters["us/frame"] =
-      benchmark::Counter(static_cast<double>(state.iterations() * active),
-                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
-}
-BENCHMARK(BM_MovingJsonLines)->Unit(benchmark::kMillisecond);
-
-// The three of the moving benchmark interleaved in every iteration, so that
-// a shared machine's drift (10-20% between runs of the three above) cancels
-// in their ratio: ratio = (whole frames + their lines) / image sources, the
-// issue's "a frame's total cost <= 1.5x its image-source time".
+// The moving benchmark's image sources (every active frame's from scratch:
+// the source moves between frames), whole frames and their lines, the three
+// interleaved in every iteration so that a shared machine's drift (10-20%
+// between separate benchmarks) cancels in their ratio: (whole frames + their
+// lines) / image sources, the issue's "a frame's total cost <= 1.5x its
+// image-source time"; the parts in us per active frame.
 void BM_MovingFrameCostRatio(benchmark::State& state) {
   using Clock = std::chrono::steady_clock;
   const tbb::global_control one_thread(tbb::global_control::max_allowed_parallelism, 1);
@@ -186,12 +124,7 @@ void BM_MovingFrameCostRatio(benchmark::State& state) {
     const auto t1 = Clock::now();
     const std::vector<SimulatedFrame> run = simulator.Run(1);
     const auto t2 = Clock::now();
-    std::ostringstream out;
-    for (const SimulatedFrame& frame : run) {
-      WriteTruthLine(out, frame.truth);
-      WriteObservationLine(out, frame.observation);
-    }
-    benchmark::DoNotOptimize(out.tellp());
+    benchmark::DoNotOptimize(WriteLines(run));
     const auto t3 = Clock::now();
     image_sources += std::chrono::duration<double>(t1 - t0).count();
     frames += std::chrono::duration<double>(t2 - t1).count();
