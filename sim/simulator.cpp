@@ -23,6 +23,7 @@
 #include <random>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "core/check.h"
 #include "core/error.h"
@@ -66,6 +67,20 @@ using SharedPaths = std::map<PathsKey, FoundPaths>;
 PathsKey MakePathsKey(size_t source, const Eigen::Vector3d& p_source,
                       const Eigen::Vector3d& p_array) {
   return {MakeTreeKey(source, p_source), {p_array.x(), p_array.y(), p_array.z()}};
+}
+
+// The values of the keys that `uses` counts at least twice, each computed
+// once by compute(key), in parallel.
+template <typename Key, typename Value, typename Compute>
+std::map<Key, Value> ComputeShared(const std::map<Key, int>& uses, const Compute& compute) {
+  std::map<Key, Value> shared;
+  std::vector<typename std::map<Key, Value>::iterator> slots;
+  for (const auto& [key, count] : uses) {
+    if (count >= 2) slots.push_back(shared.emplace(key, Value{}).first);
+  }
+  tbb::parallel_for(size_t{0}, slots.size(),
+                    [&](size_t k) { slots[k]->second = compute(slots[k]->first); });
+  return shared;
 }
 
 std::mt19937_64 StreamRng(uint64_t seed, uint64_t stream) {
@@ -167,30 +182,30 @@ struct Simulator::Impl {
     return truth;
   }
 
+  // visit(s, t, p_source) for every active source s of every frame (time t).
+  template <typename Visit>
+  void ForEachActiveSource(const Visit& visit) const {
+    for (int64_t i = 0; i < frame_count; ++i) {
+      const double t = static_cast<double>(i) / scenario.frame_rate;
+      for (size_t s = 0; s < scenario.sources.size(); ++s) {
+        if (IsActive(scenario.sources[s].schedule, t)) {
+          visit(s, t, PositionAt(scenario.sources[s].trajectory, t));
+        }
+      }
+    }
+  }
+
   // The image trees of every source position that two or more active frames
   // share (a still source, or a source that pauses), built in parallel: such
   // frames trace only the receiver's paths through the stored images.
   ImageTrees BuildSharedTrees() const {
     std::map<TreeKey, int> uses;
-    for (int64_t i = 0; i < frame_count; ++i) {
-      const double t = static_cast<double>(i) / scenario.frame_rate;
-      for (size_t s = 0; s < scenario.sources.size(); ++s) {
-        if (!IsActive(scenario.sources[s].schedule, t)) continue;
-        ++uses[MakeTreeKey(s, PositionAt(scenario.sources[s].trajectory, t))];
-      }
-    }
-    ImageTrees trees;
-    std::vector<ImageTrees::iterator> to_build;
-    for (const auto& [key, count] : uses) {
-      if (count < 2) continue;
-      to_build.push_back(trees.emplace(key, ImageTree{}).first);
-    }
-    tbb::parallel_for(size_t{0}, to_build.size(), [&](size_t k) {
-      const std::array<double, 3>& p = to_build[k]->first.second;
-      to_build[k]->second =
-          solver->BuildImageTree(Eigen::Vector3d(p[0], p[1], p[2]), scenario.max_order);
+    ForEachActiveSource(
+        [&](size_t s, double, const Eigen::Vector3d& p) { ++uses[MakeTreeKey(s, p)]; });
+    return ComputeShared<TreeKey, ImageTree>(uses, [&](const TreeKey& key) {
+      const std::array<double, 3>& p = key.second;
+      return solver->BuildImageTree(Eigen::Vector3d(p[0], p[1], p[2]), scenario.max_order);
     });
-    return trees;
   }
 
   // One source's paths to one array position, through its shared tree if
@@ -211,27 +226,15 @@ struct Simulator::Impl {
   // or more active frames share, found in parallel.
   SharedPaths FindSharedPaths(const ImageTrees& trees) const {
     std::map<PathsKey, int> uses;
-    for (int64_t i = 0; i < frame_count; ++i) {
-      const double t = static_cast<double>(i) / scenario.frame_rate;
-      const Eigen::Vector3d p_array = PoseAt(scenario.array, t).position;
-      for (size_t s = 0; s < scenario.sources.size(); ++s) {
-        if (!IsActive(scenario.sources[s].schedule, t)) continue;
-        ++uses[MakePathsKey(s, PositionAt(scenario.sources[s].trajectory, t), p_array)];
-      }
-    }
-    SharedPaths shared;
-    std::vector<SharedPaths::iterator> to_find;
-    for (const auto& [key, count] : uses) {
-      if (count < 2) continue;
-      to_find.push_back(shared.emplace(key, FoundPaths{}).first);
-    }
-    tbb::parallel_for(size_t{0}, to_find.size(), [&](size_t k) {
-      const auto& [tree_key, a] = to_find[k]->first;
-      const std::array<double, 3>& p = tree_key.second;
-      to_find[k]->second = FindPaths(tree_key.first, Eigen::Vector3d(p[0], p[1], p[2]),
-                                     Eigen::Vector3d(a[0], a[1], a[2]), trees);
+    ForEachActiveSource([&](size_t s, double t, const Eigen::Vector3d& p) {
+      ++uses[MakePathsKey(s, p, PoseAt(scenario.array, t).position)];
     });
-    return shared;
+    return ComputeShared<PathsKey, FoundPaths>(uses, [&](const PathsKey& key) {
+      const auto& [tree_key, a] = key;
+      const std::array<double, 3>& p = tree_key.second;
+      return FindPaths(tree_key.first, Eigen::Vector3d(p[0], p[1], p[2]),
+                       Eigen::Vector3d(a[0], a[1], a[2]), trees);
+    });
   }
 
   SimulatedFrame RenderFrame(int64_t index, uint64_t seed, const ImageTrees& trees,
