@@ -46,7 +46,10 @@ void JsonLineWriter::Number(double value) {
   // over the few characters: a memchr call per number cost 3% of a line.)
   bool whole = true;
   for (const char* c = begin; c != end; ++c) whole &= *c != '.' && *c != 'e';
-  if (whole) *end++ = '.', *end++ = '0';
+  if (whole) {
+    *end++ = '.';
+    *end++ = '0';
+  }
   size_ += static_cast<std::size_t>(end - begin);
 }
 
