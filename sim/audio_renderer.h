@@ -33,8 +33,8 @@ struct AudioSummary {
   // window's peak), for a file the WAV's mean square (its loudness while it
   // plays).
   std::vector<double> noise_floor_energy;
-  double gain = 1.0;          // the one factor that puts the peak at -6 dBFS (0.5)
-  double seconds = 0.0;       // wall time
+  double gain = 1.0;     // the one factor that puts the peak at -6 dBFS (0.5)
+  double seconds = 0.0;  // wall time
 };
 
 struct AudioRecording {
