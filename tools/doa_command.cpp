@@ -105,10 +105,11 @@ int RunDoa(const DoaArgs& a) {
   });
   fmt::print(
       stream_out ? stderr : stdout,
-      "doa: {} frames ({} silent), {} directions, {:.1f} s of audio in {:.3f} s ({:.0f}x real "
-      "time), wrote {}\n",
-      summary.frames, summary.silent_frames, summary.directions, recording.Duration(),
-      summary.seconds, summary.seconds > 0 ? recording.Duration() / summary.seconds : 0.0,
+      "doa: {} frames ({} silent, {} of continuous sound), {} directions, {:.1f} s of audio in "
+      "{:.3f} s ({:.0f}x real time), wrote {}\n",
+      summary.frames, summary.silent_frames, summary.continuous_frames, summary.directions,
+      recording.Duration(), summary.seconds,
+      summary.seconds > 0 ? recording.Duration() / summary.seconds : 0.0,
       stream_out ? std::string("standard output") : a.out.string());
   return 0;
 }

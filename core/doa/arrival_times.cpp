@@ -39,6 +39,12 @@
 // doa`'s output, each delay but the earliest's; within 0.2 ms at 1 / 1.5 /
 // 2 ms: 83 / 86 / 80%, 81 / 82 / 81%, 70 / 72 / 69%, 31 / 29 / 29%; onsets
 // alone 63, 62, 66, 24%).
+//
+// Continuous sound has no onset to start from (CopyDelays, for
+// core/doa/continuous_directions.h): the same cross-correlation, over the
+// frame's whole period, searched within +-max_delay of zero, each direction
+// against the first given (the strongest), then counted from the least.
+// Its FFT is padded by the lags searched, so that none wraps around.
 #include "core/doa/arrival_times.h"
 
 #include <algorithm>
@@ -98,9 +104,9 @@ ArrivalTimes::ArrivalTimes(const MicrophoneArray& array, const DoaOptions& optio
 }
 
 ArrivalTimes::Spectra ArrivalTimes::Whitened(const AudioBuffer& recording, int64_t start,
-                                             int64_t span) const {
+                                             int64_t span, int padding) const {
   const int m = static_cast<int>(positions_.size());
-  Spectra spectra{RealFft(NextPowerOfTwo(static_cast<int>(span) + 2 * margin_)), {}};
+  Spectra spectra{RealFft(NextPowerOfTwo(static_cast<int>(span) + 2 * margin_ + padding)), {}};
   const int size = spectra.fft.size();
   const int bins = spectra.fft.bins();
 
@@ -201,6 +207,63 @@ std::vector<double> ArrivalTimes::Onsets(const Spectra& spectra,
   return onsets;
 }
 
+ArrivalTimes::Reference ArrivalTimes::Aligned(const Spectra& spectra,
+                                              const Eigen::Vector3d& direction) const {
+  // Every channel advanced by its delay toward the direction, and their sum.
+  const int m = static_cast<int>(positions_.size());
+  const int size = spectra.fft.size();
+  const int bins = spectra.fft.bins();
+  Reference reference;
+  reference.aligned.resize(static_cast<size_t>(m) * bins);
+  reference.beam.assign(bins, Complex(0.0));
+  for (int c = 0; c < m; ++c) {
+    const double advance = -positions_[c].dot(direction) / speed_of_sound_;
+    std::span<Complex> channel(reference.aligned.data() + static_cast<size_t>(c) * bins, bins);
+    Align(spectra.Channel(c), advance, fs_, size, channel);
+    for (int k = 0; k < bins; ++k) reference.beam[k] += channel[k];
+  }
+  return reference;
+}
+
+void ArrivalTimes::BeamCorrelation(const Spectra& spectra, const Reference& reference,
+                                   const Eigen::Vector3d& direction,
+                                   std::vector<double>* correlation) const {
+  // The beams' cross-spectrum without each microphone's product with
+  // itself: B conj(B_ref) - sum_c A_c conj(A_c,ref).
+  const int m = static_cast<int>(positions_.size());
+  const int size = spectra.fft.size();
+  const int bins = spectra.fft.bins();
+  std::vector<Complex> aligned(bins), beam(bins, Complex(0.0)), cross(bins, Complex(0.0));
+  for (int c = 0; c < m; ++c) {
+    const double advance = -positions_[c].dot(direction) / speed_of_sound_;
+    Align(spectra.Channel(c), advance, fs_, size, aligned);
+    const Complex* b = reference.aligned.data() + static_cast<size_t>(c) * bins;
+    for (int k = 0; k < bins; ++k) {
+      beam[k] += aligned[k];
+      cross[k] -= aligned[k] * std::conj(b[k]);
+    }
+  }
+  for (int k = 0; k < bins; ++k) cross[k] += beam[k] * std::conj(reference.beam[k]);
+  correlation->resize(size);
+  spectra.fft.Inverse(cross, *correlation);
+}
+
+double ArrivalTimes::PeakLag(const std::vector<double>& correlation, int lo, int hi) {
+  // The largest value over lags lo .. hi (circular), refined by a parabola
+  // through it and its neighbours where it is inside the range.
+  const int size = static_cast<int>(correlation.size());
+  const auto at = [&](int lag) { return correlation[((lag % size) + size) % size]; };
+  int best = lo;
+  for (int lag = lo; lag <= hi; ++lag) {
+    if (at(lag) > at(best)) best = lag;
+  }
+  double lag = best;
+  const double below = at(best - 1), peak = at(best), above = at(best + 1);
+  const double curvature = below - 2.0 * peak + above;
+  if (best > lo && best < hi && curvature < 0.0) lag += 0.5 * (below - above) / curvature;
+  return lag;
+}
+
 std::vector<double> ArrivalTimes::Delays(const AudioBuffer& recording, int64_t start, int64_t span,
                                          const std::vector<OnsetQuery>& queries) const {
   std::vector<double> delays(queries.size(), 0.0);
@@ -210,57 +273,39 @@ std::vector<double> ArrivalTimes::Delays(const AudioBuffer& recording, int64_t s
   const size_t first =
       static_cast<size_t>(std::min_element(onsets.begin(), onsets.end()) - onsets.begin());
 
-  // The earliest direction's aligned channels, shared by every pair.
-  const int m = static_cast<int>(positions_.size());
-  const int size = spectra.fft.size();
-  const int bins = spectra.fft.bins();
-  std::vector<Complex> aligned_first(static_cast<size_t>(m) * bins);
-  for (int c = 0; c < m; ++c) {
-    const double advance = -positions_[c].dot(queries[first].direction) / speed_of_sound_;
-    Align(spectra.Channel(c), advance, fs_, size,
-          std::span<Complex>(aligned_first.data() + static_cast<size_t>(c) * bins, bins));
-  }
-  std::vector<Complex> beam_first(bins, Complex(0.0));
-  for (int c = 0; c < m; ++c) {
-    for (int k = 0; k < bins; ++k)
-      beam_first[k] += aligned_first[static_cast<size_t>(c) * bins + k];
-  }
-  std::vector<Complex> aligned(bins), beam(bins), cross(bins);
-  std::vector<double> correlation(size);
+  // Each later direction's beam against the earliest one's (lag > 0: later),
+  // its peak near the onsets' difference.
+  const Reference reference = Aligned(spectra, queries[first].direction);
+  std::vector<double> correlation;
   const int window = std::max(1, static_cast<int>(std::lround(kDelayRefineWindow * fs_)));
   for (size_t q = 0; q < queries.size(); ++q) {
     if (q == first) continue;
-    // The beams' cross-spectrum without each microphone's product with
-    // itself: B_q conj(B_first) - sum_c A_c,q conj(A_c,first).
-    std::fill(beam.begin(), beam.end(), Complex(0.0));
-    std::fill(cross.begin(), cross.end(), Complex(0.0));
-    for (int c = 0; c < m; ++c) {
-      const double advance = -positions_[c].dot(queries[q].direction) / speed_of_sound_;
-      Align(spectra.Channel(c), advance, fs_, size, aligned);
-      const Complex* b = aligned_first.data() + static_cast<size_t>(c) * bins;
-      for (int k = 0; k < bins; ++k) {
-        beam[k] += aligned[k];
-        cross[k] -= aligned[k] * std::conj(b[k]);
-      }
-    }
-    for (int k = 0; k < bins; ++k) cross[k] += beam[k] * std::conj(beam_first[k]);
-    spectra.fft.Inverse(cross, correlation);
-    // Its peak (lag > 0: q arrives later) near the onsets' difference.
+    BeamCorrelation(spectra, reference, queries[q].direction, &correlation);
     const int centre = static_cast<int>(std::lround((onsets[q] - onsets[first]) * fs_));
-    const auto at = [&](int lag) { return correlation[((lag % size) + size) % size]; };
-    int best = centre - window;
-    for (int lag = centre - window; lag <= centre + window; ++lag) {
-      if (at(lag) > at(best)) best = lag;
-    }
-    double lag = best;
-    const double below = at(best - 1), peak = at(best), above = at(best + 1);
-    const double curvature = below - 2.0 * peak + above;
-    if (best > centre - window && best < centre + window && curvature < 0.0) {
-      lag += 0.5 * (below - above) / curvature;
-    }
-    delays[q] = lag / fs_;
+    delays[q] = PeakLag(correlation, centre - window, centre + window) / fs_;
   }
   // A refined delay can come out below the earliest's: count from the least.
+  const double least = *std::min_element(delays.begin(), delays.end());
+  for (double& d : delays) d -= least;
+  return delays;
+}
+
+std::vector<double> ArrivalTimes::CopyDelays(const AudioBuffer& recording, int64_t start,
+                                             int64_t span,
+                                             const std::vector<Eigen::Vector3d>& directions,
+                                             double max_delay) const {
+  std::vector<double> delays(directions.size(), 0.0);
+  if (directions.size() < 2 || span <= 0) return delays;
+  // Each direction's beam against the first one's, over the whole span (its
+  // FFT padded by the lags searched, so that none of them wraps around).
+  const int window = std::max(1, static_cast<int>(std::lround(max_delay * fs_)));
+  const Spectra spectra = Whitened(recording, start, span, window);
+  const Reference reference = Aligned(spectra, directions[0]);
+  std::vector<double> correlation;
+  for (size_t q = 1; q < directions.size(); ++q) {
+    BeamCorrelation(spectra, reference, directions[q], &correlation);
+    delays[q] = PeakLag(correlation, -window, window) / fs_;
+  }
   const double least = *std::min_element(delays.begin(), delays.end());
   for (double& d : delays) d -= least;
   return delays;

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <complex>
 #include <cstdint>
 #include <vector>
 
@@ -38,10 +39,34 @@ class ArrivalTimes {
   std::vector<double> Delays(const AudioBuffer& recording, int64_t start, int64_t span,
                              const std::vector<OnsetQuery>& queries) const;
 
+  // For sound with no onset in the span (continuous: speech, music), where
+  // every arrival is a copy of the same running sound: each direction's
+  // arrival in seconds after the earliest one's (>= 0, one of them 0), from
+  // the peak within +-max_delay s of the cross-correlation of its beam with
+  // the first direction's over the whole span.
+  std::vector<double> CopyDelays(const AudioBuffer& recording, int64_t start, int64_t span,
+                                 const std::vector<Eigen::Vector3d>& directions,
+                                 double max_delay) const;
+
  private:
   struct Spectra;  // the span's whitened channel spectra
-  Spectra Whitened(const AudioBuffer& recording, int64_t start, int64_t span) const;
+  // Over an FFT of at least span + its margins + padding samples.
+  Spectra Whitened(const AudioBuffer& recording, int64_t start, int64_t span,
+                   int padding = 0) const;
   std::vector<double> Onsets(const Spectra& spectra, const std::vector<OnsetQuery>& queries) const;
+  // A reference direction's aligned channels (microphone after microphone)
+  // and their sum, its beam.
+  struct Reference {
+    std::vector<std::complex<double>> aligned, beam;
+  };
+  Reference Aligned(const Spectra& spectra, const Eigen::Vector3d& direction) const;
+  // The cross-correlation over lags (circular, size of the spectra's FFT;
+  // lag > 0: `direction` later) of the direction's beam with the
+  // reference's, pairs of different microphones only.
+  void BeamCorrelation(const Spectra& spectra, const Reference& reference,
+                       const Eigen::Vector3d& direction, std::vector<double>* correlation) const;
+  // The lag of a correlation's peak over lo .. hi, refined by a parabola.
+  static double PeakLag(const std::vector<double>& correlation, int lo, int hi);
 
   std::vector<Eigen::Vector3d> positions_;  // m, array frame
   double fs_ = 0.0;

@@ -99,6 +99,7 @@ struct DoaFrame {
 struct DoaSummary {
   int64_t frames = 0;
   int64_t silent_frames = 0;
+  int64_t continuous_frames = 0;  // kHops: found in the continuous mode (not silent)
   int64_t directions = 0;
   double noise_floor = 0.0;  // estimated noise power, the activity reference
   double seconds = 0.0;      // wall time of Run

@@ -174,21 +174,38 @@ HopPeakFinder::HopPeakFinder(const MicrophoneArray& array, const DoaOptions& opt
       search_(array, HopOptions(options, array.sample_rate), SrpTaper::kSine),
       planar_(search_.PairBaselines()) {}
 
-std::vector<HopPeak> HopPeakFinder::Find(const AudioBuffer& recording, int64_t start, int64_t span,
-                                         double threshold) const {
+HopPeakFinder::Loudness HopPeakFinder::Measure(const AudioBuffer& recording, int64_t start,
+                                               int64_t span, double threshold) const {
   // Each hop's power; the loudest sets the range searched.
   const int h = hop_samples_;
   const int hops = static_cast<int>((span + h - 1) / h);
-  std::vector<double> power(hops);
+  Loudness loudness;
+  std::vector<double>& power = loudness.power;
+  power.resize(hops);
   for (int k = 0; k < hops; ++k) {
     power[k] = LoudestBlockPower(recording, start + static_cast<int64_t>(k) * h, 2 * h, 2 * h);
   }
   const double loudest = hops > 0 ? *std::max_element(power.begin(), power.end()) : 0.0;
-  const double floor = std::max(threshold, loudest * std::pow(10.0, -kHopRangeDb / 10.0));
+  loudness.floor = std::max(threshold, loudest * std::pow(10.0, -kHopRangeDb / 10.0));
+  int& first = loudness.first;
+  while (first < hops && (!(power[first] > 0.0) || power[first] < loudness.floor)) ++first;
+  return loudness;
+}
 
+bool HopPeakFinder::StartsInSound(const AudioBuffer& recording, int64_t start,
+                                  const Loudness& loudness) const {
+  return loudness.first < static_cast<int>(loudness.power.size()) &&
+         !AfterQuiet(recording, start, loudness.power, loudness.first, loudness.floor);
+}
+
+std::vector<HopPeak> HopPeakFinder::Find(const AudioBuffer& recording, int64_t start,
+                                         const Loudness& loudness) const {
+  const int h = hop_samples_;
+  const std::vector<double>& power = loudness.power;
+  const double floor = loudness.floor;
+  const int hops = static_cast<int>(power.size());
+  int first = loudness.first;
   std::vector<HopPeak> peaks;
-  int first = 0;
-  while (first < hops && (!(power[first] > 0.0) || power[first] < floor)) ++first;
   double early_span = kEarlySpan;
   if (first < hops && !AfterQuiet(recording, start, power, first, floor)) {
     first = StrongestOnset(recording, start, power, first, floor);

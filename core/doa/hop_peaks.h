@@ -33,12 +33,26 @@ class HopPeakFinder {
   // one Hann-windowed FFT of the next power of two >= 2H). Options valid.
   HopPeakFinder(const MicrophoneArray& array, const DoaOptions& options);
 
-  // The peaks of the hops that start in start .. start + span - 1, whose
-  // power is at least `threshold` and within kHopRangeDb of the span's
-  // loudest hop, and that start within kEarlySpan of the first such hop
-  // (or, in continuous sound, of the one with the strongest onset).
-  std::vector<HopPeak> Find(const AudioBuffer& recording, int64_t start, int64_t span,
-                            double threshold) const;
+  // Each hop's power over a span (hop k: the loudest 2H block from start +
+  // k H), the least power searched (`threshold`, or kHopRangeDb below the
+  // loudest hop), and the first hop to reach it (power.size() if none does).
+  struct Loudness {
+    std::vector<double> power;
+    double floor = 0.0;
+    int first = 0;
+  };
+  Loudness Measure(const AudioBuffer& recording, int64_t start, int64_t span,
+                   double threshold) const;
+
+  // The peaks of the span's hops (their loudness from Measure) whose power
+  // is at least the floor, and that start within kEarlySpan of the first
+  // such hop (or, in continuous sound, of the one with the strongest onset).
+  std::vector<HopPeak> Find(const AudioBuffer& recording, int64_t start,
+                            const Loudness& loudness) const;
+
+  // Whether the span's first loud hop comes with its sound already on:
+  // continuous sound (core/doa/continuous_directions.h).
+  bool StartsInSound(const AudioBuffer& recording, int64_t start, const Loudness& loudness) const;
 
   int hop_samples() const { return hop_samples_; }
 

@@ -2,7 +2,8 @@
 // signals -> rassl's direction finder -> the localizer, against the
 // direction-level `paper` front-end model on the same scenario, seeds and
 // map. The audio chain's mean error must stay within 1.5x of the model's;
-// behind the classroom's obstacle it must meet issue 10's target.
+// behind the classroom's obstacle, and with a talker instead of claps, it
+// must meet issue 10's targets.
 #include <gtest/gtest.h>
 
 #include <iostream>
@@ -68,6 +69,27 @@ TEST(AudioChain, HiddenBehindTheObstacleWithinTheIssuesTarget) {
   const tools::EvaluationResult result = tools::RunEvaluation(options, nullptr);
   const auto& audio = Row(result, "hidden.audio", 4);
   std::cout << "hidden through audio, order 4: " << audio.error.mean << " m (median "
+            << audio.error.median << ")\n";
+  RecordProperty("audio_error_mean", std::to_string(audio.error.mean));
+  ASSERT_GT(audio.error.count, 0);
+  EXPECT_LE(audio.error.mean, kTarget);
+}
+
+TEST(AudioChain, ContinuousSpeechWithinTheIssuesTarget) {
+  // Issue 10's target for the stationary classroom with a talker: 0.5 m
+  // mean. Searched in hops from the strongest onset it was 1.03 m (3 seeds,
+  // 0.997 m on 8); with the continuous mode (core/doa/continuous_directions.h)
+  // 0.297 m on 3 seeds, 0.324 m on 8, 0.336 m on these 2.
+  constexpr double kTarget = 0.5;  // m
+  tools::EvaluationOptions options;
+  options.scenarios = {std::string(RASSL_SOURCE_DIR) + "/scenes/classroom/speech.toml"};
+  options.seeds = 2;
+  options.orders = {4};
+  options.directions = false;
+  options.audio = true;
+  const tools::EvaluationResult result = tools::RunEvaluation(options, nullptr);
+  const auto& audio = Row(result, "speech.audio", 4);
+  std::cout << "speech through audio, order 4: " << audio.error.mean << " m (median "
             << audio.error.median << ")\n";
   RecordProperty("audio_error_mean", std::to_string(audio.error.mean));
   ASSERT_GT(audio.error.count, 0);
