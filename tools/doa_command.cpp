@@ -164,7 +164,9 @@ void AddFinderOptions(CLI::App* app, DoaOptions& o) {
 void AddModeOptions(CLI::App* app, DoaArgs& a) {
   app->add_option("--mode", a.mode,
                   "\"hops\": an SRP per hop over each frame's period, the hops' peaks clustered "
-                  "into directions with arrival times (delay) and spreads (direction_std_deg); "
+                  "into directions with arrival times (delay) and spreads (direction_std_deg), "
+                  "and frames of continuous sound (speech, music) searched as one whitened "
+                  "window over their period, with delays from the beams' cross-correlation; "
                   "\"window\": one SRP over each frame's --window")
       ->capture_default_str()
       ->check(CLI::IsMember({"hops", "window"}));

@@ -67,10 +67,22 @@ constexpr double kPeakRatio = 0.1;    // a later peak's least share of the first
 // 30 ms: 0.328 / 3.251 / 1.187 / 1.608).
 constexpr double kMaxCopyDelay = 0.03;  // s
 constexpr double kDirectionStdDeg = 2.0;
+// The least window analysed, beyond the frame's period where that is
+// shorter (above 15 frames per second), as the window mode's default: a
+// frame of 1 ms (--frame-rate 1000) has no length to average over. The
+// speech benchmark's 30 s at 1000 frames per second, each searched on its
+// own 16 samples: 25402 of the 30000 frames came out silent (the hops
+// alone: 18258); with 64 ms 16821, in 23 s of CPU (the hops alone: 9 s).
+constexpr double kMinWindow = 0.064;  // s
+
+// The samples analysed from a frame's start.
+double Window(const DoaOptions& options) {
+  return std::clamp(1.0 / options.frame_rate, kMinWindow, kMaxDoaWindow);
+}
 
 DoaOptions ContinuousOptions(const DoaOptions& options) {
   DoaOptions o = options;
-  o.window = std::min(1.0 / options.frame_rate, kMaxDoaWindow);
+  o.window = Window(o);
   o.weighting = DoaWeighting::kWhitened;
   o.min_peak_ratio = kPeakRatio;
   return o;
@@ -81,12 +93,13 @@ DoaOptions ContinuousOptions(const DoaOptions& options) {
 ContinuousDirectionFinder::ContinuousDirectionFinder(const MicrophoneArray& array,
                                                      const DoaOptions& options)
     : max_directions_(options.max_directions),
+      window_samples_(std::max<int64_t>(1, std::llround(Window(options) * array.sample_rate))),
       search_(array, ContinuousOptions(options)),
       planar_(search_.PairBaselines()),
       arrivals_(array, options) {}
 
-std::vector<Signal> ContinuousDirectionFinder::Find(const AudioBuffer& recording, int64_t start,
-                                                    int64_t span) const {
+std::vector<Signal> ContinuousDirectionFinder::Find(const AudioBuffer& recording,
+                                                    int64_t start) const {
   // The frame's peaks, those heard by one plane of pairs dropped.
   SrpBlock block = search_.Analyse(recording, start);
   SrpBlock unremoved;
@@ -105,7 +118,7 @@ std::vector<Signal> ContinuousDirectionFinder::Find(const AudioBuffer& recording
   std::vector<Eigen::Vector3d> directions;
   for (const Signal& s : signals) directions.push_back(s.direction_array);
   const std::vector<double> delays =
-      arrivals_.CopyDelays(recording, start, span, directions, kMaxCopyDelay);
+      arrivals_.CopyDelays(recording, start, window_samples_, directions, kMaxCopyDelay);
   for (size_t i = 0; i < signals.size(); ++i) signals[i].delay = delays[i];
   return signals;
 }

@@ -19,17 +19,18 @@ namespace rassl {
 
 class ContinuousDirectionFinder {
  public:
-  // Analyses a frame's period (1 / options.frame_rate, at most
-  // kMaxDoaWindow) in STFT frames of options.fft_size. Options valid.
+  // Analyses a frame's period (1 / options.frame_rate; at least 64 ms, at
+  // most kMaxDoaWindow) in STFT frames of options.fft_size. Options valid.
   ContinuousDirectionFinder(const MicrophoneArray& array, const DoaOptions& options);
 
-  // Up to options.max_directions directions of samples start .. start +
-  // span - 1, strongest steered response first, each with its delay after
-  // the earliest and its direction_std_deg.
-  std::vector<Signal> Find(const AudioBuffer& recording, int64_t start, int64_t span) const;
+  // Up to options.max_directions directions of the window from `start`
+  // (zeros past the recording), strongest steered response first, each
+  // with its delay after the earliest and its direction_std_deg.
+  std::vector<Signal> Find(const AudioBuffer& recording, int64_t start) const;
 
  private:
   int max_directions_ = 0;
+  int64_t window_samples_ = 1;
   SrpSearch search_;
   PlanarSupport planar_;
   ArrivalTimes arrivals_;

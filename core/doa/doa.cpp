@@ -389,7 +389,7 @@ std::vector<DoaFrame> DirectionFinder::Run(const AudioBuffer& recording,
       if (impl_->options.mode == DoaMode::kWindow) {
         frame.signals = impl_->Directions(recording, p.start);
       } else if (p.continuous) {
-        frame.signals = impl_->continuous.Find(recording, p.start, p.span);
+        frame.signals = impl_->continuous.Find(recording, p.start);
         s.continuous_frames += !frame.signals.empty();
       } else {
         frame.signals = impl_->HopDirections(recording, p);

@@ -95,6 +95,33 @@ TEST(ContinuousDirections, SoundAndItsCopyAreBothFoundWithTheirDelay) {
   }
 }
 
+TEST(ContinuousDirections, ShortFramesAreSearchedOverAtLeast64Ms) {
+  // At 100 frames per second a frame's period is 10 ms, too short to
+  // average a running sound over; each frame inside the sound (all but the
+  // last 64 ms, whose windows reach past it) still finds both arrivals and
+  // the copy's delay, from the 64 ms after its start.
+  const MicrophoneArray array = CubeArray(kDefaultCubeEdge, kRate);
+  DoaOptions options;
+  options.frame_rate = 100.0;
+  const DirectionFinder finder(array, options);
+  std::mt19937_64 rng(214);
+  const Eigen::Vector3d a = RandomUnit(rng);
+  const Eigen::Vector3d b = Rotated(a, 60.0, rng);
+  constexpr double kCopyDelay = 0.007;
+  DoaSummary summary;
+  const std::vector<DoaFrame> frames =
+      finder.Run(SoundAndCopy(array, a, b, 0.7, kCopyDelay, rng), &summary);
+  EXPECT_GE(summary.continuous_frames, 199);
+  for (int k = 0; k < 192; ++k) {
+    SCOPED_TRACE(k);
+    const DoaFrame& frame = frames[k];
+    const int i = Found(frame, a), j = Found(frame, b);
+    ASSERT_GE(i, 0);
+    ASSERT_GE(j, 0);
+    EXPECT_NEAR(*frame.signals[j].delay - *frame.signals[i].delay, kCopyDelay, kDelayTolerance);
+  }
+}
+
 TEST(ContinuousDirections, CopyDelaysCountFromTheEarliestWhicheverComesFirst) {
   // Three directions of one running sound: the first given arrives 6 ms
   // after the second, the third 3 ms after the second. The delays count from
