@@ -38,6 +38,15 @@ void JsonLineWriter::Number(double value) {
     Put("null");
     return;
   }
+  // A number written lately: its text again.
+  uint64_t bits = 0;
+  std::memcpy(&bits, &value, sizeof bits);
+  RecentNumber& recent = recent_[(bits * 0x9E3779B97F4A7C15ULL) >> (64 - kRecentBits)];
+  if (recent.length > 0 && recent.bits == bits) {
+    std::memcpy(Room(recent.length), recent.text, recent.length);
+    size_ += recent.length;
+    return;
+  }
   // The shortest round-trip text (at most 24 characters: "-2.2250738585072014e-308"),
   // formatted in place with the format string compiled away.
   char* const begin = Room(32);
@@ -50,7 +59,11 @@ void JsonLineWriter::Number(double value) {
     *end++ = '.';
     *end++ = '0';
   }
-  size_ += static_cast<std::size_t>(end - begin);
+  const auto length = static_cast<std::size_t>(end - begin);
+  size_ += length;
+  recent.bits = bits;
+  recent.length = static_cast<uint8_t>(length);
+  std::memcpy(recent.text, begin, length);
 }
 
 void JsonLineWriter::Integer(int64_t value) {

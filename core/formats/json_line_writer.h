@@ -69,6 +69,13 @@ class JsonLineWriter {
   // The line so far; a finished line has every object and array closed.
   std::string_view text() const { return {text_.data(), size_}; }
 
+  // Starts a new line, keeping the buffer (and the recent numbers): a
+  // writer kept per thread allocates and clears its ~50 kB once, not per line.
+  void Clear() {
+    size_ = 0;
+    after_value_ = false;
+  }
+
  private:
   void Open(char bracket);
   void Close(char bracket);
@@ -93,6 +100,18 @@ class JsonLineWriter {
   std::string text_;  // the line in its first size_ characters
   std::size_t size_ = 0;
   bool after_value_ = false;  // a comma goes before the next value or key
+
+  // The texts of recently written numbers by their bits, a direct-mapped
+  // table: a truth line repeats the array's and the sources' positions at
+  // both ends of every path, a quarter of its numbers that are not whole
+  // (the moving benchmark), and copying a text is cheaper than formatting.
+  struct RecentNumber {
+    uint64_t bits = 0;
+    uint8_t length = 0;  // 0: empty
+    char text[31] = {};
+  };
+  static constexpr int kRecentBits = 8;
+  RecentNumber recent_[1 << kRecentBits];
 };
 
 }  // namespace rassl::internal

@@ -192,7 +192,9 @@ void WriteObservationLine(std::ostream& out, const Observation& observation) {
                   "frame " << observation.frame << " time " << observation.time);
   // Keys in the order of interfaces.md, written straight as text
   // (core/formats/json_line_writer.h).
-  internal::JsonLineWriter w;
+  // One writer per thread, its buffer kept from line to line.
+  thread_local internal::JsonLineWriter w;
+  w.Clear();
   w.BeginObject();
   w.StringField("schema", kObservationSchema);
   w.IntegerField("frame", observation.frame);

@@ -137,7 +137,9 @@ void WriteTruthLine(std::ostream& out, const TruthFrame& frame) {
   // Written straight as text (core/formats/json_line_writer.h): a path's keys,
   // and a source's, in the alphabetical order the file has always had; the
   // line's in the order of interfaces.md.
-  internal::JsonLineWriter w;
+  // One writer per thread, its buffer kept from line to line.
+  thread_local internal::JsonLineWriter w;
+  w.Clear();
   w.Reserve(256 + 512 * frame.paths.size());  // a path of order 4 takes ~450 bytes
   w.BeginObject();
   w.StringField("schema", kTruthSchema);
