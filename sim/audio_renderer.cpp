@@ -94,6 +94,7 @@
 #include "core/fft.h"
 #include "core/formats/wav_io.h"
 #include "sim/room_acoustics.h"
+#include "sim/seed_sequence.h"
 #include "sim/trajectory.h"
 
 namespace rassl::sim {
@@ -132,9 +133,8 @@ constexpr double kMaxOnsetShare = 0.5;
 
 std::mt19937_64 StreamRng(uint64_t seed, uint64_t tag, uint64_t a, uint64_t b) {
   const uint64_t stream = (tag << 56) ^ (a << 40) ^ b;
-  std::seed_seq sequence{static_cast<uint32_t>(seed), static_cast<uint32_t>(seed >> 32),
-                         static_cast<uint32_t>(stream), static_cast<uint32_t>(stream >> 32)};
-  return std::mt19937_64(sequence);
+  return SeededEngine({static_cast<uint32_t>(seed), static_cast<uint32_t>(seed >> 32),
+                       static_cast<uint32_t>(stream), static_cast<uint32_t>(stream >> 32)});
 }
 
 // The triangle weight of octave band b at frequency f (Hz): the bands

@@ -34,6 +34,7 @@
 #include "sim/mesh_checks.h"
 #include "sim/mesh_frame.h"
 #include "sim/mesh_loader.h"
+#include "sim/seed_sequence.h"
 #include "sim/trajectory.h"
 #include "sim/voxelizer.h"
 
@@ -84,9 +85,8 @@ std::map<Key, Value> ComputeShared(const std::map<Key, int>& uses, const Compute
 }
 
 std::mt19937_64 StreamRng(uint64_t seed, uint64_t stream) {
-  std::seed_seq sequence{static_cast<uint32_t>(seed), static_cast<uint32_t>(seed >> 32),
-                         static_cast<uint32_t>(stream), static_cast<uint32_t>(stream >> 32)};
-  return std::mt19937_64(sequence);
+  return SeededEngine({static_cast<uint32_t>(seed), static_cast<uint32_t>(seed >> 32),
+                       static_cast<uint32_t>(stream), static_cast<uint32_t>(stream >> 32)});
 }
 
 }  // namespace
