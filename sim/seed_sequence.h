@@ -1,10 +1,11 @@
 // The simulator's random streams: a std::mt19937_64 seeded as from
-// std::seed_seq{w0, w1, w2, w3}, the same state to the bit, in a quarter of
-// the time. The standard fixes seed_seq's mixing ([rand.util.seedseq]), so
-// the streams, and every output drawn from them, stay as they were; but
-// libstdc++ indexes its 624 words modulo n at every step, and seeding an
-// engine took 11 us, as much as the rest of a simulated frame's front-end
-// model (tests/sim/seed_sequence_test.cpp holds the equality).
+// std::seed_seq{w0, w1, w2, w3}, the same state to the bit, in half the
+// time. The standard fixes seed_seq's mixing ([rand.util.seedseq]), so the
+// streams, and every output drawn from them, stay as they were; libstdc++
+// indexes its 624 words modulo n at every step. An engine and its first
+// draw took 13 us, 6 us with this (one core, -O2, 20000 seedings); a
+// frame's front-end model seeds one, 2% of the moving benchmark's profile
+// (tests/sim/seed_sequence_test.cpp holds the equality).
 #pragma once
 
 #include <algorithm>
