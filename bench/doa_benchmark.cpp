@@ -3,9 +3,11 @@
 // 0.1 s frame from a fixed direction, on white noise 30 dB below the claps,
 // with the default options (frame_rate 10, fft_size 512, up to 4 directions)
 // in both modes: the time-resolved hops (the default, 4 ms hops) and the
-// whole 64 ms window. The recording is rendered outside the timed loop; items/s is
-// audio seconds per second, i.e. the real-time factor on one core, also given
-// as the counter realtime_factor.
+// whole 64 ms window. BM_ContinuousSound: the continuous mode instead (white
+// noise from one direction and its copy 5 ms later from another, as a
+// reflection, 8 s of sound then 2 s of quiet for the noise floor). The recording is
+// rendered outside the timed loop; items/s is audio seconds per second, i.e.
+// the real-time factor on one core, also given as the counter realtime_factor.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -60,6 +62,33 @@ void BM_DirectionFinder(benchmark::State& state) {
       benchmark::Counter(state.iterations() * kSeconds, benchmark::Counter::kIsRate);
   state.counters["directions"] = benchmark::Counter(directions, benchmark::Counter::kAvgIterations);
 }
+void BM_ContinuousSound(benchmark::State& state) {
+  const MicrophoneArray array = CubeArray(0.2, kRate);
+  const DoaOptions options;  // hops, 10 frames per second
+  std::mt19937_64 rng(2);
+  AudioBuffer recording = testing::SilentRecording(array, static_cast<int64_t>(kSeconds * kRate));
+  const std::vector<double> sound =
+      testing::WhiteNoise(static_cast<int64_t>(0.8 * kSeconds * kRate), 0.1, rng);
+  testing::AddSource(array, {Eigen::Vector3d(0.3, 0.8, 0.2).normalized(), sound}, &recording);
+  testing::AddSource(array, {Eigen::Vector3d(-0.6, 0.5, -0.3).normalized(), sound, 0.005, 0.6},
+                     &recording);
+  testing::AddNoise(0.1 * 0.1 * 1e-3, rng, &recording);
+  const DirectionFinder finder(array, options);
+  double continuous = 0;
+  for (auto _ : state) {
+    DoaSummary summary;
+    std::vector<DoaFrame> frames = finder.Run(recording, &summary);
+    benchmark::DoNotOptimize(frames.data());
+    continuous += static_cast<double>(summary.continuous_frames);
+  }
+  state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * kSeconds));
+  state.counters["realtime_factor"] =
+      benchmark::Counter(state.iterations() * kSeconds, benchmark::Counter::kIsRate);
+  state.counters["continuous_frames"] =
+      benchmark::Counter(continuous, benchmark::Counter::kAvgIterations);
+}
+BENCHMARK(BM_ContinuousSound)->Unit(benchmark::kMillisecond);
+
 // Weighting 0: PHAT (the default), 1: whitened (the window's; hops always
 // use the whitened weighting); mode 0: window, 1: hops (the default).
 BENCHMARK(BM_DirectionFinder)
