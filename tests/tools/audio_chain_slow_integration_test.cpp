@@ -54,25 +54,30 @@ TEST(AudioChain, ClassroomWithinOneAndAHalfTimesThePaperModel) {
   EXPECT_LE(audio.error.mean, kAllowedRatio * model.error.mean);
 }
 
-TEST(AudioChain, HiddenBehindTheObstacleWithinTheIssuesTarget) {
-  // Issue 10's target for the hidden benchmark through audio: 0.7 m mean.
-  // The phantom of its mirrored wall reflections took it to 3.04 m (3
-  // seeds) until the planar support rule (core/doa/phantom_rejection.h);
-  // with it 0.32 m (seeds 104-106), 0.34 m on seeds 154-156.
-  constexpr double kTarget = 0.7;  // m
+// A shipped classroom scene through audio (2 seeds, order 4), its mean error
+// held to `target`.
+void ExpectAudioMeanWithin(const std::string& scene, double target) {
   tools::EvaluationOptions options;
-  options.scenarios = {std::string(RASSL_SOURCE_DIR) + "/scenes/classroom/hidden.toml"};
+  options.scenarios = {std::string(RASSL_SOURCE_DIR) + "/scenes/classroom/" + scene + ".toml"};
   options.seeds = 2;
   options.orders = {4};
   options.directions = false;
   options.audio = true;
   const tools::EvaluationResult result = tools::RunEvaluation(options, nullptr);
-  const auto& audio = Row(result, "hidden.audio", 4);
-  std::cout << "hidden through audio, order 4: " << audio.error.mean << " m (median "
+  const auto& audio = Row(result, scene + ".audio", 4);
+  std::cout << scene << " through audio, order 4: " << audio.error.mean << " m (median "
             << audio.error.median << ")\n";
-  RecordProperty("audio_error_mean", std::to_string(audio.error.mean));
+  ::testing::Test::RecordProperty("audio_error_mean", std::to_string(audio.error.mean));
   ASSERT_GT(audio.error.count, 0);
-  EXPECT_LE(audio.error.mean, kTarget);
+  EXPECT_LE(audio.error.mean, target);
+}
+
+TEST(AudioChain, HiddenBehindTheObstacleWithinTheIssuesTarget) {
+  // Issue 10's target for the hidden benchmark through audio: 0.7 m mean.
+  // The phantom of its mirrored wall reflections took it to 3.04 m (3
+  // seeds) until the planar support rule (core/doa/phantom_rejection.h);
+  // with it 0.32 m (seeds 104-106), 0.34 m on seeds 154-156.
+  ExpectAudioMeanWithin("hidden", 0.7);
 }
 
 TEST(AudioChain, ContinuousSpeechWithinTheIssuesTarget) {
@@ -80,20 +85,7 @@ TEST(AudioChain, ContinuousSpeechWithinTheIssuesTarget) {
   // mean. Searched in hops from the strongest onset it was 1.03 m (3 seeds,
   // 0.997 m on 8); with the continuous mode (core/doa/continuous_directions.h)
   // 0.297 m on 3 seeds, 0.324 m on 8, 0.336 m on these 2.
-  constexpr double kTarget = 0.5;  // m
-  tools::EvaluationOptions options;
-  options.scenarios = {std::string(RASSL_SOURCE_DIR) + "/scenes/classroom/speech.toml"};
-  options.seeds = 2;
-  options.orders = {4};
-  options.directions = false;
-  options.audio = true;
-  const tools::EvaluationResult result = tools::RunEvaluation(options, nullptr);
-  const auto& audio = Row(result, "speech.audio", 4);
-  std::cout << "speech through audio, order 4: " << audio.error.mean << " m (median "
-            << audio.error.median << ")\n";
-  RecordProperty("audio_error_mean", std::to_string(audio.error.mean));
-  ASSERT_GT(audio.error.count, 0);
-  EXPECT_LE(audio.error.mean, kTarget);
+  ExpectAudioMeanWithin("speech", 0.5);
 }
 
 }  // namespace

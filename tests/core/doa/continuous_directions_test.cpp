@@ -59,6 +59,18 @@ int Found(const DoaFrame& frame, const Eigen::Vector3d& truth) {
   return -1;
 }
 
+// Both arrivals found in the frame, the copy's delay after the sound's
+// within kDelayTolerance of `delay`, the sound's 0 (it arrives first).
+void ExpectBothWithDelay(const DoaFrame& frame, const Eigen::Vector3d& sound,
+                         const Eigen::Vector3d& copy, double delay) {
+  const int i = Found(frame, sound), j = Found(frame, copy);
+  ASSERT_GE(i, 0);
+  ASSERT_GE(j, 0);
+  ASSERT_TRUE(frame.signals[i].delay && frame.signals[j].delay);
+  EXPECT_NEAR(*frame.signals[j].delay - *frame.signals[i].delay, delay, kDelayTolerance);
+  EXPECT_EQ(*frame.signals[i].delay, 0.0);
+}
+
 TEST(ContinuousDirections, SoundAndItsCopyAreBothFoundWithTheirDelay) {
   // A reflection 2-20 ms after the sound it copies, 40-80 degrees away, at
   // 0.7 of its amplitude, 10 random geometries, 4 frames per second: every
@@ -83,13 +95,7 @@ TEST(ContinuousDirections, SoundAndItsCopyAreBothFoundWithTheirDelay) {
     EXPECT_EQ(summary.continuous_frames, 8);
     for (int k = 0; k < 8; ++k) {
       SCOPED_TRACE(k);
-      const DoaFrame& frame = frames[k];
-      const int i = Found(frame, a), j = Found(frame, b);
-      ASSERT_GE(i, 0);
-      ASSERT_GE(j, 0);
-      ASSERT_TRUE(frame.signals[i].delay && frame.signals[j].delay);
-      EXPECT_NEAR(*frame.signals[j].delay - *frame.signals[i].delay, d, kDelayTolerance);
-      EXPECT_EQ(*frame.signals[i].delay, 0.0);
+      ExpectBothWithDelay(frames[k], a, b, d);
     }
     for (size_t k = 8; k < frames.size(); ++k) EXPECT_TRUE(frames[k].signals.empty());
   }
@@ -114,11 +120,7 @@ TEST(ContinuousDirections, ShortFramesAreSearchedOverAtLeast64Ms) {
   EXPECT_GE(summary.continuous_frames, 199);
   for (int k = 0; k < 192; ++k) {
     SCOPED_TRACE(k);
-    const DoaFrame& frame = frames[k];
-    const int i = Found(frame, a), j = Found(frame, b);
-    ASSERT_GE(i, 0);
-    ASSERT_GE(j, 0);
-    EXPECT_NEAR(*frame.signals[j].delay - *frame.signals[i].delay, kCopyDelay, kDelayTolerance);
+    ExpectBothWithDelay(frames[k], a, b, kCopyDelay);
   }
 }
 
