@@ -59,7 +59,6 @@ namespace rassl {
 namespace {
 
 constexpr int kExtraPeaks = 2;  // searched beyond max_directions, for what the planar rule drops
-constexpr double kPlanarShare = 0.2;  // core/doa/hop_peaks.cpp measured it on hops
 constexpr double kPeakRatio = 0.1;    // a later peak's least share of the first's SRP
 // How far apart two directions' arrivals may be: the classroom's reflections
 // up to order 2 arrive within 25 ms of the direct sound. 15 and 50 ms gave

@@ -102,8 +102,8 @@ constexpr double kOnsetSpan = 0.016;  // s
 // directions, hence the steps; 0.2 is the one that kept both. Ranking by
 // the directional minimum itself instead of dropping (the score power x
 // that minimum) gave hidden 1.45 m and partition 2.25 m; scaling the score
-// by min(1, ratio / 0.25), 2.71 / 0.27 m.
-constexpr double kPlanarShare = 0.2;
+// by min(1, ratio / 0.25), 2.71 / 0.27 m. (kPlanarShare is defined in
+// core/doa/phantom_rejection.h, which the continuous mode shares.)
 
 // The options of one hop's search: one FFT over its 2H samples.
 DoaOptions HopOptions(const DoaOptions& options, double sample_rate) {

@@ -29,6 +29,11 @@ std::vector<bool> FindPhantoms(const std::vector<PhantomCandidate>& candidates,
 // pair's whitened correlation at its lag is its share of the hop's power);
 // an interference peak by the pairs that cannot tell the waves apart, those
 // whose baselines are perpendicular to the difference of their directions.
+// The least PlanarSupport::Ratio of a peak that is kept, in the hops and in
+// the continuous mode (core/doa/hop_peaks.cpp gives the measurements that
+// set it).
+inline constexpr double kPlanarShare = 0.2;
+
 class PlanarSupport {
  public:
   // The pairs' baselines (p_i - p_j, any length; a zero baseline counts in
