@@ -59,7 +59,7 @@ namespace rassl {
 namespace {
 
 constexpr int kExtraPeaks = 2;  // searched beyond max_directions, for what the planar rule drops
-constexpr double kPeakRatio = 0.1;    // a later peak's least share of the first's SRP
+constexpr double kPeakRatio = 0.1;  // a later peak's least share of the first's SRP
 // How far apart two directions' arrivals may be: the classroom's reflections
 // up to order 2 arrive within 25 ms of the direct sound. 15 and 50 ms gave
 // 0.301 / 3.536 / 1.225 / 1.635 and 0.304 / 3.298 / 1.130 / 1.666 m (3 seeds;
