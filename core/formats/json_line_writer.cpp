@@ -2,13 +2,125 @@
 #include "core/formats/json_line_writer.h"
 
 #include <fmt/compile.h>
+#include <fmt/format.h>
 
 #include <cmath>
+#include <cstdint>
+#include <cstdlib>
 #include <cstring>
 #include <nlohmann/json.hpp>
 #include <string_view>
 
 namespace rassl::internal {
+namespace {
+
+// "00" .. "99", two digits at a time.
+constexpr char kDigitPairs[] =
+    "00010203040506070809101112131415161718192021222324252627282930313233343536373839"
+    "40414243444546474849505152535455565758596061626364656667686970717273747576777879"
+    "8081828384858687888990919293949596979899";
+
+// The decimal digits of n: from its bit width (log10(2) ~ 1233 / 4096),
+// then one comparison (a loop dividing by ten was half a number's cost).
+int DigitCount(uint64_t n) {
+  static constexpr uint64_t kPowersOfTen[] = {1ULL,
+                                              10ULL,
+                                              100ULL,
+                                              1000ULL,
+                                              10000ULL,
+                                              100000ULL,
+                                              1000000ULL,
+                                              10000000ULL,
+                                              100000000ULL,
+                                              1000000000ULL,
+                                              10000000000ULL,
+                                              100000000000ULL,
+                                              1000000000000ULL,
+                                              10000000000000ULL,
+                                              100000000000000ULL,
+                                              1000000000000000ULL,
+                                              10000000000000000ULL,
+                                              100000000000000000ULL,
+                                              1000000000000000000ULL,
+                                              10000000000000000000ULL};
+  const uint64_t m = n | 1;  // 0 has one digit; the count is the same otherwise
+  const int power = (64 - __builtin_clzll(m)) * 1233 >> 12;
+  return power + 1 - (m < kPowersOfTen[power]);
+}
+
+// The digits of n, `count` of them, ending at `end`.
+void WriteDigits(uint64_t n, int count, char* end) {
+  while (count >= 2) {
+    std::memcpy(end - 2, kDigitPairs + 2 * (n % 100), 2);
+    n /= 100;
+    end -= 2;
+    count -= 2;
+  }
+  if (count == 1) *--end = static_cast<char>('0' + n);
+}
+
+// A finite value's shortest round-trip text, as fmt writes "{}" (the digits
+// are fmt's Dragonbox's; the layout is fmt 9's general format: scientific
+// below 1e-4 and from 1e16, "1e+20" with at least two exponent digits),
+// but with ".0" after a whole number so that it reads back as a float.
+// fmt's own writer went through its general float formatting (padding,
+// locale, grouping), which was half of a number's cost and a fifth of a
+// truth line; tests/core/formats/json_line_writer_test.cpp checks the
+// texts against fmt's on random values.
+char* WriteShortest(double value, char* out) {
+  if (std::signbit(value)) {
+    *out++ = '-';
+    value = -value;
+  }
+  const auto decimal = fmt::detail::dragonbox::to_decimal(value);
+  const uint64_t significand = decimal.significand;
+  const int digits = DigitCount(significand);
+  const int exponent = decimal.exponent;      // value = significand * 10^exponent
+  const int leading = exponent + digits - 1;  // the first digit's power of ten
+  if (leading < -4 || leading >= 16) {
+    // d[.ddd]e+XX
+    char* const mantissa_end = out + digits + (digits > 1 ? 1 : 0);
+    WriteDigits(significand, digits, mantissa_end);
+    if (digits > 1) {
+      out[0] = out[1];
+      out[1] = '.';
+    }
+    out = mantissa_end;
+    *out++ = 'e';
+    *out++ = leading < 0 ? '-' : '+';
+    const int power = std::abs(leading);
+    const int power_digits = power >= 100 ? 3 : 2;
+    WriteDigits(static_cast<uint64_t>(power), power_digits, out + power_digits);
+    return out + power_digits;
+  }
+  if (exponent >= 0) {
+    // ddd000.0
+    WriteDigits(significand, digits, out + digits);
+    out += digits;
+    std::memset(out, '0', static_cast<size_t>(exponent));
+    out += exponent;
+    *out++ = '.';
+    *out++ = '0';
+    return out;
+  }
+  const int integral = digits + exponent;  // digits before the point
+  if (integral > 0) {
+    // dd.ddd
+    WriteDigits(significand, digits, out + digits + 1);
+    std::memmove(out, out + 1, static_cast<size_t>(integral));
+    out[integral] = '.';
+    return out + digits + 1;
+  }
+  // 0.000ddd
+  *out++ = '0';
+  *out++ = '.';
+  std::memset(out, '0', static_cast<size_t>(-integral));
+  out += -integral;
+  WriteDigits(significand, digits, out + digits);
+  return out + digits;
+}
+
+}  // namespace
 
 void JsonLineWriter::BeforeValue() {
   if (after_value_) Put(',');
@@ -47,18 +159,10 @@ void JsonLineWriter::Number(double value) {
     size_ += recent.length;
     return;
   }
-  // The shortest round-trip text (at most 24 characters: "-2.2250738585072014e-308"),
-  // formatted in place with the format string compiled away.
+  // The shortest round-trip text, at most 25 characters
+  // ("-2.2250738585072014e-308"), written in place.
   char* const begin = Room(32);
-  char* end = fmt::format_to(begin, FMT_COMPILE("{}"), value);
-  // fmt writes a whole number as "1"; a float stays a float: "1.0". (A loop
-  // over the few characters: a memchr call per number cost 3% of a line.)
-  bool whole = true;
-  for (const char* c = begin; c != end; ++c) whole &= *c != '.' && *c != 'e';
-  if (whole) {
-    *end++ = '.';
-    *end++ = '0';
-  }
+  char* const end = WriteShortest(value, begin);
   const auto length = static_cast<std::size_t>(end - begin);
   size_ += length;
   recent.bits = bits;

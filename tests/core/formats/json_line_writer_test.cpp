@@ -3,6 +3,7 @@
 // unambiguous, be that text), and the two lines must round-trip.
 #include "core/formats/json_line_writer.h"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -61,6 +62,39 @@ TEST(JsonLineWriter, EveryDoubleReadsBackBitForBitAsAFloat) {
     const nlohmann::json parsed = nlohmann::json::parse(text);
     ASSERT_TRUE(parsed.is_number_float()) << text;
     ASSERT_EQ(Bits(parsed.get<double>()), Bits(value)) << text;
+  }
+}
+
+// The texts of the lines shipped before the writer laid out its own digits
+// (fmt's "{}", then ".0" after a whole number): outputs stay the same bytes.
+std::string FmtText(double value) {
+  std::string text = fmt::format("{}", value);
+  if (text.find_first_of(".e") == std::string::npos) text += ".0";
+  return text;
+}
+
+TEST(JsonLineWriter, NumbersAreTheTextsFmtWrites) {
+  for (const double value :
+       {0.0, -0.0, 1.0, 0.1, 1e-4, 9.999e-5, 1e-5, 1e15, 9999999999999998.0, 1e16, 1.5e16, 1e100,
+        -1e-100, 123456789.125, 5e-324, std::numeric_limits<double>::max(),
+        std::numeric_limits<double>::min(), 0.30000000000000004}) {
+    EXPECT_EQ(NumberText(value), FmtText(value)) << value;
+  }
+  std::mt19937_64 random(20261222);
+  std::uniform_int_distribution<uint64_t> any_bits;
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  std::uniform_int_distribution<int> exponent(-20, 20);
+  for (int i = 0; i < 200000; ++i) {
+    double value = 0.0;
+    if (i % 2 == 0) {
+      const uint64_t bits = any_bits(random);
+      std::memcpy(&value, &bits, sizeof value);
+      if (!std::isfinite(value)) continue;
+    } else {
+      value = unit(random) * std::pow(10.0, exponent(random));
+      if (i % 10 == 1) value = std::round(value);
+    }
+    ASSERT_EQ(NumberText(value), FmtText(value)) << Bits(value);
   }
 }
 
