@@ -66,7 +66,8 @@ void WriteDigits(uint64_t n, int count, char* end) {
 // fmt's own writer went through its general float formatting (padding,
 // locale, grouping), which was half of a number's cost and a fifth of a
 // truth line; tests/core/formats/json_line_writer_test.cpp checks the
-// texts against fmt's on random values.
+// texts against fmt's on random values. to_decimal is fmt's detail, not
+// its public API: that test is what fails first if a later fmt changes it.
 char* WriteShortest(double value, char* out) {
   if (std::signbit(value)) {
     *out++ = '-';
@@ -159,7 +160,7 @@ void JsonLineWriter::Number(double value) {
     size_ += recent.length;
     return;
   }
-  // The shortest round-trip text, at most 25 characters
+  // The shortest round-trip text, at most 24 characters
   // ("-2.2250738585072014e-308"), written in place.
   char* const begin = Room(32);
   char* const end = WriteShortest(value, begin);
