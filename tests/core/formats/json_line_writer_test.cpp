@@ -14,6 +14,7 @@
 #include <random>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "core/formats/observation_io.h"
 #include "core/formats/truth_io.h"
@@ -42,22 +43,31 @@ TEST(JsonLineWriter, NumbersAreWrittenAsNlohmannWritesThem) {
   EXPECT_EQ(NumberText(std::numeric_limits<double>::infinity()), "null");
 }
 
-TEST(JsonLineWriter, EveryDoubleReadsBackBitForBitAsAFloat) {
-  std::mt19937_64 random(20261216);
+// Finite doubles of 200 k draws: every other one of random bits (every
+// exponent, subnormals included), the rest of random magnitude up to
+// 10^max_power, a tenth of those whole.
+std::vector<double> RandomDoubles(uint64_t seed, int max_power) {
+  std::mt19937_64 random(seed);
   std::uniform_int_distribution<uint64_t> any_bits;
   std::uniform_real_distribution<double> unit(-1.0, 1.0);
-  std::uniform_int_distribution<int> exponent(-310, 310);
+  std::uniform_int_distribution<int> exponent(-max_power, max_power);
+  std::vector<double> values;
   for (int i = 0; i < 200000; ++i) {
     double value = 0.0;
     if (i % 2 == 0) {
       const uint64_t bits = any_bits(random);
       std::memcpy(&value, &bits, sizeof value);
-      if (!std::isfinite(value)) continue;
     } else {
       value = unit(random) * std::pow(10.0, exponent(random));
-      if (!std::isfinite(value)) continue;
       if (i % 10 == 1) value = std::round(value);  // whole numbers
     }
+    if (std::isfinite(value)) values.push_back(value);
+  }
+  return values;
+}
+
+TEST(JsonLineWriter, EveryDoubleReadsBackBitForBitAsAFloat) {
+  for (const double value : RandomDoubles(20261216, 310)) {
     const std::string text = NumberText(value);
     const nlohmann::json parsed = nlohmann::json::parse(text);
     ASSERT_TRUE(parsed.is_number_float()) << text;
@@ -80,20 +90,7 @@ TEST(JsonLineWriter, NumbersAreTheTextsFmtWrites) {
         std::numeric_limits<double>::min(), 0.30000000000000004}) {
     EXPECT_EQ(NumberText(value), FmtText(value)) << value;
   }
-  std::mt19937_64 random(20261222);
-  std::uniform_int_distribution<uint64_t> any_bits;
-  std::uniform_real_distribution<double> unit(-1.0, 1.0);
-  std::uniform_int_distribution<int> exponent(-20, 20);
-  for (int i = 0; i < 200000; ++i) {
-    double value = 0.0;
-    if (i % 2 == 0) {
-      const uint64_t bits = any_bits(random);
-      std::memcpy(&value, &bits, sizeof value);
-      if (!std::isfinite(value)) continue;
-    } else {
-      value = unit(random) * std::pow(10.0, exponent(random));
-      if (i % 10 == 1) value = std::round(value);
-    }
+  for (const double value : RandomDoubles(20261222, 20)) {
     ASSERT_EQ(NumberText(value), FmtText(value)) << Bits(value);
   }
 }
