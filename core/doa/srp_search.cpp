@@ -26,6 +26,7 @@ constexpr int kLagMargin = 3;          // lags kept beyond the largest delay
 constexpr int kCoarseLevel = 3;        // 642 coarse points
 constexpr double kCapScale = 0.6;      // coarse cap radius / largest neighbour angle
 constexpr int kCandidates = 3;         // coarse maxima refined per search
+constexpr int kMaxNeighbours = 6;      // an icosphere point's, at most
 constexpr double kMinStep = 1e-4;      // rad, the pattern search's last step
 constexpr int kMaxRefineRounds = 400;  // bounds a pattern search
 constexpr double kPhatFloor = 1e-8;    // of a pair's largest |R_ij|
@@ -97,6 +98,7 @@ struct SrpSearch::Impl {
   // [pair * coarse.size() + point], offsets into the pair's table.
   int table_levels = 0;
   std::vector<int> cap_a, cap_b;
+  std::vector<int> coarse_neighbours;  // kMaxNeighbours per coarse point
 
   Impl(const MicrophoneArray& a, const DoaOptions& o, SrpTaper taper);
   void SetUpBand();
@@ -224,6 +226,17 @@ void SrpSearch::Impl::SetUpCoarseCaps() {
       const int hi = static_cast<int>(std::ceil(tau_hi * lag_rate)) + max_lag;
       cap_lo[p * g_count + g] = std::clamp(lo, 0, lag_count - 1);
       cap_hi[p * g_count + g] = std::clamp(hi, 0, lag_count - 1);
+    }
+  }
+  // Each point's neighbours, kMaxNeighbours of them (an icosphere's points
+  // have 5 or 6), padded with the point itself.
+  coarse_neighbours.assign(static_cast<size_t>(g_count) * kMaxNeighbours, 0);
+  for (int g = 0; g < g_count; ++g) {
+    const std::vector<int>& around = coarse.neighbours[g];
+    RASSL_CHECK(around.size() <= static_cast<size_t>(kMaxNeighbours));
+    for (int k = 0; k < kMaxNeighbours; ++k) {
+      coarse_neighbours[static_cast<size_t>(g) * kMaxNeighbours + k] =
+          k < static_cast<int>(around.size()) ? around[k] : g;
     }
   }
   // The two overlapping power-of-two spans that cover each range.
@@ -393,12 +406,19 @@ std::optional<Peak> SrpSearch::Impl::FindPeak(const std::vector<double>& correla
     const int* b = cap_b.data() + p * g_count;
     for (int g = 0; g < g_count; ++g) score[g] += std::max(table[a[g]], table[b[g]]);
   }
-  // Local maxima (ties go to the lower index), best first.
+  // Local maxima (ties go to the lower index), best first. A cap below
+  // min_srp is never refined (below), so it is not tested; the neighbours
+  // are a fixed kMaxNeighbours per point (padded with the point itself,
+  // which never beats it), so the test has no inner branches.
   std::vector<int> maxima;
   for (int g = 0; g < g_count; ++g) {
+    const double s = score[g];
+    if (s < min_srp) continue;
+    const int* neighbours = coarse_neighbours.data() + static_cast<size_t>(g) * kMaxNeighbours;
     bool is_max = true;
-    for (int h : coarse.neighbours[g]) {
-      if (score[h] > score[g] || (score[h] == score[g] && h < g)) is_max = false;
+    for (int k = 0; k < kMaxNeighbours; ++k) {
+      const int h = neighbours[k];
+      is_max &= !(score[h] > s || (score[h] == s && h < g));
     }
     if (is_max) maxima.push_back(g);
   }
