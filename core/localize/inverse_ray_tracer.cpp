@@ -41,6 +41,17 @@ std::string InverseTracerOptions::Validate() const {
   return bad.str();
 }
 
+namespace {
+
+// A reflected ray passes through voxels of the surface it leaves
+// (InverseRayTracer::Impl::FirstHitOffSurface explains and measures these).
+constexpr double kSurfaceBand = 2.0;       // voxels from the plane, centre to plane
+constexpr double kSurfaceAngleDeg = 30.0;  // between the voxel's plane and the surface's
+constexpr int kMaxSurfacePasses = 16;      // voxels of it passed through, at most
+constexpr double kPastEntry = 1e-6;        // m past a voxel's entry face, to start inside it
+
+}  // namespace
+
 struct InverseRayTracer::Impl {
   InverseTracerOptions options;
   VoxelGrid grid;
@@ -68,6 +79,52 @@ struct InverseRayTracer::Impl {
       }
     }
     return AdaptiveFit(key);
+  }
+
+  // A reflected ray's first hit that is not the surface it leaves. A map
+  // built by SLAM has holes and a second layer in places (pose noise): a
+  // ray reflecting in a hole starts in a free voxel, so FirstOccupied does
+  // not skip the surface, and the next voxel of the same floor was a hit a
+  // few centimetres on, whose normal, oriented against the ray, turned it
+  // back into the floor (a zero-length segment, and the ray under the floor
+  // or out of the map). So a hit whose voxel lies within kSurfaceBand
+  // voxels of the plane the ray reflected from, with a plane within
+  // kSurfaceAngleDeg of it, is that surface: the ray goes on through it.
+  // On the standard suite (216 worlds, `paper` front end, `slam` map, order
+  // 4) 19% of the first frames' paths had such a segment (under 1.5 voxels,
+  // between two reflections), 8% after; medians around the corner (static /
+  // moving / intermittent) 1.50 / 3.21 / 1.39 -> 1.42 / 2.03 / 1.08 m, and
+  // on suites drawn with seeds 2019 and 777 1.41 / 2.52 / 1.56 -> 0.99 /
+  // 2.02 / 1.38 m and 1.91 / 1.56 / 1.34 -> 1.19 / 1.16 / 1.26 m; in line of
+  // sight the medians moved by -0.03 to +0.02 m (README, "Benchmark
+  // suites"). A band of one voxel left more of them (1.52 / 2.89 / 1.14 m
+  // around the corner); an angle of 10 degrees changed little.
+  std::optional<VoxelHit> FirstHitOffSurface(const Eigen::Vector3d& o, const Eigen::Vector3d& d,
+                                             double length,
+                                             const VoxelGrid::Surface& surface) const {
+    std::optional<VoxelHit> hit = grid.FirstOccupied(o, d, length, &surface);
+    // Each pass goes on past one voxel of the surface (a run of them is
+    // skipped by FirstOccupied, which then starts inside it).
+    for (int pass = 0; pass < kMaxSurfacePasses && hit && hit->t > 0.0; ++pass) {
+      if (!OfSurface(hit->key, surface)) break;
+      const double from = hit->t + kPastEntry;
+      if (from >= length) return std::nullopt;
+      std::optional<VoxelHit> next = grid.FirstOccupied(o + from * d, d, length - from, &surface);
+      if (next && !(next->t > 0.0)) break;  // trapped past it: keep the hit
+      if (next) next->t += from;
+      hit = next;
+    }
+    return hit;
+  }
+
+  // Whether an occupied voxel is part of the surface a ray reflects from.
+  bool OfSurface(const VoxelKey& key, const VoxelGrid::Surface& surface) const {
+    const Eigen::Vector3d c = grid.CenterOf(key);
+    const double band = kSurfaceBand * grid.resolution();
+    if (std::abs((c - surface.point).dot(surface.normal)) > band) return false;
+    const std::optional<SurfaceFit>& fit = Fit(key);
+    return fit &&
+           std::abs(fit->normal.dot(surface.normal)) >= std::cos(kSurfaceAngleDeg * M_PI / 180.0);
   }
 
   // The SVD fit, over a cube shrunk near edges if asked (core/localize/surface_normals.h).
@@ -124,8 +181,8 @@ TraceResult InverseRayTracer::TraceWithSummary(const Eigen::Vector3d& origin_wor
     RaySegment segment{o, d, 0.0, i, k};
 
     // No hit: the segment ends where the ray leaves the box, or at max_length.
-    const std::optional<VoxelHit> hit =
-        grid.FirstOccupied(o, d, remaining, k > 0 ? &surface : nullptr);
+    const std::optional<VoxelHit> hit = k > 0 ? impl_->FirstHitOffSurface(o, d, remaining, surface)
+                                              : grid.FirstOccupied(o, d, remaining, nullptr);
     if (!hit) {
       const double exit = std::max(grid.ExitDistance(o, d).value_or(0.0), 0.0);
       segment.length = std::min(exit, remaining);

@@ -54,9 +54,11 @@ struct InverseTracerOptions {
   // the share of paths reaching their source is, for fixed h = 1, 2, 3:
   // 75.6, 61.6, 50.1% (exact walls) and 46.6, 25.5, 31.1% (walls jittered by
   // 0.15 voxel); with the adaptive shrinking: 75.6, 74.9, 74.9% and 46.6,
-  // 30.5, 41.9%. Axis-aligned walls voxelize exactly at any h, which favours
-  // h = 1 there; adaptive h = 3 stays within 5 points of it in the box and is
-  // 6x more accurate on tilted walls (p95 2.2 deg against 13).
+  // 30.5, 41.9% (since a reflected ray passes through the voxels of the
+  // surface it leaves, 2026-12-22: jittered 49.0, 27.0, 32.4% and adaptive
+  // 49.0, 32.4, 43.9%; exact walls unchanged). Axis-aligned walls voxelize exactly at any h, which
+  // favours h = 1 there; adaptive h = 3 stays within 5 points of it in the box and is 6x more
+  // accurate on tilted walls (p95 2.2 deg against 13).
   int normal_half_width = 3;
   // Shrink the cube (down to h = 1) while the fit is not planar: smallest over
   // middle scatter eigenvalue above max_planarity (0 for a plane). Measured
@@ -123,7 +125,9 @@ class InverseRayTracer {
   // where no plane fits; the next direction is d - 2 (d.n) n; the energy is
   // i^{k+1} = i^k exp(m(f) l) / (1 - alpha_s) (Eqs. 2-3). A ray starting in
   // occupied voxels (an array next to a wall, a reflected ray) skips them
-  // (core/localize/voxel_grid.h).
+  // (core/localize/voxel_grid.h), and a reflected ray passes through the
+  // voxels of the surface it leaves wherever it meets them (a map's holes
+  // and second layers; core/localize/inverse_ray_tracer.cpp).
   RayPath Trace(const Eigen::Vector3d& origin_world, const Eigen::Vector3d& direction_world,
                 double energy, double frequency) const;
   TraceResult TraceWithSummary(const Eigen::Vector3d& origin_world,
