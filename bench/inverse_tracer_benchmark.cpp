@@ -1,4 +1,5 @@
-// Inverse acoustic ray tracing speed: whole paths at order 4 (rays/s) and the
+// Inverse acoustic ray tracing speed: whole paths at order 4 (rays/s), with
+// and without edge branches, and the
 // DDA traversal alone (voxels stepped/s), in a 7 x 7 x 3 m room voxelized at
 // 0.1 m with a box occluder. Inputs are built outside the timed loops.
 #include <benchmark/benchmark.h>
@@ -57,24 +58,29 @@ std::vector<Ray> Rays(int count, bool random_origins, uint64_t seed) {
   return rays;
 }
 
+// Whole paths at order 4 with up to `state.range(0)` edge branches per ray
+// (0: the paper's single path; 3, the default).
 void BM_InverseTraceOrder4(benchmark::State& state) {
   InverseTracerOptions options;
   options.max_order = 4;
+  options.max_edge_branches = static_cast<int>(state.range(0));
   const InverseRayTracer tracer(Room(), options);
   const std::vector<Ray> rays = Rays(4096, /*random_origins=*/false, 1);
   size_t i = 0;
-  int64_t segments = 0;
+  int64_t segments = 0, branches = 0;
   for (auto _ : state) {
     const Ray& ray = rays[i++ & 4095];
-    const RayPath path = tracer.Trace(ray.origin, ray.direction, 1.0, 4000.0);
-    segments += static_cast<int64_t>(path.segments.size());
-    benchmark::DoNotOptimize(path);
+    const TraceResult r = tracer.TraceWithSummary(ray.origin, ray.direction, 1.0, 4000.0);
+    segments += static_cast<int64_t>(r.path.segments.size());
+    branches += r.branches;
+    benchmark::DoNotOptimize(r);
   }
   state.SetItemsProcessed(state.iterations());
-  state.counters["segments/ray"] =
-      static_cast<double>(segments) / static_cast<double>(state.iterations());
+  const double n = static_cast<double>(state.iterations());
+  state.counters["segments/ray"] = static_cast<double>(segments) / n;
+  state.counters["branches/ray"] = static_cast<double>(branches) / n;
 }
-BENCHMARK(BM_InverseTraceOrder4);
+BENCHMARK(BM_InverseTraceOrder4)->Arg(0)->Arg(3);
 
 void BM_Traversal(benchmark::State& state) {
   const VoxelGrid grid(Room());

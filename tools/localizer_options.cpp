@@ -1,6 +1,8 @@
 // The localizer's options on the command line (tools/localizer_options.h).
 #include "tools/localizer_options.h"
 
+#include <algorithm>
+
 #include "tools/option_checks.h"
 
 namespace rassl::tools {
@@ -44,6 +46,12 @@ void AddTracerOptions(CLI::App* app, InverseTracerOptions& t, bool& no_air_absor
       ->capture_default_str()
       ->check(kFiniteNumber)
       ->check(CLI::Range(0.0, 100.0));
+  app->add_option("--edge-branches", t.max_edge_branches,
+                  "branches per signal past edges its direction may have passed within "
+                  "--direction-std (0: one path per signal, as in the paper), 0.." +
+                      std::to_string(InverseTracerOptions::kMaxEdgeBranchesCap))
+      ->capture_default_str()
+      ->check(CLI::Range(0, InverseTracerOptions::kMaxEdgeBranchesCap));
   app->add_flag("--no-planar-surfaces", no_planar_surfaces,
                 "reflect off the local SVD fit at every hit voxel, not off the plane of the map's "
                 "segmented surface the voxel belongs to");
@@ -171,6 +179,9 @@ void AddLocalizerOptions(CLI::App* app, LocalizerCliOptions& cli) {
 void FinishLocalizerOptions(const std::string& command, LocalizerCliOptions& cli) {
   cli.options.tracer.air_absorption = !cli.no_air_absorption;
   cli.options.tracer.planar_surfaces = !cli.no_planar_surfaces;
+  // One sigma_theta: the cone's width and the edges a ray may have passed.
+  cli.options.tracer.edge_angle_deg =
+      std::min(cli.options.filter.direction_std_deg, InverseTracerOptions::kMaxEdgeAngleDeg);
   cli.options.filter.init =
       cli.init == "uniform" ? ParticleInit::kUniform : ParticleInit::kAlongRays;
   cli.options.filter.likelihood =

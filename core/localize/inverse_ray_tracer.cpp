@@ -5,7 +5,9 @@
 // (Eq. 6) and divided by 1 - alpha_s at each reflection (Eq. 3).
 #include "core/localize/inverse_ray_tracer.h"
 
+#include <algorithm>
 #include <cmath>
+#include <deque>
 #include <optional>
 #include <sstream>
 #include <unordered_map>
@@ -38,6 +40,10 @@ std::string InverseTracerOptions::Validate() const {
     bad << "air.pressure_kpa " << air.pressure_kpa << " is not a finite number > 0";
   else if (const std::string problem = segmentation.Validate(); !problem.empty())
     bad << "segmentation: " << problem;
+  else if (max_edge_branches < 0 || max_edge_branches > kMaxEdgeBranchesCap)
+    bad << "max_edge_branches " << max_edge_branches << " is outside 0.." << kMaxEdgeBranchesCap;
+  else if (!(edge_angle_deg >= 0.0 && edge_angle_deg <= kMaxEdgeAngleDeg))
+    bad << "edge_angle_deg " << edge_angle_deg << " is outside [0, " << kMaxEdgeAngleDeg << "]";
   return bad.str();
 }
 
@@ -49,6 +55,24 @@ constexpr double kSurfaceBand = 2.0;       // voxels from the plane, centre to p
 constexpr double kSurfaceAngleDeg = 30.0;  // between the voxel's plane and the surface's
 constexpr int kMaxSurfacePasses = 16;      // voxels of it passed through, at most
 constexpr double kPastEntry = 1e-6;        // m past a voxel's entry face, to start inside it
+
+// The edge branches (InverseRayTracer::Impl::EdgeBranch explains them).
+constexpr double kEdgeClearance = 2.0;  // voxels beyond the hit's plane that a passing ray reaches
+constexpr double kMaxEdgeTilt = 0.35;   // rad (20 deg): the largest tilt tried
+constexpr double kMaxEdgeCheckTilt = 0.6;  // rad: the largest of the second, doubled tilt
+constexpr int kEdgeBisections = 6;         // the least passing tilt to 1/64 of the tilt tried
+constexpr double kEdgeMargin = 1.2;        // the branch's tilt over the least passing one
+
+// A ray being traced: the start of its next segment.
+struct RayState {
+  Eigen::Vector3d origin;
+  Eigen::Vector3d direction;
+  double energy = 0.0;
+  double travelled = 0.0;  // m from the array to origin
+  int order = 0;
+  VoxelGrid::Surface surface;  // the plane it reflected from (order > 0)
+  int branch = 0;
+};
 
 }  // namespace
 
@@ -117,6 +141,77 @@ struct InverseRayTracer::Impl {
     return hit;
   }
 
+  // The first hit of a ray of the given order: a reflected ray passes
+  // through the surface it leaves.
+  std::optional<VoxelHit> FirstHit(const Eigen::Vector3d& o, const Eigen::Vector3d& d,
+                                   double length, int order,
+                                   const VoxelGrid::Surface& surface) const {
+    return order > 0 ? FirstHitOffSurface(o, d, length, surface)
+                     : grid.FirstOccupied(o, d, length, nullptr);
+  }
+
+  // Whether a ray from o along d goes kEdgeClearance voxels beyond the plane
+  // through p with normal n (oriented against the ray that hit p) before its
+  // first hit, the box's edge or `length` (so a hole in an outer wall, with
+  // the map's edge just behind it, lets no ray pass). Only as far as that
+  // point is traversed: a ray that does not head beyond the plane is not
+  // traced at all.
+  bool PassesBeyond(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double length,
+                    const RayState& ray, const Eigen::Vector3d& p, const Eigen::Vector3d& n) const {
+    const double approach = d.dot(n);  // < 0: toward the plane's far side
+    if (!(approach < 0.0)) return false;
+    const double beyond = ((o - p).dot(n) + kEdgeClearance * grid.resolution()) / -approach;
+    if (!(beyond < length)) return false;
+    const std::optional<double> exit = grid.ExitDistance(o, d);
+    if (!exit || !(beyond < *exit)) return false;
+    return !FirstHit(o, d, beyond, ray.order, ray.surface);
+  }
+
+  // The direction of an edge branch where the ray from o along d hits a
+  // surface at distance t with normal n, if a ray within the direction's
+  // error passes the surface. The error, sigma_theta over the whole length
+  // travelled to the hit, is a lateral offset (s + t) tan(sigma_theta) there:
+  // seen from o, a tilt alpha = atan((s + t) tan(sigma_theta) / t) (at most
+  // kMaxEdgeTilt). Rays tilted by alpha toward four sides are tried: away
+  // from the surface, into it, and both ways along it. A side passes if the
+  // rays tilted by alpha and by 2 alpha both go kEdgeClearance voxels beyond
+  // the plane of the hit before their first hit: beyond an obstacle's edge
+  // every larger tilt passes too, while a hole of the map (a voxel or two)
+  // lets one of them through, not both; and no ray passes a floor met at a
+  // grazing angle, as none goes below its plane. The branch takes the least
+  // passing tilt of that side (bisected) and kEdgeMargin more, so as to clear
+  // the edge's voxels: the direction nearest the reported one that the map
+  // lets past.
+  std::optional<Eigen::Vector3d> EdgeBranch(const RayState& ray, double t, double length,
+                                            const Eigen::Vector3d& n, double sigma_rad) const {
+    const Eigen::Vector3d& o = ray.origin;
+    const Eigen::Vector3d& d = ray.direction;
+    const Eigen::Vector3d p = o + t * d;
+    const double alpha =
+        std::min(std::atan((ray.travelled + t) * std::tan(sigma_rad) / t), kMaxEdgeTilt);
+    const double check = std::min(2.0 * alpha, kMaxEdgeCheckTilt);
+    Eigen::Vector3d away = n - n.dot(d) * d;
+    away = away.norm() < 1e-6 ? d.unitOrthogonal() : away.normalized();
+    const Eigen::Vector3d along = d.cross(away).normalized();
+    auto tilted = [&](const Eigen::Vector3d& side, double tilt) {
+      return (d + std::tan(tilt) * side).normalized();
+    };
+    for (const Eigen::Vector3d& side :
+         {away, Eigen::Vector3d(-away), along, Eigen::Vector3d(-along)}) {
+      if (!PassesBeyond(o, tilted(side, alpha), length, ray, p, n) ||
+          !PassesBeyond(o, tilted(side, check), length, ray, p, n)) {
+        continue;
+      }
+      double lo = 0.0, hi = alpha;
+      for (int b = 0; b < kEdgeBisections; ++b) {
+        const double mid = 0.5 * (lo + hi);
+        (PassesBeyond(o, tilted(side, mid), length, ray, p, n) ? hi : lo) = mid;
+      }
+      return tilted(side, std::min(kEdgeMargin * hi, alpha));
+    }
+    return std::nullopt;
+  }
+
   // Whether an occupied voxel is part of the surface a ray reflects from.
   bool OfSurface(const VoxelKey& key, const VoxelGrid::Surface& surface) const {
     const Eigen::Vector3d c = grid.CenterOf(key);
@@ -149,102 +244,128 @@ const InverseTracerOptions& InverseRayTracer::options() const { return impl_->op
 
 RayPath InverseRayTracer::Trace(const Eigen::Vector3d& origin_world,
                                 const Eigen::Vector3d& direction_world, double energy,
-                                double frequency) const {
-  return TraceWithSummary(origin_world, direction_world, energy, frequency).path;
+                                double frequency, double direction_std_deg) const {
+  return TraceWithSummary(origin_world, direction_world, energy, frequency, direction_std_deg).path;
 }
 
 TraceResult InverseRayTracer::TraceWithSummary(const Eigen::Vector3d& origin_world,
                                                const Eigen::Vector3d& direction_world,
-                                               double energy, double frequency) const {
+                                               double energy, double frequency,
+                                               double direction_std_deg) const {
   RASSL_CHECK_MSG(origin_world.allFinite(), "origin " << origin_world.transpose());
   RASSL_CHECK_MSG(direction_world.allFinite() && direction_world.norm() > 0.0,
                   "direction " << direction_world.transpose());
   RASSL_CHECK_MSG(std::isfinite(energy) && energy > 0.0, "energy " << energy);
   RASSL_CHECK_MSG(std::isfinite(frequency) && frequency > 0.0, "frequency " << frequency);
+  RASSL_CHECK_MSG(direction_std_deg >= 0.0 && direction_std_deg <= 90.0,
+                  "direction std " << direction_std_deg);
   const InverseTracerOptions& opt = impl_->options;
   const VoxelGrid& grid = impl_->grid;
 
-  // Per-path constants: the air's amplification rate and the energy bound.
+  // Per-path constants: the air's amplification rate, the energy bound and
+  // the direction's error for the edge branches.
   const double m = opt.air_absorption ? AirAttenuation(frequency, opt.air) : 0.0;
   const double energy_limit = energy * std::pow(10.0, opt.energy_bound_db / 10.0);
   const double reach = (2 * opt.normal_half_width + 1) * grid.resolution();
+  const double sigma_rad = std::max(direction_std_deg, opt.edge_angle_deg) * M_PI / 180.0;
 
   TraceResult result;
-  Eigen::Vector3d o = origin_world;
-  Eigen::Vector3d d = direction_world.normalized();
-  double i = energy;
-  double travelled = 0.0;
-  VoxelGrid::Surface surface;  // the plane the current ray reflected from (k > 0)
-  surface.half_thickness = grid.resolution();
-  for (int k = 0;; ++k) {
-    const double remaining = opt.max_length - travelled;
-    RaySegment segment{o, d, 0.0, i, k};
+  // The ray as traced, then its branches in the order they were found.
+  std::deque<RayState> rays;
+  RayState start;
+  start.origin = origin_world;
+  start.direction = direction_world.normalized();
+  start.energy = energy;
+  start.surface = {origin_world, Eigen::Vector3d::Zero(), grid.resolution()};  // unused at order 0
+  rays.push_back(start);
+  for (; !rays.empty(); rays.pop_front()) {
+    RayState ray = rays.front();
+    auto stop = [&](TraceStop why) {
+      if (ray.branch == 0) result.stop = why;
+    };
+    for (;; ++ray.order) {
+      const Eigen::Vector3d& o = ray.origin;
+      const Eigen::Vector3d& d = ray.direction;
+      const double remaining = opt.max_length - ray.travelled;
+      RaySegment segment{o, d, 0.0, ray.energy, ray.order, ray.travelled, ray.branch};
 
-    // No hit: the segment ends where the ray leaves the box, or at max_length.
-    const std::optional<VoxelHit> hit = k > 0 ? impl_->FirstHitOffSurface(o, d, remaining, surface)
-                                              : grid.FirstOccupied(o, d, remaining, nullptr);
-    if (!hit) {
-      const double exit = std::max(grid.ExitDistance(o, d).value_or(0.0), 0.0);
-      segment.length = std::min(exit, remaining);
-      result.stop = exit >= remaining ? TraceStop::kMaxLength : TraceStop::kLeftMap;
+      // No hit: the segment ends where the ray leaves the box, or at max_length.
+      const std::optional<VoxelHit> hit = impl_->FirstHit(o, d, remaining, ray.order, ray.surface);
+      if (!hit) {
+        const double exit = std::max(grid.ExitDistance(o, d).value_or(0.0), 0.0);
+        segment.length = std::min(exit, remaining);
+        stop(exit >= remaining ? TraceStop::kMaxLength : TraceStop::kLeftMap);
+        result.path.segments.push_back(segment);
+        break;
+      }
+
+      // A reflected ray whose first hit is where it starts is trapped in a corner.
+      if (ray.order > 0 && hit->t <= 0.0) {
+        stop(TraceStop::kTrapped);
+        break;
+      }
+
+      // The normal at the hit: the SVD fit oriented against the ray, else the face's axis.
+      const std::optional<SurfaceFit>& fit = impl_->Fit(hit->key);
+      const bool fitted = fit && std::abs(fit->normal.dot(d)) > 1e-9;
+      const Eigen::Vector3d n = fitted ? OrientAgainst(fit->normal, d) : hit->face_normal;
+      if (!fitted) ++result.fallback_normals;
+
+      // The reflection point: where the ray meets the fitted plane, if that lies
+      // within twice the cube the plane was fitted to (a plane extrapolated that
+      // far is still a plane; only rays within ~6 deg of grazing fall back) and,
+      // if it lies beyond the entry point, inside an occupied voxel (so that near
+      // an edge it cannot lie past the other wall, outside the room); else the
+      // entry point.
+      double t_reflect = hit->t;
+      if (opt.reflection_point == ReflectionPoint::kFittedPlane && fitted) {
+        const double t_plane = (fit->centroid - o).dot(n) / d.dot(n);
+        const Eigen::Vector3d p_plane = o + t_plane * d;
+        const bool near = (p_plane - grid.CenterOf(hit->key)).lpNorm<Eigen::Infinity>() <= reach;
+        const bool inside = t_plane <= hit->t || grid.Occupied(grid.KeyOf(p_plane));
+        if (t_plane > 0.0 && near && inside) t_reflect = t_plane;
+      }
+
+      // An edge the ray may have passed: a branch goes on past it, unreflected.
+      if (result.branches < opt.max_edge_branches && sigma_rad > 0.0 && t_reflect > 0.0) {
+        if (const auto passing = impl_->EdgeBranch(ray, t_reflect, remaining, n, sigma_rad)) {
+          RayState branch = ray;
+          branch.direction = *passing;
+          branch.branch = ++result.branches;
+          rays.push_back(branch);
+        }
+      }
+
+      if (t_reflect >= remaining) {
+        segment.length = remaining;
+        stop(TraceStop::kMaxLength);
+        result.path.segments.push_back(segment);
+        break;
+      }
+      segment.length = t_reflect;
       result.path.segments.push_back(segment);
-      return result;
-    }
+      if (ray.order == opt.max_order) {
+        stop(TraceStop::kMaxOrder);
+        break;
+      }
 
-    // A reflected ray whose first hit is where it starts is trapped in a corner.
-    if (k > 0 && hit->t <= 0.0) {
-      result.stop = TraceStop::kTrapped;
-      return result;
-    }
+      // Energy after the segment and the reflection (Eqs. 2-3).
+      const double i_next = ray.energy * std::exp(m * t_reflect) / (1.0 - opt.surface_absorption);
+      if (i_next > energy_limit) {
+        stop(TraceStop::kEnergyBound);
+        break;
+      }
 
-    // The normal at the hit: the SVD fit oriented against the ray, else the face's axis.
-    const std::optional<SurfaceFit>& fit = impl_->Fit(hit->key);
-    const bool fitted = fit && std::abs(fit->normal.dot(d)) > 1e-9;
-    const Eigen::Vector3d n = fitted ? OrientAgainst(fit->normal, d) : hit->face_normal;
-    if (!fitted) ++result.fallback_normals;
-
-    // The reflection point: where the ray meets the fitted plane, if that lies
-    // within twice the cube the plane was fitted to (a plane extrapolated that
-    // far is still a plane; only rays within ~6 deg of grazing fall back) and,
-    // if it lies beyond the entry point, inside an occupied voxel (so that near
-    // an edge it cannot lie past the other wall, outside the room); else the
-    // entry point.
-    double t_reflect = hit->t;
-    if (opt.reflection_point == ReflectionPoint::kFittedPlane && fitted) {
-      const double t_plane = (fit->centroid - o).dot(n) / d.dot(n);
-      const Eigen::Vector3d p_plane = o + t_plane * d;
-      const bool near = (p_plane - grid.CenterOf(hit->key)).lpNorm<Eigen::Infinity>() <= reach;
-      const bool inside = t_plane <= hit->t || grid.Occupied(grid.KeyOf(p_plane));
-      if (t_plane > 0.0 && near && inside) t_reflect = t_plane;
+      // The specular ray from the reflection point.
+      ray.surface.point = fitted ? fit->centroid : hit->point;
+      ray.surface.normal = n;
+      ray.travelled += t_reflect;
+      ray.origin += t_reflect * d;
+      ray.direction = (d - 2.0 * d.dot(n) * n).normalized();
+      ray.energy = i_next;
     }
-    if (t_reflect >= remaining) {
-      segment.length = remaining;
-      result.stop = TraceStop::kMaxLength;
-      result.path.segments.push_back(segment);
-      return result;
-    }
-    segment.length = t_reflect;
-    result.path.segments.push_back(segment);
-    if (k == opt.max_order) {
-      result.stop = TraceStop::kMaxOrder;
-      return result;
-    }
-
-    // Energy after the segment and the reflection (Eqs. 2-3).
-    const double i_next = i * std::exp(m * t_reflect) / (1.0 - opt.surface_absorption);
-    if (i_next > energy_limit) {
-      result.stop = TraceStop::kEnergyBound;
-      return result;
-    }
-
-    // The specular ray from the reflection point.
-    travelled += t_reflect;
-    o += t_reflect * d;
-    surface.point = fitted ? fit->centroid : hit->point;
-    surface.normal = n;
-    d = (d - 2.0 * d.dot(n) * n).normalized();
-    i = i_next;
   }
+  return result;
 }
 
 std::vector<RayPath> InverseRayTracer::TraceObservation(const Observation& observation) const {
@@ -254,8 +375,8 @@ std::vector<RayPath> InverseRayTracer::TraceObservation(const Observation& obser
     const Signal& signal = observation.signals[s];
     const Eigen::Vector3d d_world =
         observation.world_T_array.DirectionToWorld(signal.direction_array).normalized();
-    RayPath path =
-        Trace(observation.world_T_array.position, d_world, signal.energy, signal.frequency);
+    RayPath path = Trace(observation.world_T_array.position, d_world, signal.energy,
+                         signal.frequency, std::min(signal.direction_std_deg.value_or(0.0), 90.0));
     path.signal = static_cast<int>(s);
     paths.push_back(std::move(path));
   }

@@ -79,8 +79,44 @@ struct InverseTracerOptions {
   // jitter of a SLAM-built map; a wall's plane does not.
   bool planar_surfaces = true;
   SegmentationOptions segmentation;
+  // Edges a ray may have passed. A direction off by the front end's error
+  // turns a ray that passed an obstacle's corner, a partition's end or a
+  // doorway's jamb into one that reflects off it, away from the source;
+  // behind a corner the arrivals that carry the source pass such edges. So
+  // where a ray hits a surface that a ray within its error would pass,
+  // going on beyond the surface's plane, the path also branches there along
+  // the least such deviation (core/localize/inverse_ray_tracer.cpp explains
+  // the test), at most max_edge_branches times per signal (0: the paper's
+  // single path). The error is edge_angle_deg, or a signal's own
+  // direction_std_deg where that is larger, as a lateral error over the
+  // whole length travelled to the hit: the filter's cone, sigma_theta
+  // (ParticleFilterOptions::direction_std_deg; the tools set both from
+  // --direction-std). Not smaller, since a front end's own spread can leave
+  // out its bias: with the audio finder's (the hops' disagreement, >= 1
+  // degree) alone the hidden classroom went from 0.32 to 0.77 m (3 seeds).
+  // Measured on the standard suite (216 worlds, `paper` front end, `slam`
+  // map, order 4; medians around the corner static / moving / intermittent,
+  // then all worlds' median and 90th percentile):
+  //   0 branches (before)  1.42 / 2.03 / 1.08 m   0.62 (3.06) m
+  //   1                    1.07 / 1.21 / 1.03 m   0.57 (2.52) m
+  //   3 (this)             1.06 / 1.04 / 0.94 m   0.57 (2.29) m
+  //   6                    1.07 / 1.03 / 0.95 m   0.58 (2.29) m
+  // and with 3 branches at 2 / 5 degrees: 1.12 / 1.12 / 0.97 m, 0.58 (2.34)
+  // m and 1.09 / 1.06 / 1.00 m, 0.58 (2.52) m. On suites drawn with seeds
+  // 2019 and 777, 0 -> 3 branches: 0.99 / 2.02 / 1.38 -> 0.80 / 1.09 / 1.10
+  // m (all 0.58 -> 0.53 m) and 1.19 / 1.16 / 1.26 -> 0.78 / 0.82 / 0.80 m
+  // (0.58 -> 0.52 m). Line of sight costs up to 0.03 m (intermittent, 0.36
+  // -> 0.39 m on the standard suite). The variants were measured before the
+  // tilted rays' traversal was cut short at the plane (the same test: at 3
+  // branches the medians moved by under 0.01 m). Tracing costs 1.6x
+  // (bench/inverse_tracer_benchmark.cpp); a frame's latency in `rassl
+  // evaluate` on the shipped scenes rose by 5-17% (0.76 -> 0.89 ms at most).
+  int max_edge_branches = 3;
+  double edge_angle_deg = 3.0;  // [0, kMaxEdgeAngleDeg]; 0: no branches
 
   static constexpr int kMaxOrderCap = 64;
+  static constexpr int kMaxEdgeBranchesCap = 16;
+  static constexpr double kMaxEdgeAngleDeg = 20.0;
 
   // Empty if valid, else a message naming the first bad option and its value.
   std::string Validate() const;
@@ -101,8 +137,9 @@ enum class TraceStop {
 
 struct TraceResult {
   RayPath path;
-  TraceStop stop = TraceStop::kLeftMap;
+  TraceStop stop = TraceStop::kLeftMap;  // of the ray as traced (branch 0)
   int fallback_normals = 0;  // reflections that used the hit face's axis (no plane fit)
+  int branches = 0;          // edge branches (InverseTracerOptions::max_edge_branches)
 };
 
 // Not thread-safe: Trace() fills a cache of fitted normals per voxel (mutable
@@ -117,7 +154,8 @@ class InverseRayTracer {
   InverseRayTracer& operator=(InverseRayTracer&&) noexcept;
 
   // One ray path from origin_world along direction_world (unit: toward where
-  // the sound came from), with the signal's energy and frequency.
+  // the sound came from), with the signal's energy and frequency, and its
+  // direction's error in degrees for the edge branches (0: edge_angle_deg).
   //
   // Each segment records its origin, direction, length, energy at its start
   // and order. At each hit the normal is the SVD fit of the hit voxel's cube
@@ -127,15 +165,18 @@ class InverseRayTracer {
   // occupied voxels (an array next to a wall, a reflected ray) skips them
   // (core/localize/voxel_grid.h), and a reflected ray passes through the
   // voxels of the surface it leaves wherever it meets them (a map's holes
-  // and second layers; core/localize/inverse_ray_tracer.cpp).
+  // and second layers; core/localize/inverse_ray_tracer.cpp). The ray's own
+  // segments come first, in order, then those of its edge branches, each
+  // branch traced on like the ray.
   RayPath Trace(const Eigen::Vector3d& origin_world, const Eigen::Vector3d& direction_world,
-                double energy, double frequency) const;
+                double energy, double frequency, double direction_std_deg = 0.0) const;
   TraceResult TraceWithSummary(const Eigen::Vector3d& origin_world,
                                const Eigen::Vector3d& direction_world, double energy,
-                               double frequency) const;
+                               double frequency, double direction_std_deg = 0.0) const;
 
   // A ray path per signal of the observation, from the array's pose
-  // (direction_world = R(q) direction_array).
+  // (direction_world = R(q) direction_array), with the signal's
+  // direction_std_deg where it has one.
   std::vector<RayPath> TraceObservation(const Observation& observation) const;
 
   const InverseTracerOptions& options() const;

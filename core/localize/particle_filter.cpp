@@ -109,6 +109,14 @@ std::string FilterSummary::BriefReport() const {
   return out.str();
 }
 
+namespace {
+
+// A path's first segment, or a branch of it (core/localize/ray_path.h): where
+// the near field applies.
+bool StartsAtArray(const RaySegment& s) { return s.order == 0 && s.start_length == 0.0; }
+
+}  // namespace
+
 SegmentSet MakeSegmentSet(const std::vector<RayPath>& paths, double near_field_radius) {
   SegmentSet set;
   set.path_begin.push_back(0);
@@ -117,13 +125,13 @@ SegmentSet MakeSegmentSet(const std::vector<RayPath>& paths, double near_field_r
                         path.direction_std_deg >= 0.0 && path.direction_std_deg <= 90.0,
                     "signal " << path.signal << " relative energy " << path.relative_energy
                               << " direction std " << path.direction_std_deg);
-    double travelled = 0.0;
     for (size_t k = 0; k < path.segments.size(); ++k) {
       const RaySegment& s = path.segments[k];
-      RASSL_CHECK_MSG(s.origin.allFinite() && s.direction.allFinite() && std::isfinite(s.length),
+      RASSL_CHECK_MSG(s.origin.allFinite() && s.direction.allFinite() && std::isfinite(s.length) &&
+                          std::isfinite(s.start_length) && s.start_length >= 0.0,
                       "segment " << k << " of signal " << path.signal << " origin "
                                  << s.origin.transpose() << " direction " << s.direction.transpose()
-                                 << " length " << s.length);
+                                 << " length " << s.length << " start length " << s.start_length);
       set.ox.push_back(s.origin.x());
       set.oy.push_back(s.origin.y());
       set.oz.push_back(s.origin.z());
@@ -131,12 +139,11 @@ SegmentSet MakeSegmentSet(const std::vector<RayPath>& paths, double near_field_r
       set.dy.push_back(s.direction.y());
       set.dz.push_back(s.direction.z());
       // F: the foot must lie on the segment, and not in the array's near field.
-      set.lo.push_back(k == 0 ? near_field_radius : 0.0);
+      set.lo.push_back(StartsAtArray(s) ? near_field_radius : 0.0);
       set.hi.push_back(s.length);
-      set.s0.push_back(travelled);
+      set.s0.push_back(s.start_length);
       set.log_amp.push_back(std::log(path.relative_energy) +
                             std::log(s.energy / path.segments.front().energy));
-      travelled += s.length;
     }
     set.path_begin.push_back(static_cast<int>(set.ox.size()));
     set.relative_energy.push_back(path.relative_energy);
@@ -563,7 +570,7 @@ double ReferenceLikelihood(const Eigen::Vector3d& p, const std::vector<RayPath>&
     for (size_t k = 0; k < path.segments.size(); ++k) {
       const RaySegment& s = path.segments[k];
       const double t = (p - s.origin).dot(s.direction);
-      const double lo = k == 0 ? near_field_radius : 0.0;
+      const double lo = StartsAtArray(s) ? near_field_radius : 0.0;
       if (t < lo || t > s.length) continue;  // F = 0
       const Eigen::Vector3d foot = s.origin + t * s.direction;
       const double d = (p - foot).norm();

@@ -1,6 +1,10 @@
 // The result of inverse acoustic ray tracing for one signal (the paper's ray
 // path R_n = [r_n^0, r_n^1, ...], Sec. IV-A): straight segments from the array
-// outward, each with the energy the inverse model assigns at its start.
+// outward, each with the energy the inverse model assigns at its start. Where
+// the ray met an edge that its direction, within the front end's error, may
+// have passed, the path branches (core/localize/inverse_ray_tracer.h): its
+// segments are then a tree, each knowing the length travelled to its start,
+// and the likelihood takes the signal's best segment over all of them.
 #pragma once
 
 #include <Eigen/Core>
@@ -14,6 +18,8 @@ struct RaySegment {
   double length = 0.0;        // m; the segment is origin + l * direction, 0 <= l <= length
   double energy = 0.0;        // i_n^k, the energy at the segment's start (paper Eq. 3)
   int order = 0;              // k: reflections before this segment
+  double start_length = 0.0;  // m travelled from the array to origin
+  int branch = 0;             // 0: the ray as traced; b > 0: the path's b-th branch
 };
 
 struct RayPath {

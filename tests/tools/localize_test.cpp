@@ -156,7 +156,8 @@ TEST_F(LocalizeCommand, BadOptionValuesAreUsageErrors) {
       "--observations " + (dir_ / "obs.jsonl").string() + " --out " + (dir_ / "e.jsonl").string();
   for (const std::string bad :
        {"--particles 0", "--sigma-c nan", "--absorption 1.5", "--max-order -1",
-        "--near-field-radius -1", "--sigma-w-min 2", "--pool-frames 0", "--humidity 120"}) {
+        "--near-field-radius -1", "--sigma-w-min 2", "--pool-frames 0", "--humidity 120",
+        "--edge-branches -1", "--edge-branches 17", "--edge-branches 1.5"}) {
     EXPECT_THROW(Run(io + " " + bad), CLI::ParseError) << bad;
   }
 }

@@ -469,8 +469,15 @@ TEST(InverseRayTracer, StopsAtTheEnergyBound) {
     const TraceResult r =
         tracer.TraceWithSummary(RandomInside(walls, 0.3, rng), RandomUnit(rng), 1.0, 2000.0);
     EXPECT_EQ(r.stop, TraceStop::kEnergyBound) << PathString(r.path);
-    ASSERT_EQ(r.path.segments.size(), 3u);
+    // The ray as traced, and any edge branch (near a corner, where the
+    // local fit tilts), stop at the same bound.
+    ASSERT_GE(r.path.segments.size(), 3u) << PathString(r.path);
     for (int k = 0; k < 3; ++k) EXPECT_DOUBLE_EQ(r.path.segments[k].energy, std::pow(2.0, k));
+    for (const RaySegment& s : r.path.segments) {
+      EXPECT_EQ(s.branch == 0, &s - r.path.segments.data() < 3) << PathString(r.path);
+      EXPECT_LT(s.order, 3) << PathString(r.path);
+      EXPECT_DOUBLE_EQ(s.energy, std::pow(2.0, s.order));
+    }
   }
 }
 
@@ -483,16 +490,30 @@ TEST(InverseRayTracer, EnergyFollowsEquationsTwoAndThree) {
   const double f = 6000.0, m = AirAttenuation(f, options.air);
   ASSERT_GT(m, 0.0);
   std::mt19937_64 rng(3);
-  int full = 0;  // paths of all 5 segments (others end trapped in a corner)
+  int full = 0;  // rays (branch 0) of all 5 segments (others end trapped in a corner)
   for (int i = 0; i < 50; ++i) {
     const RayPath path = tracer.Trace(RandomInside(walls, 0.3, rng), RandomUnit(rng), 0.25, f);
     ASSERT_GE(path.segments.size(), 2u);
-    full += path.segments.size() == 5u;
     EXPECT_DOUBLE_EQ(path.segments[0].energy, 0.25);
     for (size_t k = 1; k < path.segments.size(); ++k) {
+      const RaySegment& s = path.segments[k];
       const RaySegment& prev = path.segments[k - 1];
-      EXPECT_NEAR(path.segments[k].energy, prev.energy * std::exp(m * prev.length) / 0.8, 1e-12);
+      if (s.branch == prev.branch) {
+        EXPECT_NEAR(s.energy, prev.energy * std::exp(m * prev.length) / 0.8, 1e-12)
+            << PathString(path);
+        continue;
+      }
+      // An edge branch (a ray leaving a wall next to the floor clips the
+      // floor's voxels) goes on unreflected: it starts as a segment before it.
+      const auto parent = std::find_if(
+          path.segments.begin(), path.segments.begin() + k,
+          [&](const RaySegment& p) { return p.origin == s.origin && p.order == s.order; });
+      ASSERT_NE(parent, path.segments.begin() + k) << PathString(path);
+      EXPECT_EQ(s.energy, parent->energy);
+      EXPECT_EQ(s.start_length, parent->start_length);
     }
+    full += std::count_if(path.segments.begin(), path.segments.end(),
+                          [](const RaySegment& s) { return s.branch == 0; }) == 5;
   }
   EXPECT_GE(full, 45);
 }

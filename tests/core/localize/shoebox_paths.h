@@ -56,6 +56,7 @@ inline RayPath TraceShoebox(const Eigen::Vector3d& size, const Eigen::Vector3d& 
   path.signal = signal;
   Eigen::Vector3d p = origin;
   Eigen::Vector3d d = direction.normalized();
+  double travelled = 0.0;
   for (int order = 0; order <= max_reflections; ++order) {
     // Distance to the first plane ahead, and which axis it bounds.
     double t_exit = std::numeric_limits<double>::infinity();
@@ -68,7 +69,8 @@ inline RayPath TraceShoebox(const Eigen::Vector3d& size, const Eigen::Vector3d& 
         axis = a;
       }
     }
-    path.segments.push_back(RaySegment{p, d, t_exit, 1.0, order});
+    path.segments.push_back(RaySegment{p, d, t_exit, 1.0, order, travelled});
+    travelled += t_exit;
     p = p + t_exit * d;
     d[axis] = -d[axis];
   }
