@@ -54,6 +54,9 @@ std::map<int, Tally> Measure(bool planar_surfaces) {
       InverseTracerOptions options;
       options.max_order = order;
       options.planar_surfaces = planar_surfaces;
+      // The ray itself: edge branches hedge a direction's error, and these
+      // directions are exact.
+      options.max_edge_branches = 0;
       const InverseRayTracer tracer(map, options);
       Tally& tally = by_order[order];
       for (size_t f = 0; f < frames.size(); f += 4) {
