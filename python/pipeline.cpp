@@ -121,11 +121,12 @@ void AddPipeline(py::module_& m) {
       // The defaults are `rassl localize`'s (tools/localizer_options.h), by
       // construction: the same struct, finished by the same function.
       .def(py::init([](VoxelMap map, uint64_t seed, int max_order, int particles, int pool_frames,
-                       double process_noise, const std::string& likelihood,
-                       const std::string& init) {
+                       double process_noise, const std::string& likelihood, const std::string& init,
+                       int edge_branches) {
              tools::LocalizerCliOptions cli;
              cli.options.seed = seed;
              cli.options.tracer.max_order = max_order;
+             cli.options.tracer.max_edge_branches = edge_branches;
              cli.options.filter.num_particles = particles;
              cli.options.pool_frames = pool_frames;
              cli.options.process_noise = process_noise;
@@ -150,7 +151,8 @@ void AddPipeline(py::module_& m) {
            py::arg("pool_frames") = tools::LocalizerCliOptions{}.options.pool_frames,
            py::arg("process_noise") = tools::LocalizerCliOptions{}.options.process_noise,
            py::arg("likelihood") = tools::LocalizerCliOptions{}.likelihood,
-           py::arg("init") = tools::LocalizerCliOptions{}.init)
+           py::arg("init") = tools::LocalizerCliOptions{}.init,
+           py::arg("edge_branches") = tools::LocalizerCliOptions{}.options.tracer.max_edge_branches)
       .def("process", &PyLocalizer::Process, py::arg("frame"),
            "One observation (dict, rassl.observation/1) in, its estimate (dict, "
            "rassl.estimate/1) out.");

@@ -76,6 +76,26 @@ def test_the_localizer_gives_what_rassl_localize_gives(world, tmp_path):
         assert np.allclose(a["covariance"], b["covariance"], rtol=0, atol=1e-9)
 
 
+def test_the_localizers_edge_branches_are_the_commands(world, tmp_path):
+    """edge_branches=0 (the paper's single path per signal) gives what
+    `rassl localize --edge-branches 0` gives; a count out of range is refused."""
+    localizer = rassl.Localizer(world["map"], seed=3, edge_branches=0)
+    from_python = [localizer.process(frame) for frame in world["observations"]]
+    rassl.write_map(world["map"], tmp_path / "map.bt")
+    rassl.write_observations(tmp_path / "obs.jsonl", world["observations"])
+    subprocess.run([os.environ["RASSL_BINARY"], "localize", "--map", str(tmp_path / "map.bt"),
+                    "--observations", str(tmp_path / "obs.jsonl"), "--out",
+                    str(tmp_path / "est.jsonl"), "--seed", "3", "--edge-branches", "0"],
+                   check=True, capture_output=True)
+    from_command = rassl.read_estimates(tmp_path / "est.jsonl")
+    assert len(from_command) == len(from_python)
+    for a, b in zip(from_python, from_command):
+        assert a["status"] == b["status"]
+        assert a["position"] == pytest.approx(b["position"], abs=1e-9)
+    with pytest.raises(rassl.Error, match="max_edge_branches"):
+        rassl.Localizer(world["map"], edge_branches=17)
+
+
 def test_the_localizer_refuses_a_bad_frame(world):
     localizer = rassl.Localizer(world["map"])
     bad = dict(world["observations"][0])
