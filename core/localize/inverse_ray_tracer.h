@@ -138,8 +138,8 @@ enum class TraceStop {
 struct TraceResult {
   RayPath path;
   TraceStop stop = TraceStop::kLeftMap;  // of the ray as traced (branch 0)
-  int fallback_normals = 0;  // reflections that used the hit face's axis (no plane fit)
-  int branches = 0;          // edge branches (InverseTracerOptions::max_edge_branches)
+  int fallback_normals = 0;              // reflections that used the hit face's axis (no plane fit)
+  int branches = 0;                      // edge branches (InverseTracerOptions::max_edge_branches)
 };
 
 // Not thread-safe: Trace() fills a cache of fitted normals per voxel (mutable
