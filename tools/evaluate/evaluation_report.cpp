@@ -193,7 +193,7 @@ std::string TopViewPicture(const EvaluationResult& result, const ScenarioSample&
   const double scale = std::min(640.0 / (x1 - x0), 640.0 / (y1 - y0));
   const double w = (x1 - x0) * scale, h = (y1 - y0) * scale;
 
-  Svg svg(w + 110, h + 110);
+  Svg svg(w + 110, h + 126);
   svg.Text((w + 110) / 2, 22, fmt::format("{}: top view (seed {})", name, sample.scenario.seed), 14,
            "middle");
   Chart chart(svg, 70, 40, w, h, x0, x1, y0, y1);
@@ -227,8 +227,10 @@ std::string TopViewPicture(const EvaluationResult& result, const ScenarioSample&
     for (const RayPath& path : tracer.TraceObservation(sample.observations[busiest])) {
       for (const RaySegment& segment : path.segments) {
         const Eigen::Vector3d end = segment.origin + segment.length * segment.direction;
+        // An edge branch (core/localize/inverse_ray_tracer.h) dashed.
         svg.Line(chart.X(segment.origin.x()), chart.Y(segment.origin.y()), chart.X(end.x()),
-                 chart.Y(end.y()), kOrderColors[std::min(segment.order, 4)], 0.8);
+                 chart.Y(end.y()), kOrderColors[std::min(segment.order, 4)], 0.8,
+                 segment.branch > 0 ? "4,3" : "");
       }
     }
   }
@@ -279,6 +281,8 @@ std::string TopViewPicture(const EvaluationResult& result, const ScenarioSample&
     svg.Line(520 + 40 * k, ly - 4, 540 + 40 * k, ly - 4, kOrderColors[k], 2.0);
     svg.Text(543 + 40 * k, ly, std::to_string(k), 11);
   }
+  svg.Line(70, ly + 14, 90, ly + 14, "#555", 2.0, "4,3");
+  svg.Text(95, ly + 18, "edge branch (past an edge within the direction's error)", 11);
   return svg.str();
 }
 
