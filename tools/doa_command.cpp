@@ -30,6 +30,7 @@
 #include "core/formats/wav_io.h"
 #include "tools/command.h"
 #include "tools/option_checks.h"
+#include "tools/pose_coverage.h"
 
 namespace rassl::tools {
 namespace {
@@ -93,6 +94,11 @@ int RunDoa(const DoaArgs& a) {
   const std::vector<DoaFrame> frames = finder.Run(recording, &summary);
   const std::vector<Observation> observations =
       ToObservations(frames, [&](double time) { return poses ? poses->At(time) : Pose{}; });
+  if (poses) {
+    PoseCoverage coverage(*poses, options.frame_rate);
+    for (const DoaFrame& f : frames) coverage.Count(f.time);
+    coverage.Note("doa", poses_from_stdin ? "standard input" : a.poses->string());
+  }
 
   // To standard output ("-") each line is flushed as it is written, and the
   // summary goes to standard error.

@@ -20,6 +20,7 @@
 #include "core/odas/odas_reader.h"
 #include "tools/command.h"
 #include "tools/option_checks.h"
+#include "tools/pose_coverage.h"
 
 namespace rassl::tools {
 namespace {
@@ -59,7 +60,13 @@ int RunImportOdas(ImportOdasArgs& a) {
     if (!a.orientation.empty()) fixed.orientation = Quaternion(a.orientation, "orientation");
   }
   if (!a.rotation.empty()) a.framing.array_R_odas = Quaternion(a.rotation, "rotation");
-  odas::HopFramer framer(a.framing, [&](double t) { return track ? track->At(t) : fixed; });
+  std::optional<PoseCoverage> coverage;
+  if (track) coverage.emplace(*track, a.framing.frame_rate);
+  odas::HopFramer framer(a.framing, [&](double t) {
+    if (!track) return fixed;
+    coverage->Count(t);
+    return track->At(t);
+  });
 
   std::ifstream file;
   if (!stream_in) {
@@ -91,6 +98,7 @@ int RunImportOdas(ImportOdasArgs& a) {
     write(framer.Finish());
   });
 
+  if (coverage) coverage->Note("import-odas", a.poses.string());
   std::fprintf(stream_out ? stderr : stdout,
                "import-odas: %ld hops, %ld frames, %ld signals, wrote %s\n", hops, frames, signals,
                stream_out ? "standard output" : a.out.string().c_str());

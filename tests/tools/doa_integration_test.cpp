@@ -162,6 +162,63 @@ TEST_F(DoaCommand, FramesComeFromThePosesFileUnlessTheRateIsGiven) {
   EXPECT_EQ(frame_times(ReadAll(obs)).size(), 2 * truth.size());
 }
 
+TEST_F(DoaCommand, SaysWhichFramesLieOutsideThePoses) {
+  // A pose file that covers part of the recording: the frames outside it
+  // hold its nearest pose (PoseTrack::At), and doa says how many on standard
+  // error; with the whole file it says nothing.
+  const std::string tiny = std::string(RASSL_SOURCE_DIR) + "/scenes/classroom/tiny.toml";
+  const auto sim = dir_ / "sim";
+  auto result = RunRassl(fmt::format("simulate '{}' --out {}", tiny, Quote(sim)), dir_);
+  ASSERT_EQ(result.status, 0) << result.err;
+  std::istringstream truth(ReadAll(sim / "truth.jsonl"));
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(truth, line);) lines.push_back(line);
+  ASSERT_GE(lines.size(), 3u);
+  const size_t n = lines.size();
+  const auto obs = dir_ / "obs.jsonl";
+  const std::string doa =
+      fmt::format("doa {} --array {} --frame-rate 4 --out {} --poses ",
+                  Quote(sim / "recording.wav"), Quote(sim / "array.json"), Quote(obs));
+  const auto poses_written = [&] {
+    std::vector<nlohmann::json> arrays;
+    std::istringstream written(ReadAll(obs));
+    for (std::string line; std::getline(written, line);) {
+      arrays.push_back(nlohmann::json::parse(line).at("array"));
+    }
+    return arrays;
+  };
+
+  // Only the first pose: every later frame after it.
+  const auto head = dir_ / "head.jsonl";
+  std::ofstream(head) << lines.front() << "\n";
+  result = RunRassl(doa + Quote(head), dir_);
+  ASSERT_EQ(result.status, 0) << result.err;
+  EXPECT_NE(result.err.find(fmt::format("has poses from 0 to 0 s; {} of the {} frames lie "
+                                        "outside that (0 before, {} after)",
+                                        n - 1, n, n - 1)),
+            std::string::npos)
+      << result.err;
+  const nlohmann::json first = nlohmann::json::parse(lines.front()).at("array");
+  for (const nlohmann::json& array : poses_written()) EXPECT_EQ(array, first);
+
+  // Only the last pose: every earlier frame before it.
+  const auto tail = dir_ / "tail.jsonl";
+  std::ofstream(tail) << lines.back() << "\n";
+  result = RunRassl(doa + Quote(tail), dir_);
+  ASSERT_EQ(result.status, 0) << result.err;
+  const double last = nlohmann::json::parse(lines.back()).at("time").get<double>();
+  EXPECT_NE(result.err.find(fmt::format("has poses from {0:g} to {0:g} s; {1} of the {2} frames "
+                                        "lie outside that ({1} before, 0 after)",
+                                        last, n - 1, n)),
+            std::string::npos)
+      << result.err;
+
+  result = RunRassl(doa + Quote(sim / "truth.jsonl"), dir_);
+  ASSERT_EQ(result.status, 0) << result.err;
+  EXPECT_EQ(result.err.find("note"), std::string::npos) << result.err;
+  EXPECT_EQ(poses_written().size(), n);
+}
+
 TEST_F(DoaCommand, StreamsPosesFromStdinAndObservationsToStdout) {
   // `--poses -` and `--out -` (shared/spec/interfaces.md, "Streams"): the
   // same lines as with files, on standard output only, the summary on

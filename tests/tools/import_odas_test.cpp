@@ -33,6 +33,7 @@ namespace {
 namespace fs = std::filesystem;
 using namespace std::chrono_literals;
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 const fs::path kFixture =
     fs::path(RASSL_SOURCE_DIR) / "tests/tools/fixtures/odas_ssl_classroom.json";
@@ -109,6 +110,26 @@ TEST_F(ImportOdas, PosesComeFromATrackAtEachFramesTime) {
   const std::vector<Observation> frames = ReadObservations(r.out);
   ASSERT_EQ(frames.size(), 9u);
   EXPECT_NEAR(frames[3].world_T_array.position.x(), 0.75, 1e-12);  // t = 0.75 s
+  EXPECT_THAT(r.err, Not(HasSubstr("note")));
+}
+
+TEST_F(ImportOdas, SaysWhichFramesLieOutsideThePoses) {
+  // A track that ends at 1 s: the 4 frames after it (1.25 .. 2 s) hold its
+  // last pose, and import-odas says so.
+  std::ofstream(dir_ / "short.jsonl")
+      << "{\"time\": 0.0, \"array\": {\"position\": [0, 0, 1], \"orientation\": [1, 0, 0, 0]}}\n"
+         "{\"time\": 1.0, \"array\": {\"position\": [1, 0, 1], \"orientation\": [1, 0, 0, 0]}}\n";
+  const auto r = Run("import-odas '" + kFixture.string() + "' --poses '" +
+                     (dir_ / "short.jsonl").string() + "' --out -");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("import-odas: note: " + (dir_ / "short.jsonl").string() +
+                               " has poses from 0 to 1 s; 4 of the 9 frames lie outside that (0 "
+                               "before, 4 after) and take the nearest pose"));
+  const std::vector<Observation> frames = ReadObservations(r.out);
+  ASSERT_EQ(frames.size(), 9u);
+  for (size_t k = 5; k < frames.size(); ++k) {
+    EXPECT_EQ(frames[k].world_T_array.position.x(), 1.0) << k;
+  }
 }
 
 TEST_F(ImportOdas, BadInputAndUsageAreRefused) {
