@@ -143,6 +143,11 @@
 // benchmarks' frames). The cut stays on the energy: on the score (whose
 // coherence^3 variant was tried) it dropped a reflection 6 dB below its
 // direct sound in every geometry of tests/core/doa/hop_directions_test.cpp.
+// The cap can drop the frame's first arrival (on the hidden benchmark the
+// ceiling's reflection, alone and 8 ms before louder mirror pairs, ranks
+// sixth); keeping the earliest direction in the last place made the delays
+// right (within 0.2 ms 51 -> 66%) but lost the ray it displaced, and the
+// benchmark's position went from 0.32 to 3.76 m (README, issue 10).
 // Each direction's arrival time comes from the samples (core/doa/
 // arrival_times.h), its delay is that time after the earliest reported,
 // and its direction_std_deg the energy-weighted RMS angle of its hop peaks

@@ -39,6 +39,12 @@
 // and its audio-chain position error went from 1.36 m (before) to 2.76 m
 // (squared) and 4.14 m (cubed); with the first power it is 0.62 m.
 // Hidden's is 2.69 m (2.67 m before; 2.09 / 2.03 m with the higher powers).
+// Later (2026-12-23, the audio chain on nine scenes, README), leaving out
+// the highest 50% / 75% of the pairs instead of 25%: hidden 13/9%, 7/3%
+// (0.48 / 0.34 m against 0.32 m), stationary 0/0% both, behind_partition
+// 46/43%, 68/94% (1.50 / 4.34 m against 1.60 m): a true reflection that
+// arrives with its mirror partner has pairs in which the two cancel, and
+// the lower quantiles drop it with the phantoms.
 #include "core/doa/hop_peaks.h"
 
 #include <algorithm>

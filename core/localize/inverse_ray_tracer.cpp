@@ -57,7 +57,11 @@ constexpr int kMaxSurfacePasses = 16;      // voxels of it passed through, at mo
 constexpr double kPastEntry = 1e-6;        // m past a voxel's entry face, to start inside it
 
 // The edge branches (InverseRayTracer::Impl::EdgeBranch explains them).
-constexpr double kEdgeClearance = 2.0;  // voxels beyond the hit's plane that a passing ray reaches
+// kEdgeClearance: voxels beyond the hit's plane that a passing ray reaches.
+// One voxel let the audio chain's hidden ceiling ray branch where its doubled
+// tilt meets the ceiling 1.8 voxels beyond, but around the corner the
+// standard suite went 1.06 / 1.05 / 0.94 -> 1.16 / 1.10 / 0.95 m (README).
+constexpr double kEdgeClearance = 2.0;
 constexpr double kMaxEdgeTilt = 0.35;   // rad (20 deg): the largest tilt tried
 constexpr double kMaxEdgeCheckTilt = 0.6;  // rad: the largest of the second, doubled tilt
 constexpr int kEdgeBisections = 6;         // the least passing tilt to 1/64 of the tilt tried
