@@ -62,7 +62,7 @@ constexpr double kPastEntry = 1e-6;        // m past a voxel's entry face, to st
 // tilt meets the ceiling 1.8 voxels beyond, but around the corner the
 // standard suite went 1.06 / 1.05 / 0.94 -> 1.16 / 1.10 / 0.95 m (README).
 constexpr double kEdgeClearance = 2.0;
-constexpr double kMaxEdgeTilt = 0.35;   // rad (20 deg): the largest tilt tried
+constexpr double kMaxEdgeTilt = 0.35;      // rad (20 deg): the largest tilt tried
 constexpr double kMaxEdgeCheckTilt = 0.6;  // rad: the largest of the second, doubled tilt
 constexpr int kEdgeBisections = 6;         // the least passing tilt to 1/64 of the tilt tried
 constexpr double kEdgeMargin = 1.2;        // the branch's tilt over the least passing one
