@@ -1,5 +1,7 @@
 // The direction finder's speed (core/doa/doa.h): 10 s of an 8-channel 16 kHz
-// recording of the default cube, one clap (30 ms, 8 ms decay) 5 ms into every
+// recording of a 0.2 m cube (the default is 0.3 m, kDefaultCubeEdge; this one
+// is kept as the benchmark was first written, so that its figures in
+// README.md compare from day to day), one clap (30 ms, 8 ms decay) 5 ms into every
 // 0.1 s frame from a fixed direction, on white noise 30 dB below the claps,
 // with the default options (frame_rate 10, fft_size 512, up to 4 directions)
 // in both modes: the time-resolved hops (the default, 4 ms hops) and the
