@@ -40,6 +40,15 @@
 // 2 ms: 83 / 86 / 80%, 81 / 82 / 81%, 70 / 72 / 69%, 31 / 29 / 29%; onsets
 // alone 63, 62, 66, 24%).
 //
+// What is left on the stationary recording (seed 101, 480 directions, 425
+// within 0.2 ms) is mostly scoring (a direction nearest a weak order-4 path,
+// 18) and one reflection whose onset and correlation peak are taken from the
+// mirror pair of wall reflections 1.9 ms before it, 48 degrees away (25).
+// Leaving out of P(t), and of the refinement's cross-correlation, the pairs
+// that hear another of the frame's hop directions (at least 0.2 / 1 / 2x as
+// loud) within 0.07-0.2 ms of this direction's lag, at least 10 pairs kept,
+// gave 400-429 (2026-12-23): the leak is not confined to a few pairs.
+//
 // Continuous sound has no onset to start from (CopyDelays, for
 // core/doa/continuous_directions.h): the same cross-correlation, over the
 // frame's whole period, searched within +-max_delay of zero, each direction
