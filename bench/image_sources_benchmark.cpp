@@ -2,7 +2,8 @@
 // room, a room with a box obstacle, the L room at order 6, walls of 10k
 // coplanar triangles, 972 and 10k tiles with their own materials, 20 boxes at
 // order 4 and 100 boxes at order 3. Each room runs with the exhaustive search
-// (the reference, "before") and the beam-pruned one ("after"), reporting the
+// (the reference, "before"), the beam-pruned one with exact visibility (the
+// default, "after") and the beam-pruned one with Embree's, reporting the
 // time per frame, candidates per second and the path count; setup (merging
 // faces, indexing them, building Embree) is outside the timed loop and
 // reported as its own benchmark.
@@ -51,10 +52,20 @@ const Row kRows[] = {
     {"furnished_100k_order3", [] { return test_rooms::FurnishedRoom(100, 7, 91); }, 3},
 };
 
-ImageSourceOptions Options(bool exhaustive) {
+// The searches compared: 0 the default (beam, exact visibility), 1 the
+// exhaustive reference with Embree for every leg ("before"), 2 the beam with
+// Embree for every leg (the default until 2026-12-23).
+enum Search { kDefault = 0, kReference = 1, kBeamEmbree = 2 };
+
+ImageSourceOptions Options(int search) {
   ImageSourceOptions options;
-  options.search = exhaustive ? ImageSearch::kExhaustive : ImageSearch::kBeam;
+  options.search = search == kReference ? ImageSearch::kExhaustive : ImageSearch::kBeam;
+  options.exact_visibility = search == kDefault;
   return options;
+}
+
+const char* SearchName(int search) {
+  return search == kDefault ? " beam" : search == kReference ? " exhaustive" : " beam, Embree";
 }
 
 // A fixed source and receiver in the room's air (seeded).
@@ -65,14 +76,14 @@ std::pair<Eigen::Vector3d, Eigen::Vector3d> Endpoints(const TriangleMesh& room) 
   return {source, receiver};
 }
 
-// range(0): row; range(1): 1 exhaustive (before), 0 beam (after).
+// range(0): row; range(1): the search (Search).
 void BM_ImageSourcesPerFrame(benchmark::State& state) {
   const Row& row = kRows[state.range(0)];
-  const bool exhaustive = state.range(1) == 1;
+  const int search = static_cast<int>(state.range(1));
   const TriangleMesh room = row.room();
-  const ImageSourceSolver solver(room, Options(exhaustive));
+  const ImageSourceSolver solver(room, Options(search));
   const auto [source, receiver] = Endpoints(room);
-  state.SetLabel(std::string(row.name) + (exhaustive ? " exhaustive" : " beam"));
+  state.SetLabel(std::string(row.name) + SearchName(search));
   ImageSourceStats stats;
   int64_t candidates = 0;
   for (auto _ : state) {
@@ -89,13 +100,13 @@ void BM_ImageSourcesPerFrame(benchmark::State& state) {
   state.counters["triangles"] = static_cast<double>(room.triangles.size());
 }
 
-// Rows 0-9 after, then before; the exhaustive 10k-tile row at order 3 takes
+// Rows 0-9 with each search; the exhaustive 10k-tile row at order 3 takes
 // minutes per frame and is left out.
 void Rows(benchmark::internal::Benchmark* b) {
-  for (int exhaustive : {0, 1}) {
+  for (int search : {kDefault, kReference, kBeamEmbree}) {
     for (int row = 0; row < static_cast<int>(std::size(kRows)); ++row) {
-      if (exhaustive == 1 && row == 6) continue;
-      b->Args({row, exhaustive});
+      if (search == kReference && row == 6) continue;
+      b->Args({row, search});
     }
   }
 }
@@ -136,11 +147,11 @@ TriangleMesh Classroom() {
 
 void BM_ClassroomImageSources(benchmark::State& state) {
   const int max_order = static_cast<int>(state.range(0));
-  const bool exhaustive = state.range(1) == 1;
-  const ImageSourceSolver solver(Classroom(), Options(exhaustive));
+  const int search = static_cast<int>(state.range(1));
+  const ImageSourceSolver solver(Classroom(), Options(search));
   const Eigen::Vector3d source(1.0, 3.5, 1.3);
   const Eigen::Vector3d receiver(3.0, 3.5, 0.6);
-  state.SetLabel(exhaustive ? "exhaustive" : "beam");
+  state.SetLabel(SearchName(search) + 1);
   ImageSourceStats stats;
   int64_t candidates = 0;
   for (auto _ : state) {
@@ -155,7 +166,7 @@ void BM_ClassroomImageSources(benchmark::State& state) {
   state.counters["faces"] = static_cast<double>(solver.faces().size());
 }
 BENCHMARK(BM_ClassroomImageSources)
-    ->ArgsProduct({{1, 2, 3, 4}, {0, 1}})
+    ->ArgsProduct({{1, 2, 3, 4}, {kDefault, kReference, kBeamEmbree}})
     ->Unit(benchmark::kMicrosecond);
 
 // The solver's setup per room (faces, face indices, Embree).

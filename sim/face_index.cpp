@@ -184,6 +184,25 @@ FaceLocation FaceIndex::Locate(const Eigen::Vector3d& p) const {
   return location;
 }
 
+FaceIndex::Contact FaceIndex::ContactAt(const Eigen::Vector3d& p) const {
+  // The grid covers every triangle grown by twice the band: outside it, off.
+  const Eigen::Vector2d q = ToFace(p);
+  const int cell = Cell(q);
+  if (cell < 0) return Contact::kOff;
+  for (int k = edge_start_[cell]; k < edge_start_[cell + 1]; ++k) {
+    const Edge2& e = edges_[edge_items_[k]];
+    if (SegmentDistance(q, e.a, e.b) <= edge_band_) return Contact::kNearBoundary;
+  }
+  const double slack = barycentric_tolerance_;
+  for (int k = triangle_start_[cell]; k < triangle_start_[cell + 1]; ++k) {
+    const Triangle2& t = triangles_[triangle_items_[k]];
+    const double l0 = Cross2(t.b - q, t.c - q) * t.inverse_area2;
+    const double l1 = Cross2(t.c - q, t.a - q) * t.inverse_area2;
+    if (l0 >= -slack && l1 >= -slack && 1.0 - l0 - l1 >= -slack) return Contact::kOn;
+  }
+  return Contact::kOff;
+}
+
 std::vector<FaceIndex> BuildFaceIndices(const TriangleMesh& mesh,
                                         const std::vector<PlanarFace>& faces, double edge_band,
                                         double barycentric_tolerance) {

@@ -47,6 +47,13 @@ class FaceIndex {
   // Where p (a point on the face's plane, within rounding) lies on the face.
   FaceLocation Locate(const Eigen::Vector3d& p) const;
 
+  // Whether p (on the face's plane, within rounding) is on the face, off it,
+  // or within the edge band of its boundary, whatever the edge's kind: what a
+  // segment crossing the plane at p meets (sim/image_sources.cpp's exact
+  // visibility, which leaves the band's points to Embree).
+  enum class Contact { kOff, kOn, kNearBoundary };
+  Contact ContactAt(const Eigen::Vector3d& p) const;
+
   int triangle_count() const { return static_cast<int>(triangles_.size()); }
 
  private:

@@ -18,10 +18,19 @@
 // 2. Each image is validated by a back-trace from the receiver: each leg is
 //    cut with its face's plane in double, the point is located on the face by
 //    its 2D grid (sim/face_index.h: which triangle, so which material, and
-//    whether it lies on the face's boundary), and Embree confirms that the
-//    leg's closest hit is that face at that point and that the final leg to
-//    the source is unoccluded. Occluders are part of the mesh: they block legs
-//    and are faces that reflect like walls.
+//    whether it lies on the face's boundary), and each leg is checked clear:
+//    its closest hit is that face at that point, and the final leg to the
+//    source is unoccluded. Occluders are part of the mesh: they block legs
+//    and are faces that reflect like walls. Where at most kMaxExactOccluders
+//    faces can block a leg (those whose plane has some of the room behind
+//    it: none in a convex room, the two walls of an L room's inside corner,
+//    a box's six faces), a leg is decided in double by where it crosses their
+//    planes (ImageSourceSolver::ExactLeg), and Embree is asked only where
+//    that is not certain (a crossing within the edge band of a face's
+//    boundary, an end on a face's plane, or a path through an edge); else
+//    Embree answers every leg. On the shipped scenes and twelve of the
+//    standard suite's worlds the outputs are the same files, byte for byte,
+//    as with Embree alone (2026-12-23).
 // 3. Edges. A reflection point within the edge band of an exterior (convex)
 //    edge is dropped: that is diffraction. One on an interior edge or corner
 //    (a room's inside corner) is a valid specular path: Embree may then hit
@@ -55,6 +64,13 @@ namespace {
 // A beam keeps at most this many side planes (its own and its ancestors'
 // mirrored): dropping a plane widens the beam, so pruning stays exact.
 constexpr size_t kMaxBeamPlanes = 32;  // a bit per plane in BeamCandidates
+
+// Exact visibility is used where at most this many faces can block a leg:
+// each leg is tested against all of them. Measured per frame at order 4
+// (bench/image_sources_benchmark.cpp, 2026-12-23): with one box (6 faces)
+// it is faster than Embree, with the classroom's lectern and obstacle (12)
+// slower (233 against 223 us).
+constexpr size_t kMaxExactOccluders = 8;
 
 // A copy of the mesh with every normal toward the air.
 TriangleMesh OrientedCopy(const TriangleMesh& mesh) {
@@ -163,6 +179,19 @@ ImageSourceSolver::ImageSourceSolver(const TriangleMesh& mesh, const ImageSource
     RASSL_CHECK_MSG(triangle_face_[t] >= 0, "triangle " << t << " is in no face");
   }
   face_index_ = BuildFaceIndices(mesh_, faces_, edge_band_, options_.barycentric_tolerance);
+
+  // The faces a leg can cross: a face with every vertex of the room on its
+  // air side (a wall of a convex room) cannot be crossed between two of the
+  // room's points.
+  for (size_t f = 0; f < faces_.size(); ++f) {
+    for (const Eigen::Vector3d& v : mesh_.vertices) {
+      if (SignedDistance(static_cast<int>(f), v) < -edge_band_) {
+        occluders_.push_back(static_cast<int>(f));
+        break;
+      }
+    }
+  }
+  exact_visibility_ = options_.exact_visibility && occluders_.size() <= kMaxExactOccluders;
 
   // Each face's outline for the beam: hull, the hull grown by the edge band
   // (so the beam holds every reflection point Locate accepts), bounding sphere.
@@ -280,6 +309,38 @@ Eigen::Vector3d ImageSourceSolver::OffsetDirection(int face, const FaceLocation&
 
 double ImageSourceSolver::SignedDistance(int face, const Eigen::Vector3d& p) const {
   return faces_[face].normal.dot(p) - faces_[face].offset;
+}
+
+ImageSourceSolver::Leg ImageSourceSolver::ExactLeg(const Eigen::Vector3d& a,
+                                                   const Eigen::Vector3d& b, int from,
+                                                   int to) const {
+  // A leg is blocked where it crosses a face's plane strictly between its
+  // ends at a point on the face, farther than the edge band from its
+  // boundary; clear where it crosses no face's plane on the face or near it.
+  // Embree answers both the same (its float error is far below the band);
+  // what lies between, a crossing near a boundary, an end on a face's plane
+  // or a crossing within the hit tolerance of an end, is left to it.
+  const double length = (b - a).norm();
+  for (const int g : occluders_) {
+    if (g == from || g == to) continue;
+    const double sa = SignedDistance(g, a), sb = SignedDistance(g, b);
+    if ((sa > plane_epsilon_ && sb > plane_epsilon_) ||
+        (sa < -plane_epsilon_ && sb < -plane_epsilon_)) {
+      continue;
+    }
+    if (std::abs(sa) <= plane_epsilon_ || std::abs(sb) <= plane_epsilon_) return Leg::kUnsure;
+    const double t = sa / (sa - sb);
+    if (t * length <= hit_tolerance_ || (1.0 - t) * length <= hit_tolerance_) return Leg::kUnsure;
+    switch (face_index_[g].ContactAt(a + t * (b - a))) {
+      case FaceIndex::Contact::kOff:
+        continue;
+      case FaceIndex::Contact::kOn:
+        return Leg::kBlocked;
+      case FaceIndex::Contact::kNearBoundary:
+        return Leg::kUnsure;
+    }
+  }
+  return Leg::kClear;
 }
 
 void ImageSourceSolver::MakeBeam(Chain& chain) const {
@@ -621,8 +682,17 @@ bool ImageSourceSolver::TraceBack(const Chain& chain, const Eigen::Vector3d& rec
   // at an interior edge, the face across it). Legs leaving a face start a ray
   // epsilon off it, toward the air (float origin); a leg between two
   // reflections at one corner point has no length to check.
+  // Exact visibility first where the path meets no edge (an edge's legs are
+  // Embree's, with the corner rules below).
+  const bool exact = exact_visibility_ && !on_edge;
   for (int i = 0; i < order; ++i) {
     const int face = path.faces[i];
+    if (exact) {
+      const Leg leg =
+          ExactLeg(path.points[i], path.points[i + 1], i > 0 ? path.faces[i - 1] : -1, face);
+      if (leg == Leg::kBlocked) return false;
+      if (leg == Leg::kClear) continue;
+    }
     Eigen::Vector3d from = path.points[i];
     if (i > 0) from += ray_epsilon_ * OffsetDirection(path.faces[i - 1], locations[i - 1]);
     const Eigen::Vector3d delta = path.points[i + 1] - from;
@@ -640,14 +710,19 @@ bool ImageSourceSolver::TraceBack(const Chain& chain, const Eigen::Vector3d& rec
     if (hit_face != face && !across_edge) return false;
   }
 
-  // Embree: the last leg, to the source, is unoccluded.
+  // The last leg, to the source, is unoccluded.
+  path.length = (receiver - chain.images[order]).norm();
+  if (exact) {
+    const Leg leg =
+        ExactLeg(path.points[order], source, order > 0 ? path.faces[order - 1] : -1, -1);
+    if (leg == Leg::kBlocked) return false;
+    if (leg == Leg::kClear) return true;
+  }
   Eigen::Vector3d from = path.points[order];
   if (order > 0)
     from += ray_epsilon_ * OffsetDirection(path.faces[order - 1], locations[order - 1]);
   ++stats.embree_queries;
-  if (scene_.Occluded(from, source, ray_epsilon_)) return false;
-  path.length = (receiver - chain.images[order]).norm();
-  return true;
+  return !scene_.Occluded(from, source, ray_epsilon_);
 }
 
 }  // namespace rassl::sim

@@ -62,6 +62,13 @@ struct ImageSourceOptions {
   // exterior edge it is diffraction and dropped (sim/face_index.h).
   double relative_edge_band = 1e-5;
   ImageSearch search = ImageSearch::kBeam;
+  // Whether a leg's visibility is decided in double against the faces that
+  // can block it (those whose plane cuts the room) where that is certain,
+  // leaving to Embree only the legs that meet a face within the edge band of
+  // its boundary or touch its plane at an end (sim/image_sources.cpp). Used
+  // in rooms of up to kMaxExactOccluders such faces; false: Embree for
+  // every leg (the reference the property tests compare against).
+  bool exact_visibility = true;
   // The most image candidates one search may try (shared/spec/bad-input.md:
   // every input answered in bounded time). Candidates grow as faces^order;
   // 10^8 is about 10 s of one core at the exhaustive search's rate, more than
@@ -151,6 +158,10 @@ class ImageSourceSolver {
   void SortAndDropEdgeDuplicates(std::vector<SpecularPath>& paths, std::vector<bool>& on_edge,
                                  ImageSourceStats& stats) const;
   double SignedDistance(int face, const Eigen::Vector3d& p) const;
+  // The exact test of one leg from a to b (b on face `to`, a on face `from`
+  // or -1 for the receiver; to = -1 for the final leg to the source).
+  enum class Leg { kClear, kBlocked, kUnsure };
+  Leg ExactLeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b, int from, int to) const;
   Eigen::Vector3d OffsetDirection(int face, const FaceLocation& location) const;
 
   TriangleMesh mesh_;
@@ -161,6 +172,10 @@ class ImageSourceSolver {
   std::vector<BvhNode> bvh_;
   std::vector<int> bvh_faces_;
   std::vector<int> triangle_face_;  // mesh triangle -> face
+  // The faces with a mesh vertex behind their plane (beyond the edge band):
+  // the only ones a leg between two points of the room can cross.
+  std::vector<int> occluders_;
+  bool exact_visibility_ = false;
   double plane_epsilon_ = 0.0;
   double ray_epsilon_ = 0.0;
   double hit_tolerance_ = 0.0;

@@ -28,9 +28,11 @@ constexpr double kLengthTolerance = 1e-9;
 // path within Embree's float precision of an edge.
 constexpr double kClearance = 0.15;
 
+// The reference: every image, and Embree's answer for every leg.
 ImageSourceOptions Exhaustive() {
   ImageSourceOptions options;
   options.search = ImageSearch::kExhaustive;
+  options.exact_visibility = false;
   return options;
 }
 

@@ -152,9 +152,12 @@ int64_t CountShoeboxCandidates(const Eigen::Vector3d& image, const Eigen::Vector
 
 TEST(ImageSources, ShoeboxCandidatesAreTheImagesTheDfsRuleAllows) {
   // The exhaustive search tries exactly these; the beam search a subset of
-  // them, with the same paths.
+  // them, with the same paths. The reference asks Embree about every leg;
+  // the beam search's exact visibility asks it about none in a convex room,
+  // whose walls no leg can cross.
   ImageSourceOptions exhaustive;
   exhaustive.search = ImageSearch::kExhaustive;
+  exhaustive.exact_visibility = false;
   std::mt19937_64 rng(4);
   for (int trial = 0; trial < 5; ++trial) {
     const RandomShoebox box = MakeRandomShoebox(rng);
@@ -171,6 +174,7 @@ TEST(ImageSources, ShoeboxCandidatesAreTheImagesTheDfsRuleAllows) {
       beam.FindPaths(box.source, box.receiver, max_order, &beam_stats);
       EXPECT_LE(beam_stats.candidates, stats.candidates) << "order " << max_order;
       EXPECT_EQ(beam_stats.valid, stats.valid) << "order " << max_order;
+      EXPECT_EQ(beam_stats.embree_queries, 0) << "order " << max_order;
     }
   }
 }
