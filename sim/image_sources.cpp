@@ -15,7 +15,9 @@
 //    through its reflection point on f_k, so a face outside the beam can hold
 //    no later reflection of any path through I_k: pruning its subtree loses
 //    nothing, which the property tests check against kExhaustive.
-// 2. Each image is validated by a back-trace from the receiver: each leg is
+// 2. Each image is validated by a back-trace from the receiver (with the
+//    beam, only an image whose beam holds the receiver: a path ending at it
+//    leaves its face toward the receiver inside the beam): each leg is
 //    cut with its face's plane in double, the point is located on the face by
 //    its 2D grid (sim/face_index.h: which triangle, so which material, and
 //    whether it lies on the face's boundary), and each leg is checked clear:
@@ -426,24 +428,34 @@ bool ImageSourceSolver::ReceiverInBeam(const Chain& chain,
 template <typename Visit>
 void ImageSourceSolver::Expand(Chain& chain, const Eigen::Vector3d* receiver, int max_order,
                                Visit& visit) const {
-  visit(chain);
+  const bool beam = options_.search == ImageSearch::kBeam && chain.order > 0;
+  if (beam && chain.order < max_order) {
+    // Its beam, which its children need: a path ending at this image reaches
+    // the receiver through this face, so the receiver is in the beam (as the
+    // mirrored one is for the last reflection, below), else the image is
+    // visited without being traced back.
+    MakeBeam(chain);
+    const bool reachable = receiver == nullptr ||
+                           (SignedDistance(chain.faces[chain.order], *receiver) > plane_epsilon_ &&
+                            ReceiverInBeam(chain, *receiver));
+    visit(chain, reachable);
+  } else {
+    visit(chain, true);
+  }
   if (chain.order == max_order) return;
 
   // Its children: mirror images across every face that has it strictly on its
   // air side (and that its beam meets).
-  const bool beam = options_.search == ImageSearch::kBeam && chain.order > 0;
   std::vector<int>& candidates = chain.candidates[chain.order];
   const bool last = receiver != nullptr && chain.order + 1 == max_order;
   if (beam && last) {
     // The last reflection: faces whose mirrored receiver is in the beam (a
     // point test per face is cheaper here than the hierarchy's box tests).
-    MakeBeam(chain);
     candidates.clear();
     for (int f = 0; f < static_cast<int>(faces_.size()); ++f) {
       if (ReceiverInBeam(chain, chain.mirrored_receivers[f])) candidates.push_back(f);
     }
   } else if (beam) {
-    MakeBeam(chain);
     BeamCandidates(chain, candidates);
   } else {
     candidates.resize(faces_.size());
@@ -496,12 +508,12 @@ std::vector<SpecularPath> ImageSourceSolver::FindPaths(const Eigen::Vector3d& so
                                   : Eigen::Vector3d::Constant(std::nan(""));
   }
   SpecularPath scratch;  // reused by every candidate, copied out when valid
-  auto visit = [&](const Chain& c) {
+  auto visit = [&](const Chain& c, bool reachable) {
     if (++local_stats.candidates > options_.max_candidates) {
       CandidateCapReached(options_.max_candidates, max_order, faces_.size());
     }
     bool edge = false;
-    if (TraceBack(c, receiver, scratch, edge, local_stats)) {
+    if (reachable && TraceBack(c, receiver, scratch, edge, local_stats)) {
       paths.push_back(scratch);
       on_edge.push_back(edge);
     }
@@ -528,7 +540,7 @@ ImageTree ImageSourceSolver::BuildImageTree(const Eigen::Vector3d& source, int m
   chain.beams.resize(max_order + 1);
   chain.candidates.resize(max_order + 1);
   std::vector<int> parents(max_order + 2, -1);  // node index per order on the current branch
-  auto visit = [&](const Chain& c) {
+  auto visit = [&](const Chain& c, bool /*reachable: no receiver here*/) {
     const int parent = c.order == 0 ? -1 : parents[c.order - 1];
     if (static_cast<int64_t>(tree.nodes_.size()) >= options_.max_candidates) {
       CandidateCapReached(options_.max_candidates, max_order, faces_.size());

@@ -24,8 +24,9 @@ struct SpecularPath {
   double length = 0.0;                  // |receiver - final image|, m, from images in double
 };
 
-// What a FindPaths call tried: image sources whose visibility was traced
-// (including the source itself, order 0), the paths found, and Embree calls.
+// What a FindPaths call tried: image sources the search visited (including
+// the source itself, order 0; the beam search traces back only those whose
+// beam holds the receiver), the paths found, and Embree calls.
 // edge_duplicates: paths through an interior edge or corner found again by
 // another face order (the same path), dropped so each counts once.
 struct ImageSourceStats {
