@@ -39,6 +39,13 @@ double SegmentDistance(const Eigen::Vector2d& q, const Eigen::Vector2d& a,
   return (q - (a + t * ab)).norm();
 }
 
+// q's barycentric coordinates in t (opposite a, b, c).
+Eigen::Vector3d Barycentric(const FaceIndex::Triangle2& t, const Eigen::Vector2d& q) {
+  const double l0 = Cross2(t.b - q, t.c - q) * t.inverse_area2;
+  const double l1 = Cross2(t.c - q, t.a - q) * t.inverse_area2;
+  return {l0, l1, 1.0 - l0 - l1};
+}
+
 uint64_t EdgeKey(int a, int b) {
   const auto lo = static_cast<uint64_t>(std::min(a, b));
   const auto hi = static_cast<uint64_t>(std::max(a, b));
@@ -142,13 +149,11 @@ FaceLocation FaceIndex::Locate(const Eigen::Vector3d& p) const {
   const double slack = barycentric_tolerance_;
   for (int k = triangle_start_[cell]; k < triangle_start_[cell + 1]; ++k) {
     const Triangle2& t = triangles_[triangle_items_[k]];
-    const double l0 = Cross2(t.b - q, t.c - q) * t.inverse_area2;
-    const double l1 = Cross2(t.c - q, t.a - q) * t.inverse_area2;
-    const double l2 = 1.0 - l0 - l1;
-    if (l0 >= -slack && l1 >= -slack && l2 >= -slack) {
+    const Eigen::Vector3d l = Barycentric(t, q);
+    if (l.minCoeff() >= -slack) {
       location.triangle = t.mesh_triangle;
       // Farther than the band from the triangle's edges: no boundary is near.
-      if (l0 > t.band_coordinate[0] && l1 > t.band_coordinate[1] && l2 > t.band_coordinate[2]) {
+      if ((l.array() > t.band_coordinate.array()).all()) {
         location.kind = FaceLocation::Kind::kInside;
         return location;
       }
@@ -195,10 +200,7 @@ FaceIndex::Contact FaceIndex::ContactAt(const Eigen::Vector3d& p) const {
   }
   const double slack = barycentric_tolerance_;
   for (int k = triangle_start_[cell]; k < triangle_start_[cell + 1]; ++k) {
-    const Triangle2& t = triangles_[triangle_items_[k]];
-    const double l0 = Cross2(t.b - q, t.c - q) * t.inverse_area2;
-    const double l1 = Cross2(t.c - q, t.a - q) * t.inverse_area2;
-    if (l0 >= -slack && l1 >= -slack && 1.0 - l0 - l1 >= -slack) return Contact::kOn;
+    if (Barycentric(triangles_[triangle_items_[k]], q).minCoeff() >= -slack) return Contact::kOn;
   }
   return Contact::kOff;
 }
