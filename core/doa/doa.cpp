@@ -276,12 +276,15 @@ std::vector<DirectionFinder::Impl::FramePlan> DirectionFinder::Impl::Plan(
   const bool time_resolved = options.mode == DoaMode::kHops;
   std::vector<FramePlan> plan;
   std::vector<int64_t> active(1, 0), in_sound(1, 0);  // counts of the frames before k
+  // A period that runs past the recording's end stops there: past it there
+  // is nothing to hear, and a frame rate of 1e-9 Hz would otherwise ask for
+  // 10^13 samples (an int overflow in the span, a silent frame).
+  const auto samples = static_cast<double>(recording.FrameCount());
   for (int64_t k = 0; k / options.frame_rate < recording.Duration(); ++k) {
     FramePlan f;
     f.start = std::llround(k / options.frame_rate * fs);
-    f.span = time_resolved
-                 ? std::max<int64_t>(1, std::llround((k + 1) / options.frame_rate * fs) - f.start)
-                 : window_samples;
+    const double end = std::min((k + 1) / options.frame_rate * fs, samples);
+    f.span = time_resolved ? std::max<int64_t>(1, std::llround(end) - f.start) : window_samples;
     f.power = LoudestBlockPower(recording, f.start, static_cast<int>(f.span), options.fft_size);
     f.active = f.power > 0.0 && f.power >= threshold;
     bool on = false;

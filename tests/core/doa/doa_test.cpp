@@ -119,6 +119,30 @@ TEST(DirectionFinder, FramesStartEveryPeriodWhileInsideTheRecording) {
   EXPECT_GE(summary.seconds, 0.0);
 }
 
+// A frame whose period runs past the recording's end hears what the
+// recording holds: at 1e-9 Hz (a period of 10^13 samples) the one frame is
+// the same as at 1 Hz, whose period is the whole 1 s recording. Before, its
+// span overflowed an int and the frame came out silent.
+TEST(DirectionFinder, AFramePeriodFarPastTheEndHearsTheRecording) {
+  const MicrophoneArray array = CubeArray(0.2, kRate);
+  const AudioBuffer recording = ClapRecording(array, 1.0, {0.105}, 11);
+  DoaOptions whole, far;
+  whole.frame_rate = 1.0;
+  far.frame_rate = 1e-9;
+  ASSERT_TRUE(far.IsValid());
+  const std::vector<DoaFrame> a = DirectionFinder(array, whole).Run(recording);
+  const std::vector<DoaFrame> b = DirectionFinder(array, far).Run(recording);
+  ASSERT_EQ(a.size(), 1u);
+  ASSERT_EQ(b.size(), 1u);
+  ASSERT_FALSE(b.front().signals.empty());
+  EXPECT_LE(AngleDeg(b.front().signals.front().direction_array, kDirection), 2.0);
+  ASSERT_EQ(a.front().signals.size(), b.front().signals.size());
+  for (size_t i = 0; i < a.front().signals.size(); ++i) {
+    EXPECT_EQ(a.front().signals[i].direction_array, b.front().signals[i].direction_array);
+    EXPECT_EQ(a.front().signals[i].energy, b.front().signals[i].energy);
+  }
+}
+
 TEST(DirectionFinder, ShortAndEmptyRecordingsAndShortWindowsRun) {
   const MicrophoneArray array = CubeArray(0.2, kRate);
   std::mt19937_64 rng(7);
