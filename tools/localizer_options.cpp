@@ -129,6 +129,13 @@ void AddFilterOptions(CLI::App* app, ParticleFilterOptions& f, std::string& init
       ->capture_default_str()
       ->check(kFiniteNumber)
       ->check(CLI::Range(0.0, 90.0));
+  app->add_option("--elevation-std", f.elevation_std_deg,
+                  "the robust likelihood's cone in the vertical, degrees in [0, 90], for signals "
+                  "without their own direction_std_deg: at least this across the ray in the "
+                  "vertical plane, --direction-std in the horizontal (0: a round cone)")
+      ->capture_default_str()
+      ->check(kFiniteNumber)
+      ->check(CLI::Range(0.0, 90.0));
   app->add_option("--outlier-share", f.outlier_share,
                   "the robust likelihood's outlier floor per signal, in (0, 1)")
       ->capture_default_str()

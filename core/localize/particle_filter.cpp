@@ -79,6 +79,8 @@ std::string ParticleFilterOptions::Validate() const {
     out << "near_field_radius must be finite and >= 0, got " << near_field_radius;
   } else if (!(direction_std_deg >= 0.0 && direction_std_deg <= 90.0)) {
     out << "direction_std_deg must be in [0, 90], got " << direction_std_deg;
+  } else if (!(elevation_std_deg >= 0.0 && elevation_std_deg <= 90.0)) {
+    out << "elevation_std_deg must be in [0, 90], got " << elevation_std_deg;
   } else if (!(outlier_share > 0.0 && outlier_share < 1.0)) {
     out << "outlier_share must be in (0, 1), got " << outlier_share;
   } else if (!(energy_exponent >= 0.0 && energy_exponent <= 4.0)) {
@@ -333,6 +335,15 @@ inline double AtLeast(double x, double floor) {
 // are averaged into the centre (RobustCentre).
 constexpr double kCentreRadius = 3.0;
 
+// 1 / (1 - d_z^2) for a segment of unit direction d: the squared vertical
+// part of an offset w across it is w_z^2 / (1 - d_z^2) (the unit vertical
+// across the ray is (z - d_z d) / |z - d_z d|, and w.d = 0). 0 for a
+// vertical segment, where every offset across it is horizontal.
+inline double InverseFlatness(double dz) {
+  const double flat = 1.0 - dz * dz;
+  return flat > 1e-9 ? 1.0 / flat : 0.0;
+}
+
 struct SegmentArrays {
   const double *ox, *oy, *oz, *dx, *dy, *dz, *lo, *hi;
   const int* path_begin;
@@ -345,7 +356,8 @@ struct SegmentArrays {
 struct RobustArrays {
   const double* s0;
   const double* log_amp;       // per segment: ln(relative energy x i^k / i^0)
-  const double* var_per_m2;    // sigma_theta,n^2, rad^2
+  const double* var_per_m2;    // sigma_theta,n^2, rad^2, across the ray in the horizontal
+  const double* var_v_per_m2;  // the same in the vertical plane through the ray
   const double* weight;        // w_n
   double var_w;                // sigma_w^2, m^2
   double eps;                  // outlier floor
@@ -385,8 +397,10 @@ template <bool kEnergy, bool kDelay>
     double* const resp_of = kDelay ? r.scratch + 2 * s.num_paths * kBlock : nullptr;
     for (size_t n = 0; n < s.num_paths; ++n) {
       // The smallest squared distance over the cone's variance on path n (a
-      // division per pair measured as fast as comparing by cross-products).
+      // division per pair measured as fast as comparing by cross-products),
+      // the offset's vertical part over the vertical variance.
       const double var_theta = r.var_per_m2[n];
+      const double var_v = r.var_v_per_m2[n];
       double m[kBlock], travel_best[kBlock], amp_best[kBlock];
       for (int j = 0; j < kBlock; ++j) {
         m[j] = std::numeric_limits<double>::infinity();
@@ -397,12 +411,17 @@ template <bool kEnergy, bool kDelay>
         const double ox = s.ox[k], oy = s.oy[k], oz = s.oz[k];
         const double dx = s.dx[k], dy = s.dy[k], dz = s.dz[k];
         const double lo = s.lo[k], hi = s.hi[k], s0 = r.s0[k], amp = r.log_amp[k];
+        const double inv_flat = InverseFlatness(dz);
         for (int j = 0; j < kBlock; ++j) {
           const double vx = x[j] - ox, vy = y[j] - oy, vz = z[j] - oz;
           const double t = vx * dx + vy * dy + vz * dz;
           const double d2 = vx * vx + vy * vy + vz * vz - t * t;
           const double travel = s0 + t;
-          const double q = d2 / (r.var_w + travel * travel * var_theta);
+          const double across_z = vz - t * dz;
+          const double d2_v = std::min(d2, across_z * across_z * inv_flat);
+          const double spread = travel * travel;
+          const double q =
+              (d2 - d2_v) / (r.var_w + spread * var_theta) + d2_v / (r.var_w + spread * var_v);
           const bool closer = (t >= lo) & (t <= hi) & (q < m[j]);
           m[j] = closer ? q : m[j];
           if constexpr (kEnergy || kDelay) travel_best[j] = closer ? travel : travel_best[j];
@@ -583,17 +602,23 @@ double ReferenceLikelihood(const Eigen::Vector3d& p, const std::vector<RayPath>&
 
 namespace {
 
-// Per path: the cone's variance per m^2 of travel (sigma_theta^2) and the
-// signal's weight (relative energy^gamma).
+// Per path: the cone's variances per m^2 of travel across the ray in the
+// horizontal (sigma_theta^2) and in the vertical (the same for a signal
+// with its own direction_std_deg, else at least elevation_std_deg's), and
+// the signal's weight (relative energy^gamma).
 void RobustPathTerms(const SegmentSet& segments, const ParticleFilterOptions& options,
-                     std::vector<double>& var_per_m2, std::vector<double>& weight) {
+                     std::vector<double>& var_per_m2, std::vector<double>& var_v_per_m2,
+                     std::vector<double>& weight) {
   constexpr double kDegToRad = M_PI / 180.0;
   var_per_m2.resize(segments.num_paths());
+  var_v_per_m2.resize(segments.num_paths());
   weight.resize(segments.num_paths());
   for (size_t n = 0; n < segments.num_paths(); ++n) {
-    const double std_deg = segments.direction_std_deg[n] > 0.0 ? segments.direction_std_deg[n]
-                                                               : options.direction_std_deg;
+    const bool own = segments.direction_std_deg[n] > 0.0;
+    const double std_deg = own ? segments.direction_std_deg[n] : options.direction_std_deg;
+    const double std_v_deg = own ? std_deg : std::max(std_deg, options.elevation_std_deg);
     var_per_m2[n] = std::pow(std_deg * kDegToRad, 2);
+    var_v_per_m2[n] = std::pow(std_v_deg * kDegToRad, 2);
     weight[n] = std::pow(segments.relative_energy[n], options.energy_exponent);
   }
 }
@@ -603,8 +628,8 @@ void RobustPathTerms(const SegmentSet& segments, const ParticleFilterOptions& op
 std::vector<double> RobustLogLikelihoods(const ParticleSet& particles, const SegmentSet& segments,
                                          double sigma_w, const ParticleFilterOptions& options) {
   RASSL_CHECK_MSG(std::isfinite(sigma_w) && sigma_w > 0.0, "sigma_w " << sigma_w);
-  std::vector<double> var_per_m2, weight;
-  RobustPathTerms(segments, options, var_per_m2, weight);
+  std::vector<double> var_per_m2, var_v_per_m2, weight;
+  RobustPathTerms(segments, options, var_per_m2, var_v_per_m2, weight);
   const SegmentArrays arrays{segments.ox.data(),  segments.oy.data(), segments.oz.data(),
                              segments.dx.data(),  segments.dy.data(), segments.dz.data(),
                              segments.lo.data(),  segments.hi.data(), segments.path_begin.data(),
@@ -620,6 +645,7 @@ std::vector<double> RobustLogLikelihoods(const ParticleSet& particles, const Seg
   const RobustArrays robust{segments.s0.data(),
                             segments.log_amp.data(),
                             var_per_m2.data(),
+                            var_v_per_m2.data(),
                             weight.data(),
                             sigma_w * sigma_w,
                             options.outlier_share,
@@ -644,8 +670,8 @@ std::vector<double> RobustLogLikelihoods(const ParticleSet& particles, const Seg
 double ReferenceRobustLogLikelihood(const Eigen::Vector3d& p, const SegmentSet& segments,
                                     double sigma_w, const ParticleFilterOptions& options) {
   // Per signal: the best admissible foot by distance over the cone's width.
-  std::vector<double> var_per_m2, weight;
-  RobustPathTerms(segments, options, var_per_m2, weight);
+  std::vector<double> var_per_m2, var_v_per_m2, weight;
+  RobustPathTerms(segments, options, var_per_m2, var_v_per_m2, weight);
   double sum = 0.0, sum_r = 0.0, sum_rl = 0.0, sum_rll = 0.0;
   // Signals with a delay: their q and implied first-arrival length, scored
   // after the others against the responsibility-weighted mean length.
@@ -659,9 +685,16 @@ double ReferenceRobustLogLikelihood(const Eigen::Vector3d& p, const SegmentSet& 
       const Eigen::Vector3d direction(segments.dx[k], segments.dy[k], segments.dz[k]);
       const double t = (p - origin).dot(direction);
       if (t < segments.lo[k] || t > segments.hi[k]) continue;  // F = 0
-      const double d2 = (p - origin - t * direction).squaredNorm();
+      const Eigen::Vector3d across = p - origin - t * direction;
+      // Its vertical part: along the unit vertical across the ray.
+      const Eigen::Vector3d up_across = Eigen::Vector3d::UnitZ() - direction.z() * direction;
+      const double d2_v =
+          up_across.norm() > 1e-6 ? std::pow(across.dot(up_across.normalized()), 2) : 0.0;
+      const double d2_h = std::max(across.squaredNorm() - d2_v, 0.0);
       const double travel = segments.s0[k] + t;
-      const double q = d2 / (sigma_w * sigma_w + travel * travel * var_per_m2[n]);
+      const double var_w = sigma_w * sigma_w;
+      const double q = d2_h / (var_w + travel * travel * var_per_m2[n]) +
+                       d2_v / (var_w + travel * travel * var_v_per_m2[n]);
       if (q < best) {
         best = q;
         travel_best = travel;

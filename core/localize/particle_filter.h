@@ -99,6 +99,29 @@ struct ParticleFilterOptions {
   // of 2000 changed nothing: the error is the likelihood's mode, not the
   // search. A front end that knows its precision should say so per signal.
   double direction_std_deg = 3.0;
+  // The cone's width in the vertical plane through the ray (the map's z is
+  // up) for a signal that does not give its own direction_std_deg: at least
+  // this, while direction_std_deg holds across the ray in the horizontal.
+  // A beamformer's peak merges an arrival with its floor and ceiling
+  // mirror partners, which share its azimuth (an image across a horizontal
+  // plane differs in height only), so its error is mostly in elevation: the
+  // `paper` model's merged peaks sit up to ~10 degrees below the
+  // first-order wall reflections they lead (a wall's path and the same path
+  // off the floor, 18 degrees apart, merged by energy), and a planar
+  // array, as most robots carry, resolves elevation worse than azimuth.
+  // A signal with its own direction_std_deg (`rassl doa`'s) keeps its
+  // round cone. 0: the cone is round (direction_std_deg in every plane).
+  // 5 degrees, measured (2026-12-23, `paper` front end, `slam` map, order 4)
+  // against 0 / 4 / 5 / 6 degrees: the classroom's stationary benchmark
+  // (3 seeds) 0.535 / 0.516 / 0.509 / 0.474 m mean, its z offset -0.39 m at 0
+  // (the merged wall peaks point low); the standard suite's median over all
+  // worlds 0.570 / 0.560 / 0.537 / 0.544 m, its 90th percentile 2.29 / 2.50
+  // / 2.35 / 2.51 m; the suites drawn with seeds 2019 and 777, 0.532 /
+  // 0.506 / 0.498 / 0.502 m and 0.521 / 0.511 / 0.501 / 0.498 m; one drawn
+  // with seed 4242 after the choice, 0.529 -> 0.503 m (README, "Benchmark
+  // suites"). 8 and 10 degrees helped the classroom more (0.468 / 0.433 m)
+  // and the suites less. The cost: 1.25x the kernel's time.
+  double elevation_std_deg = 5.0;
   // The outlier floor: each signal's term is eps + (1 - eps) exp(-d^2 / 2 sigma^2),
   // so a signal no point explains (a spurious direction, a reflection the map
   // bends away) costs every particle the same and moves nothing.

@@ -40,5 +40,17 @@ TEST(LocalizerOptions, DirectionStdSetsTheConeAndTheEdgesARayMayHavePassed) {
   EXPECT_EQ(Parse({"--direction-std", "0"}).options.tracer.edge_angle_deg, 0.0);
 }
 
+TEST(LocalizerOptions, ElevationStdSetsTheConeInTheVerticalAndRefusesBadValues) {
+  EXPECT_EQ(Parse({}).options.filter.elevation_std_deg, ParticleFilterOptions{}.elevation_std_deg);
+  EXPECT_EQ(Parse({"--elevation-std", "0"}).options.filter.elevation_std_deg, 0.0);
+  EXPECT_EQ(Parse({"--elevation-std", "7.5"}).options.filter.elevation_std_deg, 7.5);
+  // It leaves the edge test's tilt to --direction-std.
+  EXPECT_EQ(Parse({"--elevation-std", "7.5"}).options.tracer.edge_angle_deg,
+            ParticleFilterOptions{}.direction_std_deg);
+  for (const char* bad : {"-1", "90.5", "nan", "inf", "five"}) {
+    EXPECT_THROW(Parse({"--elevation-std", bad}), CLI::ParseError) << bad;
+  }
+}
+
 }  // namespace
 }  // namespace rassl::tools

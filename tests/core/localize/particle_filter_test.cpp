@@ -366,6 +366,11 @@ TEST(ParticleFilterOptions, ValidateNamesTheBadOption) {
   options = {};
   options.near_field_radius = -1;
   EXPECT_NE(options.Validate().find("near_field_radius"), std::string::npos);
+  for (double bad : {-1.0, 91.0, std::nan("")}) {
+    options = {};
+    options.elevation_std_deg = bad;
+    EXPECT_NE(options.Validate().find("elevation_std_deg"), std::string::npos) << bad;
+  }
 }
 
 TEST(ConfidenceEllipsoid, RadiiAreTheChiSquareQuantileOfTheEigenvalues) {
@@ -418,6 +423,7 @@ TEST(RobustLikelihood, FastKernelEqualsThePlainFormula) {
     options.energy_exponent = 2.0 * unit(rng);
     options.energy_std_db = trial % 2 == 0 ? 0.0 : 2.0 + 8.0 * unit(rng);
     options.delay_std_m = trial % 3 == 0 ? 0.0 : 0.05 + unit(rng);
+    options.elevation_std_deg = trial % 4 == 0 ? 0.0 : 10.0 * unit(rng);
     const double sigma_w = 0.02 + unit(rng);
     const SegmentSet segments = MakeSegmentSet(paths, trial % 2 == 0 ? 1.0 : 0.0);
     const std::vector<double> fast =
@@ -457,6 +463,80 @@ TEST(RobustLikelihood, ConeWidensWithTheLengthTravelled) {
       previous = got;
     }
   }
+}
+
+TEST(RobustLikelihood, ConeIsWiderInTheVerticalForASignalWithoutItsOwnStd) {
+  // A miss d beside a horizontal ray, s along it: a horizontal one is judged
+  // against direction_std_deg, a vertical one against elevation_std_deg; on
+  // a ray tilted up by 30 degrees the vertical across it is tilted back by
+  // 30 degrees; a signal's own direction_std_deg, elevation_std_deg 0 and a
+  // vertical ray (no vertical across it) give a round cone.
+  constexpr double kTolerance = 1e-12;
+  constexpr double kDeg = M_PI / 180.0;
+  const double sigma_w = 0.05, d = 0.3, s = 4.0;
+  const Eigen::Vector3d origin(1, 1, 1);
+  const auto term = [&](const ParticleFilterOptions& options, double std_deg) {
+    const double var = sigma_w * sigma_w + s * s * std::pow(std_deg * kDeg, 2);
+    return std::log(options.outlier_share +
+                    (1.0 - options.outlier_share) * std::exp(-0.5 * d * d / var));
+  };
+  const double tilt = 30.0 * kDeg;
+  const Eigen::Vector3d level(1, 0, 0), tilted(std::cos(tilt), 0, std::sin(tilt));
+  const Eigen::Vector3d up_across_tilted(-std::sin(tilt), 0, std::cos(tilt));
+  for (const auto& [along, up] :
+       {std::pair{level, Eigen::Vector3d(0, 0, 1)}, std::pair{tilted, up_across_tilted}}) {
+    ParticleFilterOptions options;
+    options.elevation_std_deg = 8.0;
+    const SegmentSet segments = MakeSegmentSet({Straight(0, origin, along, 10.0)}, 0.0);
+    const Eigen::Vector3d side(0, 1, 0);
+    const double horizontal =
+        ReferenceRobustLogLikelihood(origin + s * along + d * side, segments, sigma_w, options);
+    const double vertical =
+        ReferenceRobustLogLikelihood(origin + s * along + d * up, segments, sigma_w, options);
+    EXPECT_NEAR(horizontal, term(options, options.direction_std_deg), kTolerance);
+    EXPECT_NEAR(vertical, term(options, 8.0), kTolerance);
+    EXPECT_GT(vertical, horizontal);
+    // Halfway between: the two parts, each over its own variance.
+    const Eigen::Vector3d diagonal = (side + up).normalized();
+    const double var_h = sigma_w * sigma_w + s * s * std::pow(options.direction_std_deg * kDeg, 2);
+    const double var_v = sigma_w * sigma_w + s * s * std::pow(8.0 * kDeg, 2);
+    const double q = 0.5 * d * d / var_h + 0.5 * d * d / var_v;
+    EXPECT_NEAR(
+        ReferenceRobustLogLikelihood(origin + s * along + d * diagonal, segments, sigma_w, options),
+        std::log(options.outlier_share + (1.0 - options.outlier_share) * std::exp(-0.5 * q)),
+        kTolerance);
+    // The fast kernel agrees.
+    const std::vector<double> fast = RobustLogLikelihoods(
+        ParticleSet({origin + s * along + d * side, origin + s * along + d * up}), segments,
+        sigma_w, options);
+    EXPECT_NEAR(fast[0], horizontal, 1e-9);
+    EXPECT_NEAR(fast[1], vertical, 1e-9);
+
+    // A signal's own std: round at that std.
+    RayPath own = Straight(0, origin, along, 10.0);
+    own.direction_std_deg = 2.0;
+    const SegmentSet own_segments = MakeSegmentSet({own}, 0.0);
+    EXPECT_NEAR(
+        ReferenceRobustLogLikelihood(origin + s * along + d * up, own_segments, sigma_w, options),
+        term(options, 2.0), kTolerance);
+    // elevation_std_deg 0, or below direction_std_deg: round at direction_std_deg.
+    for (double elevation : {0.0, 1.0}) {
+      options.elevation_std_deg = elevation;
+      EXPECT_NEAR(
+          ReferenceRobustLogLikelihood(origin + s * along + d * up, segments, sigma_w, options),
+          term(options, options.direction_std_deg), kTolerance);
+    }
+  }
+  // A vertical ray: every miss is across it in the horizontal.
+  ParticleFilterOptions options;
+  options.elevation_std_deg = 8.0;
+  const Eigen::Vector3d up(0, 0, 1);
+  const SegmentSet segments = MakeSegmentSet({Straight(0, origin, up, 10.0)}, 0.0);
+  const Eigen::Vector3d point = origin + s * up + d * Eigen::Vector3d(0.6, 0.8, 0.0);
+  EXPECT_NEAR(ReferenceRobustLogLikelihood(point, segments, sigma_w, options),
+              term(options, options.direction_std_deg), kTolerance);
+  EXPECT_NEAR(RobustLogLikelihoods(ParticleSet({point}), segments, sigma_w, options)[0],
+              term(options, options.direction_std_deg), 1e-9);
 }
 
 TEST(RobustLikelihood, ThreeConsistentSignalsBeatOneStrongSpuriousOne) {
@@ -562,7 +642,9 @@ TEST(LikelihoodCovariance, ThreeOrthogonalRaysGiveTheClosedForm) {
   // two of them, each of curvature (1 - eps) / sigma^2 there, so the Laplace
   // variance is sigma^2 / (2 (1 - eps)) per axis, sigma^2 = sigma_w^2 +
   // (s sigma_theta)^2. Central differences of 5 cm on a Gaussian of sigma
-  // ~0.2 m are within ~1% of the curvature.
+  // ~0.2 m are within ~1% of the curvature. The z axis is across the x and
+  // y rays in their vertical planes, so its sigma_theta is the elevation's;
+  // x and y are across every ray in the horizontal (the z ray has no vertical).
   constexpr double kRelativeTolerance = 0.03;
   ParticleFilterOptions options;
   const double sigma_w = 0.1, s = 3.0;
@@ -574,11 +656,15 @@ TEST(LikelihoodCovariance, ThreeOrthogonalRaysGiveTheClosedForm) {
   }
   const SegmentSet segments = MakeSegmentSet(paths, 0.0);
   const Eigen::Matrix3d covariance = LikelihoodCovariance(p, segments, sigma_w, options, 0.05, 5.0);
-  const double theta = options.direction_std_deg * M_PI / 180.0;
-  const double expected =
-      (sigma_w * sigma_w + s * s * theta * theta) / (2.0 * (1.0 - options.outlier_share));
+  ASSERT_GT(options.elevation_std_deg, options.direction_std_deg);
+  const auto variance = [&](double std_deg) {
+    const double theta = std_deg * M_PI / 180.0;
+    return (sigma_w * sigma_w + s * s * theta * theta) / (2.0 * (1.0 - options.outlier_share));
+  };
+  const double expected = variance(options.direction_std_deg);
   for (int a = 0; a < 3; ++a) {
-    EXPECT_NEAR(covariance(a, a), expected, kRelativeTolerance * expected) << "axis " << a;
+    const double axis = variance(a == 2 ? options.elevation_std_deg : options.direction_std_deg);
+    EXPECT_NEAR(covariance(a, a), axis, kRelativeTolerance * axis) << "axis " << a;
     for (int b = 0; b < 3; ++b) {
       if (a != b) {
         EXPECT_NEAR(covariance(a, b), 0.0, kRelativeTolerance * expected);
