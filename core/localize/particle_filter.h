@@ -105,9 +105,9 @@ struct ParticleFilterOptions {
   // A beamformer's peak merges an arrival with its floor and ceiling
   // mirror partners, which share its azimuth (an image across a horizontal
   // plane differs in height only), so its error is mostly in elevation: the
-  // `paper` model's merged peaks sit up to ~10 degrees below the
-  // first-order wall reflections they lead (a wall's path and the same path
-  // off the floor, 18 degrees apart, merged by energy), and a planar
+  // `paper` model's merged peaks sit 6-9 degrees below the first-order wall
+  // reflections they lead (a wall's path and the same path off the floor,
+  // 18 degrees apart, merged by energy; one frame looked at), and a planar
   // array, as most robots carry, resolves elevation worse than azimuth.
   // A signal with its own direction_std_deg (`rassl doa`'s) keeps its
   // round cone. 0: the cone is round (direction_std_deg in every plane).
@@ -119,8 +119,9 @@ struct ParticleFilterOptions {
   // / 2.35 / 2.51 m; the suites drawn with seeds 2019 and 777, 0.532 /
   // 0.506 / 0.498 / 0.502 m and 0.521 / 0.511 / 0.501 / 0.498 m; one drawn
   // with seed 4242 after the choice, 0.529 -> 0.503 m (README, "Benchmark
-  // suites"). 8 and 10 degrees helped the classroom more (0.468 / 0.433 m)
-  // and the suites less. The cost: 1.25x the kernel's time.
+  // suites"). 8 / 10 degrees: the classroom 0.468 / 0.433 m, the standard
+  // suite 0.546 / 0.555 m (90th percentile 2.63 / 2.69 m). The cost: 1.25x
+  // the kernel's time (bench/particle_filter_benchmark.cpp).
   double elevation_std_deg = 5.0;
   // The outlier floor: each signal's term is eps + (1 - eps) exp(-d^2 / 2 sigma^2),
   // so a signal no point explains (a spurious direction, a reflection the map
