@@ -136,6 +136,24 @@ void BM_ImageSourcesReusedTree(benchmark::State& state) {
 }
 BENCHMARK(BM_ImageSourcesReusedTree)->DenseRange(0, 9)->Unit(benchmark::kMillisecond)->MinTime(0.2);
 
+// What a frame's result costs by itself: a copy of the paths the default
+// search returns (allocating each path's three vectors) and its destruction,
+// the least any search returning std::vector<SpecularPath> pays per frame.
+void BM_PathRecordsCopy(benchmark::State& state) {
+  const Row& row = kRows[state.range(0)];
+  const TriangleMesh room = row.room();
+  const ImageSourceSolver solver(room);
+  const auto [source, receiver] = Endpoints(room);
+  const std::vector<SpecularPath> found = solver.FindPaths(source, receiver, row.order);
+  state.SetLabel(std::string(row.name) + " result copied");
+  for (auto _ : state) {
+    std::vector<SpecularPath> paths = found;
+    benchmark::DoNotOptimize(paths.data());
+  }
+  state.counters["paths"] = static_cast<double>(found.size());
+}
+BENCHMARK(BM_PathRecordsCopy)->DenseRange(0, 3)->Unit(benchmark::kMillisecond)->MinTime(0.2);
+
 // The 7 x 7 x 3 m classroom, its lectern and the obstacle beside the array
 // (issue 2, section 9; README's speed table): orders 1-4, range(1) as above.
 TriangleMesh Classroom() {

@@ -39,8 +39,9 @@ double SegmentDistance(const Eigen::Vector2d& q, const Eigen::Vector2d& a,
   return (q - (a + t * ab)).norm();
 }
 
-// q's barycentric coordinates in t (opposite a, b, c).
-Eigen::Vector3d Barycentric(const FaceIndex::Triangle2& t, const Eigen::Vector2d& q) {
+// q's barycentric coordinates in t (opposite a, b, c). Inline: Locate's
+// inner loop, a few times per reflection point.
+inline Eigen::Vector3d Barycentric(const FaceIndex::Triangle2& t, const Eigen::Vector2d& q) {
   const double l0 = Cross2(t.b - q, t.c - q) * t.inverse_area2;
   const double l1 = Cross2(t.c - q, t.a - q) * t.inverse_area2;
   return {l0, l1, 1.0 - l0 - l1};
@@ -53,13 +54,14 @@ uint64_t EdgeKey(int a, int b) {
 }
 
 // Items binned by box into a grid, as compressed rows (start per cell).
+// Cells are found as FaceIndex::Cell finds them, by the inverse cell size.
 template <typename BoxOf>
 void BinItems(int count, const BoxOf& box_of, const Eigen::Vector2d& lo,
-              const Eigen::Vector2d& cell, int nx, int ny, std::vector<int>& start,
+              const Eigen::Vector2d& inverse_cell, int nx, int ny, std::vector<int>& start,
               std::vector<int>& items) {
-  const auto cell_range = [&](double x0, double x1, double origin, double size, int n) {
-    const int i0 = std::clamp(static_cast<int>(std::floor((x0 - origin) / size)), 0, n - 1);
-    const int i1 = std::clamp(static_cast<int>(std::floor((x1 - origin) / size)), 0, n - 1);
+  const auto cell_range = [&](double x0, double x1, double origin, double inverse, int n) {
+    const int i0 = std::clamp(static_cast<int>(std::floor((x0 - origin) * inverse)), 0, n - 1);
+    const int i1 = std::clamp(static_cast<int>(std::floor((x1 - origin) * inverse)), 0, n - 1);
     return std::pair<int, int>(i0, i1);
   };
   std::vector<int> counts(static_cast<size_t>(nx) * ny + 1, 0);
@@ -72,8 +74,8 @@ void BinItems(int count, const BoxOf& box_of, const Eigen::Vector2d& lo,
     }
     for (int i = 0; i < count; ++i) {
       const Eigen::AlignedBox2d b = box_of(i);
-      const auto [x0, x1] = cell_range(b.min().x(), b.max().x(), lo.x(), cell.x(), nx);
-      const auto [y0, y1] = cell_range(b.min().y(), b.max().y(), lo.y(), cell.y(), ny);
+      const auto [x0, x1] = cell_range(b.min().x(), b.max().x(), lo.x(), inverse_cell.x(), nx);
+      const auto [y0, y1] = cell_range(b.min().y(), b.max().y(), lo.y(), inverse_cell.y(), ny);
       for (int y = y0; y <= y1; ++y) {
         for (int x = x0; x <= x1; ++x) {
           const int c = y * nx + x;
@@ -86,18 +88,6 @@ void BinItems(int count, const BoxOf& box_of, const Eigen::Vector2d& lo,
 }
 
 }  // namespace
-
-Eigen::Vector2d FaceIndex::ToFace(const Eigen::Vector3d& p) const {
-  const Eigen::Vector3d d = p - origin_;
-  return {d.dot(u_), d.dot(v_)};
-}
-
-int FaceIndex::Cell(const Eigen::Vector2d& q) const {
-  const double fx = std::floor((q.x() - lo_.x()) / cell_.x());
-  const double fy = std::floor((q.y() - lo_.y()) / cell_.y());
-  if (!(fx >= 0.0 && fy >= 0.0 && fx < nx_ && fy < ny_)) return -1;
-  return static_cast<int>(fy) * nx_ + static_cast<int>(fx);
-}
 
 void FaceIndex::Bin() {
   // The grid covers every triangle grown by the band, about one triangle per cell.
@@ -114,7 +104,7 @@ void FaceIndex::Bin() {
   const double aspect = size.x() / size.y();
   nx_ = std::clamp(static_cast<int>(std::lround(std::sqrt(n * aspect))), 1, 512);
   ny_ = std::clamp(static_cast<int>(std::lround(std::sqrt(n / aspect))), 1, 512);
-  cell_ = Eigen::Vector2d(size.x() / nx_, size.y() / ny_);
+  inverse_cell_ = Eigen::Vector2d(nx_ / size.x(), ny_ / size.y());
 
   // Triangles and edges into the cells their grown boxes meet.
   const double band = edge_band_;
@@ -127,7 +117,7 @@ void FaceIndex::Bin() {
         b.extend(triangles_[i].c);
         return Eigen::AlignedBox2d(b.min().array() - band, b.max().array() + band);
       },
-      lo_, cell_, nx_, ny_, triangle_start_, triangle_items_);
+      lo_, inverse_cell_, nx_, ny_, triangle_start_, triangle_items_);
   BinItems(
       static_cast<int>(edges_.size()),
       [&](int i) {
@@ -136,7 +126,7 @@ void FaceIndex::Bin() {
         b.extend(edges_[i].b);
         return Eigen::AlignedBox2d(b.min().array() - band, b.max().array() + band);
       },
-      lo_, cell_, nx_, ny_, edge_start_, edge_items_);
+      lo_, inverse_cell_, nx_, ny_, edge_start_, edge_items_);
 }
 
 FaceLocation FaceIndex::Locate(const Eigen::Vector3d& p) const {

@@ -59,8 +59,19 @@ class FaceIndex {
  private:
   friend std::vector<FaceIndex> BuildFaceIndices(const TriangleMesh&,
                                                  const std::vector<PlanarFace>&, double, double);
-  Eigen::Vector2d ToFace(const Eigen::Vector3d& p) const;
-  int Cell(const Eigen::Vector2d& q) const;  // -1 outside the grid
+  // Defined here to be inlined: each query makes one of each.
+  Eigen::Vector2d ToFace(const Eigen::Vector3d& p) const {
+    const Eigen::Vector3d d = p - origin_;
+    return {d.dot(u_), d.dot(v_)};
+  }
+  // The cell holding q, -1 outside the grid (or NaN). Truncation is the floor
+  // here, for the coordinates are not negative once the test has passed.
+  int Cell(const Eigen::Vector2d& q) const {
+    const double x = (q.x() - lo_.x()) * inverse_cell_.x();
+    const double y = (q.y() - lo_.y()) * inverse_cell_.y();
+    if (!(x >= 0.0 && y >= 0.0 && x < nx_ && y < ny_)) return -1;
+    return static_cast<int>(y) * nx_ + static_cast<int>(x);
+  }
   void Bin();
 
   Eigen::Vector3d origin_;
@@ -69,10 +80,11 @@ class FaceIndex {
   std::vector<Edge2> edges_;
   double edge_band_ = 0.0;
   double barycentric_tolerance_ = 0.0;
-  // The grid: cells of size cell_ from lo_, nx_ by ny_; per cell, the
-  // triangles and edges whose boxes (grown by the edge band) meet it.
+  // The grid: nx_ by ny_ cells from lo_, each 1 / inverse_cell_ in size (a
+  // query multiplies: no division); per cell, the triangles and edges whose
+  // boxes (grown by the edge band) meet it.
   Eigen::Vector2d lo_ = Eigen::Vector2d::Zero();
-  Eigen::Vector2d cell_ = Eigen::Vector2d::Ones();
+  Eigen::Vector2d inverse_cell_ = Eigen::Vector2d::Ones();
   int nx_ = 1, ny_ = 1;
   std::vector<int> triangle_start_, triangle_items_;
   std::vector<int> edge_start_, edge_items_;

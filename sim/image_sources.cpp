@@ -67,6 +67,13 @@ namespace {
 // mirrored): dropping a plane widens the beam, so pruning stays exact.
 constexpr size_t kMaxBeamPlanes = 32;  // a bit per plane in BeamCandidates
 
+// Up to this many faces, every face is a candidate for InBeam's own test:
+// the hierarchy's box tests cost more than they save. Measured per frame
+// (bench/image_sources_benchmark.cpp, 2026-12-23, one core): the scan is 10%
+// faster with 8, 12 and 18 faces (L room, box room, classroom), 4% with 126
+// (20 boxes), and even with 606 (100 boxes, order 3).
+constexpr size_t kMaxScannedFaces = 128;
+
 // Exact visibility is used where at most this many faces can block a leg:
 // each leg is tested against all of them. Measured per frame at order 4
 // (bench/image_sources_benchmark.cpp, 2026-12-23): with one box (6 faces)
@@ -206,6 +213,11 @@ ImageSourceSolver::ImageSourceSolver(const TriangleMesh& mesh, const ImageSource
     FaceShape& shape = face_shapes_[f];
     shape.hull = ConvexHullOnPlane(points, faces_[f].normal);
     RASSL_CHECK_GE(shape.hull.size(), 3u);
+    Eigen::Vector3d area = Eigen::Vector3d::Zero();  // MakeBeam orients by this winding
+    for (size_t i = 0; i < shape.hull.size(); ++i) {
+      area += shape.hull[i].cross(shape.hull[(i + 1) % shape.hull.size()]);
+    }
+    RASSL_CHECK_MSG(area.dot(faces_[f].normal) > 0.0, "face " << f << "'s hull is clockwise");
     shape.centre = Eigen::Vector3d::Zero();
     for (const Eigen::Vector3d& p : shape.hull) shape.centre += p;
     shape.centre /= static_cast<double>(shape.hull.size());
@@ -257,7 +269,12 @@ void ImageSourceSolver::BeamCandidates(const Chain& chain, std::vector<int>& fac
   // Boxes wholly behind the parent's face, or wholly outside a side plane of
   // its beam, hold no candidate. A box wholly inside a plane has children
   // wholly inside it too: each stack entry carries the planes still to test.
+  // In a room of few faces, all of them (kMaxScannedFaces).
   faces.clear();
+  if (faces_.size() <= kMaxScannedFaces) {
+    for (size_t f = 0; f < faces_.size(); ++f) faces.push_back(static_cast<int>(f));
+    return;
+  }
   const PlanarFace& parent = faces_[chain.faces[chain.order]];
   const std::vector<Eigen::Vector4d>& planes = chain.beams[chain.order];
   const uint32_t all = planes.size() >= 32 ? ~0u : (1u << planes.size()) - 1u;
@@ -309,10 +326,6 @@ Eigen::Vector3d ImageSourceSolver::OffsetDirection(int face, const FaceLocation&
   return direction;
 }
 
-double ImageSourceSolver::SignedDistance(int face, const Eigen::Vector3d& p) const {
-  return faces_[face].normal.dot(p) - faces_[face].offset;
-}
-
 ImageSourceSolver::Leg ImageSourceSolver::ExactLeg(const Eigen::Vector3d& a,
                                                    const Eigen::Vector3d& b, int from,
                                                    int to) const {
@@ -322,7 +335,7 @@ ImageSourceSolver::Leg ImageSourceSolver::ExactLeg(const Eigen::Vector3d& a,
   // Embree answers both the same (its float error is far below the band);
   // what lies between, a crossing near a boundary, an end on a face's plane
   // or a crossing within the hit tolerance of an end, is left to it.
-  const double length = (b - a).norm();
+  double length = -1.0;  // |b - a|, once a crossing needs it
   for (const int g : occluders_) {
     if (g == from || g == to) continue;
     const double sa = SignedDistance(g, a), sb = SignedDistance(g, b);
@@ -332,6 +345,7 @@ ImageSourceSolver::Leg ImageSourceSolver::ExactLeg(const Eigen::Vector3d& a,
     }
     if (std::abs(sa) <= plane_epsilon_ || std::abs(sb) <= plane_epsilon_) return Leg::kUnsure;
     const double t = sa / (sa - sb);
+    if (length < 0.0) length = (b - a).norm();
     if (t * length <= hit_tolerance_ || (1.0 - t) * length <= hit_tolerance_) return Leg::kUnsure;
     switch (face_index_[g].ContactAt(a + t * (b - a))) {
       case FaceIndex::Contact::kOff:
@@ -347,7 +361,10 @@ ImageSourceSolver::Leg ImageSourceSolver::ExactLeg(const Eigen::Vector3d& a,
 
 void ImageSourceSolver::MakeBeam(Chain& chain) const {
   // Side planes through the image and each edge of its face's grown hull,
-  // oriented so the hull's centre is inside.
+  // inside toward the hull: the hull runs counter-clockwise about the face's
+  // normal and the image is behind the face, so (a - apex) x (b - apex) for
+  // an edge a -> b points inward (its dot with x - apex, for x on the face
+  // left of the edge, is twice that triangle's area times the image's depth).
   const Eigen::Vector3d& apex = chain.images[chain.order];
   const int face = chain.faces[chain.order];
   const FaceShape& shape = face_shapes_[face];
@@ -357,12 +374,11 @@ void ImageSourceSolver::MakeBeam(Chain& chain) const {
   const size_t corners = shape.grown_hull.size();
   for (size_t i = 0; i < corners; ++i) {
     const Eigen::Vector3d a = shape.grown_hull[i] - apex;
-    const Eigen::Vector3d b = shape.grown_hull[(i + 1) % corners] - apex;
+    const Eigen::Vector3d b = shape.grown_hull[i + 1 < corners ? i + 1 : 0] - apex;
     Eigen::Vector3d m = a.cross(b);
     const double norm = m.norm();
     if (!(norm > 0.0)) continue;  // a degenerate edge bounds nothing
-    m /= norm;
-    if (m.dot(shape.centre - apex) < 0.0) m = -m;
+    m *= 1.0 / norm;
     planes.emplace_back(m.x(), m.y(), m.z(), m.dot(apex));
   }
 
@@ -417,8 +433,14 @@ bool ImageSourceSolver::ReceiverInBeam(const Chain& chain,
   // mirrored receiver, so that point is inside the parent's beam (a cone from
   // the image). Else no path ends with this face.
   if (std::isnan(mirrored_receiver.x())) return false;
-  for (const Eigen::Vector4d& plane : chain.beams[chain.order]) {
-    if (plane.head<3>().dot(mirrored_receiver) - plane[3] < -plane_epsilon_) return false;
+  const std::vector<Eigen::Vector4d>& planes = chain.beams[chain.order];
+  return InPlanes(planes.data(), static_cast<int>(planes.size()), mirrored_receiver);
+}
+
+bool ImageSourceSolver::InPlanes(const Eigen::Vector4d* planes, int count,
+                                 const Eigen::Vector3d& p) const {
+  for (int k = 0; k < count; ++k) {
+    if (planes[k].head<3>().dot(p) - planes[k][3] < -plane_epsilon_) return false;
   }
   return true;
 }
@@ -456,7 +478,10 @@ void ImageSourceSolver::Expand(Chain& chain, const Eigen::Vector3d* receiver, in
       if (ReceiverInBeam(chain, chain.mirrored_receivers[f])) candidates.push_back(f);
     }
   } else if (beam) {
+    // In increasing order, as the exhaustive search visits them, so the
+    // paths come out in its order without a sort (a handful of faces).
     BeamCandidates(chain, candidates);
+    std::sort(candidates.begin(), candidates.end());
   } else {
     candidates.resize(faces_.size());
     for (size_t f = 0; f < faces_.size(); ++f) candidates[f] = static_cast<int>(f);
@@ -507,20 +532,25 @@ std::vector<SpecularPath> ImageSourceSolver::FindPaths(const Eigen::Vector3d& so
         distance > plane_epsilon_ ? Eigen::Vector3d(receiver - 2.0 * distance * faces_[f].normal)
                                   : Eigen::Vector3d::Constant(std::nan(""));
   }
-  SpecularPath scratch;  // reused by every candidate, copied out when valid
+  // Each candidate is traced into the slot after the last valid path, so a
+  // valid path is never copied and a failed one leaves its slot (and its
+  // vectors' storage) to the next candidate.
+  bool spare = false;  // paths.back() holds a failed candidate
   auto visit = [&](const Chain& c, bool reachable) {
     if (++local_stats.candidates > options_.max_candidates) {
       CandidateCapReached(options_.max_candidates, max_order, faces_.size());
     }
+    if (!reachable) return;
+    ++local_stats.traced;
+    if (!spare) paths.emplace_back();
     bool edge = false;
-    if (reachable && TraceBack(c, receiver, scratch, edge, local_stats)) {
-      paths.push_back(scratch);
-      on_edge.push_back(edge);
-    }
+    spare = !TraceBack(c, receiver, paths.back(), edge, local_stats);
+    if (!spare) on_edge.push_back(edge);
   };
   if ((receiver - source).norm() <= options_.max_path_length) {
     Expand(chain, &receiver, max_order, visit);
   }
+  if (spare) paths.pop_back();
   SortAndDropEdgeDuplicates(paths, on_edge, local_stats);
   if (stats != nullptr) *stats = local_stats;
   return paths;
@@ -533,19 +563,29 @@ ImageTree ImageSourceSolver::BuildImageTree(const Eigen::Vector3d& source, int m
   tree.source_ = source;
   tree.max_order_ = max_order;
 
-  // The same DFS, recording each image with its parent instead of tracing it.
+  // The same DFS, recording each image with its parent instead of tracing
+  // it, and each inner image's beam (Expand made it before the visit), which
+  // FindPaths(tree, ...) tests a receiver against as a fresh search does.
   Chain chain;
   chain.images.assign(max_order + 1, source);
   chain.faces.assign(max_order + 1, -1);
   chain.beams.resize(max_order + 1);
   chain.candidates.resize(max_order + 1);
   std::vector<int> parents(max_order + 2, -1);  // node index per order on the current branch
+  const bool beam = options_.search == ImageSearch::kBeam;
   auto visit = [&](const Chain& c, bool /*reachable: no receiver here*/) {
     const int parent = c.order == 0 ? -1 : parents[c.order - 1];
     if (static_cast<int64_t>(tree.nodes_.size()) >= options_.max_candidates) {
       CandidateCapReached(options_.max_candidates, max_order, faces_.size());
     }
-    tree.nodes_.push_back({c.images[c.order], c.faces[c.order], parent, c.order});
+    ImageTree::Node node{c.images[c.order], c.faces[c.order], parent, c.order};
+    if (beam && c.order > 0 && c.order < max_order) {
+      const std::vector<Eigen::Vector4d>& planes = c.beams[c.order];
+      node.beam_first = static_cast<int>(tree.beam_planes_.size());
+      node.beam_count = static_cast<int>(planes.size());
+      tree.beam_planes_.insert(tree.beam_planes_.end(), planes.begin(), planes.end());
+    }
+    tree.nodes_.push_back(node);
     parents[c.order] = static_cast<int>(tree.nodes_.size()) - 1;
   };
   Expand(chain, nullptr, max_order, visit);
@@ -563,7 +603,32 @@ std::vector<SpecularPath> ImageSourceSolver::FindPaths(const ImageTree& tree,
   Chain chain;
   chain.images.assign(tree.max_order_ + 1, tree.source_);
   chain.faces.assign(tree.max_order_ + 1, -1);
-  SpecularPath scratch;
+  bool spare = false;  // paths.back() holds a failed candidate, as in FindPaths above
+
+  // The receiver's tests of a fresh beam search (Expand): an inner image is
+  // traced if the receiver is on its face's air side and in its beam, one of
+  // the last order if the receiver mirrored across its face is in its
+  // parent's beam. Images without a kept beam (the exhaustive search's) are
+  // all traced.
+  std::vector<Eigen::Vector3d> mirrored_receivers(faces_.size());
+  for (size_t f = 0; f < faces_.size(); ++f) {
+    const double distance = SignedDistance(static_cast<int>(f), receiver);
+    mirrored_receivers[f] = distance > plane_epsilon_
+                                ? Eigen::Vector3d(receiver - 2.0 * distance * faces_[f].normal)
+                                : Eigen::Vector3d::Constant(std::nan(""));
+  }
+  const auto reachable = [&](const ImageTree::Node& node) {
+    if (node.beam_first >= 0) {
+      return SignedDistance(node.face, receiver) > plane_epsilon_ &&
+             InPlanes(tree.beam_planes_.data() + node.beam_first, node.beam_count, receiver);
+    }
+    if (node.parent < 0) return true;
+    const ImageTree::Node& parent = tree.nodes_[node.parent];
+    if (parent.beam_first < 0) return true;
+    const Eigen::Vector3d& mirrored = mirrored_receivers[node.face];
+    return !std::isnan(mirrored.x()) &&
+           InPlanes(tree.beam_planes_.data() + parent.beam_first, parent.beam_count, mirrored);
+  };
 
   // Each node's chain from its ancestors (depth-first order: a node's
   // ancestors are the last nodes seen at each lower order).
@@ -573,12 +638,14 @@ std::vector<SpecularPath> ImageSourceSolver::FindPaths(const ImageTree& tree,
     chain.faces[node.order] = node.face;
     if ((receiver - node.image).norm() > options_.max_path_length) continue;
     ++local_stats.candidates;
+    if (!reachable(node)) continue;
+    ++local_stats.traced;
+    if (!spare) paths.emplace_back();
     bool edge = false;
-    if (TraceBack(chain, receiver, scratch, edge, local_stats)) {
-      paths.push_back(scratch);
-      on_edge.push_back(edge);
-    }
+    spare = !TraceBack(chain, receiver, paths.back(), edge, local_stats);
+    if (!spare) on_edge.push_back(edge);
   }
+  if (spare) paths.pop_back();
   SortAndDropEdgeDuplicates(paths, on_edge, local_stats);
   if (stats != nullptr) *stats = local_stats;
   return paths;
@@ -587,22 +654,28 @@ std::vector<SpecularPath> ImageSourceSolver::FindPaths(const ImageTree& tree,
 void ImageSourceSolver::SortAndDropEdgeDuplicates(std::vector<SpecularPath>& paths,
                                                   std::vector<bool>& on_edge,
                                                   ImageSourceStats& stats) const {
-  // The exhaustive search's depth-first order (the beam visits faces in its
-  // hierarchy's order): by face sequence from the source, a prefix first.
-  std::vector<size_t> order(paths.size());
-  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
-  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
-    return std::lexicographical_compare(paths[a].faces.rbegin(), paths[a].faces.rend(),
-                                        paths[b].faces.rbegin(), paths[b].faces.rend());
-  });
-  std::vector<SpecularPath> sorted;
-  std::vector<bool> sorted_on_edge;
-  for (size_t i : order) {
-    sorted.push_back(std::move(paths[i]));
-    sorted_on_edge.push_back(on_edge[i]);
+  // The exhaustive search's depth-first order: by face sequence from the
+  // source, a prefix first. The searches visit faces in increasing order
+  // (Expand sorts the beam's candidates), so this is a check unless a
+  // caller's tree was built otherwise.
+  const auto before = [](const SpecularPath& a, const SpecularPath& b) {
+    return std::lexicographical_compare(a.faces.rbegin(), a.faces.rend(), b.faces.rbegin(),
+                                        b.faces.rend());
+  };
+  if (!std::is_sorted(paths.begin(), paths.end(), before)) {
+    std::vector<size_t> order(paths.size());
+    for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::stable_sort(order.begin(), order.end(),
+                     [&](size_t a, size_t b) { return before(paths[a], paths[b]); });
+    std::vector<SpecularPath> sorted;
+    std::vector<bool> sorted_on_edge;
+    for (size_t i : order) {
+      sorted.push_back(std::move(paths[i]));
+      sorted_on_edge.push_back(on_edge[i]);
+    }
+    paths = std::move(sorted);
+    on_edge = std::move(sorted_on_edge);
   }
-  paths = std::move(sorted);
-  on_edge = std::move(sorted_on_edge);
 
   // A path through an interior edge or corner of perpendicular faces is
   // found once per order of those faces, with the same image (so length) and

@@ -25,12 +25,14 @@ struct SpecularPath {
 };
 
 // What a FindPaths call tried: image sources the search visited (including
-// the source itself, order 0; the beam search traces back only those whose
-// beam holds the receiver), the paths found, and Embree calls.
-// edge_duplicates: paths through an interior edge or corner found again by
-// another face order (the same path), dropped so each counts once.
+// the source itself, order 0), those of them traced back (the beam search
+// traces only those whose beam holds the receiver), the paths found, and
+// Embree calls. edge_duplicates: paths through an interior edge or corner
+// found again by another face order (the same path), dropped so each counts
+// once.
 struct ImageSourceStats {
   int64_t candidates = 0;
+  int64_t traced = 0;
   int64_t valid = 0;
   int64_t embree_queries = 0;
   int64_t edge_duplicates = 0;
@@ -84,7 +86,10 @@ struct ImageSourceOptions {
 // The image sources of one source up to an order, independent of the
 // receiver: built once for a source that stays still and reused for every
 // receiver (frames where geometry and source do not move). Built by
-// ImageSourceSolver::BuildImageTree; valid for that solver only.
+// ImageSourceSolver::BuildImageTree; valid for that solver only. With the
+// beam search it keeps each inner image's beam, so that a receiver traces
+// back only the images a fresh search would (the same paths, the same work
+// less the search).
 class ImageTree {
  public:
   const Eigen::Vector3d& source() const { return source_; }
@@ -98,10 +103,16 @@ class ImageTree {
     int face = -1;    // the face it mirrors across (-1: the source)
     int parent = -1;  // index into nodes_
     int order = 0;
+    // Its beam's side planes, beam_planes_[beam_first, beam_first +
+    // beam_count); beam_first = -1: none kept (the source, the last order,
+    // or the exhaustive search).
+    int beam_first = -1;
+    int beam_count = 0;
   };
   Eigen::Vector3d source_ = Eigen::Vector3d::Zero();
   int max_order_ = 0;
   std::vector<Node> nodes_;  // depth-first order; nodes_[0] is the source
+  std::vector<Eigen::Vector4d> beam_planes_;
 };
 
 class ImageSourceSolver {
@@ -154,11 +165,14 @@ class ImageSourceSolver {
   void MakeBeam(Chain& chain) const;
   bool InBeam(const Chain& chain, int face) const;
   bool ReceiverInBeam(const Chain& chain, const Eigen::Vector3d& mirrored_receiver) const;
+  bool InPlanes(const Eigen::Vector4d* planes, int count, const Eigen::Vector3d& p) const;
   bool TraceBack(const Chain& chain, const Eigen::Vector3d& receiver, SpecularPath& path,
                  bool& on_edge, ImageSourceStats& stats) const;
   void SortAndDropEdgeDuplicates(std::vector<SpecularPath>& paths, std::vector<bool>& on_edge,
                                  ImageSourceStats& stats) const;
-  double SignedDistance(int face, const Eigen::Vector3d& p) const;
+  double SignedDistance(int face, const Eigen::Vector3d& p) const {  // here to be inlined
+    return faces_[face].normal.dot(p) - faces_[face].offset;
+  }
   // The exact test of one leg from a to b (b on face `to`, a on face `from`
   // or -1 for the receiver; to = -1 for the final leg to the source).
   enum class Leg { kClear, kBlocked, kUnsure };

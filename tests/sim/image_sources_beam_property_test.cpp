@@ -140,12 +140,17 @@ TEST(ImageSourcesBeam, ReusedImageTreeGivesTheSamePathsForEveryReceiver) {
         EXPECT_EQ(reused[i].length, fresh[i].length) << "path " << i;
         EXPECT_EQ(reused[i].points, fresh[i].points) << "path " << i;
       }
-      // Without a max_path_length, the reused tree's every image is traced;
-      // a fresh beam search also skips last reflections its receiver cannot see.
+      // Without a max_path_length, the reused tree visits its every image; a
+      // fresh beam search also skips last reflections its receiver cannot
+      // see. Both trace back the same images: the tree keeps the beams.
       EXPECT_EQ(reused_stats.candidates, tree.size());
       EXPECT_LE(fresh_stats.candidates, tree.size());
+      EXPECT_EQ(reused_stats.traced, fresh_stats.traced);
       if (search == ImageSearch::kExhaustive) {
         EXPECT_EQ(fresh_stats.candidates, tree.size());
+        EXPECT_EQ(fresh_stats.traced, tree.size());
+      } else {
+        EXPECT_LT(2 * fresh_stats.traced, tree.size());  // the beam's test skips most images
       }
       paths += static_cast<int>(fresh.size());
     }
