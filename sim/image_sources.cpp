@@ -26,11 +26,10 @@
 //    and are faces that reflect like walls. Where at most kMaxExactOccluders
 //    faces can block a leg (those whose plane has some of the room behind
 //    it: none in a convex room, the two walls of an L room's inside corner,
-//    a box's six faces), a leg is decided in double by where it crosses their
-//    planes (ImageSourceSolver::ExactLeg), and Embree is asked only where
-//    that is not certain (a crossing within the edge band of a face's
-//    boundary, an end on a face's plane, or a path through an edge); else
-//    Embree answers every leg. On the shipped scenes and twelve of the
+//    a box's six faces, the classroom's twelve), a leg is decided in double by where it crosses
+//    their planes (ImageSourceSolver::ExactLeg), and Embree is asked only where that is not certain
+//    (a crossing within the edge band of a face's boundary, an end on a face's plane, or a path
+//    through an edge); else Embree answers every leg. On the shipped scenes and twelve of the
 //    standard suite's worlds the outputs are the same files, byte for byte,
 //    as with Embree alone (2026-12-23).
 // 3. Edges. A reflection point within the edge band of an exterior (convex)
@@ -77,9 +76,11 @@ constexpr size_t kMaxScannedFaces = 128;
 // Exact visibility is used where at most this many faces can block a leg:
 // each leg is tested against all of them. Measured per frame at order 4
 // (bench/image_sources_benchmark.cpp, 2026-12-23): with one box (6 faces)
-// it is faster than Embree, with the classroom's lectern and obstacle (12)
-// slower (233 against 223 us).
-constexpr size_t kMaxExactOccluders = 8;
+// it is faster than Embree; with the classroom's lectern and obstacle (12)
+// it was slower (233 against 223 us) until the plane and grid tests were
+// inlined, then faster (137 against 155 us); with four boxes (24) slower
+// (0.33 against 0.29 ms).
+constexpr size_t kMaxExactOccluders = 16;
 
 // A copy of the mesh with every normal toward the air.
 TriangleMesh OrientedCopy(const TriangleMesh& mesh) {
