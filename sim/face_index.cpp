@@ -21,10 +21,15 @@
 #include <unordered_map>
 
 #include "core/check.h"
+#include "sim/convex_hull.h"
 #include "sim/mesh_checks.h"
 
 namespace rassl::sim {
 namespace {
+
+// A face whose triangles' areas add up to its hull's within this share is one
+// convex polygon (a concave face, an L-shaped floor, falls short by its notch).
+constexpr double kConvexAreaTolerance = 1e-9;
 
 double Cross2(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
   return a.x() * b.y() - a.y() * b.x();
@@ -129,9 +134,32 @@ void FaceIndex::Bin() {
       lo_, inverse_cell_, nx_, ny_, edge_start_, edge_items_);
 }
 
+FaceIndex::Side FaceIndex::ConvexSide(const Eigen::Vector2d& q) const {
+  // NaN compares false both ways: kNear, for the general way to refuse.
+  bool inside = true;
+  for (const Line2& line : convex_boundary_) {
+    const double d = line.normal.dot(q) - line.offset;
+    if (d < -edge_band_) return Side::kOutside;
+    if (!(d > edge_band_)) inside = false;
+  }
+  return inside ? Side::kInside : Side::kNear;
+}
+
 FaceLocation FaceIndex::Locate(const Eigen::Vector3d& p) const {
   FaceLocation location;
   const Eigen::Vector2d q = ToFace(p);
+  if (!convex_boundary_.empty()) {
+    switch (ConvexSide(q)) {
+      case Side::kInside:
+        location.kind = FaceLocation::Kind::kInside;
+        location.triangle = any_triangle_;
+        return location;
+      case Side::kOutside:
+        return location;
+      case Side::kNear:
+        break;
+    }
+  }
   const int cell = Cell(q);
   if (cell < 0) return location;
 
@@ -182,6 +210,16 @@ FaceLocation FaceIndex::Locate(const Eigen::Vector3d& p) const {
 FaceIndex::Contact FaceIndex::ContactAt(const Eigen::Vector3d& p) const {
   // The grid covers every triangle grown by twice the band: outside it, off.
   const Eigen::Vector2d q = ToFace(p);
+  if (!convex_boundary_.empty()) {
+    switch (ConvexSide(q)) {
+      case Side::kInside:
+        return Contact::kOn;
+      case Side::kOutside:
+        return Contact::kOff;
+      case Side::kNear:
+        break;
+    }
+  }
   const int cell = Cell(q);
   if (cell < 0) return Contact::kOff;
   for (int k = edge_start_[cell]; k < edge_start_[cell + 1]; ++k) {
@@ -279,6 +317,29 @@ std::vector<FaceIndex> BuildFaceIndices(const TriangleMesh& mesh,
       }
     }
     index.Bin();
+
+    // One convex polygon of one surface: its triangles fill their hull.
+    std::vector<Eigen::Vector2d> corners;
+    double triangles_area2 = 0.0;
+    bool one_surface = true;
+    for (const FaceIndex::Triangle2& t : index.triangles_) {
+      corners.insert(corners.end(), {t.a, t.b, t.c});
+      triangles_area2 += 1.0 / t.inverse_area2;
+      one_surface = one_surface && mesh.triangle_surfaces[t.mesh_triangle] ==
+                                       mesh.triangle_surfaces[index.triangles_[0].mesh_triangle];
+    }
+    std::vector<Eigen::Vector2d> hull;
+    for (int i : ConvexHull2(corners)) hull.push_back(corners[i]);
+    const double hull_area2 = hull.size() >= 3 ? TwiceSignedArea(hull) : 0.0;
+    if (one_surface && hull_area2 > 0.0 &&
+        std::abs(triangles_area2 - hull_area2) <= kConvexAreaTolerance * hull_area2) {
+      for (size_t i = 0; i < hull.size(); ++i) {
+        const Eigen::Vector2d edge = hull[(i + 1) % hull.size()] - hull[i];
+        const Eigen::Vector2d inward = Eigen::Vector2d(-edge.y(), edge.x()).normalized();
+        index.convex_boundary_.push_back({inward, inward.dot(hull[i])});
+      }
+      index.any_triangle_ = index.triangles_[0].mesh_triangle;
+    }
   }
   return indices;
 }

@@ -20,7 +20,10 @@ struct FaceLocation {
     kOnInteriorEdge,  // within the edge band of interior edges only (a room's inside corner)
   };
   Kind kind = Kind::kOutside;
-  int triangle = -1;  // a mesh triangle of the face at the point (kInside, kOnInteriorEdge)
+  // A mesh triangle of the face at the point (kInside, kOnInteriorEdge): what
+  // the point's material is read from. On a convex face of one surface, any
+  // of its triangles for a point inside (all have the same surface).
+  int triangle = -1;
   // The faces across the interior edges near the point, -1 for none (kOnInteriorEdge).
   std::array<int, 3> neighbour_faces = {-1, -1, -1};
 };
@@ -55,6 +58,9 @@ class FaceIndex {
   Contact ContactAt(const Eigen::Vector3d& p) const;
 
   int triangle_count() const { return static_cast<int>(triangles_.size()); }
+  // Whether the face is one convex polygon of one surface, located by its
+  // boundary lines where it is not near them (below).
+  bool convex_of_one_surface() const { return !convex_boundary_.empty(); }
 
  private:
   friend std::vector<FaceIndex> BuildFaceIndices(const TriangleMesh&,
@@ -73,6 +79,20 @@ class FaceIndex {
     return static_cast<int>(y) * nx_ + static_cast<int>(x);
   }
   void Bin();
+
+  // A face that is one convex polygon of one surface (a rectangular wall of
+  // two triangles): its boundary lines, unit normals inward, inside where
+  // normal.dot(q) >= offset. A point farther than the band inside all of
+  // them is inside, one farther than the band outside one of them is off:
+  // no grid, triangle or edge is looked at (the rest goes the general way).
+  struct Line2 {
+    Eigen::Vector2d normal;
+    double offset = 0.0;
+  };
+  enum class Side { kInside, kOutside, kNear };
+  Side ConvexSide(const Eigen::Vector2d& q) const;
+  std::vector<Line2> convex_boundary_;  // empty: not such a face
+  int any_triangle_ = -1;
 
   Eigen::Vector3d origin_;
   Eigen::Vector3d u_, v_;  // orthonormal, in the face's plane

@@ -57,6 +57,7 @@
 
 #include "core/check.h"
 #include "core/error.h"
+#include "sim/convex_hull.h"
 #include "sim/mesh_checks.h"
 
 namespace rassl::sim {
@@ -90,36 +91,16 @@ TriangleMesh OrientedCopy(const TriangleMesh& mesh) {
 }
 
 // The convex hull of points on a plane with unit normal n, counter-clockwise
-// about n (Andrew's monotone chain in the plane's own frame).
+// about n (in the plane's own frame u, v, with u x v = n).
 std::vector<Eigen::Vector3d> ConvexHullOnPlane(const std::vector<Eigen::Vector3d>& points,
                                                const Eigen::Vector3d& n) {
   const Eigen::Vector3d u = n.unitOrthogonal();
   const Eigen::Vector3d v = n.cross(u);
-  std::vector<std::pair<Eigen::Vector2d, int>> p;
-  for (size_t i = 0; i < points.size(); ++i) {
-    p.push_back({Eigen::Vector2d(points[i].dot(u), points[i].dot(v)), static_cast<int>(i)});
-  }
-  std::sort(p.begin(), p.end(), [](const auto& a, const auto& b) {
-    return a.first.x() < b.first.x() || (a.first.x() == b.first.x() && a.first.y() < b.first.y());
-  });
-  const auto cross = [](const Eigen::Vector2d& o, const Eigen::Vector2d& a,
-                        const Eigen::Vector2d& b) {
-    return (a - o).x() * (b - o).y() - (a - o).y() * (b - o).x();
-  };
-  std::vector<int> hull(2 * p.size());
-  size_t k = 0;
-  for (size_t i = 0; i < p.size(); ++i) {  // lower chain
-    while (k >= 2 && cross(p[hull[k - 2]].first, p[hull[k - 1]].first, p[i].first) <= 0) --k;
-    hull[k++] = static_cast<int>(i);
-  }
-  for (size_t i = p.size() - 1, t = k + 1; i > 0; --i) {  // upper chain
-    while (k >= t && cross(p[hull[k - 2]].first, p[hull[k - 1]].first, p[i - 1].first) <= 0) --k;
-    hull[k++] = static_cast<int>(i - 1);
-  }
-  hull.resize(k > 1 ? k - 1 : k);
-  std::vector<Eigen::Vector3d> out;
-  for (int i : hull) out.push_back(points[p[i].second]);
-  return out;
+  std::vector<Eigen::Vector2d> planar;
+  for (const Eigen::Vector3d& p : points) planar.emplace_back(p.dot(u), p.dot(v));
+  std::vector<Eigen::Vector3d> hull;
+  for (int i : ConvexHull2(planar)) hull.push_back(points[i]);
+  return hull;
 }
 
 }  // namespace
