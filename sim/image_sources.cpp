@@ -460,10 +460,7 @@ void ImageSourceSolver::Expand(Chain& chain, const Eigen::Vector3d* receiver, in
       if (ReceiverInBeam(chain, chain.mirrored_receivers[f])) candidates.push_back(f);
     }
   } else if (beam) {
-    // In increasing order, as the exhaustive search visits them, so the
-    // paths come out in its order without a sort (a handful of faces).
     BeamCandidates(chain, candidates);
-    std::sort(candidates.begin(), candidates.end());
   } else {
     candidates.resize(faces_.size());
     for (size_t f = 0; f < faces_.size(); ++f) candidates[f] = static_cast<int>(f);
@@ -637,9 +634,10 @@ void ImageSourceSolver::SortAndDropEdgeDuplicates(std::vector<SpecularPath>& pat
                                                   std::vector<bool>& on_edge,
                                                   ImageSourceStats& stats) const {
   // The exhaustive search's depth-first order: by face sequence from the
-  // source, a prefix first. The searches visit faces in increasing order
-  // (Expand sorts the beam's candidates), so this is a check unless a
-  // caller's tree was built otherwise.
+  // source, a prefix first. In rooms of up to kMaxScannedFaces faces the
+  // beam search visits faces in increasing order too, so this is a check;
+  // the hierarchy's order needs the sort (sorting each image's candidates
+  // instead cost 7% with 606 faces).
   const auto before = [](const SpecularPath& a, const SpecularPath& b) {
     return std::lexicographical_compare(a.faces.rbegin(), a.faces.rend(), b.faces.rbegin(),
                                         b.faces.rend());
