@@ -136,6 +136,27 @@ void BM_ImageSourcesReusedTree(benchmark::State& state) {
 }
 BENCHMARK(BM_ImageSourcesReusedTree)->DenseRange(0, 9)->Unit(benchmark::kMillisecond)->MinTime(0.2);
 
+// A frame whose array stood still while its source moved: the tree built
+// at the receiver once (outside the loop), the source's paths traced along
+// the sequences it allows (ImageSourceSolver::FindPathsToTreeSource, as
+// `rassl simulate` does for every array position that frames share).
+void BM_ImageSourcesArrayTree(benchmark::State& state) {
+  const Row& row = kRows[state.range(0)];
+  const TriangleMesh room = row.room();
+  const ImageSourceSolver solver(room);
+  const auto [source, receiver] = Endpoints(room);
+  const ImageTree tree = solver.BuildImageTree(receiver, row.order);
+  state.SetLabel(std::string(row.name) + " beam, the receiver's tree");
+  ImageSourceStats stats;
+  for (auto _ : state) {
+    std::vector<SpecularPath> paths = solver.FindPathsToTreeSource(source, tree, &stats);
+    benchmark::DoNotOptimize(paths.data());
+  }
+  state.counters["traced"] = static_cast<double>(stats.traced);
+  state.counters["paths"] = static_cast<double>(stats.valid);
+}
+BENCHMARK(BM_ImageSourcesArrayTree)->DenseRange(0, 9)->Unit(benchmark::kMillisecond)->MinTime(0.2);
+
 // What a frame's result costs by itself: a copy of the paths the default
 // search returns (allocating each path's three vectors) and its destruction,
 // the least any search returning std::vector<SpecularPath> pays per frame.

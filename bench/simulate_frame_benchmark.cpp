@@ -18,6 +18,7 @@
 #include <utility>
 #include <vector>
 
+#include "core/check.h"
 #include "core/formats/observation_io.h"
 #include "core/formats/truth_io.h"
 #include "sim/image_sources.h"
@@ -97,12 +98,15 @@ void BM_StationaryJsonLines(benchmark::State& state) {
 }
 BENCHMARK(BM_StationaryJsonLines)->Unit(benchmark::kMillisecond);
 
-// The moving benchmark's image sources (every active frame's from scratch:
-// the source moves between frames), whole frames and their lines, the three
-// interleaved in every iteration so that a shared machine's drift (10-20%
-// between separate benchmarks) cancels in their ratio: (whole frames + their
-// lines) / image sources, the issue's "a frame's total cost <= 1.5x its
-// image-source time"; the parts in us per active frame.
+// The moving benchmark's image sources as Simulator::Run finds them (the
+// source moves, the array stands still: the array's image tree built once,
+// its cost shared by the active frames, and each frame's paths traced
+// through it), whole frames and their lines, the three interleaved in every
+// iteration so that a shared machine's drift (10-20% between separate
+// benchmarks) cancels in their ratio: (whole frames + their lines) / image
+// sources, the issue's "a frame's total cost <= 1.5x its image-source
+// time"; the parts in us per active frame, and a fresh search per frame
+// (the simulator's way before 2026-12-23) for comparison.
 void BM_MovingFrameCostRatio(benchmark::State& state) {
   using Clock = std::chrono::steady_clock;
   const tbb::global_control one_thread(tbb::global_control::max_allowed_parallelism, 1);
@@ -114,11 +118,14 @@ void BM_MovingFrameCostRatio(benchmark::State& state) {
     if (!frame.truth.sources[0].active) continue;
     positions.emplace_back(frame.truth.sources[0].position, frame.truth.world_T_array.position);
   }
-  double image_sources = 0.0, frames = 0.0, lines = 0.0;  // s
+  const Eigen::Vector3d array = positions.front().second;
+  for (const auto& [source, a] : positions) RASSL_CHECK(a == array);   // a still array
+  double image_sources = 0.0, fresh = 0.0, frames = 0.0, lines = 0.0;  // s
   for (auto _ : state) {
     const auto t0 = Clock::now();
-    for (const auto& [source, array] : positions) {
-      std::vector<SpecularPath> paths = solver.FindPaths(source, array, scenario.max_order);
+    const ImageTree tree = solver.BuildImageTree(array, scenario.max_order);
+    for (const auto& [source, a] : positions) {
+      std::vector<SpecularPath> paths = solver.FindPathsToTreeSource(source, tree);
       benchmark::DoNotOptimize(paths.data());
     }
     const auto t1 = Clock::now();
@@ -126,12 +133,19 @@ void BM_MovingFrameCostRatio(benchmark::State& state) {
     const auto t2 = Clock::now();
     benchmark::DoNotOptimize(WriteLines(run));
     const auto t3 = Clock::now();
+    for (const auto& [source, a] : positions) {
+      std::vector<SpecularPath> paths = solver.FindPaths(source, a, scenario.max_order);
+      benchmark::DoNotOptimize(paths.data());
+    }
+    const auto t4 = Clock::now();
     image_sources += std::chrono::duration<double>(t1 - t0).count();
     frames += std::chrono::duration<double>(t2 - t1).count();
     lines += std::chrono::duration<double>(t3 - t2).count();
+    fresh += std::chrono::duration<double>(t4 - t3).count();
   }
   const double per_frame = 1e6 / static_cast<double>(state.iterations() * positions.size());
   state.counters["image_sources_us"] = image_sources * per_frame;
+  state.counters["fresh_search_us"] = fresh * per_frame;
   state.counters["frame_us"] = frames * per_frame;
   state.counters["lines_us"] = lines * per_frame;
   state.counters["ratio"] = (frames + lines) / image_sources;

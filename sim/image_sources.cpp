@@ -579,10 +579,64 @@ std::vector<SpecularPath> ImageSourceSolver::FindPaths(const ImageTree& tree,
   ImageSourceStats local_stats;
   std::vector<SpecularPath> paths;
   std::vector<bool> on_edge;
+  TraceTree(tree, receiver, /*turned=*/false, paths, on_edge, local_stats);
+  SortAndDropEdgeDuplicates(paths, on_edge, local_stats);
+  if (stats != nullptr) *stats = local_stats;
+  return paths;
+}
+
+std::vector<SpecularPath> ImageSourceSolver::FindPathsToTreeSource(const Eigen::Vector3d& source,
+                                                                   const ImageTree& tree,
+                                                                   ImageSourceStats* stats) const {
+  RASSL_CHECK_MSG(source.allFinite(), "source " << source.transpose());
+  RASSL_CHECK_GT(tree.size(), 0);
+  // A specular path is the same both ways (the same legs and faces): the
+  // tree's source, standing still, is the receiver here, and its beams tell
+  // which face sequences `source` may reach it by (exactly, as they tell a
+  // fresh search). Each is traced from `source`'s own images across the
+  // sequence turned round, as a fresh search from `source` traces it, so the
+  // paths are the same to the last bit, ties at an edge decided alike.
+  ImageSourceStats local_stats;
+  std::vector<SpecularPath> paths;
+  std::vector<bool> on_edge;
+  TraceTree(tree, source, /*turned=*/true, paths, on_edge, local_stats);
+  SortAndDropEdgeDuplicates(paths, on_edge, local_stats);
+  if (stats != nullptr) *stats = local_stats;
+  return paths;
+}
+
+void ImageSourceSolver::TraceTree(const ImageTree& tree, const Eigen::Vector3d& receiver,
+                                  bool turned, std::vector<SpecularPath>& paths,
+                                  std::vector<bool>& on_edge, ImageSourceStats& local_stats) const {
   Chain chain;
   chain.images.assign(tree.max_order_ + 1, tree.source_);
   chain.faces.assign(tree.max_order_ + 1, -1);
   bool spare = false;  // paths.back() holds a failed candidate, as in FindPaths above
+  // Turned: `receiver` is the source, and each sequence is traced from its
+  // images (across the faces in the other order) back to the tree's source.
+  Chain from_source;
+  if (turned) {
+    from_source.images.assign(tree.max_order_ + 1, receiver);
+    from_source.faces.assign(tree.max_order_ + 1, -1);
+  }
+  const auto source_chain = [&]() {
+    // The images a fresh search from the source makes for this sequence, by
+    // its arithmetic; false where it would not make them (an image not
+    // strictly on a face's air side, or farther than max_path_length).
+    from_source.order = chain.order;
+    const Eigen::Vector3d& array = tree.source_;
+    if ((array - receiver).norm() > options_.max_path_length) return false;
+    for (int m = 1; m <= chain.order; ++m) {
+      const int f = chain.faces[chain.order + 1 - m];
+      const Eigen::Vector3d& parent = from_source.images[m - 1];
+      const double distance = SignedDistance(f, parent);
+      if (distance <= plane_epsilon_) return false;
+      from_source.images[m] = parent - 2.0 * distance * faces_[f].normal;
+      from_source.faces[m] = f;
+      if ((array - from_source.images[m]).norm() > options_.max_path_length) return false;
+    }
+    return true;
+  };
 
   // The receiver's tests of a fresh beam search (Expand): an inner image is
   // traced if the receiver is on its face's air side and in its beam, one of
@@ -618,16 +672,15 @@ std::vector<SpecularPath> ImageSourceSolver::FindPaths(const ImageTree& tree,
     if ((receiver - node.image).norm() > options_.max_path_length) continue;
     ++local_stats.candidates;
     if (!reachable(node)) continue;
+    if (turned && !source_chain()) continue;
     ++local_stats.traced;
     if (!spare) paths.emplace_back();
     bool edge = false;
-    spare = !TraceBack(chain, receiver, paths.back(), edge, local_stats);
+    spare = turned ? !TraceBack(from_source, tree.source_, paths.back(), edge, local_stats)
+                   : !TraceBack(chain, receiver, paths.back(), edge, local_stats);
     if (!spare) on_edge.push_back(edge);
   }
   if (spare) paths.pop_back();
-  SortAndDropEdgeDuplicates(paths, on_edge, local_stats);
-  if (stats != nullptr) *stats = local_stats;
-  return paths;
 }
 
 void ImageSourceSolver::SortAndDropEdgeDuplicates(std::vector<SpecularPath>& paths,

@@ -137,6 +137,14 @@ class ImageSourceSolver {
   std::vector<SpecularPath> FindPaths(const ImageTree& tree, const Eigen::Vector3d& receiver,
                                       ImageSourceStats* stats = nullptr) const;
 
+  // The paths from `source` to tree.source(), which is here the receiver (a
+  // tree built at an array that stands still while its sources move), listed
+  // as FindPaths(source, tree.source(), tree.max_order()) lists them, to the
+  // last bit (each traced from the source's own images). Thread-safe.
+  std::vector<SpecularPath> FindPathsToTreeSource(const Eigen::Vector3d& source,
+                                                  const ImageTree& tree,
+                                                  ImageSourceStats* stats = nullptr) const;
+
   const std::vector<PlanarFace>& faces() const { return faces_; }
   const TriangleMesh& mesh() const { return mesh_; }  // oriented toward the air
   const ImageSourceOptions& options() const { return options_; }
@@ -166,6 +174,12 @@ class ImageSourceSolver {
   bool InBeam(const Chain& chain, int face) const;
   bool ReceiverInBeam(const Chain& chain, const Eigen::Vector3d& mirrored_receiver) const;
   bool InPlanes(const Eigen::Vector4d* planes, int count, const Eigen::Vector3d& p) const;
+  // The tree's images that the receiver may see, traced back (turned: the
+  // receiver is a source, traced from its own images to the tree's source):
+  // the paths in the tree's order, before SortAndDropEdgeDuplicates.
+  void TraceTree(const ImageTree& tree, const Eigen::Vector3d& receiver, bool turned,
+                 std::vector<SpecularPath>& paths, std::vector<bool>& on_edge,
+                 ImageSourceStats& stats) const;
   bool TraceBack(const Chain& chain, const Eigen::Vector3d& receiver, SpecularPath& path,
                  bool& on_edge, ImageSourceStats& stats) const;
   void SortAndDropEdgeDuplicates(std::vector<SpecularPath>& paths, std::vector<bool>& on_edge,

@@ -6,10 +6,12 @@
 // (spherical spreading of a point source, ISO 9613-1 air attenuation).
 // A source position that several frames share has its image tree built once
 // (ImageSourceSolver::BuildImageTree) and traced for each frame's array
-// position; a source and array position that several frames share have
-// their paths found once (a still source heard by a still array: every
-// frame of the stationary benchmarks), each frame making its own records
-// of them (the array may turn in place).
+// position; an array position that several frames share while their
+// sources move has its own tree, traced for each source position (a path is
+// the same both ways: the moving benchmarks); a source and array position
+// that several frames share have their paths found once (a still source
+// heard by a still array: every frame of the stationary benchmarks), each
+// frame making its own records of them (the array may turn in place).
 #include "sim/simulator.h"
 
 #include <fmt/format.h>
@@ -54,6 +56,13 @@ using ImageTrees = std::map<TreeKey, ImageTree>;
 TreeKey MakeTreeKey(size_t source, const Eigen::Vector3d& p) {
   return {source, {p.x(), p.y(), p.z()}};
 }
+
+// An array position: frames that share it while their sources move share
+// its image tree.
+using ArrayKey = std::array<double, 3>;
+using ArrayTrees = std::map<ArrayKey, ImageTree>;
+
+ArrayKey MakeArrayKey(const Eigen::Vector3d& p) { return {p.x(), p.y(), p.z()}; }
 
 // A source at one position heard at one array position: frames that share
 // both share their paths (and the candidates tried to find them, counted
@@ -208,15 +217,35 @@ struct Simulator::Impl {
     });
   }
 
-  // One source's paths to one array position, through its shared tree if
-  // it has one.
+  // The image trees of every array position that two or more active frames
+  // share while their sources move (the source's position has no tree of its
+  // own): a path is the same both ways, so each of those frames traces its
+  // source's paths through the array's images (ImageSourceSolver::
+  // FindPathsToTreeSource) instead of searching the source's.
+  ArrayTrees BuildArrayTrees(const ImageTrees& source_trees) const {
+    std::map<ArrayKey, int> uses;
+    ForEachActiveSource([&](size_t s, double t, const Eigen::Vector3d& p) {
+      if (source_trees.count(MakeTreeKey(s, p)) == 0) {
+        ++uses[MakeArrayKey(PoseAt(scenario.array, t).position)];
+      }
+    });
+    return ComputeShared<ArrayKey, ImageTree>(uses, [&](const ArrayKey& a) {
+      return solver->BuildImageTree(Eigen::Vector3d(a[0], a[1], a[2]), scenario.max_order);
+    });
+  }
+
+  // One source's paths to one array position, through the source's shared
+  // tree if it has one, else through the array's.
   FoundPaths FindPaths(size_t s, const Eigen::Vector3d& p_source, const Eigen::Vector3d& p_array,
-                       const ImageTrees& trees) const {
+                       const ImageTrees& trees, const ArrayTrees& array_trees) const {
     FoundPaths found;
     ImageSourceStats stats;
     const auto tree = trees.find(MakeTreeKey(s, p_source));
-    found.paths = tree != trees.end()
-                      ? solver->FindPaths(tree->second, p_array, &stats)
+    const auto array_tree =
+        tree == trees.end() ? array_trees.find(MakeArrayKey(p_array)) : array_trees.end();
+    found.paths = tree != trees.end() ? solver->FindPaths(tree->second, p_array, &stats)
+                  : array_tree != array_trees.end()
+                      ? solver->FindPathsToTreeSource(p_source, array_tree->second, &stats)
                       : solver->FindPaths(p_source, p_array, scenario.max_order, &stats);
     found.candidates = stats.candidates;
     return found;
@@ -224,7 +253,7 @@ struct Simulator::Impl {
 
   // The paths of every (source, source position, array position) that two
   // or more active frames share, found in parallel.
-  SharedPaths FindSharedPaths(const ImageTrees& trees) const {
+  SharedPaths FindSharedPaths(const ImageTrees& trees, const ArrayTrees& array_trees) const {
     std::map<PathsKey, int> uses;
     ForEachActiveSource([&](size_t s, double t, const Eigen::Vector3d& p) {
       ++uses[MakePathsKey(s, p, PoseAt(scenario.array, t).position)];
@@ -233,12 +262,13 @@ struct Simulator::Impl {
       const auto& [tree_key, a] = key;
       const std::array<double, 3>& p = tree_key.second;
       return FindPaths(tree_key.first, Eigen::Vector3d(p[0], p[1], p[2]),
-                       Eigen::Vector3d(a[0], a[1], a[2]), trees);
+                       Eigen::Vector3d(a[0], a[1], a[2]), trees, array_trees);
     });
   }
 
   SimulatedFrame RenderFrame(int64_t index, uint64_t seed, const ImageTrees& trees,
-                             const SharedPaths& shared, int64_t* candidates) const {
+                             const ArrayTrees& array_trees, const SharedPaths& shared,
+                             int64_t* candidates) const {
     SimulatedFrame frame;
     const double t = static_cast<double>(index) / scenario.frame_rate;
     const Pose world_T_array = PoseAt(scenario.array, t);
@@ -256,7 +286,7 @@ struct Simulator::Impl {
       const auto found = shared.find(MakePathsKey(s, p_world, world_T_array.position));
       FoundPaths own;
       if (found == shared.end()) {
-        own = FindPaths(s, p_world, world_T_array.position, trees);
+        own = FindPaths(s, p_world, world_T_array.position, trees, array_trees);
         *candidates += own.candidates;
       }
       frame.truth.paths.reserve(frame.truth.paths.size() +
@@ -324,10 +354,11 @@ std::vector<SimulatedFrame> Simulator::Run(uint64_t seed, SimulationSummary* sum
   // Frames are independent: each has its own RNG stream, so the parallel
   // order cannot change a bit of the result.
   const ImageTrees trees = impl_->BuildSharedTrees();
-  const SharedPaths shared = impl_->FindSharedPaths(trees);
+  const ArrayTrees array_trees = impl_->BuildArrayTrees(trees);
+  const SharedPaths shared = impl_->FindSharedPaths(trees, array_trees);
   tbb::parallel_for(int64_t{0}, n, [&](int64_t i) {
-    frames[static_cast<size_t>(i)] =
-        impl_->RenderFrame(i, seed, trees, shared, &candidates[static_cast<size_t>(i)]);
+    frames[static_cast<size_t>(i)] = impl_->RenderFrame(i, seed, trees, array_trees, shared,
+                                                        &candidates[static_cast<size_t>(i)]);
   });
 
   // Summary.

@@ -158,6 +158,51 @@ TEST(ImageSourcesBeam, ReusedImageTreeGivesTheSamePathsForEveryReceiver) {
   }
 }
 
+// Reciprocity: a tree built at the receiver tells which face sequences
+// each source may reach it by, and the paths traced along them from the
+// source are a fresh search's from that source, in its order, to the last
+// bit. Random rooms with obstacles (some with more faces that can block a
+// leg than exact visibility takes, so Embree's legs too), a room of tiles
+// with their own surfaces, and (below) the shipped moving benchmark, whose
+// round-number positions put legs exactly on edges.
+TEST(ImageSourcesBeam, ATreeAtTheReceiverGivesTheSourcesPathsTurnedRound) {
+  constexpr int kTrials = 45;
+  std::mt19937_64 rng(134);
+  int64_t paths = 0, edge_paths = 0;
+  for (int trial = 0; trial < kTrials; ++trial) {
+    const TriangleMesh room =
+        trial == 0 ? test_rooms::TiledBox({0, 0, 0}, {6, 5, 3}, 4, true) : RandomRoom(rng, trial);
+    const ImageSourceSolver solver(room);
+    const Eigen::Vector3d receiver = test_rooms::RandomAirPoint(solver.mesh(), rng, kClearance);
+    const int order = trial % 3 == 2 ? 4 : 3;
+    const ImageTree tree = solver.BuildImageTree(receiver, order);
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::Vector3d source = test_rooms::RandomAirPoint(solver.mesh(), rng, kClearance);
+      ImageSourceStats fresh_stats, turned_stats;
+      const std::vector<SpecularPath> fresh =
+          solver.FindPaths(source, receiver, order, &fresh_stats);
+      const std::vector<SpecularPath> turned =
+          solver.FindPathsToTreeSource(source, tree, &turned_stats);
+      SCOPED_TRACE(testing::Message() << "trial " << trial << " source " << source.transpose()
+                                      << " receiver " << receiver.transpose());
+      ASSERT_EQ(turned.size(), fresh.size());
+      for (size_t i = 0; i < fresh.size(); ++i) {
+        EXPECT_EQ(turned[i].order, fresh[i].order) << "path " << i;
+        EXPECT_EQ(turned[i].faces, fresh[i].faces) << "path " << i;
+        EXPECT_EQ(turned[i].surfaces, fresh[i].surfaces) << "path " << i;
+        EXPECT_EQ(turned[i].length, fresh[i].length) << "path " << i;
+        EXPECT_EQ(turned[i].points, fresh[i].points) << "path " << i;
+      }
+      EXPECT_EQ(turned_stats.edge_duplicates, fresh_stats.edge_duplicates);
+      paths += static_cast<int64_t>(fresh.size());
+      edge_paths += fresh_stats.edge_duplicates;
+    }
+  }
+  EXPECT_GT(paths, 2000);  // not vacuous
+  std::printf("reciprocity: %lld paths, %lld edge duplicates\n", static_cast<long long>(paths),
+              static_cast<long long>(edge_paths));
+}
+
 TEST(ImageSourcesBeam, ReusedTreeFiltersByMaxPathLengthExactly) {
   ImageSourceOptions options;
   options.max_path_length = 14.0;

@@ -100,5 +100,39 @@ TEST(ImageSourceEdgesOnShippedScenes, ExactPositionsCountWhatNearbyGenericOnesCo
   }
 }
 
+// A tree at a still array serves its moving source (rassl simulate does
+// this): along the moving benchmark's legs, at its round-number positions,
+// some legs pass exactly over the obstacle's rim, where a trace from the
+// other end decides the tie otherwise (15 of its 160 sounding frames gained
+// or lost a path when the tree's paths were turned round). Traced from the
+// source's own images, they are a fresh search's to the bit.
+TEST(ImageSourceEdgesOnShippedScenes, ATreeAtTheArrayGivesTheMovingBenchmarksPathsToTheBit) {
+  const TriangleMesh mesh =
+      LoadMesh(std::filesystem::path(RASSL_SOURCE_DIR) / "scenes/classroom/classroom_obstacle.obj");
+  const ImageSourceSolver solver(mesh);
+  const Eigen::Vector3d array(3.0, 3.5, 0.6);
+  const ImageTree tree = solver.BuildImageTree(array, 4);
+  const Eigen::Vector3d legs[2][2] = {{{1.0, 1.5, 1.3}, {1.0, 5.5, 1.3}},
+                                      {{6.0, 5.5, 1.3}, {6.0, 1.5, 1.3}}};
+  int paths = 0;
+  for (const auto& leg : legs) {
+    for (int k = 0; k < 80; ++k) {  // 20 s at 4 frames a second
+      const Eigen::Vector3d source = leg[0] + (leg[1] - leg[0]) * (k / 80.0);
+      const std::vector<SpecularPath> fresh = solver.FindPaths(source, array, 4);
+      const std::vector<SpecularPath> turned = solver.FindPathsToTreeSource(source, tree);
+      SCOPED_TRACE(testing::Message() << "source " << source.transpose());
+      ASSERT_EQ(turned.size(), fresh.size());
+      for (size_t i = 0; i < fresh.size(); ++i) {
+        EXPECT_EQ(turned[i].faces, fresh[i].faces) << "path " << i;
+        EXPECT_EQ(turned[i].surfaces, fresh[i].surfaces) << "path " << i;
+        EXPECT_EQ(turned[i].points, fresh[i].points) << "path " << i;
+        EXPECT_EQ(turned[i].length, fresh[i].length) << "path " << i;
+      }
+      paths += static_cast<int>(fresh.size());
+    }
+  }
+  EXPECT_GT(paths, 160 * 60);
+}
+
 }  // namespace
 }  // namespace rassl::sim

@@ -77,6 +77,19 @@ void ExpectEachLatticeImageOnce(const Eigen::Vector3d& size, const Eigen::Vector
       EXPECT_EQ(found[i], 1) << "lattice image " << lattice[i].transpose();
     }
     *edge_duplicates += static_cast<int>(stats.edge_duplicates);
+
+    // The same from a tree at the receiver (reciprocity): the edge paths
+    // found twice there too, the same one of each pair kept, to the bit.
+    ImageSourceStats turned_stats;
+    const std::vector<SpecularPath> turned =
+        solver.FindPathsToTreeSource(source, solver.BuildImageTree(receiver, 4), &turned_stats);
+    ASSERT_EQ(turned.size(), paths.size());
+    EXPECT_EQ(turned_stats.edge_duplicates, stats.edge_duplicates);
+    for (size_t i = 0; i < paths.size(); ++i) {
+      EXPECT_EQ(turned[i].faces, paths[i].faces) << "path " << i;
+      EXPECT_EQ(turned[i].points, paths[i].points) << "path " << i;
+      EXPECT_EQ(turned[i].length, paths[i].length) << "path " << i;
+    }
   }
 }
 
