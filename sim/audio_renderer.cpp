@@ -26,7 +26,9 @@
 // each times level x sqrt(power), so path energies scale as the simulator's.
 //
 // Propagation. Positions are those of t_k for the whole frame. Each path of
-// FindPaths(source, microphone, max_order) adds, to the frame's impulse
+// FindPaths(source, microphone, max_order) (through the image tree of the
+// microphone or the source where frames share its position: the same paths
+// to the bit, found faster) adds, to the frame's impulse
 // response, a kernel centred at its exact delay L / c (in samples) with
 // amplitude 1 / (sqrt(4 pi) L) (energy 1 / (4 pi L^2), as the simulator's)
 // and octave-band gains sqrt(prod (1 - alpha_b)) exp(-m_b L / 2). The kernel
@@ -121,6 +123,12 @@ constexpr int64_t kFramesPerBlock = 32;
 // moving between many held positions would otherwise keep one response per
 // position and microphone, up to 10 s of tail each.
 constexpr int64_t kSharedResponseBudget = int64_t{1} << 25;
+
+// Image trees kept at most: the positions (a still array's microphones and
+// centre, a still source) that the most frames share. A tree of the
+// classroom at order 4 holds a few thousand images; 64 such trees are a few
+// MB, and a trajectory pausing at many places cannot make them hundreds.
+constexpr size_t kMaxTrees = 64;
 // The peak of the final recording.
 constexpr double kPeak = 0.5;
 // RNG streams: a tag in the top byte, then source and frame or microphone.
@@ -243,6 +251,10 @@ ResponseKey MakeResponseKey(size_t s, size_t m, const Eigen::Vector3d& p_source,
   return {s, m, {p_source.x(), p_source.y(), p_source.z()}, {p_mic.x(), p_mic.y(), p_mic.z()}};
 }
 
+// A position that frames share: its image tree.
+using TreeKey = std::array<double, 3>;
+TreeKey MakeTreeKey(const Eigen::Vector3d& p) { return {p.x(), p.y(), p.z()}; }
+
 // One frame's contribution: channels starting at sample `start`.
 struct FrameAudio {
   int64_t start = 0;
@@ -273,6 +285,7 @@ class Renderer {
 
   AudioRecording Render() {
     FindSharedResponses();
+    BuildTrees();
     const int channels = static_cast<int>(microphones_.size());
     std::vector<std::vector<double>> sound(static_cast<size_t>(channels),
                                            std::vector<double>(static_cast<size_t>(samples_)));
@@ -584,6 +597,60 @@ class Renderer {
     });
   }
 
+  // The image trees of the positions that two or more of the paths' searches
+  // left to the frames share (the responses not shared, and ArrivalMask's):
+  // a still microphone or array centre heard from a moving source, or a
+  // still source heard by moving microphones. The most used first, at most
+  // kMaxTrees, built in parallel.
+  void BuildTrees() {
+    std::map<TreeKey, int> uses;
+    for (int64_t k = 0; k < frame_count_; ++k) {
+      const double t_k = FrameTime(k);
+      const Pose world_T_array = PoseAt(scenario_.array, t_k);
+      for (size_t s = 0; s < scenario_.sources.size(); ++s) {
+        if (!IsActive(scenario_.sources[s].schedule, t_k)) continue;
+        const Eigen::Vector3d p_source = PositionAt(scenario_.sources[s].trajectory, t_k);
+        ++uses[MakeTreeKey(p_source)];  // ArrivalMask's search
+        ++uses[MakeTreeKey(world_T_array.position)];
+        for (size_t m = 0; m < microphones_.size(); ++m) {
+          const Eigen::Vector3d p_mic = world_T_array.PointToWorld(microphones_[m]);
+          if (shared_.count(MakeResponseKey(s, m, p_source, p_mic)) > 0) continue;
+          ++uses[MakeTreeKey(p_source)];
+          ++uses[MakeTreeKey(p_mic)];
+        }
+      }
+    }
+    std::vector<std::pair<int, TreeKey>> by_use;
+    for (const auto& [key, count] : uses) {
+      if (count >= 2) by_use.emplace_back(count, key);
+    }
+    std::stable_sort(by_use.begin(), by_use.end(),
+                     [](const auto& a, const auto& b) { return a.first > b.first; });
+    if (by_use.size() > kMaxTrees) by_use.resize(kMaxTrees);
+    std::vector<std::map<TreeKey, ImageTree>::iterator> to_build;
+    for (const auto& [count, key] : by_use)
+      to_build.push_back(trees_.emplace(key, ImageTree{}).first);
+    tbb::parallel_for(size_t{0}, to_build.size(), [&](size_t i) {
+      const TreeKey& p = to_build[i]->first;
+      to_build[i]->second =
+          solver_.BuildImageTree(Eigen::Vector3d(p[0], p[1], p[2]), scenario_.max_order);
+    });
+  }
+
+  // The paths from a source to a receiver, through the receiver's tree (a
+  // path is the same both ways), else the source's, else a fresh search:
+  // the same paths to the last bit either way (ImageSourceSolver).
+  std::vector<SpecularPath> PathsBetween(const Eigen::Vector3d& p_source,
+                                         const Eigen::Vector3d& p_receiver) const {
+    if (const auto tree = trees_.find(MakeTreeKey(p_receiver)); tree != trees_.end()) {
+      return solver_.FindPathsToTreeSource(p_source, tree->second);
+    }
+    if (const auto tree = trees_.find(MakeTreeKey(p_source)); tree != trees_.end()) {
+      return solver_.FindPaths(tree->second, p_receiver);
+    }
+    return solver_.FindPaths(p_source, p_receiver, scenario_.max_order);
+  }
+
   // Every active source's segment and its response at each microphone
   // (index lead_ = lag 0), at the positions of frame time t_k.
   std::vector<SourceResponse> Responses(int64_t k, int64_t n0, int64_t n1, int64_t& paths) const {
@@ -604,8 +671,7 @@ class Renderer {
           response.irs.push_back(shared->second.ir);
           continue;
         }
-        const std::vector<SpecularPath> found =
-            solver_.FindPaths(p_source, p_mic, scenario_.max_order);
+        const std::vector<SpecularPath> found = PathsBetween(p_source, p_mic);
         paths += static_cast<int64_t>(found.size());
         response.irs.push_back(Response(s, m, found));
       }
@@ -689,8 +755,7 @@ class Renderer {
         if (!IsActive(source.schedule, t_k)) continue;
         const Eigen::Vector3d p_source = PositionAt(source.trajectory, t_k);
         double shortest = (p_source - p_array).norm();
-        const std::vector<SpecularPath> paths =
-            solver_.FindPaths(p_source, p_array, scenario_.max_order);
+        const std::vector<SpecularPath> paths = PathsBetween(p_source, p_array);
         if (!paths.empty()) {
           shortest = std::min_element(paths.begin(), paths.end(), [](const auto& a, const auto& b) {
                        return a.length < b.length;
@@ -790,6 +855,7 @@ class Renderer {
   std::array<double, 7> air_{};                    // energy attenuation per band, 1/m
   std::vector<std::vector<float>> sounds_;         // per source, file sounds
   std::map<ResponseKey, SharedResponse> shared_;   // FindSharedResponses
+  std::map<TreeKey, ImageTree> trees_;             // BuildTrees
   std::array<double, 7> t60_{};
   double tail_start_ = 0.0;
   int64_t tail_begin_ = 0;
