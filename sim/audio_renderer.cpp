@@ -558,28 +558,43 @@ class Renderer {
   // computed once, in parallel; the most used first, within
   // kSharedResponseBudget (a response's size taken as its tail's end, or 1 s
   // without a tail: the paths' part of it is a few thousand samples).
-  void FindSharedResponses() {
-    std::map<ResponseKey, int> uses;
+  // visit(world_T_array, s, p_source) for every active source of every frame.
+  template <typename Visit>
+  void ForEachActiveSource(const Visit& visit) const {
     for (int64_t k = 0; k < frame_count_; ++k) {
       const double t_k = FrameTime(k);
       const Pose world_T_array = PoseAt(scenario_.array, t_k);
       for (size_t s = 0; s < scenario_.sources.size(); ++s) {
         if (!IsActive(scenario_.sources[s].schedule, t_k)) continue;
-        const Eigen::Vector3d p_source = PositionAt(scenario_.sources[s].trajectory, t_k);
-        for (size_t m = 0; m < microphones_.size(); ++m) {
-          ++uses[MakeResponseKey(s, m, p_source, world_T_array.PointToWorld(microphones_[m]))];
-        }
+        visit(world_T_array, s, PositionAt(scenario_.sources[s].trajectory, t_k));
       }
     }
-    std::vector<std::pair<int, ResponseKey>> by_use;
+  }
+
+  // The keys counted at least twice, the most counted first.
+  template <typename Key>
+  static std::vector<Key> SharedKeys(const std::map<Key, int>& uses) {
+    std::vector<std::pair<int, Key>> by_use;
     for (const auto& [key, count] : uses) {
       if (count >= 2) by_use.emplace_back(count, key);
     }
     std::stable_sort(by_use.begin(), by_use.end(),
                      [](const auto& a, const auto& b) { return a.first > b.first; });
+    std::vector<Key> keys;
+    for (const auto& [count, key] : by_use) keys.push_back(key);
+    return keys;
+  }
+
+  void FindSharedResponses() {
+    std::map<ResponseKey, int> uses;
+    ForEachActiveSource([&](const Pose& world_T_array, size_t s, const Eigen::Vector3d& p_source) {
+      for (size_t m = 0; m < microphones_.size(); ++m) {
+        ++uses[MakeResponseKey(s, m, p_source, world_T_array.PointToWorld(microphones_[m]))];
+      }
+    });
     std::vector<std::map<ResponseKey, SharedResponse>::iterator> to_find;
     int64_t budget = kSharedResponseBudget;
-    for (const auto& [count, key] : by_use) {
+    for (const ResponseKey& key : SharedKeys(uses)) {
       const size_t s = std::get<0>(key);
       const int64_t size =
           lead_ + (tails_.empty() ? SampleAt(1.0, fs_)
@@ -604,32 +619,20 @@ class Renderer {
   // kMaxTrees, built in parallel.
   void BuildTrees() {
     std::map<TreeKey, int> uses;
-    for (int64_t k = 0; k < frame_count_; ++k) {
-      const double t_k = FrameTime(k);
-      const Pose world_T_array = PoseAt(scenario_.array, t_k);
-      for (size_t s = 0; s < scenario_.sources.size(); ++s) {
-        if (!IsActive(scenario_.sources[s].schedule, t_k)) continue;
-        const Eigen::Vector3d p_source = PositionAt(scenario_.sources[s].trajectory, t_k);
-        ++uses[MakeTreeKey(p_source)];  // ArrivalMask's search
-        ++uses[MakeTreeKey(world_T_array.position)];
-        for (size_t m = 0; m < microphones_.size(); ++m) {
-          const Eigen::Vector3d p_mic = world_T_array.PointToWorld(microphones_[m]);
-          if (shared_.count(MakeResponseKey(s, m, p_source, p_mic)) > 0) continue;
-          ++uses[MakeTreeKey(p_source)];
-          ++uses[MakeTreeKey(p_mic)];
-        }
+    ForEachActiveSource([&](const Pose& world_T_array, size_t s, const Eigen::Vector3d& p_source) {
+      ++uses[MakeTreeKey(p_source)];  // ArrivalMask's search
+      ++uses[MakeTreeKey(world_T_array.position)];
+      for (size_t m = 0; m < microphones_.size(); ++m) {
+        const Eigen::Vector3d p_mic = world_T_array.PointToWorld(microphones_[m]);
+        if (shared_.count(MakeResponseKey(s, m, p_source, p_mic)) > 0) continue;
+        ++uses[MakeTreeKey(p_source)];
+        ++uses[MakeTreeKey(p_mic)];
       }
-    }
-    std::vector<std::pair<int, TreeKey>> by_use;
-    for (const auto& [key, count] : uses) {
-      if (count >= 2) by_use.emplace_back(count, key);
-    }
-    std::stable_sort(by_use.begin(), by_use.end(),
-                     [](const auto& a, const auto& b) { return a.first > b.first; });
-    if (by_use.size() > kMaxTrees) by_use.resize(kMaxTrees);
+    });
+    std::vector<TreeKey> keys = SharedKeys(uses);
+    if (keys.size() > kMaxTrees) keys.resize(kMaxTrees);
     std::vector<std::map<TreeKey, ImageTree>::iterator> to_build;
-    for (const auto& [count, key] : by_use)
-      to_build.push_back(trees_.emplace(key, ImageTree{}).first);
+    for (const TreeKey& key : keys) to_build.push_back(trees_.emplace(key, ImageTree{}).first);
     tbb::parallel_for(size_t{0}, to_build.size(), [&](size_t i) {
       const TreeKey& p = to_build[i]->first;
       to_build[i]->second =
