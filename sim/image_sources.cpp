@@ -669,7 +669,8 @@ void ImageSourceSolver::TraceTree(const ImageTree& tree, const Eigen::Vector3d& 
     chain.order = node.order;
     chain.images[node.order] = node.image;
     chain.faces[node.order] = node.face;
-    if ((receiver - node.image).norm() > options_.max_path_length) continue;
+    // (Turned, source_chain applies the limit as a fresh search would.)
+    if (!turned && (receiver - node.image).norm() > options_.max_path_length) continue;
     ++local_stats.candidates;
     if (!reachable(node)) continue;
     if (turned && !source_chain()) continue;

@@ -83,13 +83,14 @@ struct ImageSourceOptions {
   bool IsValid() const;
 };
 
-// The image sources of one source up to an order, independent of the
-// receiver: built once for a source that stays still and reused for every
-// receiver (frames where geometry and source do not move). Built by
-// ImageSourceSolver::BuildImageTree; valid for that solver only. With the
-// beam search it keeps each inner image's beam, so that a receiver traces
-// back only the images a fresh search would (the same paths, the same work
-// less the search).
+// The image sources of one point up to an order, independent of the other
+// end: built once for a source that stays still and reused for every
+// receiver (FindPaths(tree, receiver)), or for a receiver that stays still
+// and reused for every source (FindPathsToTreeSource: a path is the same
+// both ways). Built by ImageSourceSolver::BuildImageTree; valid for that
+// solver only. With the beam search it keeps each inner image's beam, so
+// that the other end traces back only the images a fresh search would (the
+// same paths, the same work less the search).
 class ImageTree {
  public:
   const Eigen::Vector3d& source() const { return source_; }

@@ -208,6 +208,7 @@ TEST(ImageSourcesBeam, ReusedTreeFiltersByMaxPathLengthExactly) {
   options.max_path_length = 14.0;
   const TriangleMesh room = test_rooms::RoomWithBox();
   const ImageSourceSolver solver(room, options);
+  const ImageSourceSolver unlimited(room);
   std::mt19937_64 rng(133);
   const Eigen::Vector3d source = test_rooms::RandomAirPoint(solver.mesh(), rng, kClearance);
   const ImageTree tree = solver.BuildImageTree(source, 4);
@@ -217,6 +218,12 @@ TEST(ImageSourcesBeam, ReusedTreeFiltersByMaxPathLengthExactly) {
     const auto reused = OrdersAndLengths(solver.FindPaths(tree, receiver));
     EXPECT_EQ(reused, fresh) << "receiver " << receiver.transpose();
     for (const auto& [order, length] : reused) EXPECT_LE(length, options.max_path_length);
+    // And from a tree at the receiver, by reciprocity.
+    const auto turned =
+        OrdersAndLengths(solver.FindPathsToTreeSource(source, solver.BuildImageTree(receiver, 4)));
+    EXPECT_EQ(turned, fresh) << "receiver " << receiver.transpose();
+    // Not vacuous: the limit drops paths.
+    EXPECT_LT(fresh.size(), unlimited.FindPaths(source, receiver, 4).size());
   }
 }
 
