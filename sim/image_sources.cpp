@@ -74,6 +74,15 @@ constexpr size_t kMaxBeamPlanes = 32;  // a bit per plane in BeamCandidates
 // (20 boxes), and even with 606 (100 boxes, order 3).
 constexpr size_t kMaxScannedFaces = 128;
 
+// The last reflection's faces are those whose mirrored receiver is in the
+// parent's beam: up to this many faces tested one by one, each against the
+// beam's planes; beyond, plane by plane over the faces still in (fewer
+// branches). Measured per frame at order 4 (2026-12-23, one core): one by one
+// 10-25% faster with 12-54 faces; plane by plane 15-30% faster with 78-126,
+// and 2.6x with 606 (100 boxes, order 3: 17.1 -> 6.5 ms), where this loop was
+// 65% of a frame.
+constexpr size_t kMaxFacesTestedOneByOne = 64;
+
 // Exact visibility is used where at most this many faces can block a leg:
 // each leg is tested against all of them. Measured per frame at order 4
 // (bench/image_sources_benchmark.cpp, 2026-12-23): with one box (6 faces)
@@ -115,8 +124,9 @@ struct ImageSourceSolver::Chain {
   std::vector<std::vector<Eigen::Vector4d>> beams;
   std::vector<std::vector<int>> candidates;  // per order: the faces its beam may meet
   // Per face, the receiver mirrored across it, or NaN if the receiver is not
-  // strictly on its air side (empty without a receiver).
+  // strictly on its air side (empty without a receiver); the faces with one.
   std::vector<Eigen::Vector3d> mirrored_receivers;
+  std::vector<int> mirroring_faces;
   int order = 0;
 };
 
@@ -454,10 +464,26 @@ void ImageSourceSolver::Expand(Chain& chain, const Eigen::Vector3d* receiver, in
   const bool last = receiver != nullptr && chain.order + 1 == max_order;
   if (beam && last) {
     // The last reflection: faces whose mirrored receiver is in the beam (a
-    // point test per face is cheaper here than the hierarchy's box tests).
-    candidates.clear();
-    for (int f = 0; f < static_cast<int>(faces_.size()); ++f) {
-      if (ReceiverInBeam(chain, chain.mirrored_receivers[f])) candidates.push_back(f);
+    // point test per face is cheaper here than the hierarchy's box tests,
+    // which made 100 boxes 1.6x slower).
+    if (faces_.size() <= kMaxFacesTestedOneByOne) {
+      candidates.clear();
+      for (int f = 0; f < static_cast<int>(faces_.size()); ++f) {
+        if (ReceiverInBeam(chain, chain.mirrored_receivers[f])) candidates.push_back(f);
+      }
+    } else {
+      // Plane by plane over the faces still in: ReceiverInBeam's tests in
+      // fewer branches.
+      candidates = chain.mirroring_faces;
+      for (const Eigen::Vector4d& plane : chain.beams[chain.order]) {
+        size_t kept = 0;
+        for (const int f : candidates) {
+          candidates[kept] = f;
+          kept += plane.head<3>().dot(chain.mirrored_receivers[f]) - plane[3] >= -plane_epsilon_;
+        }
+        candidates.resize(kept);
+        if (kept == 0) break;
+      }
     }
   } else if (beam) {
     BeamCandidates(chain, candidates);
@@ -510,6 +536,7 @@ std::vector<SpecularPath> ImageSourceSolver::FindPaths(const Eigen::Vector3d& so
     chain.mirrored_receivers[f] =
         distance > plane_epsilon_ ? Eigen::Vector3d(receiver - 2.0 * distance * faces_[f].normal)
                                   : Eigen::Vector3d::Constant(std::nan(""));
+    if (distance > plane_epsilon_) chain.mirroring_faces.push_back(static_cast<int>(f));
   }
   // Each candidate is traced into the slot after the last valid path, so a
   // valid path is never copied and a failed one leaves its slot (and its

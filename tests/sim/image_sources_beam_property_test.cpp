@@ -116,6 +116,35 @@ TEST(ImageSourcesBeam, FindsEveryPathOfTheExhaustiveSearchOnRandomRoomsWithObsta
   EXPECT_LT(2 * beam_candidates, reference_candidates);
 }
 
+// Rooms of more than 64 faces choose the last reflection's faces plane by
+// plane (sim/image_sources.cpp): furnished rooms of 12 boxes (78 faces)
+// against the exhaustive search.
+TEST(ImageSourcesBeam, FindsEveryPathOfTheExhaustiveSearchInRoomsOfManyFaces) {
+  std::mt19937_64 rng(136);
+  int64_t paths = 0;
+  for (uint64_t seed = 1; seed <= 3; ++seed) {
+    const TriangleMesh room = test_rooms::FurnishedRoom(12, seed);
+    const ImageSourceSolver reference(room, Exhaustive());
+    const ImageSourceSolver beam(room);
+    ASSERT_GT(beam.faces().size(), 64u);
+    for (int k = 0; k < 2; ++k) {
+      const Eigen::Vector3d source = test_rooms::RandomAirPoint(beam.mesh(), rng, kClearance);
+      const Eigen::Vector3d receiver = test_rooms::RandomAirPoint(beam.mesh(), rng, kClearance);
+      const auto expected = OrdersAndLengths(reference.FindPaths(source, receiver, 3));
+      const auto actual = OrdersAndLengths(beam.FindPaths(source, receiver, 3));
+      SCOPED_TRACE(testing::Message() << "seed " << seed << " source " << source.transpose()
+                                      << " receiver " << receiver.transpose());
+      ASSERT_EQ(actual.size(), expected.size());
+      for (size_t i = 0; i < actual.size(); ++i) {
+        EXPECT_EQ(actual[i].first, expected[i].first) << "path " << i;
+        EXPECT_NEAR(actual[i].second, expected[i].second, kLengthTolerance) << "path " << i;
+      }
+      paths += static_cast<int64_t>(expected.size());
+    }
+  }
+  EXPECT_GT(paths, 100);
+}
+
 TEST(ImageSourcesBeam, ReusedImageTreeGivesTheSamePathsForEveryReceiver) {
   const TriangleMesh room = test_rooms::FurnishedRoom(6, 3);
   for (const ImageSearch search : {ImageSearch::kBeam, ImageSearch::kExhaustive}) {
