@@ -152,7 +152,7 @@ FaceLocation FaceIndex::Locate(const Eigen::Vector3d& p) const {
     switch (ConvexSide(q)) {
       case Side::kInside:
         location.kind = FaceLocation::Kind::kInside;
-        location.triangle = any_triangle_;
+        location.triangle = triangles_.front().mesh_triangle;  // all of one surface
         return location;
       case Side::kOutside:
         return location;
@@ -338,7 +338,6 @@ std::vector<FaceIndex> BuildFaceIndices(const TriangleMesh& mesh,
         const Eigen::Vector2d inward = Eigen::Vector2d(-edge.y(), edge.x()).normalized();
         index.convex_boundary_.push_back({inward, inward.dot(hull[i])});
       }
-      index.any_triangle_ = index.triangles_[0].mesh_triangle;
     }
   }
   return indices;

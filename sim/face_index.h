@@ -92,7 +92,6 @@ class FaceIndex {
   enum class Side { kInside, kOutside, kNear };
   Side ConvexSide(const Eigen::Vector2d& q) const;
   std::vector<Line2> convex_boundary_;  // empty: not such a face
-  int any_triangle_ = -1;
 
   Eigen::Vector3d origin_;
   Eigen::Vector3d u_, v_;  // orthonormal, in the face's plane
