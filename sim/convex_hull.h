@@ -1,6 +1,7 @@
-// The convex hull of points in a plane: shared by the image-source solver's
+// Polygons in a plane: the convex hull, shared by the image-source solver's
 // beams (a face's outline) and the face index (whether a face is one convex
-// polygon, which it then locates points on by its boundary lines alone).
+// polygon, which it then locates points on by its boundary lines alone), and
+// the signed area (also the mesh builders' orientation of a floor plan).
 #pragma once
 
 #include <Eigen/Core>

@@ -318,6 +318,20 @@ Eigen::Vector3d ImageSourceSolver::OffsetDirection(int face, const FaceLocation&
   return direction;
 }
 
+void ImageSourceSolver::MirrorAcrossFaces(const Eigen::Vector3d& p,
+                                          std::vector<Eigen::Vector3d>& mirrored,
+                                          std::vector<int>* mirroring) const {
+  mirrored.resize(faces_.size());
+  if (mirroring != nullptr) mirroring->clear();
+  for (size_t f = 0; f < faces_.size(); ++f) {
+    const double distance = SignedDistance(static_cast<int>(f), p);
+    const bool air_side = distance > plane_epsilon_;
+    mirrored[f] = air_side ? Eigen::Vector3d(p - 2.0 * distance * faces_[f].normal)
+                           : Eigen::Vector3d::Constant(std::nan(""));
+    if (air_side && mirroring != nullptr) mirroring->push_back(static_cast<int>(f));
+  }
+}
+
 ImageSourceSolver::Leg ImageSourceSolver::ExactLeg(const Eigen::Vector3d& a,
                                                    const Eigen::Vector3d& b, int from,
                                                    int to) const {
@@ -530,14 +544,7 @@ std::vector<SpecularPath> ImageSourceSolver::FindPaths(const Eigen::Vector3d& so
   chain.faces.assign(max_order + 1, -1);
   chain.beams.resize(max_order + 1);
   chain.candidates.resize(max_order + 1);
-  chain.mirrored_receivers.resize(faces_.size());
-  for (size_t f = 0; f < faces_.size(); ++f) {
-    const double distance = SignedDistance(static_cast<int>(f), receiver);
-    chain.mirrored_receivers[f] =
-        distance > plane_epsilon_ ? Eigen::Vector3d(receiver - 2.0 * distance * faces_[f].normal)
-                                  : Eigen::Vector3d::Constant(std::nan(""));
-    if (distance > plane_epsilon_) chain.mirroring_faces.push_back(static_cast<int>(f));
-  }
+  MirrorAcrossFaces(receiver, chain.mirrored_receivers, &chain.mirroring_faces);
   // Each candidate is traced into the slot after the last valid path, so a
   // valid path is never copied and a failed one leaves its slot (and its
   // vectors' storage) to the next candidate.
@@ -643,6 +650,8 @@ void ImageSourceSolver::TraceTree(const ImageTree& tree, const Eigen::Vector3d& 
   // images (across the faces in the other order) back to the tree's source.
   Chain from_source;
   if (turned) {
+    // A fresh search from a source farther than max_path_length finds nothing.
+    if ((tree.source_ - receiver).norm() > options_.max_path_length) return;
     from_source.images.assign(tree.max_order_ + 1, receiver);
     from_source.faces.assign(tree.max_order_ + 1, -1);
   }
@@ -652,7 +661,6 @@ void ImageSourceSolver::TraceTree(const ImageTree& tree, const Eigen::Vector3d& 
     // strictly on a face's air side, or farther than max_path_length).
     from_source.order = chain.order;
     const Eigen::Vector3d& array = tree.source_;
-    if ((array - receiver).norm() > options_.max_path_length) return false;
     for (int m = 1; m <= chain.order; ++m) {
       const int f = chain.faces[chain.order + 1 - m];
       const Eigen::Vector3d& parent = from_source.images[m - 1];
@@ -670,13 +678,8 @@ void ImageSourceSolver::TraceTree(const ImageTree& tree, const Eigen::Vector3d& 
   // the last order if the receiver mirrored across its face is in its
   // parent's beam. Images without a kept beam (the exhaustive search's) are
   // all traced.
-  std::vector<Eigen::Vector3d> mirrored_receivers(faces_.size());
-  for (size_t f = 0; f < faces_.size(); ++f) {
-    const double distance = SignedDistance(static_cast<int>(f), receiver);
-    mirrored_receivers[f] = distance > plane_epsilon_
-                                ? Eigen::Vector3d(receiver - 2.0 * distance * faces_[f].normal)
-                                : Eigen::Vector3d::Constant(std::nan(""));
-  }
+  std::vector<Eigen::Vector3d> mirrored_receivers;
+  MirrorAcrossFaces(receiver, mirrored_receivers, nullptr);
   const auto reachable = [&](const ImageTree::Node& node) {
     if (node.beam_first >= 0) {
       return SignedDistance(node.face, receiver) > plane_epsilon_ &&

@@ -175,6 +175,10 @@ class ImageSourceSolver {
   bool InBeam(const Chain& chain, int face) const;
   bool ReceiverInBeam(const Chain& chain, const Eigen::Vector3d& mirrored_receiver) const;
   bool InPlanes(const Eigen::Vector4d* planes, int count, const Eigen::Vector3d& p) const;
+  // Per face, p mirrored across it, NaN where p is not strictly on its air
+  // side; `mirroring` (may be null): the faces it is mirrored across.
+  void MirrorAcrossFaces(const Eigen::Vector3d& p, std::vector<Eigen::Vector3d>& mirrored,
+                         std::vector<int>* mirroring) const;
   // The tree's images that the receiver may see, traced back (turned: the
   // receiver is a source, traced from its own images to the tree's source):
   // the paths in the tree's order, before SortAndDropEdgeDuplicates.

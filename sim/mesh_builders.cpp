@@ -12,6 +12,7 @@
 #include "core/check.h"
 #include "core/error.h"
 #include "core/formats/atomic_file.h"
+#include "sim/convex_hull.h"
 
 namespace rassl::sim {
 namespace {
@@ -46,17 +47,6 @@ void AddQuad(TriangleMesh& mesh, int a, int b, int c, int d, const Eigen::Vector
              Facing facing, int surface) {
   AddTriangle(mesh, a, b, c, outward, facing, surface);
   AddTriangle(mesh, a, c, d, outward, facing, surface);
-}
-
-// Twice the signed area of a polygon (positive when counter-clockwise).
-double TwiceSignedArea(const std::vector<Eigen::Vector2d>& polygon) {
-  double area = 0.0;
-  for (size_t i = 0; i < polygon.size(); ++i) {
-    const Eigen::Vector2d& p = polygon[i];
-    const Eigen::Vector2d& q = polygon[(i + 1) % polygon.size()];
-    area += p.x() * q.y() - q.x() * p.y();
-  }
-  return area;
 }
 
 double Cross2(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c) {
