@@ -48,7 +48,7 @@ int DigitCount(uint64_t n) {
   return power + 1 - (m < kPowersOfTen[power]);
 }
 
-// The digits of n, `count` of them, ending at `end`.
+// The digits of n, `count` of them, ending at `end` (for integers).
 void WriteDigits(uint64_t n, int count, char* end) {
   while (count >= 2) {
     std::memcpy(end - 2, kDigitPairs + 2 * (n % 100), 2);
@@ -57,6 +57,29 @@ void WriteDigits(uint64_t n, int count, char* end) {
     count -= 2;
   }
   if (count == 1) *--end = static_cast<char>('0' + n);
+}
+
+// The 8 digits of v < 10^8, leading zeros included, at out: two halves of
+// four digits, each two pairs, in 32-bit arithmetic with no chain longer than
+// two divisions (the pair loop above divides a 17-digit significand by 100
+// eight times in sequence, and was most of a number's cost).
+void WriteEightDigits(uint32_t v, char* out) {
+  const uint32_t high = v / 10000, low = v % 10000;
+  std::memcpy(out + 0, kDigitPairs + 2 * (high / 100), 2);
+  std::memcpy(out + 2, kDigitPairs + 2 * (high % 100), 2);
+  std::memcpy(out + 4, kDigitPairs + 2 * (low / 100), 2);
+  std::memcpy(out + 6, kDigitPairs + 2 * (low % 100), 2);
+}
+
+// A significand's 17 digits, leading zeros included, at out (Dragonbox's
+// shortest significand of a double has at most 17 digits); its own digits
+// are the last DigitCount(n).
+void WriteSeventeenDigits(uint64_t n, char* out) {
+  const uint64_t upper = n / 100000000;  // < 10^9
+  const auto top = static_cast<uint32_t>(upper / 100000000);
+  out[0] = static_cast<char>('0' + top);
+  WriteEightDigits(static_cast<uint32_t>(upper - uint64_t{top} * 100000000), out + 1);
+  WriteEightDigits(static_cast<uint32_t>(n - upper * 100000000), out + 9);
 }
 
 // A finite value's shortest round-trip text, as fmt writes "{}" (the digits
@@ -68,6 +91,10 @@ void WriteDigits(uint64_t n, int count, char* end) {
 // truth line; tests/core/formats/json_line_writer_test.cpp checks the
 // texts against fmt's on random values. to_decimal is fmt's detail, not
 // its public API: that test is what fails first if a later fmt changes it.
+// The digits are laid out by copies of a fixed 17 bytes (the compiler
+// inlines them; a copy of the digits' own length is a library call), so
+// `out` needs kNumberRoom bytes of room, past the text's own end.
+constexpr std::size_t kNumberRoom = 48;
 char* WriteShortest(double value, char* out) {
   if (std::signbit(value)) {
     *out++ = '-';
@@ -78,25 +105,31 @@ char* WriteShortest(double value, char* out) {
   const int digits = DigitCount(significand);
   const int exponent = decimal.exponent;      // value = significand * 10^exponent
   const int leading = exponent + digits - 1;  // the first digit's power of ten
+  // The 17 digits and room after them for the fixed copies below to read
+  // (at most 16 bytes past the last digit; what they copy there lands past
+  // the text's end).
+  char all[17 + 16];
+  WriteSeventeenDigits(significand, all);
+  const char* const own = all + (17 - digits);  // the significand's digits
   if (leading < -4 || leading >= 16) {
     // d[.ddd]e+XX
-    char* const mantissa_end = out + digits + (digits > 1 ? 1 : 0);
-    WriteDigits(significand, digits, mantissa_end);
+    out[0] = own[0];
+    char* end = out + 1;
     if (digits > 1) {
-      out[0] = out[1];
       out[1] = '.';
+      std::memcpy(out + 2, own + 1, 16);
+      end = out + digits + 1;
     }
-    out = mantissa_end;
-    *out++ = 'e';
-    *out++ = leading < 0 ? '-' : '+';
+    *end++ = 'e';
+    *end++ = leading < 0 ? '-' : '+';
     const int power = std::abs(leading);
     const int power_digits = power >= 100 ? 3 : 2;
-    WriteDigits(static_cast<uint64_t>(power), power_digits, out + power_digits);
-    return out + power_digits;
+    WriteDigits(static_cast<uint64_t>(power), power_digits, end + power_digits);
+    return end + power_digits;
   }
   if (exponent >= 0) {
-    // ddd000.0
-    WriteDigits(significand, digits, out + digits);
+    // ddd000.0 (digits + exponent <= 16)
+    std::memcpy(out, own, 17);
     out += digits;
     std::memset(out, '0', static_cast<size_t>(exponent));
     out += exponent;
@@ -106,36 +139,25 @@ char* WriteShortest(double value, char* out) {
   }
   const int integral = digits + exponent;  // digits before the point
   if (integral > 0) {
-    // dd.ddd
-    WriteDigits(significand, digits, out + digits + 1);
-    for (int i = 0; i < integral; ++i) out[i] = out[i + 1];  // 1-16 bytes: no memmove call
+    // dd.ddd (integral <= 16)
+    std::memcpy(out, own, 16);
     out[integral] = '.';
+    std::memcpy(out + integral + 1, own + integral, 17);
     return out + digits + 1;
   }
-  // 0.000ddd
+  // 0.000ddd (at most three zeros after the point)
   *out++ = '0';
   *out++ = '.';
   std::memset(out, '0', static_cast<size_t>(-integral));
   out += -integral;
-  WriteDigits(significand, digits, out + digits);
+  std::memcpy(out, own, 17);
   return out + digits;
 }
 
 }  // namespace
 
-void JsonLineWriter::BeforeValue() {
-  if (after_value_) Put(',');
-}
-
-void JsonLineWriter::Open(char bracket) {
-  BeforeValue();
-  Put(bracket);
-  after_value_ = false;
-}
-
-void JsonLineWriter::Close(char bracket) {
-  Put(bracket);
-  after_value_ = true;
+void JsonLineWriter::Grow(std::size_t n) {
+  text_.resize(std::max(2 * text_.size(), size_ + n + 256));
 }
 
 void JsonLineWriter::Key(std::string_view key) {
@@ -164,13 +186,13 @@ void JsonLineWriter::Number(double value) {
   }
   // The shortest round-trip text, at most 24 characters
   // ("-2.2250738585072014e-308"), written in place.
-  char* const begin = Room(32);
+  char* const begin = Room(kNumberRoom);
   char* const end = WriteShortest(value, begin);
   const auto length = static_cast<std::size_t>(end - begin);
   size_ += length;
   recent.bits = bits;
   recent.length = static_cast<uint8_t>(length);
-  std::memcpy(recent.text, begin, sizeof recent.text);  // Room(32) above: 31 bytes are there
+  std::memcpy(recent.text, begin, sizeof recent.text);  // Room above: 31 bytes are there
 }
 
 void JsonLineWriter::Integer(int64_t value) {

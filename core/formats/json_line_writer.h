@@ -77,15 +77,27 @@ class JsonLineWriter {
   }
 
  private:
-  void Open(char bracket);
-  void Close(char bracket);
-  void BeforeValue();
+  // Inline: each is a few instructions, called for every value of a line
+  // (as calls they were a tenth of a truth line's time).
+  void BeforeValue() {
+    if (after_value_) Put(',');
+  }
+  void Open(char bracket) {
+    BeforeValue();
+    Put(bracket);
+    after_value_ = false;
+  }
+  void Close(char bracket) {
+    Put(bracket);
+    after_value_ = true;
+  }
+  void Grow(std::size_t n);  // out of line: rare
 
   // Room for n more characters at the end of the line: the buffer grows in
   // steps, and characters are written into it in place (a std::string
   // append per token, each a memmove call, cost a tenth of a truth line).
   char* Room(std::size_t n) {
-    if (size_ + n > text_.size()) text_.resize(std::max(2 * text_.size(), size_ + n + 256));
+    if (size_ + n > text_.size()) Grow(n);
     return text_.data() + size_;
   }
   void Put(char c) {
