@@ -160,12 +160,6 @@ void JsonLineWriter::Grow(std::size_t n) {
   text_.resize(std::max(2 * text_.size(), size_ + n + 256));
 }
 
-void JsonLineWriter::Key(std::string_view key) {
-  String(key);
-  Put(':');
-  after_value_ = false;
-}
-
 void JsonLineWriter::Number(double value) {
   BeforeValue();
   after_value_ = true;
@@ -230,14 +224,6 @@ void JsonLineWriter::String(std::string_view value) {
   // Escapes and UTF-8 (names from a user's mesh) as nlohmann writes them,
   // which also refuses a string that is not UTF-8.
   Put(nlohmann::json(std::string(value)).dump());
-}
-
-void JsonLineWriter::Vector(const Eigen::Vector3d& v) {
-  BeginArray();
-  Number(v.x());
-  Number(v.y());
-  Number(v.z());
-  EndArray();
 }
 
 }  // namespace rassl::internal

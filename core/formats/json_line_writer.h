@@ -22,6 +22,24 @@
 
 namespace rassl::internal {
 
+// An object key written as it is: a string literal, checked when compiled to
+// need no escaping (printable ASCII, no quote or backslash), so that writing
+// it is one copy of a length the compiler knows. The keys are the formats'
+// own names; a key from data would need String's escaping.
+class PlainKey {
+ public:
+  template <std::size_t N>
+  consteval PlainKey(const char (&key)[N]) : text_(key, N - 1) {  // NOLINT: implicit on purpose
+    for (const char c : text_) {
+      if (c < 0x20 || c > 0x7E || c == '"' || c == '\\') throw "a key that needs escaping";
+    }
+  }
+  constexpr std::string_view text() const { return text_; }
+
+ private:
+  std::string_view text_;
+};
+
 class JsonLineWriter {
  public:
   void BeginObject() { Open('{'); }
@@ -30,32 +48,48 @@ class JsonLineWriter {
   void EndArray() { Close(']'); }
 
   // The next key of the open object; its value follows.
-  void Key(std::string_view key);
+  void Key(PlainKey key) {
+    BeforeValue();
+    const std::string_view k = key.text();
+    char* const out = Room(k.size() + 3);
+    out[0] = '"';
+    std::memcpy(out + 1, k.data(), k.size());
+    out[k.size() + 1] = '"';
+    out[k.size() + 2] = ':';
+    size_ += k.size() + 3;
+    after_value_ = false;
+  }
 
   void Number(double value);
   void Integer(int64_t value);
   void Bool(bool value);
   void String(std::string_view value);
-  void Vector(const Eigen::Vector3d& v);
+  void Vector(const Eigen::Vector3d& v) {
+    BeginArray();
+    Number(v.x());
+    Number(v.y());
+    Number(v.z());
+    EndArray();
+  }
 
   // A key and its value.
-  void NumberField(std::string_view key, double value) {
+  void NumberField(PlainKey key, double value) {
     Key(key);
     Number(value);
   }
-  void IntegerField(std::string_view key, int64_t value) {
+  void IntegerField(PlainKey key, int64_t value) {
     Key(key);
     Integer(value);
   }
-  void BoolField(std::string_view key, bool value) {
+  void BoolField(PlainKey key, bool value) {
     Key(key);
     Bool(value);
   }
-  void StringField(std::string_view key, std::string_view value) {
+  void StringField(PlainKey key, std::string_view value) {
     Key(key);
     String(value);
   }
-  void VectorField(std::string_view key, const Eigen::Vector3d& v) {
+  void VectorField(PlainKey key, const Eigen::Vector3d& v) {
     Key(key);
     Vector(v);
   }
