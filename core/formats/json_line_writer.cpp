@@ -48,7 +48,7 @@ int DigitCount(uint64_t n) {
   return power + 1 - (m < kPowersOfTen[power]);
 }
 
-// The digits of n, `count` of them, ending at `end` (for integers).
+// The digits of n, `count` of them, ending at `end` (an exponent's).
 void WriteDigits(uint64_t n, int count, char* end) {
   while (count >= 2) {
     std::memcpy(end - 2, kDigitPairs + 2 * (n % 100), 2);
