@@ -6,6 +6,19 @@
 // The seed is the strongest peak (by score, core/doa/hop_peaks.cpp), not a running mean, so a
 // cluster cannot drift along a chain of peaks toward a neighbour. The spread is what the hops
 // disagree by; with one peak it is 0 (the caller floors it).
+//
+// A cluster's score, which ranks the frame's directions, is the sum of its
+// peaks' (the hops' powers of a sound sum to its energy, core/doa/hop_peaks.h).
+// The best peak's alone was measured instead (2026-12-23, `rassl evaluate
+// --front-end audio --orders 4`, the nine audio scenes of the README's issue-10
+// tables with 8 seeds, mean position error, sum -> best): behind_partition
+// 1.74 -> 0.71 m (two of its three seeds on a wrong fix freed), stationary
+// 0.12 -> 0.06 m (one), but hidden 0.37 -> 0.47 m (seed 102 onto a wrong
+// fix, 0.20 -> 1.28 m), four obstacles 0.11 -> 0.12 m; through the audio
+// chain on the standard suite's 216 worlds (order 4) around the corner
+// moving improved (median 0.52 -> 0.41 m) and static lost (p90 1.64 -> 4.44
+// m), all worlds 0.145 -> 0.148 m median: a different choice of the four
+// kept, not a better one, so the sum stays.
 #include "core/doa/direction_clusters.h"
 
 #include <Eigen/Geometry>
