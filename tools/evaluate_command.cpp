@@ -29,6 +29,7 @@
 #include "tools/evaluate/suite_evaluation.h"
 #include "tools/evaluate/suite_report.h"
 #include "tools/localizer_options.h"
+#include "tools/option_checks.h"
 
 namespace rassl::tools {
 namespace {
@@ -234,6 +235,7 @@ Command AddEvaluateCommand(CLI::App& parent) {
   app->add_option("--doa-hop-ms", options->doa_hop_ms,
                   "the audio chain's hop with --doa-mode hops, ms, in [2, 64]")
       ->capture_default_str()
+      ->check(kFiniteNumber)
       ->check(CLI::Range(1e3 * kMinDoaHop, 1e3 * kMaxDoaHop));
   // The localizer's options, as `rassl localize` takes them (--max-order is
   // replaced by --orders).

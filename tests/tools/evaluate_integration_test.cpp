@@ -83,5 +83,22 @@ TEST(Evaluate, BothFrontEndsScoreDirectionsAndPositions) {
   std::filesystem::remove_all(dir);
 }
 
+TEST(Evaluate, BadDirectionFinderOptionsAreUsageErrors) {
+  // NaN passed CLI11's ranges: --doa-hop-ms nan aborted in the finder's
+  // option check (status 134) before it was refused here.
+  const auto dir = MakeTempDir("evaluate-bad-doa");
+  const std::string tiny = std::string(RASSL_SOURCE_DIR) + "/scenes/classroom/tiny.toml";
+  for (const std::string option : {"--doa-hop-ms nan", "--doa-hop-ms inf", "--doa-hop-ms 1"}) {
+    const auto result = RunRassl("evaluate '" + tiny + "' --front-end audio " + option +
+                                     " --out '" + (dir / "out").string() + "'",
+                                 dir);
+    EXPECT_EQ(result.status, 2) << option << ": " << result.err;
+    EXPECT_NE(result.err.find(option.substr(0, option.find(' '))), std::string::npos)
+        << option << ": " << result.err;
+    EXPECT_FALSE(std::filesystem::exists(dir / "out")) << option;
+  }
+  std::filesystem::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace rassl
