@@ -117,6 +117,16 @@ int RunDoa(const DoaArgs& a) {
       recording.Duration(), summary.seconds,
       summary.seconds > 0 ? recording.Duration() / summary.seconds : 0.0,
       stream_out ? std::string("standard output") : a.out.string());
+  // Most frames silent in a recording with sound: the floor may sit in a
+  // reverberation that never falls away (core/doa/doa.cpp, "Activity").
+  if (summary.frames > 0 && 2 * summary.silent_frames > summary.frames &&
+      options.activity_rise_db == 0.0) {
+    fmt::print(stderr,
+               "doa: {} of {} frames are silent, less than {:g} dB above the recording's "
+               "quietest tenth (silence, or a room whose reverberation never falls away); "
+               "--activity-rise-db 2.5 also hears frames whose sound rises within them\n",
+               summary.silent_frames, summary.frames, options.activity_db);
+  }
   return 0;
 }
 
@@ -152,6 +162,13 @@ void AddFinderOptions(CLI::App* app, DoaOptions& o) {
       ->capture_default_str()
       ->check(FiniteIn(-kMaxDoaActivityDb, kMaxDoaActivityDb, false, "--activity-db",
                        "a level in [-200, 200] dB"));
+  app->add_option("--activity-rise-db", o.activity_rise_db,
+                  "a frame under --activity-db's threshold is still heard if its sound rises "
+                  "by this (its loudest block over the quietest before it), dB, in [0, 200] (0: "
+                  "off); for a room whose reverberation never falls away, try 2.5")
+      ->capture_default_str()
+      ->check(
+          FiniteIn(0.0, kMaxDoaActivityDb, false, "--activity-rise-db", "a rise in [0, 200] dB"));
   app->add_option("--min-peak-ratio", o.min_peak_ratio,
                   "with --mode window: a further direction needs this share of the first one's "
                   "steered power, (0, 1] (hops use 0.1)")

@@ -42,6 +42,7 @@ struct EvaluateOptions {
   std::string front_end = "model";
   std::string doa_mode = "hops";
   double doa_hop_ms = 4.0;
+  double doa_activity_rise_db = 0.0;
   LocalizerCliOptions localizer;   // max_order is set per run from --orders
   std::string suite;               // --suite DIR
   std::string shard;               // --shard I/N
@@ -94,6 +95,7 @@ EvaluationOptions ToEvaluation(const EvaluateOptions& options, std::optional<int
   evaluation.audio = options.front_end != "model";
   evaluation.doa.mode = options.doa_mode == "window" ? DoaMode::kWindow : DoaMode::kHops;
   evaluation.doa.hop = 1e-3 * options.doa_hop_ms;
+  evaluation.doa.activity_rise_db = options.doa_activity_rise_db;
   return evaluation;
 }
 
@@ -237,6 +239,13 @@ Command AddEvaluateCommand(CLI::App& parent) {
       ->capture_default_str()
       ->check(kFiniteNumber)
       ->check(CLI::Range(1e3 * kMinDoaHop, 1e3 * kMaxDoaHop));
+  app->add_option("--doa-activity-rise-db", options->doa_activity_rise_db,
+                  "the audio chain's `rassl doa --activity-rise-db`: a frame under the activity "
+                  "threshold is still heard if its sound rises by this within it, dB, in [0, 200] "
+                  "(0: off)")
+      ->capture_default_str()
+      ->check(kFiniteNumber)
+      ->check(CLI::Range(0.0, kMaxDoaActivityDb));
   // The localizer's options, as `rassl localize` takes them (--max-order is
   // replaced by --orders).
   AddLocalizerOptions(app, options->localizer);

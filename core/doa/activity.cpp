@@ -52,4 +52,25 @@ double LoudestBlockPower(const AudioBuffer& recording, int64_t start, int window
   return loudest;
 }
 
+double LargestRise(const AudioBuffer& recording, int64_t start, int window_samples, int n) {
+  // The blocks of LoudestBlockPower, each against the quietest before it.
+  const int64_t window_end = std::min(recording.FrameCount(), start + window_samples);
+  if (window_end <= start) return 0.0;
+  double quietest = 0.0, rise = 0.0;
+  bool first = true;
+  for (int64_t block = start; block < window_end; block += n / 2) {
+    const int64_t end = std::min(window_end, block + n);
+    double sum = 0.0;
+    for (const auto& x : recording.channels) {
+      for (int64_t t = block; t < end; ++t) sum += static_cast<double>(x[t]) * x[t];
+    }
+    const double power = sum / (static_cast<double>(end - block) * recording.ChannelCount());
+    quietest = first ? power : std::min(quietest, power);
+    first = false;
+    if (quietest > 0.0) rise = std::max(rise, power / quietest);
+    if (end == window_end) break;
+  }
+  return rise;
+}
+
 }  // namespace rassl

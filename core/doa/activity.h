@@ -19,4 +19,9 @@ double NoiseFloor(const AudioBuffer& recording, int block);
 double LoudestBlockPower(const AudioBuffer& recording, int64_t start, int window_samples,
                          int block);
 
+// The largest rise in the same blocks: the greatest ratio of a block's power
+// to the least power of the blocks at or before it in the window (1 where the
+// power only falls, as in a reverberant tail); 0 if no block is inside.
+double LargestRise(const AudioBuffer& recording, int64_t start, int window_samples, int block);
+
 }  // namespace rassl

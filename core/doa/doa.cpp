@@ -118,7 +118,30 @@
 // times in a 64 ms window's mean, and at 20 dB SNR one rendered clap in 40
 // then fell under the 10 dB threshold (tests/tools/audio_doa_integration_test).
 // The rule's limit: a sound that never pauses for a tenth of the recording
-// raises the floor to its own level, and its frames are called silent.
+// raises the floor to its own level, and its frames are called silent. So
+// does a room whose reverberation never falls away: in 37 of the standard
+// suite's 216 worlds (static and moving sources clapping 4 times a second,
+// T60 up to 1.9 s) every frame came out silent, the quietest tenth being
+// the reverberation, 4-8 dB under the claps. With activity_rise_db > 0 a
+// frame under the threshold is also heard if its sound rises by that much:
+// its loudest block over the quietest at or before it, from one block
+// before the frame's start (a clap early in the frame rises from the
+// background before it); its hops are then searched down to the floor
+// itself. Measured 2026-12-23 (`rassl evaluate --front-end audio --orders 4
+// [--doa-activity-rise-db 2.5]`, off -> 2.5 dB): the standard suite's
+// estimates 7056 -> 8618 of 8640 frames, median 0.145 -> 0.139 m, p90 3.36
+// -> 2.81 m; the seed-4242 suite's 7275 -> 8617, 0.126 -> 0.124 m, 1.50 ->
+// 1.20 m (around the corner's static and moving p90 1.1-1.4 -> 5-6 m); the
+// nine audio scenes of the README's issue-10 tables unchanged but speech,
+// 0.369 -> 0.433 m (8 seeds: 0.397 -> 0.474 m; its quiet frames, near the
+// talker's mean level, are then heard, and their directions are weak). Off
+// by default: it was measured on simulated recordings only, whose background
+// is white and stationary (it rises by at most 0.5 dB in these blocks); a
+// background that is not would be heard as sound. `rassl doa` names the
+// option when most frames are silent. Counted
+// only within the frame, the rise of a clap that starts in its first block
+// was lost (1.6-2.5x in tests/core/doa/doa_test.cpp's claps over a bed,
+// 4.7-7.4x from the block before).
 //
 // Time-resolved mode (DoaMode::kHops, the default; issue 10). One window's
 // sum of cross-spectra lets a clap's direct sound and its reflections, 1-20
@@ -225,7 +248,8 @@ bool DoaOptions::IsValid() const {
          power_of_two && max_directions >= 1 && max_directions <= kMaxDoaDirections &&
          in(min_frequency, 0.0, kMaxDoaFrequency) && in(max_frequency, 0.0, kMaxDoaFrequency) &&
          (max_frequency == 0.0 || max_frequency > min_frequency) &&
-         in(activity_db, -kMaxDoaActivityDb, kMaxDoaActivityDb) && in(min_peak_ratio, 0.0, 1.0) &&
+         in(activity_db, -kMaxDoaActivityDb, kMaxDoaActivityDb) &&
+         in(activity_rise_db, 0.0, kMaxDoaActivityDb) && in(min_peak_ratio, 0.0, 1.0) &&
          in(min_separation_deg, 0.0, 180.0) && min_separation_deg < 180.0 &&
          in(speed_of_sound, kMinDoaSpeedOfSound, kMaxDoaSpeedOfSound) &&
          in(hop, kMinDoaHop, kMaxDoaHop) && (mode == DoaMode::kWindow || mode == DoaMode::kHops) &&
@@ -262,14 +286,14 @@ struct DirectionFinder::Impl {
     HopPeakFinder::Loudness loudness;  // kHops, active frames: its hops' powers
     bool continuous = false;           // kHops: to the continuous mode
   };
-  std::vector<FramePlan> Plan(const AudioBuffer& recording, double threshold) const;
+  std::vector<FramePlan> Plan(const AudioBuffer& recording, double floor, double threshold) const;
 
   std::vector<Signal> Directions(const AudioBuffer& recording, int64_t start) const;
   std::vector<Signal> HopDirections(const AudioBuffer& recording, const FramePlan& frame) const;
 };
 
 std::vector<DirectionFinder::Impl::FramePlan> DirectionFinder::Impl::Plan(
-    const AudioBuffer& recording, double threshold) const {
+    const AudioBuffer& recording, double floor, double threshold) const {
   // Every frame whose start is inside the recording: its span and power,
   // and in kHops its hops' powers and whether its sound was on before its
   // first loud hop.
@@ -286,11 +310,21 @@ std::vector<DirectionFinder::Impl::FramePlan> DirectionFinder::Impl::Plan(
     const double end = std::min((k + 1) / options.frame_rate * fs, samples);
     f.span = time_resolved ? std::max<int64_t>(1, std::llround(end) - f.start) : window_samples;
     f.power = LoudestBlockPower(recording, f.start, static_cast<int>(f.span), options.fft_size);
-    f.active = f.power > 0.0 && f.power >= threshold;
+    const bool loud = f.power > 0.0 && f.power >= threshold;
+    // A frame under the threshold whose sound rises holds a new sound over a
+    // background that never fell to the noise (activity_rise_db); the rise is
+    // counted from a block before the frame's start, so that a sound starting
+    // in the frame's first block rises from the background before it.
+    const int64_t before = std::min<int64_t>(f.start, options.fft_size);
+    const bool rising =
+        !loud && f.power > 0.0 && options.activity_rise_db > 0.0 &&
+        LargestRise(recording, f.start - before, static_cast<int>(f.span + before),
+                    options.fft_size) >= std::pow(10.0, options.activity_rise_db / 10.0);
+    f.active = loud || rising;
     bool on = false;
     if (time_resolved && f.active) {
-      f.loudness = hops.Measure(recording, f.start, f.span, threshold);
-      on = hops.StartsInSound(recording, f.start, f.loudness);
+      f.loudness = hops.Measure(recording, f.start, f.span, loud ? threshold : floor);
+      on = loud && hops.StartsInSound(recording, f.start, f.loudness);
     }
     active.push_back(active.back() + f.active);
     in_sound.push_back(in_sound.back() + on);
@@ -385,7 +419,7 @@ std::vector<DoaFrame> DirectionFinder::Run(const AudioBuffer& recording,
   std::vector<DoaFrame> frames;
   DoaSummary s;
   s.noise_floor = floor;
-  const std::vector<Impl::FramePlan> plan = impl_->Plan(recording, threshold);
+  const std::vector<Impl::FramePlan> plan = impl_->Plan(recording, floor, threshold);
   for (size_t k = 0; k < plan.size(); ++k) {
     // One frame: directions if active.
     const Impl::FramePlan& p = plan[k];

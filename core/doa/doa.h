@@ -70,6 +70,12 @@ struct DoaOptions {
   double min_frequency = 300.0;    // Hz, the band the SRP uses ...
   double max_frequency = 0.0;      // ... up to this (0: Nyquist)
   double activity_db = 10.0;       // a frame is silent below the noise floor + this
+  // ... unless its sound rises by at least this within it (its loudest
+  // fft_size block over the quietest before it), dB; 0 (the default) turns
+  // the rule off. For rooms whose reverberation never falls activity_db
+  // below the sound, where the floor sits in the reverberation and every
+  // frame is otherwise silent (core/doa/doa.cpp, "Activity").
+  double activity_rise_db = 0.0;
   double min_peak_ratio = 0.25;    // a later peak must reach this share of the first's SRP
   double min_separation_deg = 10;  // peaks closer than this to an earlier one are refused
   double speed_of_sound = 343.0;   // m/s
@@ -81,8 +87,8 @@ struct DoaOptions {
   // power of two in 64 .. 2^16; max_directions in 1 .. 64; min_frequency and max_frequency in [0,
   // 384 kHz], max_frequency 0 or above min_frequency; min_peak_ratio in [0, 1]; min_separation_deg
   // in [0, 180); activity_db in
-  // [-200, 200] dB (< 0 admits frames below the floor); a known weighting
-  // and mode.
+  // [-200, 200] dB (< 0 admits frames below the floor); activity_rise_db in
+  // [0, 200] dB; a known weighting and mode.
   bool IsValid() const;
 };
 

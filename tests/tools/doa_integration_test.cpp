@@ -244,6 +244,27 @@ TEST_F(DoaCommand, StreamsPosesFromStdinAndObservationsToStdout) {
   EXPECT_NE(ReadAll(err).find("wrote standard output"), std::string::npos) << ReadAll(err);
 }
 
+TEST_F(DoaCommand, SaysWhyMostFramesAreSilentAndTheOptionThatHearsThem) {
+  // Noise alone: every frame is silent, and doa says what may cause it and
+  // which option hears sound that rises over a background; with the option
+  // given it says nothing more (the noise does not rise: still silent).
+  const auto wav = dir_ / "noise.wav";
+  WriteWav(NoiseRecording(8, 16000, 16000), wav);
+  const auto run = [&](const std::string& extra) {
+    return RunRassl(fmt::format("doa {} --array {} --out {} {}", Quote(wav), Quote(array_),
+                                Quote(dir_ / "obs.jsonl"), extra),
+                    dir_);
+  };
+  const auto plain = run("");
+  ASSERT_EQ(plain.status, 0) << plain.err;
+  EXPECT_NE(plain.err.find("10 of 10 frames are silent"), std::string::npos) << plain.err;
+  EXPECT_NE(plain.err.find("--activity-rise-db"), std::string::npos) << plain.err;
+  const auto with_rise = run("--activity-rise-db 2.5");
+  ASSERT_EQ(with_rise.status, 0) << with_rise.err;
+  EXPECT_EQ(with_rise.err.find("are silent"), std::string::npos) << with_rise.err;
+  EXPECT_NE(with_rise.out.find("(10 silent"), std::string::npos) << with_rise.out;
+}
+
 TEST_F(DoaCommand, RefusesWrongChannelCount) {
   const auto wav = dir_ / "two.wav";
   WriteWav(NoiseRecording(2, 16000, 4000), wav);
@@ -313,6 +334,8 @@ TEST_F(DoaCommand, HangOptionsOutsideTheirRangeAreUsageErrorsAtOnce) {
       {"--min-frequency 1e30", "[0, 384000] Hz"},
       {"--max-frequency 1e30", "[0, 384000] Hz"},
       {"--activity-db 1e300", "[-200, 200] dB"},
+      {"--activity-rise-db 1e300", "[0, 200] dB"},
+      {"--activity-rise-db -1", "[0, 200] dB"},
       {"--fft-size 131072", "131072"},
       {"--max-directions 65", "65"}};
   for (const auto& [option, range] : cases) {

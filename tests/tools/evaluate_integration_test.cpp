@@ -88,7 +88,9 @@ TEST(Evaluate, BadDirectionFinderOptionsAreUsageErrors) {
   // option check (status 134) before it was refused here.
   const auto dir = MakeTempDir("evaluate-bad-doa");
   const std::string tiny = std::string(RASSL_SOURCE_DIR) + "/scenes/classroom/tiny.toml";
-  for (const std::string option : {"--doa-hop-ms nan", "--doa-hop-ms inf", "--doa-hop-ms 1"}) {
+  for (const std::string option :
+       {"--doa-hop-ms nan", "--doa-hop-ms inf", "--doa-hop-ms 1", "--doa-activity-rise-db nan",
+        "--doa-activity-rise-db inf", "--doa-activity-rise-db -1", "--doa-activity-rise-db 201"}) {
     const auto result = RunRassl("evaluate '" + tiny + "' --front-end audio " + option +
                                      " --out '" + (dir / "out").string() + "'",
                                  dir);

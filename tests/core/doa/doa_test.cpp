@@ -10,6 +10,7 @@
 #include <random>
 #include <vector>
 
+#include "core/doa/activity.h"
 #include "tests/core/doa/doa_signals.h"
 
 namespace rassl {
@@ -43,7 +44,7 @@ TEST(DoaOptions, DefaultsAreValidAndEveryBadValueIsRefused) {
   EXPECT_TRUE(DoaOptions{}.IsValid());
   const double nan = std::nan("");
   const double inf = INFINITY;
-  std::vector<DoaOptions> bad(23);
+  std::vector<DoaOptions> bad(25);
   bad[0].frame_rate = 0;
   bad[1].frame_rate = nan;
   bad[2].window = 0;
@@ -67,6 +68,8 @@ TEST(DoaOptions, DefaultsAreValidAndEveryBadValueIsRefused) {
   bad[20].max_frequency = 300;  // equal to min_frequency: an empty band
   bad[21].fft_size = -512;
   bad[22].weighting = static_cast<DoaWeighting>(7);
+  bad[23].activity_rise_db = -1;
+  bad[24].activity_rise_db = nan;
   for (size_t i = 0; i < bad.size(); ++i) EXPECT_FALSE(bad[i].IsValid()) << "case " << i;
   DoaOptions good;
   good.max_frequency = 4000;
@@ -78,7 +81,7 @@ TEST(DoaOptions, DefaultsAreValidAndEveryBadValueIsRefused) {
 TEST(DoaOptions, HangValuesBeyondTheDocumentedRangesAreInvalid) {
   // A window of 1e9 s or a frame rate of 1e9 Hz overflowed the sample counts
   // (issue 11); each range's edge is valid, a step beyond it is not.
-  std::vector<DoaOptions> bad(10);
+  std::vector<DoaOptions> bad(11);
   bad[0].frame_rate = 1e9;
   bad[1].frame_rate = std::nextafter(kMaxDoaFrameRate, INFINITY);
   bad[2].window = 1e9;
@@ -89,6 +92,7 @@ TEST(DoaOptions, HangValuesBeyondTheDocumentedRangesAreInvalid) {
   bad[7].speed_of_sound = kMaxDoaSpeedOfSound * 2;
   bad[8].activity_db = 1e300;
   bad[9].min_frequency = 1e9;
+  bad[10].activity_rise_db = std::nextafter(kMaxDoaActivityDb, INFINITY);
   for (size_t i = 0; i < bad.size(); ++i) EXPECT_FALSE(bad[i].IsValid()) << "case " << i;
   DoaOptions edge;
   edge.frame_rate = kMaxDoaFrameRate;
@@ -97,6 +101,7 @@ TEST(DoaOptions, HangValuesBeyondTheDocumentedRangesAreInvalid) {
   edge.max_directions = kMaxDoaDirections;
   edge.speed_of_sound = kMinDoaSpeedOfSound;
   edge.activity_db = -kMaxDoaActivityDb;
+  edge.activity_rise_db = kMaxDoaActivityDb;
   edge.max_frequency = kMaxDoaFrequency;
   EXPECT_TRUE(edge.IsValid());
 }
@@ -199,6 +204,39 @@ TEST(DirectionFinder, ClapEveryQuarterSecondLeavesTheFloorAtTheNoise) {
   DoaSummary summary;
   finder.Run(ClapRecording(array, 3.0, times, 3), &summary);
   EXPECT_NEAR(summary.noise_floor / kNoisePower, 1.0, 0.15);
+}
+
+// A room whose reverberation never falls away: claps every 0.1 s over a bed
+// of incoherent sound (as the renderer's late tail is) 6 dB under their
+// loudest block, so the quietest tenth of the recording is the bed and no
+// frame is 10 dB above it. The floor rule hears nothing; a frame whose sound
+// rises within it by activity_rise_db is heard, and the bed alone is not.
+TEST(DirectionFinder, ClapsOverABedThatNeverFallsAreHeardByTheirRise) {
+  const MicrophoneArray array = CubeArray(0.2, kRate);
+  std::vector<double> times;
+  for (int k = 0; k < 20; ++k) times.push_back(0.1 * k + 0.03);
+  AudioBuffer claps = ClapRecording(array, 2.0, times, 5);
+  const double clap_power = LoudestBlockPower(claps, 0, 1600, 512);
+  std::mt19937_64 rng(6);
+  AudioBuffer bed = SilentRecording(array, claps.FrameCount());
+  AddNoise(clap_power * std::pow(10.0, -0.6), rng, &bed);
+  for (int m = 0; m < array.size(); ++m) {
+    for (int64_t t = 0; t < claps.FrameCount(); ++t) claps.channels[m][t] += bed.channels[m][t];
+  }
+  DoaOptions options;
+  DoaSummary summary;
+  DirectionFinder(array, options).Run(claps, &summary);
+  EXPECT_EQ(summary.frames, 20);
+  EXPECT_EQ(summary.silent_frames, 20);  // the limit the rise rule is for
+  options.activity_rise_db = 2.5;
+  const std::vector<DoaFrame> frames = DirectionFinder(array, options).Run(claps, &summary);
+  ASSERT_EQ(frames.size(), 20u);
+  for (const DoaFrame& f : frames) {
+    ASSERT_FALSE(f.signals.empty()) << "frame " << f.frame;
+    EXPECT_LE(AngleDeg(f.signals.front().direction_array, kDirection), 3.0) << "frame " << f.frame;
+  }
+  DirectionFinder(array, options).Run(bed, &summary);
+  EXPECT_EQ(summary.silent_frames, summary.frames);
 }
 
 TEST(DirectionFinder, ToneReportsTheThirdOctaveBandContainingIt) {
