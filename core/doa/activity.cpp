@@ -10,6 +10,25 @@ namespace {
 
 constexpr double kNoisePercentile = 0.1;  // of the block powers
 
+// visit(power) for each N-sample block of samples start .. start +
+// window_samples (hop N/2, as the STFT frames), in order, each block's
+// power the mean square over the channels and its samples inside the
+// recording; no call if none is inside.
+template <typename Visit>
+void ForEachBlockPower(const AudioBuffer& recording, int64_t start, int window_samples, int n,
+                       const Visit& visit) {
+  const int64_t window_end = std::min(recording.FrameCount(), start + window_samples);
+  for (int64_t block = start; block < window_end; block += n / 2) {
+    const int64_t end = std::min(window_end, block + n);
+    double sum = 0.0;
+    for (const auto& x : recording.channels) {
+      for (int64_t t = block; t < end; ++t) sum += static_cast<double>(x[t]) * x[t];
+    }
+    visit(sum / (static_cast<double>(end - block) * recording.ChannelCount()));
+    if (end == window_end) break;
+  }
+}
+
 }  // namespace
 
 double NoiseFloor(const AudioBuffer& recording, int n) {
@@ -33,43 +52,22 @@ double NoiseFloor(const AudioBuffer& recording, int n) {
 }
 
 double LoudestBlockPower(const AudioBuffer& recording, int64_t start, int window_samples, int n) {
-  // The loudest N-sample block of the window (hop N/2, as the STFT frames),
-  // each block's power the mean square over the channels and its samples
-  // inside the recording.
-  const int64_t window_end = std::min(recording.FrameCount(), start + window_samples);
-  if (window_end <= start) return 0.0;
+  // The loudest N-sample block of the window (hop N/2, as the STFT frames).
   double loudest = 0.0;
-  for (int64_t block = start; block < window_end; block += n / 2) {
-    const int64_t end = std::min(window_end, block + n);
-    double sum = 0.0;
-    for (const auto& x : recording.channels) {
-      for (int64_t t = block; t < end; ++t) sum += static_cast<double>(x[t]) * x[t];
-    }
-    loudest =
-        std::max(loudest, sum / (static_cast<double>(end - block) * recording.ChannelCount()));
-    if (end == window_end) break;
-  }
+  ForEachBlockPower(recording, start, window_samples, n,
+                    [&](double power) { loudest = std::max(loudest, power); });
   return loudest;
 }
 
 double LargestRise(const AudioBuffer& recording, int64_t start, int window_samples, int n) {
-  // The blocks of LoudestBlockPower, each against the quietest before it.
-  const int64_t window_end = std::min(recording.FrameCount(), start + window_samples);
-  if (window_end <= start) return 0.0;
+  // The same blocks, each against the quietest at or before it.
   double quietest = 0.0, rise = 0.0;
   bool first = true;
-  for (int64_t block = start; block < window_end; block += n / 2) {
-    const int64_t end = std::min(window_end, block + n);
-    double sum = 0.0;
-    for (const auto& x : recording.channels) {
-      for (int64_t t = block; t < end; ++t) sum += static_cast<double>(x[t]) * x[t];
-    }
-    const double power = sum / (static_cast<double>(end - block) * recording.ChannelCount());
+  ForEachBlockPower(recording, start, window_samples, n, [&](double power) {
     quietest = first ? power : std::min(quietest, power);
     first = false;
     if (quietest > 0.0) rise = std::max(rise, power / quietest);
-    if (end == window_end) break;
-  }
+  });
   return rise;
 }
 

@@ -138,10 +138,10 @@
 // by default: it was measured on simulated recordings only, whose background
 // is white and stationary (it rises by at most 0.5 dB in these blocks); a
 // background that is not would be heard as sound. `rassl doa` names the
-// option when most frames are silent. Counted
-// only within the frame, the rise of a clap that starts in its first block
-// was lost (1.6-2.5x in tests/core/doa/doa_test.cpp's claps over a bed,
-// 4.7-7.4x from the block before).
+// option when most frames are silent. Counted only within the frame, the
+// rise of a clap that starts in its first block was lost (1.6-2.5x in
+// tests/core/doa/doa_test.cpp's claps over a bed, 4.7-7.4x from the block
+// before).
 //
 // Time-resolved mode (DoaMode::kHops, the default; issue 10). One window's
 // sum of cross-spectra lets a clap's direct sound and its reflections, 1-20
