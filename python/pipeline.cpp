@@ -86,7 +86,7 @@ class PyLocalizer {
 
 py::list Doa(const py::array_t<float, py::array::c_style | py::array::forcecast>& recording,
              const py::dict& array_dict, double frame_rate, double window, int max_directions,
-             double speed_of_sound) {
+             double speed_of_sound, double activity_db, double activity_rise_db) {
   const MicrophoneArray array = ArrayFromDict(array_dict);
   const AudioBuffer audio = FromNumpy(recording, array.sample_rate);
   tools::CheckRecordingFitsArray(audio, "recording", array, "array");
@@ -95,6 +95,8 @@ py::list Doa(const py::array_t<float, py::array::c_style | py::array::forcecast>
   options.window = window;
   options.max_directions = max_directions;
   options.speed_of_sound = speed_of_sound;
+  options.activity_db = activity_db;
+  options.activity_rise_db = activity_rise_db;
   if (!options.IsValid()) throw Error("doa options", 0, "out of range (see rassl doa --help)");
   if (audio.Duration() * frame_rate > static_cast<double>(kMaxDoaFrames)) {
     throw Error("recording", 0, "more frames than a run may have (10^7)");
@@ -161,8 +163,11 @@ void AddPipeline(py::module_& m) {
         py::arg("frame_rate") = DoaOptions{}.frame_rate, py::arg("window") = DoaOptions{}.window,
         py::arg("max_directions") = DoaOptions{}.max_directions,
         py::arg("speed_of_sound") = DoaOptions{}.speed_of_sound,
+        py::arg("activity_db") = DoaOptions{}.activity_db,
+        py::arg("activity_rise_db") = DoaOptions{}.activity_rise_db,
         "Directions of arrival per frame from a float32 recording (channels, samples) of "
-        "`array` (a dict as read_array gives), as observation dicts (array at the origin).");
+        "`array` (a dict as read_array gives), as observation dicts (array at the origin); "
+        "the options as rassl doa's (--activity-db, --activity-rise-db, ...).");
 }
 
 }  // namespace rassl::python

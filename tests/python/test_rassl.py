@@ -116,6 +116,19 @@ def test_doa_on_a_numpy_recording_finds_the_direct_sound(world):
     assert math.degrees(math.acos(min(1.0, best))) < 10.0
 
 
+def test_doa_takes_the_activity_options_and_refuses_bad_ones(world):
+    # The rise rule hears at least the frames the floor rule hears.
+    plain = rassl.doa(world["recording"], world["array"], frame_rate=4.0)
+    rising = rassl.doa(world["recording"], world["array"], frame_rate=4.0,
+                       activity_rise_db=2.5)
+    assert len(rising) == len(plain)
+    assert sum(bool(f["signals"]) for f in rising) >= sum(bool(f["signals"]) for f in plain)
+    for bad in [{"activity_rise_db": -1.0}, {"activity_rise_db": float("nan")},
+                {"activity_db": 1e300}]:
+        with pytest.raises(rassl.Error, match="out of range"):
+            rassl.doa(world["recording"], world["array"], frame_rate=4.0, **bad)
+
+
 def test_every_format_round_trips(world, tmp_path):
     rassl.write_observations(tmp_path / "o.jsonl", world["observations"])
     assert_close(rassl.read_observations(tmp_path / "o.jsonl"), world["observations"])
