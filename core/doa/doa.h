@@ -63,13 +63,13 @@ inline constexpr int64_t kMaxDoaFrames = 10000000;
 struct DoaOptions {
   double frame_rate = 10.0;  // frames per second; frame k starts at k / frame_rate
   DoaMode mode = DoaMode::kHops;
-  double window = 0.064;           // s analysed from each frame's start (kWindow)
-  double hop = 0.004;              // s between hops, each analysing 2 hops (kHops)
-  int fft_size = 512;              // STFT length, samples (a power of two)
-  int max_directions = 4;          // P: at most this many directions per frame
-  double min_frequency = 300.0;    // Hz, the band the SRP uses ...
-  double max_frequency = 0.0;      // ... up to this (0: Nyquist)
-  double activity_db = 10.0;       // a frame is silent below the noise floor + this
+  double window = 0.064;         // s analysed from each frame's start (kWindow)
+  double hop = 0.004;            // s between hops, each analysing 2 hops (kHops)
+  int fft_size = 512;            // STFT length, samples (a power of two)
+  int max_directions = 4;        // P: at most this many directions per frame
+  double min_frequency = 300.0;  // Hz, the band the SRP uses ...
+  double max_frequency = 0.0;    // ... up to this (0: Nyquist)
+  double activity_db = 10.0;     // a frame is silent below the noise floor + this
   // ... unless its sound rises by at least this within it (its loudest
   // fft_size block over the quietest before it), dB; 0 (the default) turns
   // the rule off. For rooms whose reverberation never falls activity_db
