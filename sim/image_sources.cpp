@@ -609,31 +609,30 @@ std::vector<SpecularPath> ImageSourceSolver::FindPaths(const ImageTree& tree,
                                                        const Eigen::Vector3d& receiver,
                                                        ImageSourceStats* stats) const {
   RASSL_CHECK_MSG(receiver.allFinite(), "receiver " << receiver.transpose());
-  RASSL_CHECK_GT(tree.size(), 0);
-  ImageSourceStats local_stats;
-  std::vector<SpecularPath> paths;
-  std::vector<bool> on_edge;
-  TraceTree(tree, receiver, /*turned=*/false, paths, on_edge, local_stats);
-  SortAndDropEdgeDuplicates(paths, on_edge, local_stats);
-  if (stats != nullptr) *stats = local_stats;
-  return paths;
+  return TreePaths(tree, receiver, /*turned=*/false, stats);
 }
 
 std::vector<SpecularPath> ImageSourceSolver::FindPathsToTreeSource(const Eigen::Vector3d& source,
                                                                    const ImageTree& tree,
                                                                    ImageSourceStats* stats) const {
   RASSL_CHECK_MSG(source.allFinite(), "source " << source.transpose());
-  RASSL_CHECK_GT(tree.size(), 0);
   // A specular path is the same both ways (the same legs and faces): the
   // tree's source, standing still, is the receiver here, and its beams tell
   // which face sequences `source` may reach it by (exactly, as they tell a
   // fresh search). Each is traced from `source`'s own images across the
   // sequence turned round, as a fresh search from `source` traces it, so the
   // paths are the same to the last bit, ties at an edge decided alike.
+  return TreePaths(tree, source, /*turned=*/true, stats);
+}
+
+std::vector<SpecularPath> ImageSourceSolver::TreePaths(const ImageTree& tree,
+                                                       const Eigen::Vector3d& receiver, bool turned,
+                                                       ImageSourceStats* stats) const {
+  RASSL_CHECK_GT(tree.size(), 0);
   ImageSourceStats local_stats;
   std::vector<SpecularPath> paths;
   std::vector<bool> on_edge;
-  TraceTree(tree, source, /*turned=*/true, paths, on_edge, local_stats);
+  TraceTree(tree, receiver, turned, paths, on_edge, local_stats);
   SortAndDropEdgeDuplicates(paths, on_edge, local_stats);
   if (stats != nullptr) *stats = local_stats;
   return paths;

@@ -185,6 +185,11 @@ class ImageSourceSolver {
   void TraceTree(const ImageTree& tree, const Eigen::Vector3d& receiver, bool turned,
                  std::vector<SpecularPath>& paths, std::vector<bool>& on_edge,
                  ImageSourceStats& stats) const;
+  // TraceTree's paths sorted and each path through an edge counted once, the
+  // stats into *stats if not null: the result of both FindPaths(tree, ...)
+  // and FindPathsToTreeSource.
+  std::vector<SpecularPath> TreePaths(const ImageTree& tree, const Eigen::Vector3d& receiver,
+                                      bool turned, ImageSourceStats* stats) const;
   bool TraceBack(const Chain& chain, const Eigen::Vector3d& receiver, SpecularPath& path,
                  bool& on_edge, ImageSourceStats& stats) const;
   void SortAndDropEdgeDuplicates(std::vector<SpecularPath>& paths, std::vector<bool>& on_edge,
