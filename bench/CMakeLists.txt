@@ -12,13 +12,13 @@ function(rassl_benchmark name library)
 endfunction()
 
 rassl_benchmark(doa rassl::doa)
-rassl_benchmark(image_sources rassl::sim)
+rassl_benchmark(image_sources rassl::sim_acoustics)
 # A frame of `rassl simulate` in parts; TBB to run the simulator on one thread.
 rassl_benchmark(simulate_frame rassl::sim)
 target_link_libraries(simulate_frame_benchmark PRIVATE TBB::tbb)
 rassl_benchmark(inverse_tracer rassl::localize)
 rassl_benchmark(particle_filter rassl::localize)
-rassl_benchmark(voxelize rassl::sim)
+rassl_benchmark(voxelize rassl::sim_models)
 # The segmentation is localize's; sim voxelizes the classroom it segments.
 rassl_benchmark(surface_segmentation rassl::sim)
 target_link_libraries(surface_segmentation_benchmark PRIVATE rassl::localize)

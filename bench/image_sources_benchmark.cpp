@@ -13,8 +13,8 @@
 #include <functional>
 #include <random>
 
-#include "sim/image_sources.h"
-#include "sim/mesh_builders.h"
+#include "sim/acoustics/image_sources.h"
+#include "sim/mesh/mesh_builders.h"
 #include "tests/sim/image_source_rooms.h"
 
 namespace rassl::sim {

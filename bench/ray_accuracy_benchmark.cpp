@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "core/localize/inverse_ray_tracer.h"
-#include "sim/scenario.h"
+#include "sim/scenario/scenario.h"
 #include "sim/simulator.h"
 
 namespace rassl {

@@ -21,11 +21,11 @@
 #include "core/check.h"
 #include "core/formats/observation_io.h"
 #include "core/formats/truth_io.h"
-#include "sim/image_sources.h"
-#include "sim/mesh_loader.h"
-#include "sim/scenario.h"
+#include "sim/acoustics/image_sources.h"
+#include "sim/mesh/mesh_loader.h"
+#include "sim/scenario/scenario.h"
+#include "sim/scenario/trajectory.h"
 #include "sim/simulator.h"
-#include "sim/trajectory.h"
 
 namespace rassl::sim {
 namespace {

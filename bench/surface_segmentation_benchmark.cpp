@@ -21,10 +21,10 @@
 #include "core/localize/surface_normals.h"
 #include "core/localize/surface_segmentation.h"
 #include "core/localize/voxel_grid.h"
-#include "sim/map_model.h"
-#include "sim/mesh_loader.h"
-#include "sim/presets.h"
-#include "sim/voxelizer.h"
+#include "sim/mesh/mesh_loader.h"
+#include "sim/models/map_model.h"
+#include "sim/models/voxelizer.h"
+#include "sim/scenario/presets.h"
 
 namespace rassl {
 namespace {

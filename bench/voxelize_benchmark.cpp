@@ -5,10 +5,10 @@
 
 #include <random>
 
-#include "sim/map_model.h"
-#include "sim/mesh_builders.h"
-#include "sim/presets.h"
-#include "sim/voxelizer.h"
+#include "sim/mesh/mesh_builders.h"
+#include "sim/models/map_model.h"
+#include "sim/models/voxelizer.h"
+#include "sim/scenario/presets.h"
 
 namespace rassl::sim {
 namespace {

@@ -21,7 +21,7 @@
 #include "core/localize/localizer.h"
 #include "python/json_bridge.h"
 #include "python/recording.h"
-#include "sim/scenario.h"
+#include "sim/scenario/scenario.h"
 #include "sim/simulator.h"
 #include "tools/localizer_options.h"
 

@@ -1,6 +1,6 @@
 // The forward simulation of a scenario (issue 2, "Outputs"): trajectories,
 // image-source paths and their energies, the front-end model and the map
-// model, composed frame by frame. The geometry lives in sim/image_sources;
+// model, composed frame by frame. The geometry lives in sim/acoustics/image_sources;
 // this file only assembles it and keeps the physics of a path's energy:
 //   E = power * prod_reflections (1 - alpha_s(f)) * exp(-m(f) L) / (4 pi L^2)
 // (spherical spreading of a point source, ISO 9613-1 air attenuation).
@@ -30,15 +30,15 @@
 #include "core/check.h"
 #include "core/error.h"
 #include "core/formats/microphone_array.h"
-#include "sim/front_end_model.h"
-#include "sim/image_sources.h"
-#include "sim/map_model.h"
-#include "sim/mesh_checks.h"
-#include "sim/mesh_frame.h"
-#include "sim/mesh_loader.h"
-#include "sim/seed_sequence.h"
-#include "sim/trajectory.h"
-#include "sim/voxelizer.h"
+#include "sim/acoustics/image_sources.h"
+#include "sim/mesh/mesh_checks.h"
+#include "sim/mesh/mesh_frame.h"
+#include "sim/mesh/mesh_loader.h"
+#include "sim/models/front_end_model.h"
+#include "sim/models/map_model.h"
+#include "sim/models/voxelizer.h"
+#include "sim/scenario/seed_sequence.h"
+#include "sim/scenario/trajectory.h"
 
 namespace rassl::sim {
 namespace {

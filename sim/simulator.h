@@ -11,8 +11,8 @@
 #include "core/observation.h"
 #include "core/truth.h"
 #include "core/voxel_map.h"
-#include "sim/audio_renderer.h"
-#include "sim/scenario.h"
+#include "sim/acoustics/audio_renderer.h"
+#include "sim/scenario/scenario.h"
 
 namespace rassl::sim {
 
@@ -50,7 +50,7 @@ class Simulator {
   // The occupancy map of the room as the scenario's map model builds it.
   VoxelMap RenderMap(uint64_t seed) const;
 
-  // What the microphones record (sim/audio_renderer.h); the scenario must
+  // What the microphones record (sim/acoustics/audio_renderer.h); the scenario must
   // have an [audio] table, or `audio` overrides it.
   AudioRecording RenderAudio(uint64_t seed) const;
   AudioRecording RenderAudio(uint64_t seed, const AudioSpec& audio) const;

@@ -29,6 +29,7 @@ set(rassl_test_library_core/formats rassl::formats)
 set(rassl_test_library_core/localize rassl::localize)
 set(rassl_test_library_core/doa rassl::doa)
 set(rassl_test_library_core/odas rassl::odas)
+# tests/sim/ stays one folder for sim/'s five (one executable per label, not five).
 set(rassl_test_library_sim rassl::sim)
 set(rassl_test_library_tools rassl::tools)
 

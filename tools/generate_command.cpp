@@ -23,11 +23,11 @@
 
 #include "core/error.h"
 #include "core/formats/atomic_file.h"
-#include "sim/mesh_builders.h"
-#include "sim/scenario.h"
-#include "sim/suite_file.h"
-#include "sim/world_generator.h"
-#include "sim/world_scenario.h"
+#include "sim/mesh/mesh_builders.h"
+#include "sim/scenario/scenario.h"
+#include "sim/worlds/suite_file.h"
+#include "sim/worlds/world_generator.h"
+#include "sim/worlds/world_scenario.h"
 #include "tools/command.h"
 #include "tools/scenario_outputs.h"
 

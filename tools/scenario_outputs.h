@@ -11,7 +11,7 @@
 
 #include "core/formats/atomic_file.h"
 #include "core/voxel_map.h"
-#include "sim/scenario.h"
+#include "sim/scenario/scenario.h"
 #include "sim/simulator.h"
 
 namespace rassl::tools {

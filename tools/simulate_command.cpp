@@ -16,7 +16,7 @@
 
 #include "core/error.h"
 #include "core/formats/atomic_file.h"
-#include "sim/scenario.h"
+#include "sim/scenario/scenario.h"
 #include "sim/simulator.h"
 #include "tools/command.h"
 #include "tools/option_checks.h"

@@ -4,7 +4,7 @@
 // The default array is a 0.3 m cube of eight microphones. The paper's robot
 // carries a cube-shaped eight-microphone array with the embedded auditory
 // system of Briere et al. (2008) running ManyEars, but gives no size; the
-// direction-level `paper` front-end model (sim/presets.cpp) assumes the same
+// direction-level `paper` front-end model (sim/scenario/presets.cpp) assumes the same
 // 0.3 m cube for its merge angle, and the audio chain must hear through the
 // same array. Its longest baseline, 0.52 m, is 24 samples of delay at 16 kHz.
 #include "core/formats/microphone_array.h"

@@ -9,9 +9,9 @@
 #include <string_view>
 
 #include "core/error.h"
-#include "sim/mesh_checks.h"
-#include "sim/mesh_loader.h"
-#include "sim/planar_faces.h"
+#include "sim/mesh/mesh_checks.h"
+#include "sim/mesh/mesh_loader.h"
+#include "sim/mesh/planar_faces.h"
 
 namespace {
 

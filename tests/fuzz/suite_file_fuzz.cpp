@@ -8,8 +8,8 @@
 
 #include "core/check.h"
 #include "core/error.h"
-#include "sim/scenario.h"
-#include "sim/suite_file.h"
+#include "sim/scenario/scenario.h"
+#include "sim/worlds/suite_file.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string_view text(reinterpret_cast<const char*>(data), size);

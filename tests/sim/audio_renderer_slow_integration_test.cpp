@@ -9,7 +9,7 @@
 #include <cmath>
 #include <string>
 
-#include "sim/scenario.h"
+#include "sim/scenario/scenario.h"
 #include "sim/simulator.h"
 
 namespace rassl::sim {

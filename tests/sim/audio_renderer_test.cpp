@@ -4,7 +4,7 @@
 // by sqrt(1 - alpha), the late tail decays at the room's T60, the sensor
 // noise meets the SNR, tones and WAV sources come out as emitted, and the
 // seed fixes every bit.
-#include "sim/audio_renderer.h"
+#include "sim/acoustics/audio_renderer.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -25,9 +25,9 @@
 #include "core/error.h"
 #include "core/fft.h"
 #include "core/formats/wav_io.h"
-#include "sim/image_sources.h"
-#include "sim/mesh_builders.h"
-#include "sim/scenario.h"
+#include "sim/acoustics/image_sources.h"
+#include "sim/mesh/mesh_builders.h"
+#include "sim/scenario/scenario.h"
 
 namespace rassl::sim {
 namespace {

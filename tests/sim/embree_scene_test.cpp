@@ -1,6 +1,6 @@
 // EmbreeScene: watertightness (rays from inside closed rooms always hit), hit
 // geometry, segment occlusion, and the ray checks before Embree.
-#include "sim/embree_scene.h"
+#include "sim/acoustics/embree_scene.h"
 
 #include <gtest/gtest.h>
 
@@ -9,8 +9,8 @@
 #include <random>
 #include <string>
 
-#include "sim/mesh.h"
-#include "sim/mesh_builders.h"
+#include "sim/mesh/mesh.h"
+#include "sim/mesh/mesh_builders.h"
 
 namespace rassl::sim {
 namespace {

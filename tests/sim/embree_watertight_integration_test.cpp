@@ -10,9 +10,9 @@
 #include <string>
 #include <vector>
 
-#include "sim/embree_scene.h"
-#include "sim/mesh_checks.h"
-#include "sim/mesh_loader.h"
+#include "sim/acoustics/embree_scene.h"
+#include "sim/mesh/mesh_checks.h"
+#include "sim/mesh/mesh_loader.h"
 
 namespace rassl::sim {
 namespace {

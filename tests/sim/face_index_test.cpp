@@ -1,10 +1,10 @@
-// Point location on a planar face (sim/face_index.h): a box room's floor with
+// Point location on a planar face (sim/mesh/face_index.h): a box room's floor with
 // a box standing on it. The floor's boundary meets the walls at interior
 // (concave) edges; the box's top meets its sides at exterior (convex) ones.
 // Locate tells a specular reflection point from diffraction; ContactAt tells
 // what a leg crossing the face's plane there meets, for the image sources'
 // exact visibility.
-#include "sim/face_index.h"
+#include "sim/mesh/face_index.h"
 
 #include <gtest/gtest.h>
 
@@ -12,9 +12,9 @@
 #include <random>
 #include <vector>
 
-#include "sim/mesh_builders.h"
-#include "sim/mesh_checks.h"
-#include "sim/planar_faces.h"
+#include "sim/mesh/mesh_builders.h"
+#include "sim/mesh/mesh_checks.h"
+#include "sim/mesh/planar_faces.h"
 #include "tests/sim/image_source_rooms.h"
 
 namespace rassl::sim {

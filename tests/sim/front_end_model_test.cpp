@@ -1,6 +1,6 @@
 // Tests of the front-end model: each step's measured effect matches its
 // configured value, over seeded random configurations.
-#include "sim/front_end_model.h"
+#include "sim/models/front_end_model.h"
 
 #include <gtest/gtest.h>
 
@@ -11,7 +11,7 @@
 #include <random>
 #include <vector>
 
-#include "sim/presets.h"
+#include "sim/scenario/presets.h"
 
 namespace rassl::sim {
 namespace {

@@ -11,9 +11,9 @@
 #include <string>
 #include <vector>
 
-#include "sim/mesh.h"
-#include "sim/mesh_builders.h"
-#include "sim/mesh_checks.h"
+#include "sim/mesh/mesh.h"
+#include "sim/mesh/mesh_builders.h"
+#include "sim/mesh/mesh_checks.h"
 
 namespace rassl::sim::test_rooms {
 

@@ -13,9 +13,9 @@
 #include <utility>
 #include <vector>
 
-#include "sim/image_sources.h"
-#include "sim/mesh_builders.h"
-#include "sim/mesh_checks.h"
+#include "sim/acoustics/image_sources.h"
+#include "sim/mesh/mesh_builders.h"
+#include "sim/mesh/mesh_checks.h"
 #include "tests/sim/image_source_rooms.h"
 
 namespace rassl::sim {
@@ -117,7 +117,7 @@ TEST(ImageSourcesBeam, FindsEveryPathOfTheExhaustiveSearchOnRandomRoomsWithObsta
 }
 
 // Rooms of more than 64 faces choose the last reflection's faces plane by
-// plane (sim/image_sources.cpp): furnished rooms of 12 boxes (78 faces)
+// plane (sim/acoustics/image_sources.cpp): furnished rooms of 12 boxes (78 faces)
 // against the exhaustive search.
 TEST(ImageSourcesBeam, FindsEveryPathOfTheExhaustiveSearchInRoomsOfManyFaces) {
   std::mt19937_64 rng(136);

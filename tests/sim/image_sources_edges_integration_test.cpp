@@ -20,8 +20,8 @@
 #include <string>
 #include <vector>
 
-#include "sim/image_sources.h"
-#include "sim/mesh_loader.h"
+#include "sim/acoustics/image_sources.h"
+#include "sim/mesh/mesh_loader.h"
 
 namespace rassl::sim {
 namespace {

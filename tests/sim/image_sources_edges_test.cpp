@@ -9,8 +9,8 @@
 #include <cstdlib>
 #include <vector>
 
-#include "sim/image_sources.h"
-#include "sim/mesh_builders.h"
+#include "sim/acoustics/image_sources.h"
+#include "sim/mesh/mesh_builders.h"
 
 namespace rassl::sim {
 namespace {

@@ -11,9 +11,9 @@
 #include <utility>
 #include <vector>
 
-#include "sim/image_sources.h"
-#include "sim/mesh_builders.h"
-#include "sim/mesh_checks.h"
+#include "sim/acoustics/image_sources.h"
+#include "sim/mesh/mesh_builders.h"
+#include "sim/mesh/mesh_checks.h"
 
 namespace rassl::sim {
 namespace {

@@ -8,9 +8,9 @@
 #include <random>
 #include <vector>
 
-#include "sim/image_sources.h"
-#include "sim/mesh_checks.h"
-#include "sim/mesh_loader.h"
+#include "sim/acoustics/image_sources.h"
+#include "sim/mesh/mesh_checks.h"
+#include "sim/mesh/mesh_loader.h"
 
 namespace rassl::sim {
 namespace {

@@ -1,6 +1,6 @@
 // ImageSourceSolver on shoeboxes against the closed-form Allen-Berkley image
 // lattice (as pyroomacoustics' image_source_shoebox enumerates it).
-#include "sim/image_sources.h"
+#include "sim/acoustics/image_sources.h"
 
 #include <gtest/gtest.h>
 
@@ -14,8 +14,8 @@
 #include <vector>
 
 #include "core/error.h"
-#include "sim/mesh_builders.h"
-#include "sim/mesh_checks.h"
+#include "sim/mesh/mesh_builders.h"
+#include "sim/mesh/mesh_checks.h"
 
 namespace rassl::sim {
 namespace {

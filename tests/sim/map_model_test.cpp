@@ -1,6 +1,6 @@
 // Tests of the map model: each effect's measured rate matches its configured
 // value, the result depends on the seed only, and "ideal" changes nothing.
-#include "sim/map_model.h"
+#include "sim/models/map_model.h"
 
 #include <gtest/gtest.h>
 
@@ -12,8 +12,8 @@
 #include <tuple>
 #include <vector>
 
-#include "sim/presets.h"
-#include "sim/voxelizer.h"
+#include "sim/models/voxelizer.h"
+#include "sim/scenario/presets.h"
 
 namespace rassl::sim {
 namespace {

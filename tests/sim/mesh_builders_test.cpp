@@ -1,4 +1,4 @@
-#include "sim/mesh_builders.h"
+#include "sim/mesh/mesh_builders.h"
 
 #include <gtest/gtest.h>
 
@@ -9,7 +9,7 @@
 #include <sstream>
 #include <string>
 
-#include "sim/mesh_checks.h"
+#include "sim/mesh/mesh_checks.h"
 
 namespace rassl::sim {
 namespace {

@@ -1,4 +1,4 @@
-#include "sim/mesh_checks.h"
+#include "sim/mesh/mesh_checks.h"
 
 #include <gtest/gtest.h>
 
@@ -8,7 +8,7 @@
 #include <string>
 
 #include "core/error.h"
-#include "sim/mesh_builders.h"
+#include "sim/mesh/mesh_builders.h"
 
 namespace rassl::sim {
 namespace {

@@ -1,14 +1,14 @@
 // Mesh up axis and unit scale: a z-up room turned y-up and into millimetres
 // comes back exactly (up to rounding), keeps its orientation toward the air,
 // and the hint names the key that undoes each change.
-#include "sim/mesh_frame.h"
+#include "sim/mesh/mesh_frame.h"
 
 #include <gtest/gtest.h>
 
 #include <string>
 
-#include "sim/mesh_builders.h"
-#include "sim/mesh_checks.h"
+#include "sim/mesh/mesh_builders.h"
+#include "sim/mesh/mesh_checks.h"
 
 namespace rassl::sim {
 namespace {

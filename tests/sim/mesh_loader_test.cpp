@@ -1,4 +1,4 @@
-#include "sim/mesh_loader.h"
+#include "sim/mesh/mesh_loader.h"
 
 #include <fmt/format.h>
 #include <gtest/gtest.h>
@@ -16,8 +16,8 @@
 #include <vector>
 
 #include "core/error.h"
-#include "sim/mesh_builders.h"
-#include "sim/mesh_checks.h"
+#include "sim/mesh/mesh_builders.h"
+#include "sim/mesh/mesh_checks.h"
 
 namespace rassl::sim {
 namespace {

@@ -1,4 +1,4 @@
-#include "sim/planar_faces.h"
+#include "sim/mesh/planar_faces.h"
 
 #include <gtest/gtest.h>
 
@@ -7,8 +7,8 @@
 #include <random>
 #include <string>
 
-#include "sim/mesh_builders.h"
-#include "sim/mesh_checks.h"
+#include "sim/mesh/mesh_builders.h"
+#include "sim/mesh/mesh_checks.h"
 
 namespace rassl::sim {
 namespace {

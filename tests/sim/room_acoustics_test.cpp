@@ -1,15 +1,15 @@
 // Room statistics against a shoebox's closed form: volume, areas, Eyring's
 // T60 (and Sabine's limit for small absorption), with an occluder's volume
 // taken out of the air.
-#include "sim/room_acoustics.h"
+#include "sim/acoustics/room_acoustics.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <numbers>
 
-#include "sim/mesh_builders.h"
-#include "sim/mesh_checks.h"
+#include "sim/mesh/mesh_builders.h"
+#include "sim/mesh/mesh_checks.h"
 
 namespace rassl::sim {
 namespace {

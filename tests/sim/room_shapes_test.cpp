@@ -1,14 +1,14 @@
 // Room shells of generated worlds: outlines of cell masks are simple
 // counter-clockwise polygons (or refused), every drawn shape's shell is
 // closed, and its air volume matches the closed form of its cells.
-#include "sim/room_shapes.h"
+#include "sim/worlds/room_shapes.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "sim/mesh_checks.h"
-#include "sim/room_acoustics.h"
+#include "sim/acoustics/room_acoustics.h"
+#include "sim/mesh/mesh_checks.h"
 
 namespace rassl::sim {
 namespace {

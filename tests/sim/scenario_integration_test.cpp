@@ -8,8 +8,8 @@
 #include <sstream>
 #include <string>
 
-#include "sim/scenario.h"
-#include "sim/trajectory.h"
+#include "sim/scenario/scenario.h"
+#include "sim/scenario/trajectory.h"
 
 namespace rassl::sim {
 namespace {

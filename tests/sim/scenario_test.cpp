@@ -1,7 +1,7 @@
 // Scenario reading from text built in the test: defaults are applied, and
 // every bad input of bad-input.md's "scenario file" row is refused with the
 // file, the line and the key in the message.
-#include "sim/scenario.h"
+#include "sim/scenario/scenario.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -15,7 +15,7 @@
 #include <vector>
 
 #include "core/error.h"
-#include "sim/presets.h"
+#include "sim/scenario/presets.h"
 
 namespace rassl::sim {
 namespace {

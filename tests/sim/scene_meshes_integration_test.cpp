@@ -16,10 +16,10 @@
 #include <string>
 #include <vector>
 
-#include "sim/mesh_builders.h"
-#include "sim/mesh_checks.h"
-#include "sim/mesh_loader.h"
-#include "sim/planar_faces.h"
+#include "sim/mesh/mesh_builders.h"
+#include "sim/mesh/mesh_checks.h"
+#include "sim/mesh/mesh_loader.h"
+#include "sim/mesh/planar_faces.h"
 
 namespace rassl::sim {
 namespace {

@@ -1,7 +1,7 @@
-// The simulator's fast seed sequence (sim/seed_sequence.h) gives exactly
+// The simulator's fast seed sequence (sim/scenario/seed_sequence.h) gives exactly
 // std::seed_seq's words, and so the same engines: every random stream of
 // the simulator and the audio renderer depends on it.
-#include "sim/seed_sequence.h"
+#include "sim/scenario/seed_sequence.h"
 
 #include <gtest/gtest.h>
 

@@ -14,11 +14,11 @@
 
 #include "core/air.h"
 #include "core/error.h"
-#include "sim/mesh_builders.h"
-#include "sim/mesh_loader.h"
-#include "sim/scenario.h"
+#include "sim/mesh/mesh_builders.h"
+#include "sim/mesh/mesh_loader.h"
+#include "sim/scenario/scenario.h"
+#include "sim/scenario/trajectory.h"
 #include "sim/simulator.h"
-#include "sim/trajectory.h"
 
 namespace rassl::sim {
 namespace {

@@ -1,6 +1,6 @@
 // Suite files are read as strictly as scenarios: every kind of bad key is
 // refused with the file, the line and the key.
-#include "sim/suite_file.h"
+#include "sim/worlds/suite_file.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>

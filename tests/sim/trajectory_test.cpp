@@ -1,6 +1,6 @@
 // Trajectories and signal schedules: linear interpolation with hold before
 // and after, slerped orientations of unit norm, and schedule edges.
-#include "sim/trajectory.h"
+#include "sim/scenario/trajectory.h"
 
 #include <gtest/gtest.h>
 

@@ -2,7 +2,7 @@
 // voxel), no excess (every occupied voxel touches the surface), the exact
 // overlap test against an independent polygon-clipping oracle, and refusal
 // of bad resolutions.
-#include "sim/voxelizer.h"
+#include "sim/models/voxelizer.h"
 
 #include <gtest/gtest.h>
 
@@ -16,7 +16,7 @@
 #include <vector>
 
 #include "core/error.h"
-#include "sim/mesh_builders.h"
+#include "sim/mesh/mesh_builders.h"
 
 namespace rassl::sim {
 namespace {

@@ -13,13 +13,13 @@
 #include <random>
 #include <sstream>
 
-#include "sim/mesh_builders.h"
-#include "sim/mesh_checks.h"
-#include "sim/mesh_loader.h"
+#include "sim/mesh/mesh_builders.h"
+#include "sim/mesh/mesh_checks.h"
+#include "sim/mesh/mesh_loader.h"
+#include "sim/scenario/trajectory.h"
 #include "sim/simulator.h"
-#include "sim/trajectory.h"
-#include "sim/world_generator.h"
-#include "sim/world_scenario.h"
+#include "sim/worlds/world_generator.h"
+#include "sim/worlds/world_scenario.h"
 
 namespace rassl::sim {
 namespace {

@@ -15,10 +15,10 @@
 #include <vector>
 
 #include "core/doa/doa.h"
-#include "sim/audio_renderer.h"
-#include "sim/image_sources.h"
-#include "sim/mesh_builders.h"
-#include "sim/scenario.h"
+#include "sim/acoustics/audio_renderer.h"
+#include "sim/acoustics/image_sources.h"
+#include "sim/mesh/mesh_builders.h"
+#include "sim/scenario/scenario.h"
 
 namespace rassl {
 namespace {

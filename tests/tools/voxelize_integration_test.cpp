@@ -10,7 +10,7 @@
 
 #include "cli_test_support.h"
 #include "core/formats/octomap_io.h"
-#include "sim/voxelizer.h"
+#include "sim/models/voxelizer.h"
 
 namespace rassl {
 namespace {

@@ -14,8 +14,8 @@
 
 #include "core/check.h"
 #include "core/doa/doa_observations.h"
+#include "sim/scenario/trajectory.h"
 #include "sim/simulator.h"
-#include "sim/trajectory.h"
 
 namespace rassl::tools {
 namespace {

@@ -21,7 +21,7 @@
 #include "core/observation.h"
 #include "core/truth.h"
 #include "core/voxel_map.h"
-#include "sim/scenario.h"
+#include "sim/scenario/scenario.h"
 
 namespace rassl::tools {
 

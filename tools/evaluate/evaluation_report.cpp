@@ -11,7 +11,7 @@
 #include <set>
 
 #include "core/formats/atomic_file.h"
-#include "sim/mesh_loader.h"
+#include "sim/mesh/mesh_loader.h"
 #include "tools/evaluate/svg.h"
 
 namespace rassl::tools {

@@ -14,7 +14,7 @@
 
 #include "core/check.h"
 #include "core/error.h"
-#include "sim/suite_file.h"
+#include "sim/worlds/suite_file.h"
 #include "tools/evaluate/evaluation_report.h"
 
 namespace rassl::tools {

@@ -14,7 +14,7 @@
 namespace rassl::tools {
 namespace {
 
-// The categories in report order (sim/suite_file.h's names).
+// The categories in report order (sim/worlds/suite_file.h's names).
 const char* const kPlacements[] = {"line_of_sight", "occluded", "around_corner"};
 const char* const kMotions[] = {"static", "moving", "intermittent"};
 

@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "core/localize/localizer.h"
-#include "sim/scenario.h"
+#include "sim/scenario/scenario.h"
 #include "sim/simulator.h"
 
 namespace rassl {
