@@ -24,7 +24,6 @@
 #include <cstring>
 #include <fstream>
 #include <iostream>
-#include <iterator>
 #include <limits>
 #include <memory>
 #include <sstream>
@@ -34,6 +33,7 @@
 
 #include "core/error.h"
 #include "core/formats/atomic_file.h"
+#include "core/formats/file_bytes.h"
 
 namespace rassl {
 namespace {
@@ -100,7 +100,8 @@ std::string ReadBytes(const std::filesystem::path& path) {
   if (!std::filesystem::is_regular_file(path, ec)) Fail(path, "not a regular file");
   std::ifstream in(path, std::ios::binary);
   if (!in) Fail(path, "cannot open map file");
-  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const uintmax_t size = std::filesystem::file_size(path, ec);
+  std::string bytes = ReadStreamBytes(in, ec ? 0 : size);
   if (in.bad()) Fail(path, "error while reading map file");
   return bytes;
 }

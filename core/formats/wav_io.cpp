@@ -24,7 +24,6 @@
 #include <cstdint>
 #include <cstring>
 #include <fstream>
-#include <iterator>
 #include <memory>
 #include <optional>
 #include <string>
@@ -34,6 +33,7 @@
 #include "core/check.h"
 #include "core/error.h"
 #include "core/formats/atomic_file.h"
+#include "core/formats/file_bytes.h"
 
 namespace rassl {
 namespace {
@@ -322,7 +322,7 @@ AudioBuffer ReadWav(const std::filesystem::path& path) {
   if (!in) throw Error(name, 0, "cannot open the WAV file");
   std::string bytes;
   try {
-    bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    bytes = ReadStreamBytes(in, error ? 0 : size);
   } catch (const std::exception& e) {
     throw Error(name, 0, std::string("read error: ") + e.what());
   }
