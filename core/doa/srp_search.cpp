@@ -361,15 +361,22 @@ Peak SrpSearch::Impl::Refine(const std::vector<double>& correlations,
                              const Eigen::Vector3d& start) const {
   // Pattern search in the tangent plane: eight directions, step halved when
   // none improves.
+  // The eight directions' cosines and sines are computed once, and each
+  // round's tangent once per round: per step they were a twentieth of
+  // `rassl doa`'s time.
+  static const std::array<std::pair<double, double>, 8> kRing = [] {
+    std::array<std::pair<double, double>, 8> ring;
+    for (int k = 0; k < 8; ++k) ring[k] = {std::cos(k * M_PI / 4.0), std::sin(k * M_PI / 4.0)};
+    return ring;
+  }();
   Peak best{start, Srp(correlations, start)};
   double step = cap_radius;
   for (int round = 0; round < kMaxRefineRounds && step >= kMinStep; ++round) {
     const auto [u, v] = TangentBasis(best.direction);
+    const double reach = std::tan(step);
     Peak next = best;
-    for (int k = 0; k < 8; ++k) {
-      const double a = k * M_PI / 4.0;
-      const Eigen::Vector3d d =
-          (best.direction + std::tan(step) * (std::cos(a) * u + std::sin(a) * v)).normalized();
+    for (const auto& [cos_a, sin_a] : kRing) {
+      const Eigen::Vector3d d = (best.direction + reach * (cos_a * u + sin_a * v)).normalized();
       const double srp = Srp(correlations, d);
       if (srp > next.srp) next = Peak{d, srp};
     }
@@ -406,23 +413,34 @@ std::optional<Peak> SrpSearch::Impl::FindPeak(const std::vector<double>& correla
     const int* b = cap_b.data() + p * g_count;
     for (int g = 0; g < g_count; ++g) score[g] += std::max(table[a[g]], table[b[g]]);
   }
-  // Local maxima (ties go to the lower index), best first. A cap below
-  // min_srp is never refined (below), so it is not tested; the neighbours
-  // are a fixed kMaxNeighbours per point (padded with the point itself,
-  // which never beats it), so the test has no inner branches.
-  std::vector<int> maxima;
+  // The kCandidates best local maxima (ties go to the lower index), best
+  // first. A cap below min_srp is never refined (below), so it is not
+  // tested, and neither is one at or below the last of the best found so
+  // far (points come in index order, so it could only rank after them):
+  // the neighbour test on every cap was most of the coarse search's time.
+  // The neighbours are a fixed kMaxNeighbours per point (padded with the
+  // point itself, which never beats it), so the test has no inner branches.
+  std::array<int, kCandidates> maxima{};
+  int found = 0;
   for (int g = 0; g < g_count; ++g) {
     const double s = score[g];
-    if (s < min_srp) continue;
+    if (s < min_srp || (found == kCandidates && s <= score[maxima[found - 1]])) continue;
     const int* neighbours = coarse_neighbours.data() + static_cast<size_t>(g) * kMaxNeighbours;
     bool is_max = true;
     for (int k = 0; k < kMaxNeighbours; ++k) {
       const int h = neighbours[k];
       is_max &= !(score[h] > s || (score[h] == s && h < g));
     }
-    if (is_max) maxima.push_back(g);
+    if (!is_max) continue;
+    // After every kept maximum at least as high (a stable sort's order).
+    int at = found < kCandidates ? found : kCandidates - 1;
+    while (at > 0 && score[maxima[at - 1]] < s) {
+      maxima[at] = maxima[at - 1];
+      --at;
+    }
+    maxima[at] = g;
+    found = std::min(found + 1, kCandidates);
   }
-  std::stable_sort(maxima.begin(), maxima.end(), [&](int a, int b) { return score[a] > score[b]; });
   // Refine the best few, highest bound first; a cap whose bound is below
   // min_srp or below the best separate peak found so far cannot win.
   const double min_separation = options.min_separation_deg * M_PI / 180.0;
@@ -433,7 +451,7 @@ std::optional<Peak> SrpSearch::Impl::FindPeak(const std::vector<double>& correla
     return true;
   };
   std::optional<Peak> best;
-  for (size_t c = 0; c < maxima.size() && c < static_cast<size_t>(kCandidates); ++c) {
+  for (int c = 0; c < found; ++c) {
     const double bound = score[maxima[c]];
     if (bound < min_srp || (best && bound <= best->srp)) break;
     const Peak peak = Refine(correlations, coarse.points[maxima[c]]);
