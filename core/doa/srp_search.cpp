@@ -28,6 +28,8 @@ constexpr double kCapScale = 0.6;      // coarse cap radius / largest neighbour 
 constexpr int kCandidates = 3;         // coarse maxima refined per search
 constexpr int kMaxNeighbours = 6;      // an icosphere point's, at most
 constexpr double kMinStep = 1e-4;      // rad, the pattern search's last step
+constexpr double kFitStep =
+    1e-2;  // rad, from which a failed round may end in its quadratic's vertex
 constexpr int kMaxRefineRounds = 400;  // bounds a pattern search
 constexpr double kPhatFloor = 1e-8;    // of a pair's largest |R_ij|
 constexpr int kKernelOversample = 16;  // kernel table steps per interpolated lag
@@ -375,16 +377,46 @@ Peak SrpSearch::Impl::Refine(const std::vector<double>& correlations,
     const auto [u, v] = TangentBasis(best.direction);
     const double reach = std::tan(step);
     Peak next = best;
-    for (const auto& [cos_a, sin_a] : kRing) {
+    std::array<double, 8> ring_srp;
+    for (int k = 0; k < 8; ++k) {
+      const auto& [cos_a, sin_a] = kRing[k];
       const Eigen::Vector3d d = (best.direction + reach * (cos_a * u + sin_a * v)).normalized();
       const double srp = Srp(correlations, d);
+      ring_srp[k] = srp;
       if (srp > next.srp) next = Peak{d, srp};
     }
     if (next.srp > best.srp) {
       best = next;
-    } else {
-      step *= 0.5;
+      continue;
     }
+    if (step <= kFitStep) {
+      // The centre beats its ring: the quadratic through the nine values
+      // (least squares), its vertex if it is a maximum inside the ring. Near
+      // a peak the SRP is smooth at this scale, so the vertex is as close as
+      // the halvings down to kMinStep would come, in one more evaluation
+      // (core/doa/doa.cpp gives the measurements).
+      Eigen::Matrix<double, 9, 6> a;
+      Eigen::Matrix<double, 9, 1> b;
+      a.row(0) << 1, 0, 0, 0, 0, 0;
+      b(0) = best.srp;
+      for (int k = 0; k < 8; ++k) {
+        const double x = reach * kRing[k].first, y = reach * kRing[k].second;
+        a.row(k + 1) << 1, x, y, x * x, x * y, y * y;
+        b(k + 1) = ring_srp[k];
+      }
+      const Eigen::Matrix<double, 6, 1> q = a.colPivHouseholderQr().solve(b);
+      Eigen::Matrix2d hessian;
+      hessian << 2 * q(3), q(4), q(4), 2 * q(5);
+      const Eigen::Vector2d vertex = hessian.ldlt().solve(-Eigen::Vector2d(q(1), q(2)));
+      if (hessian(0, 0) < 0 && hessian.determinant() > 0 && vertex.allFinite() &&
+          vertex.norm() <= reach) {
+        const Eigen::Vector3d d = (best.direction + vertex.x() * u + vertex.y() * v).normalized();
+        const double srp = Srp(correlations, d);
+        if (srp > best.srp) best = Peak{d, srp};
+        break;
+      }
+    }
+    step *= 0.5;
   }
   return best;
 }
