@@ -3,6 +3,8 @@
 // core/doa/doa.cpp.
 #include "core/doa/srp_search.h"
 
+#include <fmt/format.h>
+
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <array>
@@ -14,6 +16,7 @@
 
 #include "core/check.h"
 #include "core/doa/sphere_grid.h"
+#include "core/error.h"
 #include "core/fft.h"
 
 namespace rassl {
@@ -155,8 +158,12 @@ void SrpSearch::Impl::SetUpBand() {
   first_bin = std::max(1, static_cast<int>(std::ceil(options.min_frequency / df)));
   const int last_bin = std::min(n / 2 - 1, static_cast<int>(std::floor(f_hi / df)));
   bins = last_bin - first_bin + 1;
-  RASSL_CHECK_MSG(bins >= 1, "no FFT bin in " << options.min_frequency << " .. " << f_hi
-                                              << " Hz at fft_size " << n);
+  // A band with no bin is the options' fault (the array's rate decides it),
+  // not a broken invariant.
+  RequireOption(bins >= 1, "min-frequency",
+                fmt::format("with --max-frequency, the band {:g} .. {:g} Hz holds no frequency of "
+                            "the {}-sample FFTs (one every {:g} Hz at {:g} Hz sampling)",
+                            options.min_frequency, f_hi, n, df, fs));
 
   // Third-octave bands (nominal centres 1000 x 2^(b/3)) with at least one used bin.
   const double f_lo_used = first_bin * df, f_hi_used = last_bin * df;

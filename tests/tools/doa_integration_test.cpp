@@ -265,6 +265,24 @@ TEST_F(DoaCommand, SaysWhyMostFramesAreSilentAndTheOptionThatHearsThem) {
   EXPECT_NE(with_rise.out.find("(10 silent"), std::string::npos) << with_rise.out;
 }
 
+TEST_F(DoaCommand, ABandWithNoFrequencyOfItsFftsIsRefusedNamingTheOption) {
+  // Found by a hostile sweep: the band's check was an abort (status 134).
+  // Above Nyquist, between two bins of the hops' 128-sample FFTs (one every
+  // 125 Hz), and between two of the window's 512-sample ones.
+  const auto wav = dir_ / "noise.wav";
+  WriteWav(NoiseRecording(8, 16000, 16000), wav);
+  for (const std::string extra : {"--min-frequency 9000", "--min-frequency 100 --max-frequency 110",
+                                  "--mode window --min-frequency 100 --max-frequency 110"}) {
+    const auto result = RunRassl(fmt::format("doa {} --array {} --out {} {}", Quote(wav),
+                                             Quote(array_), Quote(dir_ / "obs.jsonl"), extra),
+                                 dir_);
+    EXPECT_EQ(result.status, 1) << extra << ": " << result.err;
+    EXPECT_NE(result.err.find("--min-frequency"), std::string::npos) << result.err;
+    EXPECT_NE(result.err.find("holds no frequency"), std::string::npos) << result.err;
+    EXPECT_FALSE(std::filesystem::exists(dir_ / "obs.jsonl"));
+  }
+}
+
 TEST_F(DoaCommand, RefusesWrongChannelCount) {
   const auto wav = dir_ / "two.wav";
   WriteWav(NoiseRecording(2, 16000, 4000), wav);
