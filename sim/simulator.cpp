@@ -155,11 +155,27 @@ struct Simulator::Impl {
     };
     for (int64_t i = 0; i < frame_count; ++i) {
       const double t = static_cast<double>(i) / scenario.frame_rate;
-      check(PoseAt(scenario.array, t).position, "the array", t);
+      const Eigen::Vector3d array = PoseAt(scenario.array, t).position;
+      check(array, "the array", t);
       for (const SourceSpec& source : scenario.sources) {
-        check(PositionAt(source.trajectory, t), "source \"" + source.name + "\"", t);
+        const Eigen::Vector3d p = PositionAt(source.trajectory, t);
+        check(p, "source \"" + source.name + "\"", t);
+        CheckApart(source, p, array, "the array", t);
       }
     }
+  }
+
+  // A source on the array (or, with audio, on a microphone) has a direct
+  // path of length zero and an infinite energy (a hostile sweep: an abort
+  // in the front-end model): at least kSurfaceClearance apart, as from a
+  // surface.
+  void CheckApart(const SourceSpec& source, const Eigen::Vector3d& p, const Eigen::Vector3d& at,
+                  const std::string& what, double t) const {
+    if ((p - at).norm() >= kSurfaceClearance) return;
+    throw Error(scenario.file.string(), 0,
+                fmt::format("source \"{}\" at t = {:g} s is at ({:g}, {:g}, {:g}), within {:g} m "
+                            "of {}",
+                            source.name, t, p.x(), p.y(), p.z(), kSurfaceClearance, what));
   }
 
   // One path's truth record: geometry from the solver, physics from here.
@@ -407,6 +423,10 @@ AudioRecording Simulator::RenderAudio(uint64_t seed, const AudioSpec& audio) con
                                 "strictly inside the room's air (outside it, inside an occluder, "
                                 "or within {:g} m of a surface)",
                                 m, t, p.x(), p.y(), p.z(), kSurfaceClearance));
+      }
+      for (const SourceSpec& source : scenario.sources) {
+        impl_->CheckApart(source, PositionAt(source.trajectory, t), p,
+                          fmt::format("audio: microphone {}", m), t);
       }
     }
   }

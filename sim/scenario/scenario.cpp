@@ -46,6 +46,17 @@ constexpr double kMinSampleRate = 8000.0;    // Hz
 constexpr double kMaxSampleRate = 192000.0;  // Hz
 constexpr double kMaxSnrDb = 200.0;
 constexpr double kMaxSoundLevel = 1e6;
+// A source's power is relative (1: the default); 1e12 is 120 dB above it,
+// and 1e308 overflowed its paths' energies to infinity (a hostile sweep:
+// an abort in the front-end model).
+constexpr double kMaxSourcePower = 1e12;
+// The front-end model's energy error: 60 dB of standard deviation is already
+// no information; 1e308 dB overflowed the energies (an abort in the writer).
+constexpr double kMaxEnergyNoiseDb = 60.0;
+// Spurious directions per frame (Poisson mean): far above any front end's,
+// and under the observation reader's 1024 signals a frame; 1e9 ran out of
+// memory drawing them.
+constexpr double kMaxClutterRate = 100.0;
 
 using namespace strict_toml;  // the reader this file is written in
 
@@ -286,7 +297,7 @@ SourceSpec ReadSource(const Context& ctx, const toml::node& node, const std::str
   source.name = "source" + std::to_string(index);
   if (const toml::node* n = r.Get("name")) source.name = ToText(ctx, *n, r.Path("name"));
   ReadDouble(r, "frequency", source.frequency, Positive());
-  ReadDouble(r, "power", source.power, Positive());
+  ReadDouble(r, "power", source.power, PositiveAtMost(kMaxSourcePower));
   // Either a fixed position or a trajectory.
   const toml::node* position = r.Get("position");
   const toml::node* trajectory = r.Get("trajectory");
@@ -315,7 +326,7 @@ AudioSpec ReadAudio(const Context& ctx, const toml::node& node) {
   KeyReader r(ctx, ToTable(ctx, node, "audio"), "audio",
               {"sample_rate", "snr_db", "reverb_tail", "random_onsets", "microphones"});
   AudioSpec audio;
-  ReadDouble(r, "sample_rate", audio.sample_rate, InRange(kMinSampleRate, kMaxSampleRate));
+  ReadDouble(r, "sample_rate", audio.sample_rate, WholeInRange(kMinSampleRate, kMaxSampleRate));
   ReadDouble(r, "snr_db", audio.snr_db, InRange(-kMaxSnrDb, kMaxSnrDb));
   if (const toml::node* n = r.Get("reverb_tail")) {
     audio.reverb_tail = ToBool(ctx, *n, r.Path("reverb_tail"));
@@ -408,10 +419,12 @@ FrontEndSpec ReadFrontEnd(const Context& ctx, const toml::node* node) {
   }
   note(ReadDouble(r, "angular_noise_deg", spec->angular_noise_deg, InRange(0.0, 180.0)),
        "angular_noise_deg");
-  note(ReadDouble(r, "energy_noise_db", spec->energy_noise_db, NonNegative()), "energy_noise_db");
+  note(ReadDouble(r, "energy_noise_db", spec->energy_noise_db, InRange(0.0, kMaxEnergyNoiseDb)),
+       "energy_noise_db");
   note(ReadDouble(r, "miss_probability", spec->miss_probability, InRange(0.0, 1.0)),
        "miss_probability");
-  note(ReadDouble(r, "clutter_rate", spec->clutter_rate, NonNegative()), "clutter_rate");
+  note(ReadDouble(r, "clutter_rate", spec->clutter_rate, InRange(0.0, kMaxClutterRate)),
+       "clutter_rate");
   note(ReadDouble(r, "delay_noise", spec->delay_noise, InRange(0.0, 1.0)), "delay_noise");
   if (const toml::node* n = r.Get("report_direction_std")) {
     spec->report_direction_std = ToBool(ctx, *n, r.Path("report_direction_std"));

@@ -168,6 +168,15 @@ void CheckClosedRange(const Context& ctx, const toml::node& node, const std::str
   }
 }
 
+void CheckPositiveAtMost(const Context& ctx, const toml::node& node, const std::string& path,
+                         double value, double hi) {
+  if (!(value > 0.0 && value <= hi)) {
+    std::ostringstream what;
+    what << "must be in (0, " << hi << "]";
+    Fail(ctx, node, path, what.str());
+  }
+}
+
 KeyReader::KeyReader(const Context& ctx, const toml::table& table, std::string path,
                      std::initializer_list<std::string_view> allowed)
     : ctx_(ctx), table_(table), path_(std::move(path)), allowed_(allowed) {

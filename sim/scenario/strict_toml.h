@@ -10,6 +10,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <initializer_list>
@@ -66,6 +67,8 @@ void CheckNonNegative(const Context& ctx, const toml::node& node, const std::str
                       double value);
 void CheckClosedRange(const Context& ctx, const toml::node& node, const std::string& path,
                       double value, double lo, double hi);
+void CheckPositiveAtMost(const Context& ctx, const toml::node& node, const std::string& path,
+                         double value, double hi);
 
 // The keys of one table. The allowed keys are given up front and anything
 // else is refused at once, so a misspelt key is reported as unknown rather
@@ -115,6 +118,20 @@ inline auto NonNegative() { return CheckNonNegative; }
 inline auto InRange(double lo, double hi) {
   return [lo, hi](const Context& ctx, const toml::node& node, const std::string& path,
                   double value) { CheckClosedRange(ctx, node, path, value, lo, hi); };
+}
+// (0, hi]: a positive value with a cap (a value whose use would overflow).
+inline auto PositiveAtMost(double hi) {
+  return [hi](const Context& ctx, const toml::node& node, const std::string& path, double value) {
+    CheckPositiveAtMost(ctx, node, path, value, hi);
+  };
+}
+// An integer in [lo, hi] given as a number (8000, 16000.0; not 16000.5).
+inline auto WholeInRange(double lo, double hi) {
+  return
+      [lo, hi](const Context& ctx, const toml::node& node, const std::string& path, double value) {
+        CheckClosedRange(ctx, node, path, value, lo, hi);
+        if (value != std::round(value)) Fail(ctx, node, path, "must be a whole number");
+      };
 }
 inline auto AnyFinite() {
   return [](const Context&, const toml::node&, const std::string&, double) {};

@@ -305,6 +305,17 @@ TEST(ScenarioBadInput, ImpossibleValuesAreRefused) {
   ExpectRefused(text + "[front_end]\nmiss_probability = 1.5\n", 10,
                 {"front_end.miss_probability: must be in [0, 1]"});
   ExpectRefused(text + "[front_end]\npreset = \"fancy\"\n", 10, {"front_end.preset", "\"fancy\""});
+  // Found by a hostile sweep (each aborted later, in the front-end model,
+  // the observation writer or the WAV writer, or ran out of memory).
+  ExpectRefused(text + "[front_end]\nenergy_noise_db = 1e308\n", 10,
+                {"front_end.energy_noise_db: must be in [0, 60]"});
+  ExpectRefused(text + "[front_end]\nclutter_rate = 1e9\n", 10,
+                {"front_end.clutter_rate: must be in [0, 100]"});
+  std::string with_power = text;
+  with_power.insert(with_power.find("\n\n[array]"), "\npower = 1e200");
+  ExpectRefused(with_power, 6, {"sources[0].power: must be in (0, 1e+12]"});
+  ExpectRefused(text + "[audio]\nsample_rate = 16000.5\n", 10,
+                {"audio.sample_rate: must be a whole number", "(16000.5)"});
   ExpectRefused(text + "[map]\nresolution = 0.0\n", 10, {"map.resolution: must be in"});
   // 1 mm was inside the documented range, then refused by the voxelizer
   // without file or line (issue 11): the range now starts at 1 cm.

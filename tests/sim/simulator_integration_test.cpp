@@ -137,6 +137,33 @@ TEST(Simulator, MovingSourceLeavingTheRoomIsRefused) {
                 "source");
 }
 
+TEST(Simulator, SourceOnTheArrayIsRefused) {
+  // Found by a hostile sweep: a direct path of length zero, an infinite
+  // energy and an abort in the front-end model. Also a walk through it.
+  ExpectRefused(ScenarioText("position = [3.0, 3.0, 1.0]", "position = [3.0, 3.0, 1.0]"),
+                "within 0.01 m of the array");
+  ExpectRefused(ScenarioText("trajectory = [{ time = 0.0, position = [2.0, 3.0, 1.0] }, "
+                             "{ time = 0.5, position = [3.0, 3.0, 1.0] }, "
+                             "{ time = 1.0, position = [4.0, 3.0, 1.0] }]",
+                             "position = [3.0, 3.0, 1.0]"),
+                "within 0.01 m of the array");
+}
+
+TEST(SimulatorAudio, SourceOnAMicrophoneIsRefused) {
+  const Simulator simulator(Parse(ScenarioText(kSource, kArray)));
+  const Eigen::Vector3d source(4.5, 5.0, 1.2);  // kSource's position
+  AudioSpec audio;
+  audio.microphones = {Eigen::Vector3d(0.1, 0.0, 0.0), Eigen::Vector3d(-0.1, 0.0, 0.0)};
+  const Pose array = PoseAt(Parse(ScenarioText(kSource, kArray)).array, 0.0);
+  audio.microphones.push_back(array.PointToArray(source));
+  try {
+    simulator.RenderAudio(1, audio);
+    FAIL() << "rendered a microphone on the source";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("within 0.01 m of audio: microphone 2"));
+  }
+}
+
 TEST(Simulator, SurfaceWithoutMaterialIsRefused) {
   ExpectRefused(ScenarioText(kSource, kArray, "floor = 0.1\n"), "no absorption for surface");
 }
