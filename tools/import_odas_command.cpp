@@ -14,6 +14,7 @@
 
 #include "core/error.h"
 #include "core/formats/atomic_file.h"
+#include "core/formats/input_file.h"
 #include "core/formats/observation_io.h"
 #include "core/formats/pose_track.h"
 #include "core/odas/hop_framer.h"
@@ -70,6 +71,7 @@ int RunImportOdas(ImportOdasArgs& a) {
 
   std::ifstream file;
   if (!stream_in) {
+    CheckInputFile(a.input, "an ODAS output file");
     file.open(a.input, std::ios::binary);
     if (!file) throw Error(a.input.string(), 0, "cannot open the ODAS output");
   } else {

@@ -20,6 +20,7 @@
 
 #include "core/check.h"
 #include "core/error.h"
+#include "core/formats/input_file.h"
 #include "core/formats/json_checks.h"
 
 namespace rassl {
@@ -146,6 +147,7 @@ MicrophoneArray ParseMicrophoneArray(const std::string& text, const std::string&
 
 MicrophoneArray ReadMicrophoneArray(const std::filesystem::path& path) {
   const std::string name = path.string();
+  CheckInputFile(path, "an array file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(name, 0, "cannot open the array file");
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());

@@ -11,6 +11,7 @@
 
 #include "core/check.h"
 #include "core/error.h"
+#include "core/formats/input_file.h"
 #include "core/formats/json_checks.h"
 #include "core/formats/json_line_writer.h"
 
@@ -131,12 +132,10 @@ Observation ParseObservationLine(const std::string& text, const std::string& nam
 }
 
 ObservationReader::ObservationReader(const std::filesystem::path& path)
-    : file_(std::make_unique<std::ifstream>(path)), in_(file_.get()), name_(path.string()) {
+    : file_((CheckInputFile(path, "an observations file"), std::make_unique<std::ifstream>(path))),
+      in_(file_.get()),
+      name_(path.string()) {
   if (!*file_) throw Error(name_, 0, "cannot open the observations file");
-  std::error_code error;
-  if (std::filesystem::is_directory(path, error)) {
-    throw Error(name_, 0, "is a folder, not an observations file");
-  }
 }
 
 ObservationReader::ObservationReader(std::istream& in, std::string name)

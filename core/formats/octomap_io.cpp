@@ -33,7 +33,7 @@
 
 #include "core/error.h"
 #include "core/formats/atomic_file.h"
-#include "core/formats/file_bytes.h"
+#include "core/formats/input_file.h"
 
 namespace rassl {
 namespace {

@@ -17,6 +17,7 @@
 
 #include "core/check.h"
 #include "core/error.h"
+#include "core/formats/input_file.h"
 #include "core/formats/json_checks.h"
 
 namespace rassl {
@@ -84,12 +85,9 @@ Pose PoseTrack::At(double time) const {
 
 PoseTrack ReadPoseTrack(const std::filesystem::path& path) {
   const std::string name = path.string();
+  CheckInputFile(path, "a pose file");
   std::ifstream in(path);
   if (!in) throw Error(name, 0, "cannot open the pose file");
-  std::error_code error;
-  if (std::filesystem::is_directory(path, error)) {
-    throw Error(name, 0, "is a folder, not a pose file");
-  }
   return ParsePoseTrack(in, name);
 }
 

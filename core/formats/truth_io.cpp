@@ -6,6 +6,7 @@
 #include <string>
 
 #include "core/error.h"
+#include "core/formats/input_file.h"
 #include "core/formats/json_line_writer.h"
 
 namespace rassl {
@@ -205,6 +206,7 @@ std::vector<TruthFrame> ReadTruth(std::istream& in, const std::string& name) {
 }
 
 std::vector<TruthFrame> ReadTruthFile(const std::filesystem::path& path) {
+  CheckInputFile(path, "a truth file");
   std::ifstream in(path);
   if (!in) throw Error(path.string(), 0, "cannot open");
   return ReadTruth(in, path.string());

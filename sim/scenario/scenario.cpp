@@ -20,6 +20,7 @@
 #include "core/audio.h"
 #include "core/check.h"
 #include "core/error.h"
+#include "core/formats/input_file.h"
 #include "core/formats/microphone_array.h"
 #include "sim/scenario/presets.h"
 #include "sim/scenario/strict_toml.h"
@@ -607,6 +608,7 @@ Scenario ParseScenario(std::string_view text, const std::filesystem::path& file,
 }
 
 Scenario LoadScenario(const std::filesystem::path& path) {
+  CheckInputFile(path, "a scenario file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(path.string(), 0, "cannot open scenario file");
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());

@@ -9,6 +9,7 @@
 #include <iterator>
 
 #include "core/error.h"
+#include "core/formats/input_file.h"
 #include "sim/scenario/presets.h"
 #include "sim/scenario/scenario.h"
 #include "sim/scenario/strict_toml.h"
@@ -210,6 +211,7 @@ SuiteSpec ParseSuite(std::string_view text, const std::filesystem::path& file) {
 }
 
 SuiteSpec LoadSuite(const std::filesystem::path& path) {
+  CheckInputFile(path, "a suite file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(path.string(), 0, "cannot open suite file");
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());

@@ -1,7 +1,8 @@
 // Outputs that destroy things, through the real program (issue 11): an --out
 // that names an input (by another name too), a device or a FIFO is refused
 // with status 1 and the input left whole; simulate's folder is written as a
-// set, and a second writer of it is refused.
+// set, and a second writer of it is refused. Inputs that would block a
+// reader forever (a FIFO nothing writes to) are refused too.
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <sys/stat.h>
@@ -101,6 +102,31 @@ TEST_F(OutputSafety, OutputThatIsADeviceOrAFifoIsRefused) {
   EXPECT_TRUE(fs::is_fifo(dir_ / "pipe"));
   fs::create_directories(dir_ / "est");
   ExpectRefused(Localize(dir_ / "est"), "est: is a folder", dir_ / "map.bt");
+}
+
+TEST_F(OutputSafety, InputThatIsAFifoIsRefusedNotWaitedFor) {
+  // A hostile sweep found nine readers blocked forever on a FIFO nothing
+  // wrote to; each is refused now, and "- < fifo" is the way to stream one.
+  ASSERT_EQ(::mkfifo((dir_ / "pipe").c_str(), 0600), 0);
+  const std::string fifo = "pipe: is not a regular file (a FIFO or a device?)";
+  ExpectRefused(fmt::format("localize --map {} --observations {} --out {}", Quote(dir_ / "map.bt"),
+                            Quote(dir_ / "pipe"), Quote(dir_ / "e.jsonl")),
+                fifo + ", not an observations file", dir_ / "map.bt");
+  ExpectRefused(fmt::format("doa {} --array {} --out {}", Quote(dir_ / "recording.wav"),
+                            Quote(dir_ / "pipe"), Quote(dir_ / "d.jsonl")),
+                fifo + ", not an array file", dir_ / "array.json");
+  ExpectRefused(
+      fmt::format("doa {} --array {} --poses {} --out {}", Quote(dir_ / "recording.wav"),
+                  Quote(dir_ / "array.json"), Quote(dir_ / "pipe"), Quote(dir_ / "d.jsonl")),
+      fifo + ", not a pose file", dir_ / "array.json");
+  ExpectRefused(fmt::format("simulate {} --out {}", Quote(dir_ / "pipe"), Quote(dir_ / "sim")),
+                fifo + ", not a scenario file", dir_ / "map.bt");
+  ExpectRefused(fmt::format("import-odas {} --position 1 1 1 --out {}", Quote(dir_ / "pipe"),
+                            Quote(dir_ / "i.jsonl")),
+                fifo + ", not an ODAS output file", dir_ / "map.bt");
+  fs::create_directories(dir_ / "folder");
+  ExpectRefused(fmt::format("generate {} --out {}", Quote(dir_ / "folder"), Quote(dir_ / "gen")),
+                "folder: is a folder, not a suite file", dir_ / "map.bt");
 }
 
 TEST_F(OutputSafety, OutputThroughASymlinkReplacesItsTarget) {

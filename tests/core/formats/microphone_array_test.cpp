@@ -123,7 +123,8 @@ TEST(MicrophoneArrayFile, RefusesAMissingFile) {
     ReadMicrophoneArray("/nonexistent/rassl/array.json");
     FAIL() << "no error";
   } catch (const Error& e) {
-    EXPECT_THAT(e.what(), HasSubstr("/nonexistent/rassl/array.json: cannot open"));
+    EXPECT_THAT(e.what(),
+                HasSubstr("/nonexistent/rassl/array.json: no such file (an array file was meant)"));
   }
 }
 

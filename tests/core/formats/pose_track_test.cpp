@@ -198,7 +198,7 @@ TEST_F(ReadPoseTrackTest, RefusesAMissingFile) {
   try {
     ReadPoseTrack(dir_ / "nowhere.jsonl");
   } catch (const Error& e) {
-    EXPECT_THAT(e.what(), HasSubstr("nowhere.jsonl: cannot open"));
+    EXPECT_THAT(e.what(), HasSubstr("nowhere.jsonl: no such file (a pose file was meant)"));
   }
 }
 
