@@ -5,6 +5,7 @@
 // files replace DIR's as one set (core/formats/atomic_file.h: OutputFolder).
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -81,6 +82,14 @@ int RunSimulate(const SimulateOptions& options) {
   const std::string scenario_copy = scenario.file.filename().string();
   // The set's names in their manifest order: the scenario copy after the map.
   std::vector<std::string> names = RenderedFileNames(scenario);
+  // A scenario named like an output (map.bt) would have its copy written
+  // over that output, status 0 (found by a hostile sweep).
+  if (std::find(names.begin(), names.end(), scenario_copy) != names.end()) {
+    throw Error(scenario.file.string(), 0,
+                fmt::format("is named like one of simulate's outputs ({}), so its copy in the "
+                            "folder would replace that output: rename the scenario",
+                            scenario_copy));
+  }
   names.insert(names.begin() + 3, scenario_copy);
   CheckOutputFolder(out_path, names, ScenarioInputs(scenario));
   OutputFolder out(out_path, ScenarioInputs(scenario));

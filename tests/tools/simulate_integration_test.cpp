@@ -83,6 +83,28 @@ TEST(Simulate, BadScenarioIsRefusedWithStatusOneAndNoOutput) {
   std::filesystem::remove_all(dir);
 }
 
+TEST(Simulate, AScenarioNamedLikeAnOutputIsRefused) {
+  // Found by a hostile sweep: a valid scenario named map.bt had its copy
+  // written over the map, status 0.
+  const auto dir = MakeTempDir("simulate-name");
+  std::string text = ReadAll(kTiny);
+  const std::string mesh = "mesh = \"classroom.obj\"";
+  ASSERT_NE(text.find(mesh), std::string::npos);
+  text.replace(text.find(mesh), mesh.size(),
+               "mesh = \"" + std::string(RASSL_SOURCE_DIR) + "/scenes/classroom/classroom.obj\"");
+  for (const std::string name : {"map.bt", "observations.jsonl", "truth.jsonl"}) {
+    std::ofstream(dir / name) << text;
+    const auto result = RunRassl(
+        "simulate '" + (dir / name).string() + "' --out '" + (dir / "out").string() + "'", dir);
+    EXPECT_EQ(result.status, 1) << name << ": " << result.err;
+    EXPECT_NE(result.err.find("is named like one of simulate's outputs (" + name + ")"),
+              std::string::npos)
+        << result.err;
+    EXPECT_FALSE(std::filesystem::exists(dir / "out"));
+  }
+  std::filesystem::remove_all(dir);
+}
+
 TEST(Simulate, MissingArgumentsAreUsageErrors) {
   const auto dir = MakeTempDir("simulate-usage");
   EXPECT_EQ(RunRassl("simulate", dir).status, 2);
