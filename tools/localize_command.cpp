@@ -69,7 +69,10 @@ struct RunSummary {
 int RunLocalize(const LocalizeArgs& a) {
   const bool stream_in = IsStandardStream(a.observations);
   const bool stream_out = IsStandardStream(a.out);
-  CheckOutputFile(a.out, {stream_in ? std::filesystem::path() : a.observations, a.map});
+  std::vector<std::filesystem::path> inputs = {stream_in ? std::filesystem::path() : a.observations,
+                                               a.map};
+  for (const auto& file : sim::MeshCompanionFiles(a.map)) inputs.push_back(file);  // a mesh's .mtl
+  CheckOutputFile(a.out, inputs);
   const VoxelMap map = LoadMap(a);
   Localizer localizer(map, a.localizer.options);
 

@@ -17,6 +17,7 @@
 
 #include "core/error.h"
 #include "core/formats/atomic_file.h"
+#include "sim/mesh/mesh_loader.h"
 #include "sim/scenario/scenario.h"
 #include "sim/simulator.h"
 #include "tools/command.h"
@@ -68,6 +69,7 @@ void PrintSummary(const sim::Scenario& scenario, const sim::SimulationSummary& s
 // The scenario's input files: the scenario, its mesh, and its sound files.
 std::vector<std::filesystem::path> ScenarioInputs(const sim::Scenario& scenario) {
   std::vector<std::filesystem::path> inputs = {scenario.file, scenario.mesh};
+  for (const auto& file : sim::MeshCompanionFiles(scenario.mesh)) inputs.push_back(file);
   for (const sim::SourceSpec& source : scenario.sources) {
     if (source.sound.kind == sim::SoundSpec::Kind::kFile) inputs.push_back(source.sound.file);
   }

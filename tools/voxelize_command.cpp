@@ -57,7 +57,9 @@ sim::MapModelSpec ModelSpec(const VoxelizeOptions& o) {
 
 int RunVoxelize(const VoxelizeOptions& o) {
   // Load, voxelize exactly, then degrade with the map model.
-  CheckOutputFile(o.out, {o.mesh});
+  std::vector<std::filesystem::path> inputs = {o.mesh};
+  for (const auto& file : sim::MeshCompanionFiles(o.mesh)) inputs.push_back(file);
+  CheckOutputFile(o.out, inputs);
   const sim::TriangleMesh mesh = sim::LoadMesh(o.mesh, sim::MeshFrame{o.up[0], o.unit_scale});
   const VoxelMap exact = sim::Voxelize(mesh, o.resolution);
   std::mt19937_64 rng(o.seed);

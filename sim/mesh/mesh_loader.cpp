@@ -277,6 +277,43 @@ TriangleMesh LoadMesh(const std::filesystem::path& path, const MeshFrame& frame)
 
 TriangleMesh LoadMesh(const std::filesystem::path& path) { return LoadScaledMesh(path, 1.0); }
 
+std::vector<std::filesystem::path> MeshCompanionFiles(const std::filesystem::path& path) {
+  std::vector<std::filesystem::path> files;
+  std::string extension = path.extension().string();
+  std::transform(extension.begin(), extension.end(), extension.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  std::error_code error;
+  if (extension != ".obj" || !std::filesystem::is_regular_file(path, error)) return files;
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  constexpr std::string_view kKeyword = "mtllib";
+  constexpr std::string_view kSpace = " \t\r\f\v";
+  auto add = [&](std::string_view name) {
+    const std::filesystem::path file = path.parent_path() / std::string(name);
+    if (!name.empty() && std::filesystem::is_regular_file(file, error) &&
+        std::find(files.begin(), files.end(), file) == files.end()) {
+      files.push_back(file);
+    }
+  };
+  while (std::getline(in, line)) {
+    if (line.compare(0, kKeyword.size(), kKeyword) != 0 || line.size() == kKeyword.size() ||
+        kSpace.find(line[kKeyword.size()]) == std::string_view::npos) {
+      continue;
+    }
+    std::string_view rest = std::string_view(line).substr(kKeyword.size());
+    rest.remove_prefix(std::min(rest.size(), rest.find_first_not_of(kSpace)));
+    rest = rest.substr(0, rest.find_last_not_of(kSpace) + 1);
+    add(rest);
+    for (size_t at = 0; at < rest.size();) {
+      const size_t end = std::min(rest.size(), rest.find_first_of(kSpace, at));
+      add(rest.substr(at, end - at));
+      at = rest.find_first_not_of(kSpace, end);
+      if (at == std::string_view::npos) break;
+    }
+  }
+  return files;
+}
+
 namespace {
 // LoadMesh with the size check in metres after unit_scale (the mesh itself unscaled).
 TriangleMesh LoadScaledMesh(const std::filesystem::path& path, double unit_scale) {

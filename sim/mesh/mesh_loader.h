@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <string_view>
+#include <vector>
 
 #include "sim/mesh/mesh.h"
 #include "sim/mesh/mesh_frame.h"
@@ -43,6 +44,13 @@ TriangleMesh LoadMesh(const std::filesystem::path& path);
 // The same, brought into rassl's z-up metres by `frame` (the scenario's
 // mesh_up and mesh_unit_scale): the size check applies after the scale.
 TriangleMesh LoadMesh(const std::filesystem::path& path, const MeshFrame& frame);
+
+// The files beside a mesh that its reader also reads, as inputs that an
+// output may not replace: an OBJ's material libraries (its mtllib lines,
+// each name and the whole rest of the line, as assimp may take it), those
+// that exist; none for other formats. A `voxelize --out` naming the .mtl
+// replaced it (found by a hostile sweep).
+std::vector<std::filesystem::path> MeshCompanionFiles(const std::filesystem::path& path);
 
 // The same from the bytes of a mesh file in memory (what the fuzzer drives:
 // no temporary file per input); `name` is used in messages and its

@@ -101,6 +101,19 @@ std::vector<CanonicalTriangle> Canonical(const TriangleMesh& mesh, double grid) 
   return out;
 }
 
+TEST_F(MeshLoaderTest, CompanionFilesAreTheObjsMaterialLibrariesThatExist) {
+  Write("a.mtl", "newmtl floor\n");
+  Write("b c.mtl", "newmtl wall\n");
+  Write("d.mtl", "newmtl ceiling\n");
+  const auto obj = Write("room.obj",
+                         "mtllib a.mtl missing.mtl\nv 0 0 0\nmtllib   b c.mtl \r\n"
+                         "mtllibd.mtl\n# mtllib d.mtl\nmtllib a.mtl\n");
+  EXPECT_EQ(MeshCompanionFiles(obj),
+            (std::vector<std::filesystem::path>{dir_ / "a.mtl", dir_ / "b c.mtl"}));
+  EXPECT_TRUE(MeshCompanionFiles(Write("room.off", "OFF\nmtllib a.mtl\n")).empty());
+  EXPECT_TRUE(MeshCompanionFiles(dir_ / "nowhere.obj").empty());
+}
+
 TEST_F(MeshLoaderTest, MissingFileIsRefused) {
   ExpectRefused(dir_ / "no_such_room.obj", {"not found"});
 }

@@ -93,6 +93,17 @@ TEST_F(OutputSafety, OutputThatIsAnInputIsRefusedAndTheInputKept) {
   ExpectRefused(fmt::format("voxelize {} --resolution 0.2 --out {}", Quote(dir_ / "room.obj"),
                             Quote(dir_ / "room.obj")),
                 same, dir_ / "room.obj");
+  // ...or over the material library it names (classroom.mtl), which it reads
+  // too (found by a hostile sweep: it was replaced by a map).
+  fs::copy_file(fs::path(RASSL_SOURCE_DIR) / "scenes/classroom/classroom.mtl",
+                dir_ / "classroom.mtl");
+  ExpectRefused(fmt::format("voxelize {} --resolution 0.2 --out {}", Quote(dir_ / "room.obj"),
+                            Quote(dir_ / "classroom.mtl")),
+                same, dir_ / "classroom.mtl");
+  ExpectRefused(
+      fmt::format("localize --map {} --observations {} --out {}", Quote(dir_ / "room.obj"),
+                  Quote(dir_ / "observations.jsonl"), Quote(dir_ / "classroom.mtl")),
+      same, dir_ / "classroom.mtl");
 }
 
 TEST_F(OutputSafety, OutputThatIsADeviceOrAFifoIsRefused) {
