@@ -3,6 +3,7 @@
 // --tracks) into rassl.observation/1 lines, frame by frame as the hops arrive
 // (core/odas/hop_framer.h says how hops become frames).
 #include <CLI/CLI.hpp>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -38,11 +39,15 @@ struct ImportOdasArgs {
 };
 
 Eigen::Quaterniond Quaternion(const std::vector<double>& q, const char* option) {
-  const Eigen::Quaterniond r(q[0], q[1], q[2], q[3]);
-  if (!r.coeffs().allFinite() || !(r.norm() > 0.0)) {
+  Eigen::Quaterniond r(q[0], q[1], q[2], q[3]);
+  // stableNorm: norm() overflowed on 1e308 1e308 0 0, and normalized() gave
+  // [0, 0, 0, 0] (a hostile sweep).
+  const double norm = r.coeffs().stableNorm();
+  if (!r.coeffs().allFinite() || !(norm > 0.0) || !std::isfinite(norm)) {
     throw Error(std::string("--") + option, 0, "must be a non-zero quaternion qw qx qy qz");
   }
-  return r.normalized();
+  r.coeffs() /= norm;
+  return r;
 }
 
 int RunImportOdas(ImportOdasArgs& a) {

@@ -72,7 +72,7 @@ Pose ParsePose(const Json& value, const std::string& path, const Place& place,
   const Eigen::Vector4d q =
       RequireVector<4>(Require(value, "orientation", path + ".orientation", place),
                        path + ".orientation", place, wording);
-  const double norm = q.norm();
+  const double norm = q.stableNorm();  // norm() overflows on huge finite components
   if (!(norm > 0.0)) place.Fail(path + ".orientation", "is zero");
   if (!std::isfinite(norm)) {
     place.Fail(path + ".orientation",

@@ -141,10 +141,15 @@ Eigen::Quaterniond ToQuaternion(const Context& ctx, const toml::node& node,
   double q[4];
   for (size_t i = 0; i < 4; ++i) q[i] = ToDouble(ctx, a[i], Index(path, i));
   Eigen::Quaterniond quaternion(q[0], q[1], q[2], q[3]);
-  if (!(quaternion.norm() >= kMinQuaternionNorm)) {
+  // stableNorm: [1e308, 1e308, 0, 0] overflowed norm() to infinity, and
+  // normalized() then wrote [0, 0, 0, 0] into every output (a hostile sweep).
+  const double norm = quaternion.coeffs().stableNorm();
+  if (!(norm >= kMinQuaternionNorm)) {
     Fail(ctx, node, path, "quaternion [qw, qx, qy, qz] must not be zero");
   }
-  return quaternion.normalized();
+  if (!std::isfinite(norm)) Fail(ctx, node, path, "quaternion is too large to normalise");
+  quaternion.coeffs() /= norm;
+  return quaternion;
 }
 
 // ---- Range checks on a value already read from `node`.

@@ -181,6 +181,14 @@ TEST(Scenario, ArrayTrajectoryIsReadAndQuaternionsNormalised) {
   EXPECT_EQ(s.array[0].pose.orientation.w(), 1.0);
   EXPECT_EQ(s.array[1].pose.orientation.z(), 1.0);
   EXPECT_EQ(s.array[1].pose.position, Eigen::Vector3d(3.0, 2.0, 1.0));
+  // Huge finite components: the norm overflowed and the outputs carried
+  // [0, 0, 0, 0] (a hostile sweep); now the same rotation as [1, 1, 0, 0].
+  const Scenario huge = ParseScenario(
+      "mesh = \"room.obj\"\nduration = 4.0\n[[sources]]\nposition = [1.0, 1.0, 1.0]\n"
+      "[array]\nposition = [2.0, 2.0, 1.0]\norientation = [1e308, 1e308, 0.0, 0.0]\n",
+      kFile, false);
+  EXPECT_NEAR(huge.array[0].pose.orientation.w(), std::sqrt(0.5), 1e-15);
+  EXPECT_NEAR(huge.array[0].pose.orientation.x(), std::sqrt(0.5), 1e-15);
 }
 
 // ---- One test per row entry of bad-input.md "scenario file".

@@ -249,6 +249,14 @@ TEST(ObservationReader, NormalisesDirectionsAndQuaternions) {
   EXPECT_EQ(observation->signals[2].direction_array, Eigen::Vector3d(0, 0, 1));
   EXPECT_NEAR(observation->world_T_array.orientation.norm(), 1.0, kUnitTolerance);
   EXPECT_EQ(observation->world_T_array.orientation.z(), 1.0);
+  // Components so large that norm() overflowed: refused as "zero" before (a
+  // hostile sweep), the same rotation as [0, 0, 1, 1] now.
+  std::istringstream huge(Replace(kValid, "[1, 0, 0, 0]", "[0, 0, 1e308, 1e308]"));
+  ObservationReader huge_reader(huge, "obs.jsonl");
+  const auto huge_observation = huge_reader.Next();
+  ASSERT_TRUE(huge_observation);
+  EXPECT_NEAR(huge_observation->world_T_array.orientation.y(), std::sqrt(0.5), kUnitTolerance);
+  EXPECT_NEAR(huge_observation->world_T_array.orientation.z(), std::sqrt(0.5), kUnitTolerance);
 }
 
 TEST(ObservationReader, MissingFileIsAnError) {

@@ -265,13 +265,19 @@ TEST_F(ReadPoseTrackTest, RefusesANonFiniteTimeOrPosition) {
               HasSubstr("poses.jsonl:2: array.position is not finite"));
 }
 
-TEST_F(ReadPoseTrackTest, RefusesAZeroOrNonFiniteQuaternion) {
+TEST_F(ReadPoseTrackTest, RefusesAZeroOrNonFiniteQuaternionAndNormalisesAHugeOne) {
   EXPECT_THAT(SecondLineError(Line(1.0, "[1, 2, 3]", "[0, 0, 0, 0]")),
               HasSubstr("poses.jsonl:2: array.orientation is zero"));
   EXPECT_THAT(SecondLineError(Line(1.0, "[1, 2, 3]", "[1, 0, 1e999, 0]")),
               HasSubstr("poses.jsonl:2: array.orientation is not finite"));
-  EXPECT_THAT(SecondLineError(Line(1.0, "[1, 2, 3]", "[1e308, 1e308, 0, 0]")),
-              HasSubstr("poses.jsonl:2: array.orientation is too large"));
+  // Huge but finite components are normalised without overflow (the norm of
+  // [1e308, 1e308, 0, 0] was refused as too large; a hostile sweep found the
+  // simulator writing such a quaternion as zero).
+  EXPECT_EQ(SecondLineError(Line(1.0, "[1, 2, 3]", "[1e308, 1e308, 0, 0]")), "");
+  const PoseTrack track = ReadPoseTrack(
+      Write(Line(0.0) + "\n" + Line(1.0, "[1, 2, 3]", "[1e308, 1e308, 0, 0]") + "\n"));
+  EXPECT_NEAR(track.At(1.0).orientation.w(), std::sqrt(0.5), 1e-15);
+  EXPECT_NEAR(track.At(1.0).orientation.x(), std::sqrt(0.5), 1e-15);
 }
 
 TEST_F(ReadPoseTrackTest, RefusesTimeGoingBackwards) {
