@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "core/error.h"
+#include "core/formats/observation_io.h"
 
 namespace rassl::odas {
 namespace {
@@ -68,10 +69,21 @@ std::vector<Observation> HopFramer::Add(const OdasHop& hop, const std::string& n
                               "filled in (is the stream cut?)",
                               hop.time_stamp, frame - *open_frame_, kMaxFrameJump));
     }
+    // Each jump is bounded, but jumps add up: four hops gave 2.8 million
+    // frames (400 MB) that no reader takes (a hostile sweep). The output may
+    // have the frames an observations file may have.
+    if (closed_ + (frame - *open_frame_) + 1 > kMaxObservationFrames) {
+      throw Error(
+          name, hop.line,
+          fmt::format("timeStamp {} makes frame {}, more than the {} frames an "
+                      "observations file may have (is the stream cut?)",
+                      hop.time_stamp, closed_ + (frame - *open_frame_) + 1, kMaxObservationFrames));
+    }
     done.push_back(Close(*open_frame_));
     for (int64_t silent = *open_frame_ + 1; silent < frame; ++silent) {
       done.push_back(Close(silent));
     }
+    closed_ += frame - *open_frame_;
     arrivals_.clear();
   }
   open_frame_ = frame;

@@ -82,6 +82,7 @@ class HopFramer {
   HopFraming framing_;
   std::function<Pose(double)> pose_at_;
   std::optional<int64_t> open_frame_;  // the frame whose hops are being gathered
+  int64_t closed_ = 0;                 // frames returned so far
   std::vector<Arrival> arrivals_;      // of the open frame
 };
 

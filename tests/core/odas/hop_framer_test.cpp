@@ -154,6 +154,22 @@ TEST(HopFramer, BadHopsAndOptionsAreRefused) {
   HopFramer jumpy(HopFraming{}, FixedPose);
   jumpy.Add(Hop(1, {}), "ssl.json");
   EXPECT_THROW(jumpy.Add(Hop(uint64_t{1} << 40, {}), "ssl.json"), Error);  // 10^10 frames ahead
+  // Jumps each under the cap, but adding up to more frames than an
+  // observations file may have (a hostile sweep: 2.8 million frames from
+  // four hops): the third hop is refused, with its line.
+  const HopFraming framing;
+  const auto step =
+      static_cast<uint64_t>(900000.0 / framing.frame_rate * framing.sample_rate / framing.hop_size);
+  HopFramer growing(framing, FixedPose);
+  size_t frames = growing.Add(Hop(1, {}), "ssl.json").size();
+  frames += growing.Add(Hop(1 + step, {}), "ssl.json").size();
+  EXPECT_EQ(frames, 900000u);
+  try {
+    growing.Add(Hop(1 + 2 * step, {}), "ssl.json");
+    FAIL() << "1.8 million frames were made";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("more than the 1000000 frames an observations file may have"));
+  }
   HopFramer late(HopFraming{}, FixedPose);
   EXPECT_THROW(late.Add(Hop(~uint64_t{0}, {}), "ssl.json"), Error);  // beyond 10^12 s
 
