@@ -154,7 +154,7 @@ Command AddImportOdasCommand(CLI::App& parent) {
   app->add_option("--sample-rate", f.sample_rate, "ODAS's sample rate, Hz")
       ->capture_default_str()
       ->check(kFiniteNumber)
-      ->check(CLI::PositiveNumber);
+      ->check(kPositive);
   app->add_option("--hop", f.hop_size, "ODAS's hop size (general.size.hopSize), samples")
       ->capture_default_str()
       ->check(CLI::Range(1, 1 << 20));
@@ -167,12 +167,12 @@ Command AddImportOdasCommand(CLI::App& parent) {
                   "rassl frames per second (the shipped scenarios use 4)")
       ->capture_default_str()
       ->check(kFiniteNumber)
-      ->check(CLI::PositiveNumber);
+      ->check(kPositive);
   app->add_option("--min-energy", f.min_energy,
                   "sources with a lower E (or activity with --tracks) are dropped (> 0)")
       ->capture_default_str()
       ->check(kFiniteNumber)
-      ->check(CLI::PositiveNumber);
+      ->check(kPositive);
   app->add_option("--merge-deg", f.merge_deg,
                   "sources of one frame closer than this merge into one signal, degrees")
       ->capture_default_str()
@@ -185,7 +185,7 @@ Command AddImportOdasCommand(CLI::App& parent) {
                   "the frequency written to every signal (ODAS reports none), Hz")
       ->capture_default_str()
       ->check(kFiniteNumber)
-      ->check(CLI::PositiveNumber);
+      ->check(kPositive);
   app->add_option("--rotation", a.rotation,
                   "the rotation qw qx qy qz from the frame of ODAS's microphone coordinates to "
                   "the array frame (default identity: the configuration written by rassl "

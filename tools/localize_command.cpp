@@ -141,12 +141,16 @@ Command AddLocalizeCommand(CLI::App& parent) {
                   "estimates to write, rassl.estimate/1 JSON lines; - writes standard output, "
                   "each line flushed as soon as its frame is done")
       ->required();
+  // An integer in [0, 2^64 - 1], as simulate's and voxelize's (CLI11 alone
+  // took -1, '' and 1e23 and made them 2^64 - 1 or 0: a hostile sweep).
   app->add_option("--seed", a.localizer.options.seed, "seed of the filter's random numbers")
-      ->capture_default_str();
-  app->add_option("--resolution", a.resolution, "voxel edge length when --map is a mesh, m (> 0)")
       ->capture_default_str()
-      ->check(kFiniteNumber)
-      ->check(CLI::PositiveNumber);
+      ->check(kUnsigned);
+  app->add_option("--resolution", a.resolution,
+                  "voxel edge length when --map is a mesh, m, in [0.001, 10] (a map file's range)")
+      ->capture_default_str()
+      ->check(FiniteIn(kMinMapResolution, kMaxMapResolution, false, "--resolution",
+                       "a voxel edge in [0.001, 10] m"));
 
   // The inverse tracer, the filter, and tracking across frames.
   AddLocalizerOptions(app, a.localizer);

@@ -23,11 +23,11 @@ void AddTracerOptions(CLI::App* app, InverseTracerOptions& t, bool& no_air_absor
                   "stop a path once its inverse energy exceeds the signal's own by this, dB (> 0)")
       ->capture_default_str()
       ->check(kFiniteNumber)
-      ->check(CLI::PositiveNumber);
+      ->check(kPositive);
   app->add_option("--max-length", t.max_length, "longest path traced, m (> 0)")
       ->capture_default_str()
       ->check(kFiniteNumber)
-      ->check(CLI::PositiveNumber);
+      ->check(kPositive);
   app->add_option("--normal-half-width", t.normal_half_width,
                   "half width h of the SVD normal neighbourhood, a cube of 2h+1 voxels, 1..8")
       ->capture_default_str()
@@ -67,41 +67,41 @@ void AddFilterOptions(CLI::App* app, ParticleFilterOptions& f, std::string& init
   app->add_option("--sigma-s", f.sigma_s, "largest prediction step std, m (> 0; the paper's 1 m)")
       ->capture_default_str()
       ->check(kFiniteNumber)
-      ->check(CLI::PositiveNumber);
+      ->check(kPositive);
   app->add_option("--sigma-s-scale", f.sigma_s_scale,
                   "prediction step per unit of cloud spread GV^(1/6) (> 0)")
       ->capture_default_str()
       ->check(kFiniteNumber)
-      ->check(CLI::PositiveNumber);
+      ->check(kPositive);
   app->add_option("--sigma-s-min", f.sigma_s_min, "smallest prediction step std, m (> 0)")
       ->capture_default_str()
       ->check(kFiniteNumber)
-      ->check(CLI::PositiveNumber);
+      ->check(kPositive);
   app->add_option("--sigma-w-scale", f.sigma_w_scale,
                   "likelihood width per unit of cloud spread: sigma_w = clamp(k GV^(1/6), min, "
                   "max) (> 0)")
       ->capture_default_str()
       ->check(kFiniteNumber)
-      ->check(CLI::PositiveNumber);
+      ->check(kPositive);
   app->add_option("--sigma-w-min", f.sigma_w_min, "smallest likelihood width, m (> 0)")
       ->capture_default_str()
       ->check(kFiniteNumber)
-      ->check(CLI::PositiveNumber);
+      ->check(kPositive);
   app->add_option("--sigma-w-max", f.sigma_w_max, "largest likelihood width, m (> 0)")
       ->capture_default_str()
       ->check(kFiniteNumber)
-      ->check(CLI::PositiveNumber);
+      ->check(kPositive);
   app->add_option("--sigma-c", f.sigma_c,
                   "convergence threshold on the generalized variance det(covariance), m^6 (> 0; "
                   "the paper's 0.01)")
       ->capture_default_str()
       ->check(kFiniteNumber)
-      ->check(CLI::PositiveNumber);
+      ->check(kPositive);
   app->add_option("--max-converged-std", f.max_converged_std,
                   "convergence also needs the largest std of the cloud below this, m (> 0)")
       ->capture_default_str()
       ->check(kFiniteNumber)
-      ->check(CLI::PositiveNumber);
+      ->check(kPositive);
   app->add_option("--max-iterations", f.max_iterations, "filter iterations per frame (>= 1)")
       ->capture_default_str()
       ->check(CLI::Range(1, 100000));

@@ -63,7 +63,7 @@ Command AddOdasConfigCommand(CLI::App& parent) {
   app->add_option("--speed-of-sound", o.speed_of_sound, "m/s")
       ->capture_default_str()
       ->check(kFiniteNumber)
-      ->check(CLI::PositiveNumber);
+      ->check(kPositive);
   app->add_option("--potential-sources", o.potential_sources,
                   "potential sources per hop (ssl.nPots)")
       ->capture_default_str()

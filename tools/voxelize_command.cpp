@@ -96,9 +96,10 @@ Command AddVoxelizeCommand(CLI::App& parent) {
          "room mesh, any format assimp reads (z-up metres unless --mesh-up, --mesh-unit-scale)")
       ->required();
   app->add_option("--out", o.out, "output map, OctoMap binary (.bt)")->required();
-  app->add_option("--resolution", o.resolution, "voxel edge length, m (> 0)")
+  app->add_option("--resolution", o.resolution, "voxel edge length, m, in [0.001, 10]")
       ->required()
-      ->check(kPositive);
+      ->check(FiniteIn(kMinMapResolution, kMaxMapResolution, false, "--resolution",
+                       "a voxel edge in [0.001, 10] m"));
   app->add_option("--mesh-up", o.up, "the mesh's up axis (x, y as in glTF and most scans, z)")
       ->capture_default_str()
       ->check(CLI::IsMember({"x", "y", "z"}));
@@ -134,15 +135,16 @@ Command AddVoxelizeCommand(CLI::App& parent) {
           ->check(kProbability);
   o.pose_error_position =
       app->add_option("--pose-error-position", o.model.pose_error_position,
-                      "standard deviation of the map's global offset per axis, m (>= 0)")
+                      "standard deviation of the map's global offset per axis, m, in [0, 10]")
           ->capture_default_str()
-          ->check(kNonNegative);
+          ->check(FiniteIn(0.0, sim::kMaxPoseErrorPosition, false, "--pose-error-position",
+                           "a distance in [0, 10] m"));
   o.pose_error_angle_deg =
       app->add_option("--pose-error-angle-deg", o.model.pose_error_angle_deg,
                       "standard deviation of the map's global rotation about a random axis "
-                      "through its centre, degrees (>= 0)")
+                      "through its centre, degrees, in [0, 180]")
           ->capture_default_str()
-          ->check(kNonNegative);
+          ->check(FiniteIn(0.0, 180.0, false, "--pose-error-angle-deg", "an angle in [0, 180]"));
 
   return {app, [options] { return RunVoxelize(*options); }};
 }

@@ -71,8 +71,8 @@ constexpr int32_t kKeyOffset = 32768;
 
 // Plausible resolutions, m: a millimetre map is already a lab instrument's,
 // a 10 m voxel cannot describe a room.
-constexpr double kMinResolution = 1e-3;
-constexpr double kMaxResolution = 10.0;
+constexpr double kMinResolution = kMinMapResolution;
+constexpr double kMaxResolution = kMaxMapResolution;
 
 // Pruned leaves are expanded into finest-resolution voxels; a corrupt or
 // hostile file could ask for 8^16 of them. 2^23 voxels (about 0.4 GB as a

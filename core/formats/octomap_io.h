@@ -15,7 +15,11 @@ namespace rassl {
 // that is not finite or implausible, or has no occupied voxel.
 VoxelMap ReadOccupancyMap(const std::filesystem::path& path);
 
-// Resolutions outside 1 mm .. 10 m are refused as implausible. OctoMap may
+inline constexpr double kMinMapResolution = 1e-3;  // m
+inline constexpr double kMaxMapResolution = 10.0;  // m
+
+// Resolutions outside 1 mm .. 10 m are refused as implausible (the commands
+// that voxelize a mesh take the same range). OctoMap may
 // print its own messages to stdout/stderr while reading ("Reading octree
 // type ..."); that is OctoMap's behaviour, not rassl's.
 //

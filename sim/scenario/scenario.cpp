@@ -460,7 +460,8 @@ MapModelSpec ReadMap(const Context& ctx, const toml::node* node) {
   note(ReadDouble(r, "jitter", spec->jitter, InRange(0.0, 1.0)), "jitter");
   note(ReadDouble(r, "hole_rate", spec->hole_rate, InRange(0.0, 1.0)), "hole_rate");
   note(ReadDouble(r, "outlier_rate", spec->outlier_rate, InRange(0.0, 1.0)), "outlier_rate");
-  note(ReadDouble(r, "pose_error_position", spec->pose_error_position, NonNegative()),
+  note(ReadDouble(r, "pose_error_position", spec->pose_error_position,
+                  InRange(0.0, kMaxPoseErrorPosition)),
        "pose_error_position");
   note(ReadDouble(r, "pose_error_angle_deg", spec->pose_error_angle_deg, InRange(0.0, 180.0)),
        "pose_error_angle_deg");

@@ -92,6 +92,11 @@ struct FrontEndSpec {
   std::vector<std::string> overrides;  // scenario keys that replaced the preset's value
 };
 
+// A SLAM map's global offset is centimetres; 10 m of standard deviation
+// already puts the map beside the room (1e6 m overflowed the voxel keys'
+// conversion: a hostile sweep).
+inline constexpr double kMaxPoseErrorPosition = 10.0;  // m
+
 struct MapModelSpec {
   double resolution = 0.1;             // voxel edge, m
   double jitter = 0.0;                 // chance a surface voxel is moved to a random neighbour

@@ -330,6 +330,8 @@ TEST(ScenarioBadInput, ImpossibleValuesAreRefused) {
   ExpectRefused(text + "[map]\nresolution = 0.001\n", 10,
                 {"map.resolution: must be in [0.01, 10]", "(0.001)"});
   ExpectRefused(text + "[map]\nhole_rate = 2.0\n", 10, {"map.hole_rate: must be in [0, 1]"});
+  ExpectRefused(text + "[map]\npose_error_position = 1000.0\n", 10,
+                {"map.pose_error_position: must be in [0, 10]"});
   ExpectRefused(text + "[air]\nspeed_of_sound = 1e-3\n", 10,
                 {"air.speed_of_sound: must be in [100, 5000]"});
   ExpectRefused(text + "[air]\nrelative_humidity = 120.0\n", 10,

@@ -157,9 +157,16 @@ TEST_F(LocalizeCommand, BadOptionValuesAreUsageErrors) {
   for (const std::string bad :
        {"--particles 0", "--sigma-c nan", "--absorption 1.5", "--max-order -1",
         "--near-field-radius -1", "--sigma-w-min 2", "--pool-frames 0", "--humidity 120",
-        "--edge-branches -1", "--edge-branches 17", "--edge-branches 1.5"}) {
+        "--edge-branches -1", "--edge-branches 17", "--edge-branches 1.5",
+        // A hostile sweep: these were taken as 2^64 - 1 or 0, or a map of
+        // one voxel 1e308 m wide.
+        "--seed -1", "--seed ''", "--seed 18446744073709551616", "--seed 1e23", "--resolution 100",
+        "--resolution 1e308", "--resolution 0.0001"}) {
     EXPECT_THROW(Run(io + " " + bad), CLI::ParseError) << bad;
   }
+  // A tiny positive value is positive (CLI11's own check called 1e-308 out of
+  // a range of 300 digits).
+  EXPECT_NO_THROW(Run(io + " --sigma-c 1e-300 --particles 50"));
 }
 
 }  // namespace

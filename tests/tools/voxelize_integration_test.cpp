@@ -141,7 +141,12 @@ TEST(Voxelize, BadOptionValuesAreUsageErrorsAndWriteNothing) {
         "--resolution 0.1 --hole-rate -0.1", "--resolution 0.1 --outlier-rate 2",
         "--resolution 0.1 --pose-error-position -0.01",
         "--resolution 0.1 --pose-error-position nan", "--resolution 0.1 --pose-error-angle-deg inf",
-        "--resolution 0.1 --preset perfect", "--resolution 0.1 --seed -1"}) {
+        "--resolution 0.1 --preset perfect", "--resolution 0.1 --seed -1",
+        // A hostile sweep: 1e6 m overflowed the voxel keys' conversion, and
+        // the range matches what a map file may have.
+        "--resolution 0.1 --pose-error-position 1e6",
+        "--resolution 0.1 --pose-error-angle-deg 1e308", "--resolution 11",
+        "--resolution 0.0005"}) {
     const auto result =
         RunRassl("voxelize " + Quoted(obj) + " " + bad + " --out " + Quoted(out), dir);
     EXPECT_EQ(result.status, 2) << bad << ": " << result.err;
