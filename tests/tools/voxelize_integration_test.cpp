@@ -164,7 +164,7 @@ TEST(Voxelize, BadInputIsStatusOneAndWritesNothing) {
       // A missing mesh file, named in the message.
       "voxelize " + Quoted(dir / "missing.obj") + " --resolution 0.1 --out " + Quoted(out),
       // A grid too fine for the cap on voxel columns.
-      "voxelize " + Quoted(obj) + " --resolution 0.0001 --out " + Quoted(out),
+      "voxelize " + Quoted(obj) + " --resolution 0.001 --out " + Quoted(out),
       // A map model that leaves nothing to write.
       "voxelize " + Quoted(obj) + " --resolution 0.1 --hole-rate 1 --out " + Quoted(out)};
   for (const std::string& command : cases) {
