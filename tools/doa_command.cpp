@@ -235,6 +235,7 @@ Command AddDoaCommand(CLI::App& parent) {
   app->add_option("--out", a.out,
                   "observations to write, rassl.observation/1 JSON lines; - writes standard "
                   "output")
+      ->check(kNonEmpty)
       ->required();
   app->add_option("--poses", a.poses,
                   "the array's pose over time: JSON lines with `time` and `array` (truth.jsonl "

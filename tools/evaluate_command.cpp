@@ -213,7 +213,9 @@ Command AddEvaluateCommand(CLI::App& parent) {
   app->add_option("--merge", options->merge,
                   "Join the parts of every shard of one suite into the whole result")
       ->expected(1, -1);
-  app->add_option("--out", options->out, "Output folder (created if missing)")->required();
+  app->add_option("--out", options->out, "Output folder (created if missing)")
+      ->check(kNonEmpty)
+      ->required();
   app->add_option("--seeds", options->seeds,
                   "Seeds per scenario: the scenario's seed, seed + 1, ...")
       ->capture_default_str()

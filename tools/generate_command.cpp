@@ -29,6 +29,7 @@
 #include "sim/worlds/world_generator.h"
 #include "sim/worlds/world_scenario.h"
 #include "tools/command.h"
+#include "tools/option_checks.h"
 #include "tools/scenario_outputs.h"
 
 namespace rassl::tools {
@@ -116,7 +117,9 @@ Command AddGenerateCommand(CLI::App& parent) {
       "Draw a benchmark suite's worlds (scenario + mesh each) into --out; see "
       "scenes/suites/standard.toml for the suite file's keys");
   app->add_option("suite", options->suite, "Suite file (TOML)")->required();
-  app->add_option("--out", options->out, "Output folder (created if missing)")->required();
+  app->add_option("--out", options->out, "Output folder (created if missing)")
+      ->check(kNonEmpty)
+      ->required();
   app->add_flag("--render", options->render,
                 "Also render each world as `rassl simulate` does (observations, truth, map; "
                 "recording and array file when the suite has audio = true)");

@@ -131,6 +131,7 @@ Command AddImportOdasCommand(CLI::App& parent) {
   app->add_option("--out", a.out,
                   "observations to write, rassl.observation/1 JSON lines; - writes standard "
                   "output, each frame flushed when its last hop has arrived")
+      ->check(kNonEmpty)
       ->required();
   CLI::Option* poses =
       app->add_option("--poses", a.poses,

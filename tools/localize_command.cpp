@@ -140,6 +140,7 @@ Command AddLocalizeCommand(CLI::App& parent) {
   app->add_option("--out", a.out,
                   "estimates to write, rassl.estimate/1 JSON lines; - writes standard output, "
                   "each line flushed as soon as its frame is done")
+      ->check(kNonEmpty)
       ->required();
   // An integer in [0, 2^64 - 1], as simulate's and voxelize's (CLI11 alone
   // took -1, '' and 1e23 and made them 2^64 - 1 or 0: a hostile sweep).

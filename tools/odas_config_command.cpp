@@ -46,7 +46,9 @@ Command AddOdasConfigCommand(CLI::App& parent) {
   app->add_option("array", a.array, "the array file, rassl.array/1 (as rassl simulate writes)")
       ->required()
       ->check(CLI::ExistingFile);
-  app->add_option("--out", a.out, "the ODAS configuration to write (.cfg)")->required();
+  app->add_option("--out", a.out, "the ODAS configuration to write (.cfg)")
+      ->check(kNonEmpty)
+      ->required();
   app->add_option("--raw", o.raw_path,
                   "the raw input ODAS reads: interleaved signed integers, one channel per "
                   "microphone (e.g. sox recording.wav -t raw -e signed -b 16 recording.raw)")
@@ -69,12 +71,14 @@ Command AddOdasConfigCommand(CLI::App& parent) {
       ->capture_default_str()
       ->check(CLI::Range(1, 16));
   app->add_option("--ssl-out", o.ssl.path, "file for the potential sources (SSL JSON)")
+      ->check(kNonEmpty)
       ->capture_default_str();
   app->add_option("--ssl-port", o.ssl.port,
                   "send SSL to this TCP port on 127.0.0.1 instead (0: the file)")
       ->capture_default_str()
       ->check(CLI::Range(0, 65535));
   app->add_option("--sst-out", o.sst.path, "file for the tracked sources (SST JSON)")
+      ->check(kNonEmpty)
       ->capture_default_str();
   app->add_option("--sst-port", o.sst.port,
                   "send SST to this TCP port on 127.0.0.1 instead (0: the file)")

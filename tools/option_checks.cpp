@@ -40,4 +40,12 @@ const CLI::Validator kUnsigned(
     },
     "UNSIGNED", "UNSIGNED");
 
+// `--out ''` failed later as a run-time error, "cannot make absolute path"
+// (a hostile sweep): it is a usage error.
+const CLI::Validator kNonEmpty(
+    [](std::string& input) -> std::string {
+      return input.empty() ? "an empty path names no file" : std::string();
+    },
+    "PATH", "PATH");
+
 }  // namespace rassl::tools

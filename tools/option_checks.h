@@ -18,5 +18,6 @@ extern const CLI::Validator kPositive;      // finite, > 0
 extern const CLI::Validator kNonNegative;   // finite, >= 0
 extern const CLI::Validator kProbability;   // in [0, 1]
 extern const CLI::Validator kUnsigned;      // an integer in [0, 2^64 - 1]
+extern const CLI::Validator kNonEmpty;      // a path that is not "" (std::filesystem fails on it)
 
 }  // namespace rassl::tools

@@ -118,7 +118,9 @@ Command AddSimulateCommand(CLI::App& parent) {
       "recording.wav, array.json when it has an [audio] table)");
   app->add_option("scenario", options->scenario, "Scenario file (TOML, see scenes/README.md)")
       ->required();
-  app->add_option("--out", options->out, "Output folder (created if missing)")->required();
+  app->add_option("--out", options->out, "Output folder (created if missing)")
+      ->check(kNonEmpty)
+      ->required();
   app->add_option("--seed", options->seed,
                   "Seed of every random choice (default: the scenario's seed)")
       ->check(kUnsigned);

@@ -95,7 +95,7 @@ Command AddVoxelizeCommand(CLI::App& parent) {
          "MESH", o.mesh,
          "room mesh, any format assimp reads (z-up metres unless --mesh-up, --mesh-unit-scale)")
       ->required();
-  app->add_option("--out", o.out, "output map, OctoMap binary (.bt)")->required();
+  app->add_option("--out", o.out, "output map, OctoMap binary (.bt)")->check(kNonEmpty)->required();
   app->add_option("--resolution", o.resolution, "voxel edge length, m, in [0.001, 10]")
       ->required()
       ->check(FiniteIn(kMinMapResolution, kMaxMapResolution, false, "--resolution",

@@ -109,6 +109,27 @@ TEST(Simulate, MissingArgumentsAreUsageErrors) {
   const auto dir = MakeTempDir("simulate-usage");
   EXPECT_EQ(RunRassl("simulate", dir).status, 2);
   EXPECT_EQ(RunRassl("simulate '" + kTiny + "'", dir).status, 2);  // no --out
+  // An empty --out was a run-time error, "cannot make absolute path" (a
+  // hostile sweep); every command's outputs are checked the same way (the
+  // inputs exist, for the commands that check that first).
+  for (const char* name : {"m.bt", "o.jsonl", "m.obj", "r.wav", "a.json", "s.json", "s.toml"}) {
+    std::ofstream(dir / name) << "";
+  }
+  const auto at = [&](const char* name) { return "'" + (dir / name).string() + "'"; };
+  for (const std::string& command : std::vector<std::string>{
+           "simulate '" + kTiny + "' --out ''",
+           "localize --map " + at("m.bt") + " --observations " + at("o.jsonl") + " --out ''",
+           "voxelize " + at("m.obj") + " --resolution 0.1 --out ''",
+           "doa " + at("r.wav") + " --array " + at("a.json") + " --out ''",
+           "odas-config " + at("a.json") + " --out ''",
+           "odas-config " + at("a.json") + " --out " + at("x.cfg") + " --ssl-out ''",
+           "import-odas " + at("s.json") + " --position 0 0 0 --out ''",
+           "generate " + at("s.toml") + " --out ''", "evaluate '" + kTiny + "' --out ''"}) {
+    const auto result = RunRassl(command, dir);
+    EXPECT_EQ(result.status, 2) << command << ": " << result.err;
+    EXPECT_NE(result.err.find("an empty path names no file"), std::string::npos)
+        << command << ": " << result.err;
+  }
   EXPECT_EQ(RunRassl("no-such-command", dir).status, 2);
   EXPECT_EQ(RunRassl("--help", dir).status, 0);
   std::filesystem::remove_all(dir);
