@@ -284,6 +284,32 @@ RiffLayout WalkRiff(std::string_view bytes, const std::string& name) {
       if (!layout.format_tag) {
         throw Error(name, 0, "the fmt chunk is WAVE_FORMAT_EXTENSIBLE without its sub-format");
       }
+      // For PCM and float, its other fields must agree (libsndfile read 7
+      // bits per sample as two frames of 0.1 s, and took a block align or
+      // byte rate of 0: a hostile sweep); other encodings are refused below.
+      if (*layout.format_tag == kFormatPcm || *layout.format_tag == kFormatFloat) {
+        const uint64_t channels = ReadUnsigned(bytes, body + 2, 2, big_endian);
+        const uint64_t rate = ReadUnsigned(bytes, body + 4, 4, big_endian);
+        const uint64_t byte_rate = ReadUnsigned(bytes, body + 8, 4, big_endian);
+        const uint64_t block_align = ReadUnsigned(bytes, body + 12, 2, big_endian);
+        const uint64_t bits = ReadUnsigned(bytes, body + 14, 2, big_endian);
+        if (bits != 8 && bits != 16 && bits != 24 && bits != 32 && bits != 64) {
+          throw Error(
+              name, 0,
+              fmt::format("the fmt chunk says {} bits per sample (8, 16, 24, 32 or 64)", bits));
+        }
+        if (channels == 0 || block_align != channels * bits / 8) {
+          throw Error(
+              name, 0,
+              fmt::format("the fmt chunk's block align {} is not its {} channels x {} bytes",
+                          block_align, channels, bits / 8));
+        }
+        if (byte_rate != rate * block_align) {
+          throw Error(name, 0,
+                      fmt::format("the fmt chunk's byte rate {} is not its rate {} Hz x {} bytes",
+                                  byte_rate, rate, block_align));
+        }
+      }
     }
     if (id == "LIST") CheckListBody(bytes, body, size, big_endian, name);
     at = body + size + (size & 1);

@@ -188,6 +188,32 @@ TEST_F(WavIo, RefusesAFileCutInHalf) {
               HasSubstr("cut.wav: truncated"));
 }
 
+TEST_F(WavIo, RefusesAFmtChunkWhoseFieldsDisagree) {
+  // Found by a hostile sweep: libsndfile read 7 bits per sample as two
+  // frames of 0.1 s, and took a block align or a byte rate of 0.
+  std::vector<double> ramp(2 * 100);
+  for (size_t i = 0; i < ramp.size(); ++i) ramp[i] = static_cast<double>(i % 50) / 100.0;
+  const std::string pcm =
+      ReadBytes(WriteWithSndfile("pcm.wav", SF_FORMAT_WAV | SF_FORMAT_PCM_16, 16000, 2, ramp));
+  const size_t fmt = pcm.find("fmt ");
+  ASSERT_NE(fmt, std::string::npos);
+  const auto with = [&](size_t offset, uint32_t value, int width) {
+    std::string bytes = pcm;
+    for (int b = 0; b < width; ++b)
+      bytes[fmt + 8 + offset + b] = static_cast<char>(value >> (8 * b));
+    return bytes;
+  };
+  EXPECT_THAT(ReadError(WriteBytes("bits7.wav", with(14, 7, 2))),
+              HasSubstr("bits7.wav: the fmt chunk says 7 bits per sample"));
+  EXPECT_THAT(
+      ReadError(WriteBytes("align0.wav", with(12, 0, 2))),
+      HasSubstr("align0.wav: the fmt chunk's block align 0 is not its 2 channels x 2 bytes"));
+  EXPECT_THAT(
+      ReadError(WriteBytes("rate0.wav", with(8, 0, 4))),
+      HasSubstr("rate0.wav: the fmt chunk's byte rate 0 is not its rate 16000 Hz x 4 bytes"));
+  EXPECT_EQ(ReadWav(WriteBytes("same.wav", with(14, 16, 2))).FrameCount(), 100);
+}
+
 TEST_F(WavIo, RefusesAFileCutInsideTheHeader) {
   WriteWav(EightChannelNoise(10), Path("whole.wav"));
   const std::string bytes = ReadBytes(Path("whole.wav"));
