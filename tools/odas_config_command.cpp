@@ -1,11 +1,15 @@
 // `rassl odas-config ARRAY.json --out odas.cfg`: an ODAS (odaslive)
 // configuration for a rassl array file (core/odas/odas_config.h says what it
 // holds), written atomically.
+#include <fmt/format.h>
+
 #include <CLI/CLI.hpp>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
 #include <string>
+#include <tuple>
 
 #include "core/error.h"
 #include "core/formats/atomic_file.h"
@@ -25,7 +29,29 @@ struct OdasConfigArgs {
 
 int RunOdasConfig(const OdasConfigArgs& a) {
   CheckOutputFile(a.out, {a.array});
+  // The files ODAS will write: neither an input, nor the configuration, nor
+  // each other (a hostile sweep found each accepted).
+  const odas::OdasConfigOptions& o = a.options;
+  const auto clash = [](const std::filesystem::path& x, const std::filesystem::path& y) {
+    std::error_code error;
+    return std::filesystem::weakly_canonical(x, error) ==
+           std::filesystem::weakly_canonical(y, error);
+  };
+  for (const auto& [option, path, port] : {std::tuple{"ssl-out", o.ssl.path, o.ssl.port},
+                                           std::tuple{"sst-out", o.sst.path, o.sst.port}}) {
+    if (port != 0) continue;
+    RequireOption(!clash(path, a.array), option, "names the array file, which ODAS would replace");
+    RequireOption(!clash(path, a.out), option, "names the configuration, which ODAS would replace");
+  }
+  RequireOption(o.ssl.port != 0 || o.sst.port != 0 || !clash(o.ssl.path, o.sst.path), "sst-out",
+                "names the same file as --ssl-out; ODAS would write both streams into it");
   const MicrophoneArray array = ReadMicrophoneArray(a.array);
+  // ODAS's fS is an integer: a fractional rate was rounded silently.
+  if (array.sample_rate != std::round(array.sample_rate)) {
+    throw Error(a.array.string(), 0,
+                fmt::format("sample rate {:g} Hz is not a whole number, and ODAS's fS is one",
+                            array.sample_rate));
+  }
   WriteFileAtomically(a.out, [&](std::ostream& out) { WriteOdasConfig(out, array, a.options); });
   std::printf("odas-config: %d microphones at %.0f Hz, wrote %s\n", array.size(), array.sample_rate,
               a.out.string().c_str());
@@ -62,10 +88,9 @@ Command AddOdasConfigCommand(CLI::App& parent) {
   app->add_option("--frame-size", o.frame_size, "ODAS's frame size, samples (a power of two)")
       ->capture_default_str()
       ->check(CLI::Range(1, 65536));
-  app->add_option("--speed-of-sound", o.speed_of_sound, "m/s")
+  app->add_option("--speed-of-sound", o.speed_of_sound, "m/s, in [100, 5000]")
       ->capture_default_str()
-      ->check(kFiniteNumber)
-      ->check(kPositive);
+      ->check(FiniteIn(100.0, 5000.0, false, "--speed-of-sound", "a speed in [100, 5000] m/s"));
   app->add_option("--potential-sources", o.potential_sources,
                   "potential sources per hop (ssl.nPots)")
       ->capture_default_str()

@@ -171,6 +171,30 @@ TEST_F(ImportOdas, OdasConfigIsWrittenForAnArrayFile) {
   r = Run("odas-config '" + (dir_ / "array.json").string() + "' --out '" +
           (dir_ / "array.json").string() + "'");
   EXPECT_EQ(r.status, 1);
+  // Found by a hostile sweep: files ODAS would write over the array file, the
+  // configuration or each other; a speed of 1e-300 m/s; a fractional rate
+  // rounded into fS.
+  const std::string array = "'" + (dir_ / "array.json").string() + "'";
+  const std::string cfg_path = "'" + (dir_ / "odas.cfg").string() + "'";
+  for (const auto& [extra, message] : std::vector<std::pair<std::string, std::string>>{
+           {"--ssl-out " + array, "--ssl-out: names the array file"},
+           {"--sst-out " + cfg_path, "--sst-out: names the configuration"},
+           {"--ssl-out same.json --sst-out same.json", "names the same file as --ssl-out"}}) {
+    r = Run("odas-config " + array + " --out " + cfg_path + " " + extra);
+    EXPECT_EQ(r.status, 1) << extra;
+    EXPECT_THAT(r.err, HasSubstr(message)) << extra;
+  }
+  r = Run("odas-config " + array + " --out " + cfg_path + " --speed-of-sound 1e-300");
+  EXPECT_EQ(r.status, 2) << r.err;
+  MicrophoneArray fractional = CubeArray();
+  fractional.sample_rate = 16000.5;
+  {
+    std::ofstream out(dir_ / "fractional.json");
+    WriteMicrophoneArray(out, fractional);
+  }
+  r = Run("odas-config '" + (dir_ / "fractional.json").string() + "' --out " + cfg_path);
+  EXPECT_EQ(r.status, 1);
+  EXPECT_THAT(r.err, HasSubstr("sample rate 16000.5 Hz is not a whole number"));
 }
 
 // One SSL hop as odaslive prints it: one source, the rest silent slots.
