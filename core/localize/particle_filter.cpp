@@ -68,7 +68,10 @@ std::string ParticleFilterOptions::Validate() const {
   } else if (!positive(sigma_w_min)) {
     out << "sigma_w_min must be finite and > 0, got " << sigma_w_min;
   } else if (!positive(sigma_w_max) || sigma_w_max < sigma_w_min) {
-    out << "sigma_w_max must be finite and >= sigma_w_min, got " << sigma_w_max;
+    // Both named: a --sigma-w-min above the default maximum was reported as
+    // a bad sigma_w_max of 1 (a hostile sweep).
+    out << "sigma_w_max must be finite and >= sigma_w_min, got sigma_w_max " << sigma_w_max
+        << " and sigma_w_min " << sigma_w_min;
   } else if (!positive(sigma_c)) {
     out << "sigma_c must be finite and > 0, got " << sigma_c;
   } else if (!(max_converged_std > 0.0)) {  // +inf allowed: the paper's criterion alone
