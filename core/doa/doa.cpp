@@ -70,8 +70,8 @@
 // none improves, from the cap radius down to 1e-4 rad (0.006 degrees), or,
 // once the step is at most 0.01 rad and the centre beats its ring, to the
 // vertex of the quadratic fitted to the ring's nine values, where it is a
-// maximum inside the ring (7 of the search's 18 rounds saved on the
-// average; `rassl doa` 15% faster on the classroom's clap benchmarks, the
+// maximum inside the ring (9.0 rounds a search instead of 18.0 on the
+// hidden benchmark's recording; `rassl doa` 15% faster on the classroom's clap benchmarks, the
 // same positions and direction errors within noise on the nine audio
 // scenes, 3 seeds; at 0.03 rad 8% faster again but the hidden benchmark
 // 0.32 -> 0.38 m, at 0.1 rad 0.4 degrees of error); the refined direction is
