@@ -147,6 +147,12 @@ Header ParseHeader(const std::filesystem::path& path, const std::string& bytes) 
       while (rest >> token) ++tokens;
       if (tokens > (keyword == "data" ? 1 : 2)) Fail(path, where + "unexpected extra tokens");
     }
+    // One line per keyword: with two "res" lines the file means two things
+    // (the last one won, silently: a hostile sweep).
+    if ((keyword == "id" && have_id) || (keyword == "size" && have_size) ||
+        (keyword == "res" && have_res)) {
+      Fail(path, where + "a second \"" + keyword + "\" line");
+    }
     if (keyword == "data") {
       have_data = true;
     } else if (keyword == "id") {

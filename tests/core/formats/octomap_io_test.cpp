@@ -207,6 +207,10 @@ TEST_F(OctomapIo, RefusesCorruptFiles) {
   ExpectRefused(
       WriteBytes("unknown_key.bt", good.substr(0, data - 5) + "color 1\n" + good.substr(data - 5)),
       "unknown header keyword");
+  // A keyword twice (two "res" lines: the last won, silently; a hostile sweep).
+  ExpectRefused(
+      WriteBytes("two_res.bt", good.substr(0, data - 5) + "res 5\n" + good.substr(data - 5)),
+      "a second \"res\" line");
 }
 
 TEST_F(OctomapIo, RefusesDeeplyNestedData) {
