@@ -31,8 +31,7 @@ constexpr double kCapScale = 0.6;      // coarse cap radius / largest neighbour 
 constexpr int kCandidates = 3;         // coarse maxima refined per search
 constexpr int kMaxNeighbours = 6;      // an icosphere point's, at most
 constexpr double kMinStep = 1e-4;      // rad, the pattern search's last step
-// rad: from this step on, a round the centre wins may end at its quadratic's vertex
-constexpr double kFitStep = 1e-2;
+constexpr double kFitStep = 1e-2;      // rad, from which a lost round may end at its vertex
 constexpr int kMaxRefineRounds = 400;  // bounds a pattern search
 constexpr double kPhatFloor = 1e-8;    // of a pair's largest |R_ij|
 constexpr int kKernelOversample = 16;  // kernel table steps per interpolated lag
