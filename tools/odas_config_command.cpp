@@ -32,10 +32,13 @@ int RunOdasConfig(const OdasConfigArgs& a) {
   // The files ODAS will write: neither an input, nor the configuration, nor
   // each other (a hostile sweep found each accepted).
   const odas::OdasConfigOptions& o = a.options;
-  const auto clash = [](const std::filesystem::path& x, const std::filesystem::path& y) {
+  const auto resolved = [](const std::filesystem::path& p) {
     std::error_code error;
-    return std::filesystem::weakly_canonical(x, error) ==
-           std::filesystem::weakly_canonical(y, error);
+    std::filesystem::path canonical = std::filesystem::weakly_canonical(p, error);
+    return error ? std::filesystem::absolute(p, error).lexically_normal() : canonical;
+  };
+  const auto clash = [&](const std::filesystem::path& x, const std::filesystem::path& y) {
+    return resolved(x) == resolved(y);
   };
   for (const auto& [option, path, port] : {std::tuple{"ssl-out", o.ssl.path, o.ssl.port},
                                            std::tuple{"sst-out", o.sst.path, o.sst.port}}) {
