@@ -69,10 +69,9 @@ constexpr std::string_view kBinaryHeader = "# Octomap OcTree binary file";
 constexpr int kTreeDepth = 16;
 constexpr int32_t kKeyOffset = 32768;
 
-// Plausible resolutions, m: a millimetre map is already a lab instrument's,
-// a 10 m voxel cannot describe a room.
-constexpr double kMinResolution = kMinMapResolution;
-constexpr double kMaxResolution = kMaxMapResolution;
+// Plausible resolutions (kMinMapResolution .. kMaxMapResolution, m): a
+// millimetre map is already a lab instrument's, a 10 m voxel cannot describe
+// a room.
 
 // Pruned leaves are expanded into finest-resolution voxels; a corrupt or
 // hostile file could ask for 8^16 of them. 2^23 voxels (about 0.4 GB as a
@@ -191,7 +190,7 @@ Header ParseHeader(const std::filesystem::path& path, const std::string& bytes) 
   // OctoMap maps the deprecated id "1" to "OcTree".
   if (header.id == "1") header.id = "OcTree";
   if (header.id != "OcTree") Fail(path, "not an OcTree: tree id is \"" + header.id + "\"");
-  if (!(header.resolution >= kMinResolution && header.resolution <= kMaxResolution))
+  if (!(header.resolution >= kMinMapResolution && header.resolution <= kMaxMapResolution))
     Fail(path, "implausible resolution " + std::to_string(header.resolution) +
                    " m (accepted: 0.001 .. 10 m)");
   header.data_offset = pos;
@@ -338,7 +337,7 @@ VoxelMap ReadOccupancyMap(const std::filesystem::path& path) {
 void WriteOccupancyMap(const VoxelMap& map, const std::filesystem::path& path) {
   // Refuse what ReadOccupancyMap would refuse, so every written map reads back.
   const double res = map.resolution();
-  if (!(res >= kMinResolution && res <= kMaxResolution))
+  if (!(res >= kMinMapResolution && res <= kMaxMapResolution))
     Fail(path, "cannot write a map of resolution " + std::to_string(res) +
                    " m (accepted: 0.001 .. 10 m)");
   if (map.empty()) Fail(path, "cannot write a map with no occupied voxel");

@@ -38,7 +38,6 @@
 #include <cstdint>
 #include <cstdlib>
 #include <fstream>
-#include <iterator>
 #include <map>
 #include <optional>
 #include <sstream>
@@ -48,6 +47,7 @@
 
 #include "core/check.h"
 #include "core/error.h"
+#include "core/formats/input_file.h"
 #include "sim/mesh/mesh_frame.h"
 #include "sim/mesh/mesh_prescan.h"
 
@@ -68,7 +68,9 @@ constexpr double kMaxDiagonal = 1000.0;
 std::string ReadAll(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(path.string(), 0, "cannot open the mesh file");
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  std::error_code error;
+  const uintmax_t size = std::filesystem::file_size(path, error);
+  return ReadStreamBytes(in, error ? 0 : size);
 }
 
 // Step 3: every mesh's raw data, before any post-processing reads it.
