@@ -415,40 +415,45 @@ AudioBuffer ParseWav(std::string_view bytes, const std::string& name) {
                             static_cast<int64_t>(info.frames), info.channels, kMaxAudioSamples));
   }
 
-  // Read interleaved, in blocks: the header's frame count is not trusted for
-  // the allocation (a corrupt header may claim terabytes).
+  // Read in blocks, de-interleaved as they come, refusing NaN and infinity
+  // (float WAV can hold them). The header's frame count is not trusted for
+  // the allocation (a corrupt header may claim terabytes): what is reserved
+  // is bounded by the bytes there are, one at least per sample. (Reading
+  // all of it interleaved first, grown block by block, then copying it out
+  // was a tenth of `rassl doa`'s time on a 30 s recording.)
   const int channels = info.channels;
-  std::vector<float> interleaved;
-  std::vector<float> block(static_cast<size_t>(channels) * 4096);
+  AudioBuffer audio;
+  audio.sample_rate = info.samplerate;
+  audio.channels.resize(channels);
+  const uint64_t held_frames = bytes.size() / static_cast<uint64_t>(channels);
+  const size_t reserved =
+      static_cast<size_t>(std::min<uint64_t>(static_cast<uint64_t>(info.frames), held_frames));
+  for (std::vector<float>& channel : audio.channels) channel.reserve(reserved);
+  constexpr sf_count_t kBlockFrames = 4096;
+  std::vector<float> block(static_cast<size_t>(channels) * kBlockFrames);
+  int64_t frames = 0;
   for (;;) {
-    const sf_count_t got = sf_readf_float(handle.get(), block.data(), 4096);
+    const sf_count_t got = sf_readf_float(handle.get(), block.data(), kBlockFrames);
     if (got <= 0) break;
-    interleaved.insert(interleaved.end(), block.begin(),
-                       block.begin() + static_cast<std::ptrdiff_t>(got * channels));
+    for (sf_count_t n = 0; n < got; ++n) {
+      for (int c = 0; c < channels; ++c) {
+        const float x = block[static_cast<size_t>(n * channels + c)];
+        if (!std::isfinite(x)) {
+          throw Error(name, 0, fmt::format("sample {} of channel {} is not finite", frames + n, c));
+        }
+        audio.channels[c].push_back(x);
+      }
+    }
+    frames += got;
   }
   if (sf_error(handle.get()) != SF_ERR_NO_ERROR) {
     throw Error(name, 0, fmt::format("corrupt WAV data ({})", sf_strerror(handle.get())));
   }
-  const int64_t frames = static_cast<int64_t>(interleaved.size()) / channels;
   if (frames == 0) throw Error(name, 0, "the WAV file has no samples (truncated?)");
   if (frames < info.frames) {
     throw Error(name, 0,
                 fmt::format("truncated: the header promises {} frames, the file holds {}",
                             static_cast<int64_t>(info.frames), frames));
-  }
-
-  // De-interleave, refusing NaN and infinity (float WAV can hold them).
-  AudioBuffer audio;
-  audio.sample_rate = info.samplerate;
-  audio.channels.assign(channels, std::vector<float>(static_cast<size_t>(frames)));
-  for (int64_t n = 0; n < frames; ++n) {
-    for (int c = 0; c < channels; ++c) {
-      const float x = interleaved[static_cast<size_t>(n * channels + c)];
-      if (!std::isfinite(x)) {
-        throw Error(name, 0, fmt::format("sample {} of channel {} is not finite", n, c));
-      }
-      audio.channels[c][static_cast<size_t>(n)] = x;
-    }
   }
   return audio;
 }
