@@ -205,15 +205,27 @@ void SrpSearch::Impl::SetUpPairs() {
   removal_lags = lag_rate / (f_lo + f_hi);
 
   // The kernel: a unit source's weighted correlation, (1/bins) sum over the
-  // used bins b of cos(2 pi b u / (kInterpolation n)), u in interpolated
-  // samples, tabulated over every offset two kept lags can have.
+  // used bins b of cos(b theta), theta = 2 pi u / (kInterpolation n), u in
+  // interpolated samples, tabulated over every offset two kept lags can
+  // have. The sum in closed form (the Dirichlet kernel's), (sin((b_hi + 1/2)
+  // theta) - sin((b_lo - 1/2) theta)) / (2 sin(theta / 2)): summed bin by
+  // bin, it was 4% of `rassl doa`'s run time (four searches, 6,000 entries
+  // of up to 500 bins each). |u| <= lag_count + 1 < kInterpolation n (the
+  // lags are clamped to half of it), so only u = 0 is singular; at the
+  // smallest other |u| the closed form's relative error is ~1e-12.
   const int big = kInterpolation * n;
+  const int last_bin = first_bin + bins - 1;
   kernel_centre = lag_count * kKernelOversample;
   kernel.assign(2 * kernel_centre + 2, 0.0);
   for (size_t i = 0; i < kernel.size(); ++i) {
-    const double u = (static_cast<double>(i) - kernel_centre) / kKernelOversample;
-    double sum = 0.0;
-    for (int k = 0; k < bins; ++k) sum += std::cos(2.0 * M_PI * (first_bin + k) * u / big);
+    const int offset = static_cast<int>(i) - kernel_centre;
+    if (offset == 0) {
+      kernel[i] = 1.0;
+      continue;
+    }
+    const double theta = 2.0 * M_PI * offset / (static_cast<double>(kKernelOversample) * big);
+    const double sum = (std::sin((last_bin + 0.5) * theta) - std::sin((first_bin - 0.5) * theta)) /
+                       (2.0 * std::sin(0.5 * theta));
     kernel[i] = sum / bins;
   }
 }
@@ -628,7 +640,10 @@ std::vector<SrpPeak> SrpSearch::Peaks(SrpBlock* block, int max_peaks) const {
     if (!peak || !(peak->srp > 0.0)) break;
     if (!accepted.empty() && peak->srp < options.min_peak_ratio * accepted.front().srp) break;
     accepted.push_back(*peak);
-    impl_->RemovePeak(peak->direction, &block->correlations);
+    // After the last peak nothing searches the correlations again.
+    if (static_cast<int>(accepted.size()) < max_peaks) {
+      impl_->RemovePeak(peak->direction, &block->correlations);
+    }
   }
   std::vector<SrpPeak> peaks;
   for (const Peak& p : accepted) peaks.push_back({p.direction, p.srp});

@@ -54,7 +54,8 @@ class SrpSearch {
 
   // Up to max_peaks peaks, strongest SRP first, each removed from the
   // block's correlations before the next search (options' peak ratio and
-  // separation apply).
+  // separation apply); the last of max_peaks is not removed, as no search
+  // follows it.
   std::vector<SrpPeak> Peaks(SrpBlock* block, int max_peaks) const;
 
   // The SRP toward d on the block's correlations as they are now.
