@@ -30,9 +30,9 @@ constexpr int kCoarseLevel = 3;        // 642 coarse points
 constexpr double kCapScale = 0.6;      // coarse cap radius / largest neighbour angle
 constexpr int kCandidates = 3;         // coarse maxima refined per search
 constexpr int kMaxNeighbours = 6;      // an icosphere point's, at most
-constexpr double kMinStep = 1e-4;      // rad, the pattern search's last step
-constexpr double kFitStep = 1e-2;      // rad, from which a lost round may end at its vertex
-constexpr int kMaxRefineRounds = 400;  // bounds a pattern search
+constexpr int kMaxRingRounds = 100;    // bounds the climb at the cap radius
+constexpr int kMaxNewtonIterations = 50;
+constexpr double kMinNewtonStep = 1e-4;  // rad: a step shorter ends the search
 constexpr double kPhatFloor = 1e-8;    // of a pair's largest |R_ij|
 constexpr int kKernelOversample = 16;  // kernel table steps per interpolated lag
 
@@ -61,6 +61,18 @@ std::pair<Eigen::Vector3d, Eigen::Vector3d> TangentBasis(const Eigen::Vector3d& 
       std::abs(d.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
   const Eigen::Vector3d u = d.cross(helper).normalized();
   return {u, d.cross(u)};
+}
+
+// The Catmull-Rom cubic through samples p[-1..2] at t in [0, 1), with its
+// first and second derivatives in t.
+struct Cubic {
+  double value, slope, curvature;
+};
+Cubic CubicWithDerivatives(const double* p, double t) {
+  const double p0 = p[-1], p1 = p[0], p2 = p[1], p3 = p[2];
+  const double a = p2 - p0, b = 2.0 * p0 - 5.0 * p1 + 4.0 * p2 - p3, c = 3.0 * (p1 - p2) + p3 - p0;
+  return {p1 + 0.5 * t * (a + t * (b + t * c)), 0.5 * (a + t * (2.0 * b + 3.0 * t * c)),
+          b + 3.0 * t * c};
 }
 
 // Catmull-Rom interpolation of samples p[-1..2] at t in [0, 1).
@@ -117,6 +129,16 @@ struct SrpSearch::Impl {
   std::vector<double> WhiteningWeights(const Spectra& spectra) const;
   void Correlations(const Spectra& spectra, std::vector<double>* correlations) const;
   double Srp(const std::vector<double>& correlations, const Eigen::Vector3d& d) const;
+  // The SRP at d with its gradient and Hessian in 3D (of the interpolated
+  // correlations; 0 where a lag is clamped).
+  struct Local {
+    double srp = 0.0;
+    Eigen::Vector3d gradient;
+    Eigen::Matrix3d hessian;
+  };
+  Local SrpWithDerivatives(const std::vector<double>& correlations, const Eigen::Vector3d& d) const;
+  Peak NewtonFinish(const std::vector<double>& correlations, const Peak& start,
+                    double radius) const;
   Peak Refine(const std::vector<double>& correlations, const Eigen::Vector3d& start) const;
   std::optional<Peak> FindPeak(const std::vector<double>& correlations,
                                const std::vector<Peak>& accepted, double min_srp) const;
@@ -377,66 +399,90 @@ double SrpSearch::Impl::Srp(const std::vector<double>& correlations,
   return sum;
 }
 
+SrpSearch::Impl::Local SrpSearch::Impl::SrpWithDerivatives(const std::vector<double>& correlations,
+                                                           const Eigen::Vector3d& d) const {
+  Local local;
+  local.gradient.setZero();
+  local.hessian.setZero();
+  const double highest = lag_count - 3;
+  for (size_t p = 0; p < pairs.size(); ++p) {
+    const double raw = pairs[p].delay.dot(d) * lag_rate + max_lag;
+    const double x = std::clamp(raw, 1.0, highest);
+    const int i = static_cast<int>(x);
+    const Cubic cubic = CubicWithDerivatives(correlations.data() + p * lag_count + i, x - i);
+    local.srp += cubic.value;
+    if (raw != x) continue;  // clamped: flat in d
+    const Eigen::Vector3d dx = lag_rate * pairs[p].delay;
+    local.gradient += cubic.slope * dx;
+    local.hessian.noalias() += cubic.curvature * dx * dx.transpose();
+  }
+  return local;
+}
+
+Peak SrpSearch::Impl::NewtonFinish(const std::vector<double>& correlations, const Peak& start,
+                                   double radius) const {
+  // Trust-region Newton ascent in the tangent plane of the current direction.
+  Peak best = start;
+  Local local = SrpWithDerivatives(correlations, best.direction);
+  for (int iteration = 0; iteration < kMaxNewtonIterations && radius >= kMinNewtonStep;
+       ++iteration) {
+    const auto [u, v] = TangentBasis(best.direction);
+    Eigen::Matrix<double, 3, 2> tangent;
+    tangent << u, v;
+    const Eigen::Vector2d g = tangent.transpose() * local.gradient;
+    // The sphere's curvature: moving by s in the plane moves d by -s^2/2 d.
+    const Eigen::Matrix2d h = tangent.transpose() * local.hessian * tangent -
+                              local.gradient.dot(best.direction) * Eigen::Matrix2d::Identity();
+    Eigen::Vector2d step;
+    if (h(0, 0) < 0.0 && h.determinant() > 0.0) {
+      step = h.ldlt().solve(-g);
+    } else {
+      step = g.norm() > 0.0 ? Eigen::Vector2d(radius * g.normalized()) : Eigen::Vector2d::Zero();
+    }
+    if (!step.allFinite()) break;
+    const double length = step.norm();
+    if (length > radius) step *= radius / length;
+    if (step.norm() < kMinNewtonStep) break;
+    const Eigen::Vector3d d = (best.direction + step.x() * u + step.y() * v).normalized();
+    const Local next = SrpWithDerivatives(correlations, d);
+    if (next.srp > best.srp) {
+      best = Peak{d, next.srp};
+      local = next;
+    } else {
+      radius = 0.5 * step.norm();
+    }
+  }
+  return best;
+}
+
 Peak SrpSearch::Impl::Refine(const std::vector<double>& correlations,
                              const Eigen::Vector3d& start) const {
-  // Pattern search in the tangent plane: eight directions, step halved when
-  // none improves.
-  // The eight directions' cosines and sines are computed once, and each
-  // round's tangent once per round: per step they were a twentieth of
-  // `rassl doa`'s time.
+  // First a climb on the cap's scale: eight directions in the tangent plane
+  // at the cap radius, moving to the best while one improves (their cosines
+  // and sines computed once, the tangent once a round). It looks across the
+  // whole cap, where a Newton ascent from the cap's centre would take the
+  // nearest maximum (a side lobe, sometimes; core/doa/doa.cpp has the
+  // measurements).
   static const std::array<std::pair<double, double>, 8> kRing = [] {
     std::array<std::pair<double, double>, 8> ring;
     for (int k = 0; k < 8; ++k) ring[k] = {std::cos(k * M_PI / 4.0), std::sin(k * M_PI / 4.0)};
     return ring;
   }();
   Peak best{start, Srp(correlations, start)};
-  double step = cap_radius;
-  for (int round = 0; round < kMaxRefineRounds && step >= kMinStep; ++round) {
+  const double reach = std::tan(cap_radius);
+  for (int round = 0; round < kMaxRingRounds; ++round) {
     const auto [u, v] = TangentBasis(best.direction);
-    const double reach = std::tan(step);
     Peak next = best;
-    std::array<double, 8> ring_srp;
-    for (int k = 0; k < 8; ++k) {
-      const auto& [cos_a, sin_a] = kRing[k];
+    for (const auto& [cos_a, sin_a] : kRing) {
       const Eigen::Vector3d d = (best.direction + reach * (cos_a * u + sin_a * v)).normalized();
       const double srp = Srp(correlations, d);
-      ring_srp[k] = srp;
       if (srp > next.srp) next = Peak{d, srp};
     }
-    if (next.srp > best.srp) {
-      best = next;
-      continue;
-    }
-    if (step <= kFitStep) {
-      // The centre beats its ring: the quadratic through the nine values
-      // (least squares), its vertex if it is a maximum inside the ring. Near
-      // a peak the SRP is smooth at this scale, so the vertex is as close as
-      // the halvings down to kMinStep would come, in one more evaluation
-      // (core/doa/doa.cpp gives the measurements).
-      Eigen::Matrix<double, 9, 6> a;
-      Eigen::Matrix<double, 9, 1> b;
-      a.row(0) << 1, 0, 0, 0, 0, 0;
-      b(0) = best.srp;
-      for (int k = 0; k < 8; ++k) {
-        const double x = reach * kRing[k].first, y = reach * kRing[k].second;
-        a.row(k + 1) << 1, x, y, x * x, x * y, y * y;
-        b(k + 1) = ring_srp[k];
-      }
-      const Eigen::Matrix<double, 6, 1> q = a.colPivHouseholderQr().solve(b);
-      Eigen::Matrix2d hessian;
-      hessian << 2 * q(3), q(4), q(4), 2 * q(5);
-      const Eigen::Vector2d vertex = hessian.ldlt().solve(-Eigen::Vector2d(q(1), q(2)));
-      if (hessian(0, 0) < 0 && hessian.determinant() > 0 && vertex.allFinite() &&
-          vertex.norm() <= reach) {
-        const Eigen::Vector3d d = (best.direction + vertex.x() * u + vertex.y() * v).normalized();
-        const double srp = Srp(correlations, d);
-        if (srp > best.srp) best = Peak{d, srp};
-        break;
-      }
-    }
-    step *= 0.5;
+    if (!(next.srp > best.srp)) break;
+    best = next;
   }
-  return best;
+  // Then Newton from the best, within the cap radius.
+  return NewtonFinish(correlations, best, cap_radius);
 }
 
 std::optional<Peak> SrpSearch::Impl::FindPeak(const std::vector<double>& correlations,
