@@ -62,6 +62,7 @@
 #include <span>
 #include <vector>
 
+#include "core/complex_product.h"
 #include "core/fft.h"
 
 namespace rassl {
@@ -84,8 +85,8 @@ void Align(std::span<const Complex> x, double advance, double fs, int size,
   const Complex step = std::polar(1.0, 2.0 * M_PI * fs / size * advance);
   Complex phasor(1.0, 0.0);
   for (size_t k = 0; k < x.size(); ++k) {
-    out[k] = x[k] * phasor;
-    phasor *= step;
+    out[k] = Product(x[k], phasor);
+    phasor = Product(phasor, step);
   }
 }
 
@@ -249,10 +250,10 @@ void ArrivalTimes::BeamCorrelation(const Spectra& spectra, const Reference& refe
     const Complex* b = reference.aligned.data() + static_cast<size_t>(c) * bins;
     for (int k = 0; k < bins; ++k) {
       beam[k] += aligned[k];
-      cross[k] -= aligned[k] * std::conj(b[k]);
+      cross[k] -= Product(aligned[k], std::conj(b[k]));
     }
   }
-  for (int k = 0; k < bins; ++k) cross[k] += beam[k] * std::conj(reference.beam[k]);
+  for (int k = 0; k < bins; ++k) cross[k] += Product(beam[k], std::conj(reference.beam[k]));
   correlation->resize(size);
   spectra.fft.Inverse(cross, *correlation);
 }

@@ -15,6 +15,7 @@
 #include <optional>
 
 #include "core/check.h"
+#include "core/complex_product.h"
 #include "core/doa/sphere_grid.h"
 #include "core/error.h"
 #include "core/fft.h"
@@ -333,7 +334,7 @@ void SrpSearch::Impl::Accumulate(const AudioBuffer& recording, int64_t start, Sp
       const Complex* xj =
           channel_spectra->data() + static_cast<size_t>(pairs[p].j) * forward.bins() + first_bin;
       Complex* r = spectra->cross.data() + p * bins;
-      for (int k = 0; k < bins; ++k) r[k] += std::conj(xi[k]) * xj[k];
+      for (int k = 0; k < bins; ++k) r[k] += ConjugateProduct(xi[k], xj[k]);
     }
   }
 }
@@ -603,8 +604,8 @@ Signal SrpSearch::Impl::Describe(const Spectra& spectra, const Eigen::Vector3d& 
     Complex phasor = std::polar(1.0, dw * tau * first_bin);
     const Complex* r = spectra.cross.data() + p * bins;
     for (int k = 0; k < bins; ++k) {
-      power[k] += 2.0 * (r[k] * phasor).real();
-      phasor *= step;
+      power[k] += 2.0 * Product(r[k], phasor).real();
+      phasor = Product(phasor, step);
     }
   }
   // Energy over the band; frequency of the strongest third-octave band.
@@ -638,8 +639,8 @@ double SrpSearch::Impl::CoherentPower(const Spectra& spectra, const Eigen::Vecto
     Complex phasor = std::polar(1.0, dw * tau * first_bin);
     const Complex* r = spectra.cross.data() + p * bins;
     for (int k = 0; k < bins; ++k) {
-      sum += 2.0 * (r[k] * phasor).real();
-      phasor *= step;
+      sum += 2.0 * Product(r[k], phasor).real();
+      phasor = Product(phasor, step);
     }
   }
   return power_scale * sum / (static_cast<double>(m) * (m - 1));
