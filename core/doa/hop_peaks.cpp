@@ -228,8 +228,8 @@ std::vector<HopPeak> HopPeakFinder::Find(const AudioBuffer& recording, int64_t s
     std::vector<HopPeak> hop_peaks;
     std::vector<PhantomCandidate> candidates;
     for (const SrpPeak& p : found) {
-      const Signal beam = search_.Describe(block, p.direction);
-      const double coherent = search_.CoherentPower(block, p.direction);
+      double coherent = 0.0;
+      const Signal beam = search_.Describe(block, p.direction, &coherent);
       if (!std::isfinite(coherent) || !(coherent > 0.0)) continue;
       const std::vector<double> pair_values = search_.PairValues(unremoved, p.direction);
       if (planar_.Ratio(pair_values) < kPlanarShare) continue;

@@ -19,7 +19,7 @@ namespace rassl {
 struct HopPeak {
   Eigen::Vector3d direction;  // unit, array frame
   double srp = 0.0;           // in its hop
-  double energy = 0.0;        // the hop's steered cross-power toward it (SrpSearch::CoherentPower)
+  double energy = 0.0;        // the hop's steered cross-power toward it (SrpSearch::Describe)
   double frequency = 0.0;     // Hz, the beam's strongest third-octave band
   int hop = 0;                // index of its hop in the span
   // What ranks the frame's directions: the hop's power x the peak's

@@ -31,6 +31,7 @@ constexpr int kCoarseLevel = 3;        // 642 coarse points
 constexpr double kCapScale = 0.6;      // coarse cap radius / largest neighbour angle
 constexpr int kCandidates = 3;         // coarse maxima refined per search
 constexpr int kMaxNeighbours = 6;      // an icosphere point's, at most
+constexpr int kScoreGroup = 4;         // pairs scored together (their tables fit in L1)
 constexpr int kMaxRingRounds = 100;    // bounds the climb at the cap radius
 constexpr int kMaxNewtonIterations = 50;
 constexpr double kMinNewtonStep = 1e-4;  // rad: a step shorter ends the search
@@ -144,8 +145,7 @@ struct SrpSearch::Impl {
   std::optional<Peak> FindPeak(const std::vector<double>& correlations,
                                const std::vector<Peak>& accepted, double min_srp) const;
   void RemovePeak(const Eigen::Vector3d& d, std::vector<double>* correlations) const;
-  Signal Describe(const Spectra& spectra, const Eigen::Vector3d& d) const;
-  double CoherentPower(const Spectra& spectra, const Eigen::Vector3d& d) const;
+  Signal Describe(const Spectra& spectra, const Eigen::Vector3d& d, double* coherent_power) const;
 };
 
 SrpSearch::Impl::Impl(const MicrophoneArray& a, const DoaOptions& o, SrpTaper taper)
@@ -493,22 +493,38 @@ std::optional<Peak> SrpSearch::Impl::FindPeak(const std::vector<double>& correla
   // over the cap's lags.
   const int g_count = coarse.size();
   std::vector<double> score(g_count, 0.0);
-  std::vector<double> table(static_cast<size_t>(table_levels) * lag_count);
-  for (size_t p = 0; p < pairs.size(); ++p) {
-    // The pair's sparse max table, then two look-ups per cap.
-    const double* r = correlations.data() + p * lag_count;
-    std::copy(r, r + lag_count, table.begin());
-    for (int j = 1; j < table_levels; ++j) {
-      const double* below = table.data() + (j - 1) * lag_count;
-      double* level = table.data() + j * lag_count;
-      const int half = 1 << (j - 1);
-      for (int l = 0; l + 2 * half <= lag_count; ++l) {
-        level[l] = std::max(below[l], below[l + half]);
+  // Pairs go in groups of kScoreGroup: their sparse max tables, then two
+  // look-ups per cap and pair, each cap's score kept in a register over the
+  // group (one load and store of it per group, not per pair: the stores
+  // were a fifth of the coarse search). The sums' order is the pairs'.
+  const size_t table_size = static_cast<size_t>(table_levels) * lag_count;
+  std::vector<double> tables(kScoreGroup * table_size);
+  for (size_t first = 0; first < pairs.size(); first += kScoreGroup) {
+    const int group = static_cast<int>(std::min<size_t>(kScoreGroup, pairs.size() - first));
+    for (int q = 0; q < group; ++q) {
+      const double* r = correlations.data() + (first + q) * lag_count;
+      double* table = tables.data() + q * table_size;
+      std::copy(r, r + lag_count, table);
+      for (int j = 1; j < table_levels; ++j) {
+        // Level j from level j - 1 (Eigen: the two do not alias, so it vectorises).
+        const int half = 1 << (j - 1);
+        const int width = lag_count - 2 * half + 1;
+        Eigen::Map<Eigen::ArrayXd>(table + j * lag_count, width) =
+            Eigen::Map<const Eigen::ArrayXd>(table + (j - 1) * lag_count, width)
+                .max(Eigen::Map<const Eigen::ArrayXd>(table + (j - 1) * lag_count + half, width));
       }
     }
-    const int* a = cap_a.data() + p * g_count;
-    const int* b = cap_b.data() + p * g_count;
-    for (int g = 0; g < g_count; ++g) score[g] += std::max(table[a[g]], table[b[g]]);
+    const int* a = cap_a.data() + first * g_count;
+    const int* b = cap_b.data() + first * g_count;
+    for (int g = 0; g < g_count; ++g) {
+      double sum = score[g];
+      for (int q = 0; q < group; ++q) {
+        const double* table = tables.data() + q * table_size;
+        const size_t at = static_cast<size_t>(q) * g_count + g;
+        sum += std::max(table[a[at]], table[b[at]]);
+      }
+      score[g] = sum;
+    }
   }
   // The kCandidates best local maxima (ties go to the lower index), best
   // first. A cap below min_srp is never refined (below), so it is not
@@ -588,9 +604,14 @@ void SrpSearch::Impl::RemovePeak(const Eigen::Vector3d& d,
   }
 }
 
-Signal SrpSearch::Impl::Describe(const Spectra& spectra, const Eigen::Vector3d& d) const {
+Signal SrpSearch::Impl::Describe(const Spectra& spectra, const Eigen::Vector3d& d,
+                                 double* coherent_power) const {
   // Delay-and-sum output power per bin: (1/M^2) (sum_i A_i + 2 Re sum_{i<j}
-  // R_ij exp(i w tau_ij)), the phasor advanced bin by bin.
+  // R_ij exp(i w tau_ij)), the phasor advanced bin by bin. The pairs' terms
+  // alone, summed over the band and scaled by 1 / (M (M - 1)) instead, are
+  // the coherent power: one plane wave gives its band power, and sound from
+  // elsewhere, misaligned in the pairs, averages out instead of adding its
+  // 1/M share.
   const int m = array.size();
   std::vector<double> power(bins, 0.0);
   for (int c = 0; c < m; ++c) {
@@ -598,16 +619,21 @@ Signal SrpSearch::Impl::Describe(const Spectra& spectra, const Eigen::Vector3d& 
     for (int k = 0; k < bins; ++k) power[k] += a[k];
   }
   const double dw = 2.0 * M_PI * fs / n;
+  double cross_sum = 0.0;
   for (size_t p = 0; p < pairs.size(); ++p) {
     const double tau = pairs[p].delay.dot(d);
     const Complex step = std::polar(1.0, dw * tau);
     Complex phasor = std::polar(1.0, dw * tau * first_bin);
     const Complex* r = spectra.cross.data() + p * bins;
     for (int k = 0; k < bins; ++k) {
-      power[k] += 2.0 * Product(r[k], phasor).real();
+      const double term = 2.0 * Product(r[k], phasor).real();
+      power[k] += term;
+      cross_sum += term;
       phasor = Product(phasor, step);
     }
   }
+  if (coherent_power)
+    *coherent_power = power_scale * cross_sum / (static_cast<double>(m) * (m - 1));
   // Energy over the band; frequency of the strongest third-octave band.
   const double scale = power_scale / (static_cast<double>(m) * m);
   Signal signal;
@@ -623,27 +649,6 @@ Signal SrpSearch::Impl::Describe(const Spectra& spectra, const Eigen::Vector3d& 
     }
   }
   return signal;
-}
-
-double SrpSearch::Impl::CoherentPower(const Spectra& spectra, const Eigen::Vector3d& d) const {
-  // The pairs' steered cross-spectra alone, (1 / (M (M - 1))) 2 Re sum_{i<j}
-  // R_ij exp(i w tau_ij) over the band, scaled as Describe's energy: one
-  // plane wave gives its band power, and sound from elsewhere, misaligned
-  // in the pairs, averages out instead of adding its 1/M share.
-  const int m = array.size();
-  const double dw = 2.0 * M_PI * fs / n;
-  double sum = 0.0;
-  for (size_t p = 0; p < pairs.size(); ++p) {
-    const double tau = pairs[p].delay.dot(d);
-    const Complex step = std::polar(1.0, dw * tau);
-    Complex phasor = std::polar(1.0, dw * tau * first_bin);
-    const Complex* r = spectra.cross.data() + p * bins;
-    for (int k = 0; k < bins; ++k) {
-      sum += 2.0 * Product(r[k], phasor).real();
-      phasor = Product(phasor, step);
-    }
-  }
-  return power_scale * sum / (static_cast<double>(m) * (m - 1));
 }
 
 SrpSearch::SrpSearch(const MicrophoneArray& array, const DoaOptions& options, SrpTaper taper) {
@@ -697,10 +702,6 @@ std::vector<SrpPeak> SrpSearch::Peaks(SrpBlock* block, int max_peaks) const {
   return peaks;
 }
 
-double SrpSearch::CoherentPower(const SrpBlock& block, const Eigen::Vector3d& d) const {
-  return impl_->CoherentPower(block, d);
-}
-
 std::vector<double> SrpSearch::PairValues(const SrpBlock& block, const Eigen::Vector3d& d) const {
   const Impl& m = *impl_;
   std::vector<double> values;
@@ -717,8 +718,9 @@ double SrpSearch::Srp(const SrpBlock& block, const Eigen::Vector3d& d) const {
   return impl_->Srp(block.correlations, d);
 }
 
-Signal SrpSearch::Describe(const SrpBlock& block, const Eigen::Vector3d& d) const {
-  return impl_->Describe(block, d);
+Signal SrpSearch::Describe(const SrpBlock& block, const Eigen::Vector3d& d,
+                           double* coherent_power) const {
+  return impl_->Describe(block, d, coherent_power);
 }
 
 }  // namespace rassl

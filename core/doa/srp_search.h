@@ -62,13 +62,12 @@ class SrpSearch {
   double Srp(const SrpBlock& block, const Eigen::Vector3d& d) const;
 
   // The delay-and-sum beam's band energy and strongest third-octave band
-  // toward d (from the unweighted spectra).
-  Signal Describe(const SrpBlock& block, const Eigen::Vector3d& d) const;
-
-  // The pairs' steered cross-power toward d (the beam's power without the
-  // microphones' own powers), in Describe's units; <= 0 when nothing
+  // toward d (from the unweighted spectra); with coherent_power, in the same
+  // pass, the pairs' steered cross-power toward d (the beam's power without
+  // the microphones' own powers) in the energy's units, <= 0 when nothing
   // coherent comes from d.
-  double CoherentPower(const SrpBlock& block, const Eigen::Vector3d& d) const;
+  Signal Describe(const SrpBlock& block, const Eigen::Vector3d& d,
+                  double* coherent_power = nullptr) const;
 
   // Each pair's correlation at d's lag, on the block's correlations as they are now.
   std::vector<double> PairValues(const SrpBlock& block, const Eigen::Vector3d& d) const;
