@@ -109,6 +109,12 @@ struct SrpSearch::Impl {
   // (i - kernel_centre) / kKernelOversample interpolated samples.
   std::vector<double> kernel;
   int kernel_centre = 0;
+  // The kernel by phase, for RemovePeak: kernel_phases[phi * phase_stride +
+  // j] = kernel[kKernelOversample j - phi], phi = 0 .. kKernelOversample, so
+  // that one peak's kernel values at the kept lags are contiguous (indexed
+  // entry by entry, they did not vectorise: a third of RemovePeak's time).
+  std::vector<double> kernel_phases;
+  int phase_stride = 0;
   SphereGrid coarse;
   double cap_radius = 0.0;
   // A cap's lag range [lo, hi] as two look-ups into a pair's sparse max
@@ -250,6 +256,16 @@ void SrpSearch::Impl::SetUpPairs() {
     const double sum = (std::sin((last_bin + 0.5) * theta) - std::sin((first_bin - 0.5) * theta)) /
                        (2.0 * std::sin(0.5 * theta));
     kernel[i] = sum / bins;
+  }
+  phase_stride = 2 * lag_count + 1;
+  kernel_phases.assign(static_cast<size_t>(kKernelOversample + 1) * phase_stride, 0.0);
+  for (int phi = 0; phi <= kKernelOversample; ++phi) {
+    for (int row = 0; row < phase_stride; ++row) {
+      const int i = kKernelOversample * row - phi;
+      if (i >= 0 && i < static_cast<int>(kernel.size())) {
+        kernel_phases[static_cast<size_t>(phi) * phase_stride + row] = kernel[i];
+      }
+    }
   }
 }
 
@@ -585,11 +601,18 @@ void SrpSearch::Impl::RemovePeak(const Eigen::Vector3d& d,
       double* r = correlations->data() + p * lag_count;
       const int i = static_cast<int>(x);
       const double amplitude = CubicAt(r + i, x - i);
+      // Lag l sits (l - x) kKernelOversample + kernel_centre into the
+      // kernel, between entries 16 (l - i + lag_count) - phi and the next,
+      // phi = ceil(16 (x - i)) in 1 .. 16, at the same fraction t for every
+      // l: two contiguous rows of the phase table.
+      const double w = kKernelOversample * (x - i);
+      const int phi = std::clamp(static_cast<int>(std::ceil(w)), 1, kKernelOversample);
+      const double t = phi - w;
+      const double* below =
+          kernel_phases.data() + static_cast<size_t>(phi) * phase_stride + (lag_count - i);
+      const double* above = below - phase_stride;  // phase phi - 1: one entry further on
       for (int l = 0; l < lag_count; ++l) {
-        const double at = (l - x) * kKernelOversample + kernel_centre;
-        const int k = static_cast<int>(at);
-        const double t = at - k;
-        r[l] -= amplitude * ((1.0 - t) * kernel[k] + t * kernel[k + 1]);
+        r[l] -= amplitude * ((1.0 - t) * below[l] + t * above[l]);
       }
     }
     return;
