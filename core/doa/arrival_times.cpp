@@ -57,6 +57,7 @@
 #include "core/doa/arrival_times.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <complex>
 #include <span>
@@ -78,16 +79,27 @@ constexpr double kWhiteningFloor = 1e-8;  // of the largest mean power
 constexpr double kDelayRefineWindow = 0.0015;  // s
 
 // x[k] exp(i w_k advance), w_k = 2 pi k fs / size, for k = 0 .. bins - 1:
-// a delay as a phase ramp, the phasor advanced by one rotation per bin
-// (the rounding error grows by ~1e-16 a bin: 1e-12 after 8k bins).
+// a delay as a phase ramp, the phasor advanced by rotations. Four phasors
+// take every fourth bin each, rotated by step^4: one phasor's chain of
+// products, bin after bin, was this loop's latency (a twentieth of `rassl
+// doa`'s run time). The rounding error grows by ~1e-16 a rotation: 1e-12
+// after 8k bins, a quarter of that here.
 void Align(std::span<const Complex> x, double advance, double fs, int size,
            std::span<Complex> out) {
+  constexpr int kStreams = 4;
   const Complex step = std::polar(1.0, 2.0 * M_PI * fs / size * advance);
-  Complex phasor(1.0, 0.0);
-  for (size_t k = 0; k < x.size(); ++k) {
-    out[k] = Product(x[k], phasor);
-    phasor = Product(phasor, step);
+  std::array<Complex, kStreams> phasor;
+  phasor[0] = Complex(1.0, 0.0);
+  for (int s = 1; s < kStreams; ++s) phasor[s] = Product(phasor[s - 1], step);
+  const Complex stride = Product(phasor[kStreams - 1], step);
+  const size_t whole = x.size() - x.size() % kStreams;
+  for (size_t k = 0; k < whole; k += kStreams) {
+    for (int s = 0; s < kStreams; ++s) {
+      out[k + s] = Product(x[k + s], phasor[s]);
+      phasor[s] = Product(phasor[s], stride);
+    }
   }
+  for (size_t k = whole; k < x.size(); ++k) out[k] = Product(x[k], phasor[k - whole]);
 }
 
 }  // namespace
