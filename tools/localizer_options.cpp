@@ -1,6 +1,8 @@
 // The localizer's options on the command line (tools/localizer_options.h).
 #include "tools/localizer_options.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 
 #include "tools/option_checks.h"
@@ -175,6 +177,21 @@ void AddLocalizerOptions(CLI::App* app, LocalizerCliOptions& cli) {
          "paths of the last K frames (silent ones included) pooled into each update (>= 1)")
       ->capture_default_str()
       ->check(CLI::Range(1, 1000));
+  app->add_option("--challenge-evidence", cli.options.challenge_evidence,
+                  "a fresh cloud run beside the tracked one replaces it once its summed lead "
+                  "(robust log-likelihood at the means, less --challenge-drift a frame) reaches "
+                  "this (0: off), in [0, " +
+                      fmt::format("{:g}", LocalizerOptions::kMaxChallengeEvidence) + "]")
+      ->capture_default_str()
+      ->check(kFiniteNumber)
+      ->check(CLI::Range(0.0, LocalizerOptions::kMaxChallengeEvidence));
+  app->add_option("--challenge-drift", cli.options.challenge_drift,
+                  "what the challenger's lead must exceed each frame to add to its evidence, in "
+                  "[0, " +
+                      fmt::format("{:g}", LocalizerOptions::kMaxChallengeEvidence) + "]")
+      ->capture_default_str()
+      ->check(kFiniteNumber)
+      ->check(CLI::Range(0.0, LocalizerOptions::kMaxChallengeEvidence));
   app->add_option("--process-noise", cli.options.process_noise,
                   "random walk of the source between updates, m/sqrt(s) (>= 0): silent frames "
                   "grow the covariance by its square per second")

@@ -54,6 +54,15 @@ void AttachSignalTerms(const Observation& observation, double speed_of_sound,
 
 }  // namespace
 
+// The challenger's test (LocalizerOptions::challenge_evidence): both means
+// are scored at one width, not at their clouds' own sigma_w (each shrinks
+// with its cloud), and a small one, so that the score is the rays' cones'
+// (3 degrees are 0.26 m at 5 m); 0.1 m measured the same.
+constexpr double kChallengeSigmaW = 0.05;  // m
+// The evidence starts again where the challenger's mean moves by this (the
+// cones' width a few metres out).
+constexpr double kChallengeRadius = 0.5;  // m
+
 std::string LocalizerOptions::Validate() const {
   std::string problem = tracer.Validate();
   if (!problem.empty()) return problem;
@@ -64,6 +73,14 @@ std::string LocalizerOptions::Validate() const {
     out << "pool_frames must be >= 1, got " << pool_frames;
   } else if (!std::isfinite(process_noise) || process_noise < 0.0) {
     out << "process_noise must be finite and >= 0, got " << process_noise;
+  } else if (!std::isfinite(challenge_evidence) || challenge_evidence < 0.0 ||
+             challenge_evidence > kMaxChallengeEvidence) {
+    out << "challenge_evidence must be in [0, " << kMaxChallengeEvidence << "], got "
+        << challenge_evidence;
+  } else if (!std::isfinite(challenge_drift) || challenge_drift < 0.0 ||
+             challenge_drift > kMaxChallengeEvidence) {
+    out << "challenge_drift must be in [0, " << kMaxChallengeEvidence << "], got "
+        << challenge_drift;
   }
   return out.str();
 }
@@ -73,7 +90,9 @@ Localizer::Localizer(const VoxelMap& map, const LocalizerOptions& options)
       bounds_(map.Bounds()),
       tracer_(map, options.tracer),
       filter_(options.filter),
-      rng_(options.seed) {
+      challenger_(options.filter),
+      rng_(options.seed),
+      challenger_rng_(options.seed ^ 0x9e3779b97f4a7c15ULL) {  // another stream than rng_'s
   const std::string problem = options_.Validate();
   RASSL_CHECK_MSG(problem.empty(), problem);
   RASSL_CHECK(!map.empty());
@@ -104,6 +123,57 @@ Estimate Localizer::ProcessPaths(const Observation& observation, std::vector<Ray
   const double start_ms = NowMs();
   CheckArrayInsideMap(observation);
   return Update(observation, std::move(paths), start_ms);
+}
+
+void Localizer::Challenge(const std::vector<RayPath>& pooled, FilterSummary& summary) {
+  // A fresh cloud on the rays, run on the same paths; its mean against the
+  // tracked mean by the robust log-likelihood at one width, the evidence
+  // summed over frames as a CUSUM test (Page, 1954): each frame adds the
+  // challenger's lead less the drift, the sum never falls below 0, and it
+  // starts again where the challenger's mean moves (a source persists, a
+  // chance crossing of a frame's rays moves).
+  //
+  // Measured (2026-12-24; `rassl evaluate`, mean 3D error over the frames
+  // with an estimate, off -> on). Chosen on the audio chain's classroom
+  // hidden, hidden/behind_partition and obstacles/hidden_obstacles (10
+  // seeds each, order 4) and the `paper` standard suite: first a run of
+  // wins instead of a sum, 3 frames at a margin of 1 (hidden 0.75 -> 0.48 m,
+  // partition 1.05 -> 0.25 m, but the clean seeds 105 / 106 0.21 / 0.41 ->
+  // 0.60 / 1.30 m: a mirror-image point beat the true one three frames
+  // running), 2 frames worse, 5 / 8 frames kept seed 113's wrong fix (4.3
+  // m); then the sum, drift / threshold 1 / 3, 1 / 6, 0.5 / 6, 1.5 / 6, 2 /
+  // 4, 2 / 6, 2 / 10, 3 / 6: hidden 0.90, 0.51, 0.59, 0.41, 0.53, 0.35,
+  // 0.34, 0.33 m; partition 0.52, 0.32, 0.35, 0.32, 0.31, 0.26, 0.38, 0.37
+  // m. 2 / 6 then lost on the held-out `paper` suite of seed 2019 (0.892 ->
+  // 0.910 m; line of sight moving 0.49 -> 0.60 m, occluded static 0.51 ->
+  // 0.62 m), 3 / 6 did not (0.887 m), so 3 / 6. With it: the `paper`
+  // standard suite 0.985 -> 0.983 m, seed 777's 0.855 -> 0.847 m; the audio
+  // chain on the standard suite 0.833 -> 0.798 m (around the corner moving
+  // 2.70 -> 2.36 m), on seed 4242's the same (0.547 m); no category of the
+  // four suites lost more than 0.01 m. The nine audio scenes (3 seeds) give
+  // the same figures. The cost: a second filter run a frame, latency 1.4 ->
+  // 3.8 ms mean on the hidden benchmark (99th percentile 5.6 -> 34 ms).
+  if (options_.challenge_evidence == 0.0 ||
+      options_.filter.likelihood != LikelihoodModel::kRobust) {
+    return;
+  }
+  if (!challenger_.InitializeAlongRays(pooled, challenger_rng_)) return;
+  const FilterSummary fresh = challenger_.Run(pooled, challenger_rng_, /*predict_first=*/false);
+  if (fresh.termination != FilterTermination::kConverged) {
+    challenger_evidence_ = 0.0;
+    return;
+  }
+  const SegmentSet segments = MakeSegmentSet(pooled, options_.filter.near_field_radius);
+  const double lead =
+      ReferenceRobustLogLikelihood(fresh.mean, segments, kChallengeSigmaW, options_.filter) -
+      ReferenceRobustLogLikelihood(summary.mean, segments, kChallengeSigmaW, options_.filter);
+  if ((fresh.mean - challenger_point_).norm() >= kChallengeRadius) challenger_evidence_ = 0.0;
+  challenger_evidence_ = std::max(0.0, challenger_evidence_ + lead - options_.challenge_drift);
+  challenger_point_ = fresh.mean;
+  if (challenger_evidence_ < options_.challenge_evidence) return;
+  std::swap(filter_, challenger_);
+  summary = fresh;
+  challenger_evidence_ = 0.0;
 }
 
 Estimate Localizer::Update(const Observation& observation, std::vector<RayPath> paths,
@@ -171,7 +241,10 @@ Estimate Localizer::Update(const Observation& observation, std::vector<RayPath> 
   }
 
   // Run the filter on the pooled paths.
-  const FilterSummary summary = filter_.Run(pooled, rng_, predict_first);
+  FilterSummary summary = filter_.Run(pooled, rng_, predict_first);
+  if (predict_first && summary.termination != FilterTermination::kNoPaths) {
+    Challenge(pooled, summary);
+  }
   if (summary.termination == FilterTermination::kNoPaths) return report_without_update();
   last_update_time_ = observation.time;
   last_summary_ = summary;

@@ -161,12 +161,15 @@ TEST_F(LocalizeCommand, BadOptionValuesAreUsageErrors) {
         // A hostile sweep: these were taken as 2^64 - 1 or 0, or a map of
         // one voxel 1e308 m wide.
         "--seed -1", "--seed ''", "--seed 18446744073709551616", "--seed 1e23", "--resolution 100",
-        "--resolution 1e308", "--resolution 0.0001"}) {
+        "--resolution 1e308", "--resolution 0.0001", "--challenge-evidence -1",
+        "--challenge-evidence 1001", "--challenge-evidence nan", "--challenge-drift -1",
+        "--challenge-drift nan", "--challenge-drift 1e4"}) {
     EXPECT_THROW(Run(io + " " + bad), CLI::ParseError) << bad;
   }
   // A tiny positive value is positive (CLI11's own check called 1e-308 out of
   // a range of 300 digits).
   EXPECT_NO_THROW(Run(io + " --sigma-c 1e-300 --particles 50"));
+  EXPECT_NO_THROW(Run(io + " --challenge-evidence 0 --challenge-drift 0 --particles 50"));
 }
 
 }  // namespace

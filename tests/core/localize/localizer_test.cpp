@@ -109,6 +109,40 @@ TEST(Localizer, TrueDelaysKeepTheFixAndAbsurdOnesAreOutliers) {
   }
 }
 
+TEST(Localizer, AChallengerFindsASourceThatJumpedAwayFromTheTrackedFix) {
+  // Three frames of a source at A, then frames of one 3.4 m away at B (another
+  // talker, no silence between): the tracked cloud at A explains none of B's
+  // rays, but under the outlier floor it keeps its weight, and the process
+  // noise (0.25 m a frame) carries it to B only over several frames (seen:
+  // 3.4, 3.4, 3.2, 2.7, 1.6, 0.8, 0.2 m). The challenger's fresh cloud
+  // explains B's 25 signals where the tracked one explains none: its lead
+  // passes challenge_evidence on B's second frame (the first is pooled with
+  // A's last, which the tracked cloud explains as well as B's explains B's).
+  const VoxelMap map = BoxMap();
+  const Pose pose = ArrayPose({3.5, 1.2, 1.0});
+  const Eigen::Vector3d a(1.5, 5.2, 1.4), b(4.9, 5.4, 1.6);
+  for (const bool challenge : {false, true}) {
+    LocalizerOptions options;
+    if (!challenge) options.challenge_evidence = 0.0;
+    options.seed = 5;
+    Localizer localizer(map, options);
+    std::vector<double> errors;
+    for (int f = 0; f < 10; ++f) {
+      const Eigen::Vector3d source = f < 3 ? a : b;
+      const Estimate e = localizer.ProcessFrame(BoxFrame(f, 0.25 * f, pose, source, 2));
+      ASSERT_TRUE(e.position) << "frame " << f;
+      errors.push_back((*e.position - source).norm());
+    }
+    EXPECT_LT(errors[2], kTwoVoxels) << "challenge " << challenge;  // A found
+    if (!challenge) {
+      EXPECT_GT(errors[6], 1.0) << "the lag this guards against did not happen";
+    } else {
+      EXPECT_GT(errors[3], 2.0);
+      for (int f = 4; f < 10; ++f) EXPECT_LT(errors[f], kTwoVoxels) << "frame " << f;
+    }
+  }
+}
+
 TEST(Localizer, SilentFramesReportTrackingWithGrowingCovariance) {
   const VoxelMap map = BoxMap();
   Localizer localizer(map, LocalizerOptions{});
@@ -250,6 +284,18 @@ TEST(LocalizerOptions, ValidateNamesTheBadOption) {
   options = {};
   options.filter.num_particles = 0;
   EXPECT_THAT(options.Validate(), ::testing::HasSubstr("num_particles"));
+  for (const double bad : {-0.5, std::nan(""), 1e300}) {
+    options = {};
+    options.challenge_evidence = bad;
+    EXPECT_THAT(options.Validate(), ::testing::HasSubstr("challenge_evidence")) << bad;
+    options = {};
+    options.challenge_drift = bad;
+    EXPECT_THAT(options.Validate(), ::testing::HasSubstr("challenge_drift")) << bad;
+  }
+  options = {};
+  options.challenge_evidence = 0.0;
+  options.challenge_drift = 0.0;
+  EXPECT_EQ(options.Validate(), "");
 }
 
 }  // namespace
