@@ -1,6 +1,7 @@
 // The strict-JSON helpers of core's readers (see core/formats/json_checks.h).
 #include "core/formats/json_checks.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace rassl::internal {
@@ -18,11 +19,19 @@ bool IsNonFiniteMarker(const Json& value) {
   return value.is_string() && value.get_ref<const std::string&>() == kNonFinite;
 }
 
-Json ParseJson(const std::string& text, const Place& place) {
+Json ParseJson(const std::string& text, const Place& place,
+               std::initializer_list<std::string_view> kept_keys) {
+  // nlohmann calls the filter for every value; it drops a key's value where
+  // the filter returns false for the key.
+  const Json::parser_callback_t keep = [&](int depth, Json::parse_event_t event, Json& parsed) {
+    if (depth != 1 || event != Json::parse_event_t::key) return true;
+    const std::string& key = parsed.get_ref<const std::string&>();
+    return std::find(kept_keys.begin(), kept_keys.end(), key) != kept_keys.end();
+  };
   std::string work = text;
   for (;;) {
     try {
-      return Json::parse(work);
+      return kept_keys.size() == 0 ? Json::parse(work) : Json::parse(work, keep);
     } catch (const Json::out_of_range& e) {
       // 406: number overflow parsing 'TOKEN'. Mark the token and parse again.
       const std::string message = e.what();

@@ -12,9 +12,11 @@
 
 #include <Eigen/Core>
 #include <cstddef>
+#include <initializer_list>
 #include <istream>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <string_view>
 
 #include "core/error.h"
 #include "core/pose.h"
@@ -41,7 +43,11 @@ bool IsNonFiniteMarker(const Json& value);
 
 // `text` as JSON, with the marker for each out-of-range number; anything else
 // that is not JSON fails at `place` with "not JSON: " and nlohmann's reason.
-Json ParseJson(const std::string& text, const Place& place);
+// With `kept_keys`, a top-level object keeps only those keys (the rest are
+// still read, and must be JSON, but not stored): a pose reader given a
+// truth.jsonl line (28 KB of paths) builds only its time and array.
+Json ParseJson(const std::string& text, const Place& place,
+               std::initializer_list<std::string_view> kept_keys = {});
 
 std::string TypeName(const Json& value);
 

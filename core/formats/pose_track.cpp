@@ -117,7 +117,7 @@ PoseTrack ParsePoseTrack(std::istream& in, const std::string& name) {
     // Skip blank lines (a trailing newline, or "\r" from a Windows editor).
     if (text.find_first_not_of(" \t\r") == std::string::npos) continue;
     const Place place{name, line};
-    const Json root = ParseJson(text, place);
+    const Json root = ParseJson(text, place, {"time", "array"});
     if (!root.is_object()) {
       place.Fail("", std::string("the line must be a JSON object, got ") + root.type_name());
     }

@@ -188,6 +188,21 @@ TEST_F(ReadPoseTrackTest, ReadsTruthAndObservationLinesAsTheyAre) {
   EXPECT_LT((track.At(1.0).position - Eigen::Vector3d(2.0, 2.0, 0.6)).norm(), kTolerance);
 }
 
+TEST_F(ReadPoseTrackTest, OtherKeysAreReadAsJsonButNotKept) {
+  // Only time and array are built (a truth line's paths are most of it); the
+  // rest must still be JSON, an out-of-range number there is no error, and a
+  // nested "time" or "array" does not stand for the line's.
+  const std::string line = Line(2.0);
+  const std::string extra = line.substr(0, line.size() - 1) +
+                            R"(, "paths": [{"time": 9, "array": 1e999}], "n": {"time": "x"}})";
+  const PoseTrack track = ReadPoseTrack(Write(extra + "\n"));
+  ASSERT_EQ(track.poses().size(), 1u);
+  EXPECT_EQ(track.poses()[0].time, 2.0);
+  EXPECT_EQ(track.poses()[0].world_T_array.position, Eigen::Vector3d(1, 2, 0.6));
+  EXPECT_THAT(SecondLineError(line.substr(0, line.size() - 1) + R"(, "paths": [1, }})"),
+              HasSubstr("poses.jsonl:2: not JSON"));
+}
+
 TEST_F(ReadPoseTrackTest, AcceptsEqualTimesAndWindowsLineEnds) {
   const PoseTrack track = ReadPoseTrack(Write(Line(0) + "\r\n" + Line(0) + "\r\n" + Line(1)));
   EXPECT_EQ(track.poses().size(), 3u);
