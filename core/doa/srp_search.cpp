@@ -112,7 +112,8 @@ struct SrpSearch::Impl {
   // The kernel by phase, for RemovePeak: kernel_phases[phi * phase_stride +
   // j] = kernel[kKernelOversample j - phi], phi = 0 .. kKernelOversample, so
   // that one peak's kernel values at the kept lags are contiguous (indexed
-  // entry by entry, they did not vectorise: a third of RemovePeak's time).
+  // entry by entry they did not vectorise; `rassl doa` on a 30 s recording
+  // 0.68-0.70 -> 0.64-0.66 s).
   std::vector<double> kernel_phases;
   int phase_stride = 0;
   SphereGrid coarse;
@@ -655,8 +656,9 @@ Signal SrpSearch::Impl::Describe(const Spectra& spectra, const Eigen::Vector3d& 
       phasor = Product(phasor, step);
     }
   }
-  if (coherent_power)
+  if (coherent_power) {
     *coherent_power = power_scale * cross_sum / (static_cast<double>(m) * (m - 1));
+  }
   // Energy over the band; frequency of the strongest third-octave band.
   const double scale = power_scale / (static_cast<double>(m) * m);
   Signal signal;
