@@ -25,18 +25,18 @@ namespace {
 
 using Complex = std::complex<double>;
 
-constexpr int kInterpolation = 4;      // inverse FFT length / fft_size
-constexpr int kLagMargin = 3;          // lags kept beyond the largest delay
-constexpr int kCoarseLevel = 3;        // 642 coarse points
-constexpr double kCapScale = 0.6;      // coarse cap radius / largest neighbour angle
-constexpr int kCandidates = 3;         // coarse maxima refined per search
-constexpr int kMaxNeighbours = 6;      // an icosphere point's, at most
-constexpr int kScoreGroup = 4;         // pairs scored together (their tables fit in L1)
-constexpr int kMaxRingRounds = 100;    // bounds the climb at the cap radius
-constexpr int kMaxNewtonIterations = 50;
-constexpr double kMinNewtonStep = 1e-4;  // rad: a step shorter ends the search
-constexpr double kPhatFloor = 1e-8;    // of a pair's largest |R_ij|
-constexpr int kKernelOversample = 16;  // kernel table steps per interpolated lag
+constexpr int kInterpolation = 4;         // inverse FFT length / fft_size
+constexpr int kLagMargin = 3;             // lags kept beyond the largest delay
+constexpr int kCoarseLevel = 3;           // 642 coarse points
+constexpr double kCapScale = 0.6;         // coarse cap radius / largest neighbour angle
+constexpr int kCandidates = 3;            // coarse maxima refined per search
+constexpr int kMaxNeighbours = 6;         // an icosphere point's, at most
+constexpr int kScoreGroup = 4;            // pairs scored together (their tables fit in L1)
+constexpr int kMaxRingRounds = 100;       // bounds the climb at the cap radius
+constexpr int kMaxNewtonIterations = 50;  // bounds the Newton finish (5.5 taken, mean)
+constexpr double kMinNewtonStep = 1e-4;   // rad: a step shorter ends the search
+constexpr double kPhatFloor = 1e-8;       // of a pair's largest |R_ij|
+constexpr int kKernelOversample = 16;     // kernel table steps per interpolated lag
 
 struct Pair {
   int i = 0, j = 0;
