@@ -77,9 +77,10 @@
 // where the climb now takes 2.1 rounds and Newton 5.5 evaluations (with
 // derivatives); `rassl doa` there 0.89 -> 0.76 s, with the same positions
 // and direction errors within noise on the nine audio scenes (3 seeds).
-// Newton from the cap's centre without the climb was no faster over the
-// whole run and takes the nearest maximum, a side lobe at times: hidden
-// 0.32 -> 2.76 m, the L-room's spurious directions 17 -> 23%.
+// Newton from the cap's centre without the climb (its trust radius twice
+// the cap's) was no faster over the whole run and takes the nearest
+// maximum, a side lobe at times: hidden 0.32 -> 2.76 m, the L-room's
+// spurious directions 17 -> 23%.
 // The refined direction is accurate to the correlation's noise, far below
 // one degree without noise (0.024 degrees measured; 0.022 with the pattern
 // search's quadratic finish, whose fit smoothed the cubic's own bias).

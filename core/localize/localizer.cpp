@@ -57,7 +57,8 @@ void AttachSignalTerms(const Observation& observation, double speed_of_sound,
 // The challenger's test (LocalizerOptions::challenge_evidence): both means
 // are scored at one width, not at their clouds' own sigma_w (each shrinks
 // with its cloud), and a small one, so that the score is the rays' cones'
-// (3 degrees are 0.26 m at 5 m); 0.1 m measured the same.
+// (3 degrees are 0.26 m at 5 m); 0.1 m measured the same (with the first,
+// run-of-wins rule: hidden 0.48 m, partition 0.25 m, either width).
 constexpr double kChallengeSigmaW = 0.05;  // m
 // The evidence starts again where the challenger's mean moves by this (the
 // cones' width a few metres out).
