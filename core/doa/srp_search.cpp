@@ -77,7 +77,9 @@ Cubic CubicWithDerivatives(const double* p, double t) {
           b + 3.0 * t * c};
 }
 
-// Catmull-Rom interpolation of samples p[-1..2] at t in [0, 1).
+// Its value alone, written out (the same expression): through
+// CubicWithDerivatives `rassl doa` took 0.64 s instead of 0.63 s on a 30 s
+// recording, the same bits.
 double CubicAt(const double* p, double t) {
   const double p0 = p[-1], p1 = p[0], p2 = p[1], p3 = p[2];
   return p1 + 0.5 * t *
@@ -105,14 +107,13 @@ struct SrpSearch::Impl {
   int lag_count = 0;          // 2 max_lag + 1
   double lag_rate = 0.0;      // interpolated samples per second
   double removal_lags = 0.0;  // peak removal half-width, interpolated samples
-  // One coherent source's correlation shape: kernel[i] at lag offset
-  // (i - kernel_centre) / kKernelOversample interpolated samples.
-  std::vector<double> kernel;
-  int kernel_centre = 0;
-  // The kernel by phase, for RemovePeak: kernel_phases[phi * phase_stride +
-  // j] = kernel[kKernelOversample j - phi], phi = 0 .. kKernelOversample, so
-  // that one peak's kernel values at the kept lags are contiguous (indexed
-  // entry by entry they did not vectorise; `rassl doa` on a 30 s recording
+  // One coherent source's correlation shape (the kernel, at lag offsets of
+  // 1 / kKernelOversample interpolated samples, entry i at offset (i -
+  // lag_count kKernelOversample) / kKernelOversample), by phase for
+  // RemovePeak: kernel_phases[phi * phase_stride + j] = entry
+  // kKernelOversample j - phi, phi = 0 .. kKernelOversample, so that one
+  // peak's kernel values at the kept lags are contiguous (indexed entry by
+  // entry they did not vectorise; `rassl doa` on a 30 s recording
   // 0.68-0.70 -> 0.64-0.66 s).
   std::vector<double> kernel_phases;
   int phase_stride = 0;
@@ -137,6 +138,11 @@ struct SrpSearch::Impl {
                   std::vector<double>* scratch, std::vector<Complex>* channel_spectra) const;
   std::vector<double> WhiteningWeights(const Spectra& spectra) const;
   void Correlations(const Spectra& spectra, std::vector<double>* correlations) const;
+  // Pair p's lag toward d, in interpolated samples from the first kept lag
+  // (not clamped).
+  double Lag(size_t p, const Eigen::Vector3d& d) const {
+    return pairs[p].delay.dot(d) * lag_rate + max_lag;
+  }
   double Srp(const std::vector<double>& correlations, const Eigen::Vector3d& d) const;
   // The SRP at d with its gradient and Hessian in 3D (of the interpolated
   // correlations; 0 where a lag is clamped).
@@ -245,27 +251,23 @@ void SrpSearch::Impl::SetUpPairs() {
   // smallest other |u| the closed form's relative error is ~1e-12.
   const int big = kInterpolation * n;
   const int last_bin = first_bin + bins - 1;
-  kernel_centre = lag_count * kKernelOversample;
-  kernel.assign(2 * kernel_centre + 2, 0.0);
-  for (size_t i = 0; i < kernel.size(); ++i) {
-    const int offset = static_cast<int>(i) - kernel_centre;
-    if (offset == 0) {
-      kernel[i] = 1.0;
-      continue;
-    }
+  const int centre = lag_count * kKernelOversample;  // the entry at offset 0
+  const int entries = 2 * centre + 2;
+  auto kernel = [&](int i) {
+    const int offset = i - centre;
+    if (offset == 0) return 1.0;
     const double theta = 2.0 * M_PI * offset / (static_cast<double>(kKernelOversample) * big);
     const double sum = (std::sin((last_bin + 0.5) * theta) - std::sin((first_bin - 0.5) * theta)) /
                        (2.0 * std::sin(0.5 * theta));
-    kernel[i] = sum / bins;
-  }
+    return sum / bins;
+  };
   phase_stride = 2 * lag_count + 1;
   kernel_phases.assign(static_cast<size_t>(kKernelOversample + 1) * phase_stride, 0.0);
   for (int phi = 0; phi <= kKernelOversample; ++phi) {
     for (int row = 0; row < phase_stride; ++row) {
       const int i = kKernelOversample * row - phi;
-      if (i >= 0 && i < static_cast<int>(kernel.size())) {
-        kernel_phases[static_cast<size_t>(phi) * phase_stride + row] = kernel[i];
-      }
+      if (i >= 0 && i < entries)
+        kernel_phases[static_cast<size_t>(phi) * phase_stride + row] = kernel(i);
     }
   }
 }
@@ -410,7 +412,7 @@ double SrpSearch::Impl::Srp(const std::vector<double>& correlations,
   double sum = 0.0;
   const double highest = lag_count - 3;  // keeps the cubic's four samples inside
   for (size_t p = 0; p < pairs.size(); ++p) {
-    const double x = std::clamp(pairs[p].delay.dot(d) * lag_rate + max_lag, 1.0, highest);
+    const double x = std::clamp(Lag(p, d), 1.0, highest);
     const int i = static_cast<int>(x);
     sum += CubicAt(correlations.data() + p * lag_count + i, x - i);
   }
@@ -424,7 +426,7 @@ SrpSearch::Impl::Local SrpSearch::Impl::SrpWithDerivatives(const std::vector<dou
   local.hessian.setZero();
   const double highest = lag_count - 3;
   for (size_t p = 0; p < pairs.size(); ++p) {
-    const double raw = pairs[p].delay.dot(d) * lag_rate + max_lag;
+    const double raw = Lag(p, d);
     const double x = std::clamp(raw, 1.0, highest);
     const int i = static_cast<int>(x);
     const Cubic cubic = CubicWithDerivatives(correlations.data() + p * lag_count + i, x - i);
@@ -598,12 +600,12 @@ void SrpSearch::Impl::RemovePeak(const Eigen::Vector3d& d,
     // lobes go, in every pair.
     const double highest = lag_count - 3;
     for (size_t p = 0; p < pairs.size(); ++p) {
-      const double x = std::clamp(pairs[p].delay.dot(d) * lag_rate + max_lag, 1.0, highest);
+      const double x = std::clamp(Lag(p, d), 1.0, highest);
       double* r = correlations->data() + p * lag_count;
       const int i = static_cast<int>(x);
       const double amplitude = CubicAt(r + i, x - i);
-      // Lag l sits (l - x) kKernelOversample + kernel_centre into the
-      // kernel, between entries 16 (l - i + lag_count) - phi and the next,
+      // Lag l sits (l - x) kKernelOversample + lag_count kKernelOversample
+      // into the kernel, between entries 16 (l - i + lag_count) - phi and the next,
       // phi = ceil(16 (x - i)) in 1 .. 16, at the same fraction t for every
       // l: two contiguous rows of the phase table.
       const double w = kKernelOversample * (x - i);
@@ -620,7 +622,7 @@ void SrpSearch::Impl::RemovePeak(const Eigen::Vector3d& d,
   }
   // Zero each pair's correlation around the peak's lag.
   for (size_t p = 0; p < pairs.size(); ++p) {
-    const double x = pairs[p].delay.dot(d) * lag_rate + max_lag;
+    const double x = Lag(p, d);
     const int lo = std::max(0, static_cast<int>(std::ceil(x - removal_lags)));
     const int hi = std::min(lag_count - 1, static_cast<int>(std::floor(x + removal_lags)));
     double* r = correlations->data() + p * lag_count;
@@ -732,7 +734,7 @@ std::vector<double> SrpSearch::PairValues(const SrpBlock& block, const Eigen::Ve
   std::vector<double> values;
   const double highest = m.lag_count - 3;  // keeps the cubic's four samples inside
   for (size_t p = 0; p < m.pairs.size(); ++p) {
-    const double x = std::clamp(m.pairs[p].delay.dot(d) * m.lag_rate + m.max_lag, 1.0, highest);
+    const double x = std::clamp(m.Lag(p, d), 1.0, highest);
     const int i = static_cast<int>(x);
     values.push_back(CubicAt(block.correlations.data() + p * m.lag_count + i, x - i));
   }

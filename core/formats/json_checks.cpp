@@ -22,16 +22,20 @@ bool IsNonFiniteMarker(const Json& value) {
 Json ParseJson(const std::string& text, const Place& place,
                std::initializer_list<std::string_view> kept_keys) {
   // nlohmann calls the filter for every value; it drops a key's value where
-  // the filter returns false for the key.
-  const Json::parser_callback_t keep = [&](int depth, Json::parse_event_t event, Json& parsed) {
-    if (depth != 1 || event != Json::parse_event_t::key) return true;
-    const std::string& key = parsed.get_ref<const std::string&>();
-    return std::find(kept_keys.begin(), kept_keys.end(), key) != kept_keys.end();
-  };
+  // the filter returns false for the key. Made only where keys are kept, so
+  // the other readers parse as before.
+  Json::parser_callback_t keep;
+  if (kept_keys.size() > 0) {
+    keep = [&](int depth, Json::parse_event_t event, Json& parsed) {
+      if (depth != 1 || event != Json::parse_event_t::key) return true;
+      const std::string& key = parsed.get_ref<const std::string&>();
+      return std::find(kept_keys.begin(), kept_keys.end(), key) != kept_keys.end();
+    };
+  }
   std::string work = text;
   for (;;) {
     try {
-      return kept_keys.size() == 0 ? Json::parse(work) : Json::parse(work, keep);
+      return keep ? Json::parse(work, keep) : Json::parse(work);
     } catch (const Json::out_of_range& e) {
       // 406: number overflow parsing 'TOKEN'. Mark the token and parse again.
       const std::string message = e.what();

@@ -69,10 +69,6 @@ constexpr std::string_view kBinaryHeader = "# Octomap OcTree binary file";
 constexpr int kTreeDepth = 16;
 constexpr int32_t kKeyOffset = 32768;
 
-// Plausible resolutions (kMinMapResolution .. kMaxMapResolution, m): a
-// millimetre map is already a lab instrument's, a 10 m voxel cannot describe
-// a room.
-
 // Pruned leaves are expanded into finest-resolution voxels; a corrupt or
 // hostile file could ask for 8^16 of them. 2^23 voxels (about 0.4 GB as a
 // hash set) is far more than the surfaces of any building at 1 cm.

@@ -15,6 +15,8 @@ namespace rassl {
 // that is not finite or implausible, or has no occupied voxel.
 VoxelMap ReadOccupancyMap(const std::filesystem::path& path);
 
+// Plausible resolutions: a millimetre map is already a lab instrument's, a
+// 10 m voxel cannot describe a room.
 inline constexpr double kMinMapResolution = 1e-3;  // m
 inline constexpr double kMaxMapResolution = 10.0;  // m
 

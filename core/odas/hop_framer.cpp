@@ -72,12 +72,12 @@ std::vector<Observation> HopFramer::Add(const OdasHop& hop, const std::string& n
     // Each jump is bounded, but jumps add up: four hops gave 2.8 million
     // frames (400 MB) that no reader takes (a hostile sweep). The output may
     // have the frames an observations file may have.
-    if (closed_ + (frame - *open_frame_) + 1 > kMaxObservationFrames) {
-      throw Error(
-          name, hop.line,
-          fmt::format("timeStamp {} makes frame {}, more than the {} frames an "
-                      "observations file may have (is the stream cut?)",
-                      hop.time_stamp, closed_ + (frame - *open_frame_) + 1, kMaxObservationFrames));
+    const int64_t frames = closed_ + (frame - *open_frame_) + 1;  // with the new open one
+    if (frames > kMaxObservationFrames) {
+      throw Error(name, hop.line,
+                  fmt::format("timeStamp {} makes frame {}, more than the {} frames an "
+                              "observations file may have (is the stream cut?)",
+                              hop.time_stamp, frames, kMaxObservationFrames));
     }
     done.push_back(Close(*open_frame_));
     for (int64_t silent = *open_frame_ + 1; silent < frame; ++silent) {
