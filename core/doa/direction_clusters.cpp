@@ -64,6 +64,7 @@ std::vector<DirectionCluster> ClusterHopPeaks(const std::vector<HopPeak>& peaks,
     for (size_t j : members) {
       c.energy += peaks[j].energy;
       c.score += peaks[j].score;
+      c.trust += peaks[j].trust;
       c.first_hop = std::min(c.first_hop, peaks[j].hop);
       const double a = Angle(c.direction, peaks[j].direction);
       squares += peaks[j].energy * a * a;

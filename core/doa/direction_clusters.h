@@ -13,6 +13,7 @@ struct DirectionCluster {
   Eigen::Vector3d direction;  // unit, the energy-weighted mean of its peaks
   double energy = 0.0;        // the sum of its peaks' hop energies
   double score = 0.0;         // the sum of its peaks' scores (HopPeak::score)
+  double trust = 0.0;         // the sum of its peaks' trusts (HopPeak::trust)
   double frequency = 0.0;     // Hz, of its strongest peak
   double spread_deg = 0.0;    // energy-weighted RMS angle of its peaks about `direction`
   int first_hop = 0;          // the earliest hop it was seen in

@@ -111,6 +111,38 @@ constexpr double kOnsetSpan = 0.016;  // s
 // by min(1, ratio / 0.25), 2.71 / 0.27 m. (kPlanarShare is defined in
 // core/doa/phantom_rejection.h, which the continuous mode shares.)
 
+// The order in which a frame's kept directions are reported (HopPeak::trust;
+// the cap still keeps them by score): most trusted first, where trust
+// favours a peak that every pair hears alike and one that comes early.
+// Every pair hears a lone plane wave at its lags with the wave's share of
+// the hop's power, so the pairs' correlations there vary little; an
+// interference peak draws on the few pairs in which the arrivals add up
+// (above), and they vary more: the score is divided by (1 + their
+// coefficient of variation)^kTrustSpreadPower. Arrivals crowd as time goes
+// on (the image sources within a radius grow as its cube), and a later peak
+// is more often several arrivals' interference than one of them: on
+// behind_partition, 93-95% of the kept directions first seen 12 ms or more
+// after the frame's first peak were spurious, against 13-28% of those seen
+// in its first 12 ms, mostly peaks in a mirror plane of the cube (the scene
+// is symmetric about the array's y = 0 plane). So the trust also fades as
+// exp(-t / kTrustTime), t after the span's first peak. Measured on 3 seeds
+// each of the classroom's stationary, moving and hidden benchmarks,
+// l_room/around_corner, hidden/behind_partition and obstacles/hidden_obstacles
+// (audio, order 4), as frames whose first direction is spurious (issue 10's
+// definition), by score (before) and by trust: 0/0/8.3/5.6/15.3/0.3% and
+// 0/0/3.3/0/3.1/0%; over powers 1-3 and times 8-32 ms it stayed within
+// 1.7-5.8%. The order moves no direction, but the localizer's particle
+// draws follow it, so positions moved as with another seed: 10 seeds of
+// hidden 0.328 -> 0.337 m, of behind_partition 0.374 -> 0.303 m, the audio
+// suites 0.798 -> 0.803 m (standard) and 0.547 -> 0.542 m (seed 4242).
+// Kept by trust instead of by score the spurious directions fell
+// too (behind_partition 41 -> 26%, around_corner 17 -> 2%), but the hidden
+// benchmark's position went from 0.32 to 1.73 m: its late reflections, the
+// ones that reach around the wall, lost their place to early floor and
+// ceiling bounces.
+constexpr double kTrustSpreadPower = 2.0;
+constexpr double kTrustTime = 0.016;  // s
+
 // The options of one hop's search: one FFT over its 2H samples.
 DoaOptions HopOptions(const DoaOptions& options, double sample_rate) {
   const int hop = std::max(1, static_cast<int>(std::lround(options.hop * sample_rate)));
@@ -132,6 +164,20 @@ double RobustCoherence(std::vector<double> values) {
   double sum = 0.0;
   for (size_t i = 0; i < kept; ++i) sum += values[i];
   return std::max(0.0, sum / kept);
+}
+
+// The pairs' correlations' coefficient of variation (their standard
+// deviation over their mean); infinite when the mean is <= 0.
+double CoefficientOfVariation(const std::vector<double>& values) {
+  double sum = 0.0, squares = 0.0;
+  for (double v : values) {
+    sum += v;
+    squares += v * v;
+  }
+  const double n = static_cast<double>(values.size());
+  const double mean = sum / n;
+  if (!(mean > 0.0)) return std::numeric_limits<double>::infinity();
+  return std::sqrt(std::max(0.0, squares / n - mean * mean)) / mean;
 }
 
 }  // namespace
@@ -233,8 +279,10 @@ std::vector<HopPeak> HopPeakFinder::Find(const AudioBuffer& recording, int64_t s
       if (!std::isfinite(coherent) || !(coherent > 0.0)) continue;
       const std::vector<double> pair_values = search_.PairValues(unremoved, p.direction);
       if (planar_.Ratio(pair_values) < kPlanarShare) continue;
-      const double coherence = RobustCoherence(pair_values);
-      hop_peaks.push_back({p.direction, p.srp, coherent, beam.frequency, k, power[k] * coherence});
+      const double score = power[k] * RobustCoherence(pair_values);
+      const double trust =
+          score / std::pow(1.0 + CoefficientOfVariation(pair_values), kTrustSpreadPower);
+      hop_peaks.push_back({p.direction, p.srp, coherent, beam.frequency, k, score, trust});
       // The phantom rule compares cross-powers. With the score instead it
       // left 30% / 14% spurious on behind_partition (33% / 14% with this),
       // but that scene's position error rose from 0.62 to 1.47 m (3 seeds).
@@ -244,6 +292,11 @@ std::vector<HopPeak> HopPeakFinder::Find(const AudioBuffer& recording, int64_t s
     for (size_t i = 0; i < hop_peaks.size(); ++i) {
       if (!phantom[i]) peaks.push_back(hop_peaks[i]);
     }
+  }
+  // The trust's fading, from the span's first peak (they come in hop order).
+  for (HopPeak& p : peaks) {
+    const double t = static_cast<double>(p.hop - peaks.front().hop) * h / fs_;
+    p.trust *= std::exp(-t / kTrustTime);
   }
   return peaks;
 }

@@ -22,9 +22,13 @@ struct HopPeak {
   double energy = 0.0;        // the hop's steered cross-power toward it (SrpSearch::Describe)
   double frequency = 0.0;     // Hz, the beam's strongest third-octave band
   int hop = 0;                // index of its hop in the span
-  // What ranks the frame's directions: the hop's power x the peak's
-  // trimmed pair coherence (core/doa/hop_peaks.cpp explains).
+  // What keeps the frame's directions under the cap: the hop's power x the
+  // peak's trimmed pair coherence (core/doa/hop_peaks.cpp explains).
   double score = 0.0;
+  // What orders the kept ones, most trusted first: the score over (1 + the
+  // pairs' coefficient of variation)^2, fading with the time since the
+  // span's first peak (core/doa/hop_peaks.cpp explains).
+  double trust = 0.0;
 };
 
 class HopPeakFinder {

@@ -1,7 +1,8 @@
 // The time-resolved direction finder (DoaMode::kHops, core/doa/doa.h) on
 // arrivals that interfere in one window: two coherent plane waves at once
 // (the phantom between them), a direct sound and its reflection 1 ms later
-// (their delay), continuous sound searched from its onset, the clusters' ranking by score
+// (their delay), an earlier arrival reported before a louder later one, continuous sound
+// searched from its onset, the clusters' ranking by score
 // (core/doa/direction_clusters.h) and the phantom rule itself (core/doa/phantom_rejection.h).
 #include <gtest/gtest.h>
 
@@ -212,6 +213,28 @@ TEST(HopDirections, DirectSoundAndReflectionOneMsLaterFortyDegreesApartBothWithT
   EXPECT_GE(delay_within, kMinDelayWithin);
 }
 
+TEST(HopDirections, AnEarlierArrivalIsReportedBeforeALouderLaterOne) {
+  // A clap and a copy 1.6 dB louder (gain 1.2), 12 ms later and 60 degrees
+  // away, 10 geometries: both are kept, and the earlier is reported first
+  // (core/doa/hop_peaks.cpp: the trust fades with the time since the first
+  // peak). By score alone, the order before, the louder came first.
+  constexpr int kTrials = 10;
+  const MicrophoneArray array = CubeArray(kDefaultCubeEdge, kRate);
+  const DirectionFinder finder(array, DoaOptions{});
+  std::mt19937_64 rng(109);
+  for (int trial = 0; trial < kTrials; ++trial) {
+    SCOPED_TRACE(trial);
+    const Eigen::Vector3d early = RandomUnit(rng);
+    const Eigen::Vector3d late = Rotated(early, 60.0, rng);
+    const std::vector<DoaFrame> frames =
+        finder.Run(TwoArrivals(array, early, late, 1.2, 0.012, rng));
+    const DoaFrame& frame = frames.front();
+    EXPECT_LT(Nearest(frame, late).first, kFoundDeg);
+    ASSERT_LT(Nearest(frame, early).first, kFoundDeg);
+    EXPECT_LT(AngleDeg(frame.signals.front().direction_array, early), kFoundDeg);
+  }
+}
+
 TEST(HopDirections, ContinuousSoundIsSearchedFromItsStrongestOnset) {
   // A source that sounds all along (white noise from `steady`) and a louder
   // one that starts 60 ms into frame 1 (at 10 frames/s) and sounds on (from
@@ -261,13 +284,14 @@ TEST(DirectionClusters, PeaksAreSeededAndClustersRankedByScoreNotEnergy) {
   const Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();
   auto at = [&](double deg) { return Eigen::AngleAxisd(deg * M_PI / 180.0, axis) * x; };
   std::vector<HopPeak> peaks(3);
-  peaks[0] = {at(0.0), 1.0, 1.0, 4000.0, 2, 5.0};
-  peaks[1] = {at(4.5), 1.0, 3.0, 4000.0, 1, 1.0};
-  peaks[2] = {at(9.0), 1.0, 0.1, 4000.0, 3, 0.1};
+  peaks[0] = {at(0.0), 1.0, 1.0, 4000.0, 2, 5.0, 0.5};
+  peaks[1] = {at(4.5), 1.0, 3.0, 4000.0, 1, 1.0, 0.25};
+  peaks[2] = {at(9.0), 1.0, 0.1, 4000.0, 3, 0.1, 2.0};
   const std::vector<DirectionCluster> clusters = ClusterHopPeaks(peaks, 5.0);
   ASSERT_EQ(clusters.size(), 2u);
   EXPECT_DOUBLE_EQ(clusters[0].score, 6.0);
   EXPECT_DOUBLE_EQ(clusters[0].energy, 4.0);
+  EXPECT_DOUBLE_EQ(clusters[0].trust, 0.75);  // summed like the score, not used to seed
   EXPECT_EQ(clusters[0].peaks, 2);
   EXPECT_EQ(clusters[0].first_hop, 1);
   EXPECT_DOUBLE_EQ(clusters[1].score, 0.1);
