@@ -96,11 +96,9 @@ std::string ReadBytes(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) Fail(path, "cannot open map file");
   const uintmax_t size = std::filesystem::file_size(path, ec);
-  const FileBytes bytes = ReadStreamBytes(in, ec ? 0 : size);
+  std::string bytes = ReadStreamBytes(in, ec ? 0 : size);
   if (in.bad()) Fail(path, "error while reading map file");
-  // The parsers below take a string (a map is a few MB at most: the copy
-  // costs about what std::string's zeroing did).
-  return std::string(bytes.view());
+  return bytes;
 }
 
 // Parses the text header the way AbstractOcTree::readHeader does (tokens

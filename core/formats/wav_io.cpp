@@ -346,14 +346,14 @@ AudioBuffer ReadWav(const std::filesystem::path& path) {
   }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(name, 0, "cannot open the WAV file");
-  FileBytes bytes;
+  std::string bytes;
   try {
     bytes = ReadStreamBytes(in, error ? 0 : size);
   } catch (const std::exception& e) {
     throw Error(name, 0, std::string("read error: ") + e.what());
   }
   if (in.bad()) throw Error(name, 0, "read error");
-  return ParseWav(bytes.view(), name);
+  return ParseWav(bytes, name);
 }
 
 AudioBuffer ParseWav(std::string_view bytes, const std::string& name) {

@@ -65,7 +65,7 @@ constexpr double kDegenerateRatio = 1e-10;
 constexpr double kMinDiagonal = 0.05;
 constexpr double kMaxDiagonal = 1000.0;
 
-FileBytes ReadAll(const std::filesystem::path& path) {
+std::string ReadAll(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(path.string(), 0, "cannot open the mesh file");
   std::error_code error;
@@ -333,7 +333,7 @@ TriangleMesh LoadScaledMesh(const std::filesystem::path& path, double unit_scale
                 fmt::format("{} bytes: larger than a mesh file may be ({} bytes)", size,
                             kMaxMeshFileBytes));
   }
-  return ReadMesh(ReadAll(path).view(), path, /*from_memory=*/false, unit_scale);
+  return ReadMesh(ReadAll(path), path, /*from_memory=*/false, unit_scale);
 }
 }  // namespace
 

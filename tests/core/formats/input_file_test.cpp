@@ -59,7 +59,7 @@ TEST(ReadStreamBytes, ReadsEveryByteWhateverSizeIsExpected) {
        {uintmax_t{0}, uintmax_t{1}, uintmax_t{65'536}, uintmax_t{200'002}, uintmax_t{200'003},
         uintmax_t{200'004}, uintmax_t{10'000'000}}) {
     std::istringstream in(bytes);
-    EXPECT_EQ(ReadStreamBytes(in, expected).view(), bytes) << "expected " << expected;
+    EXPECT_EQ(ReadStreamBytes(in, expected), bytes) << "expected " << expected;
     EXPECT_FALSE(in.bad());
   }
 }
@@ -67,14 +67,14 @@ TEST(ReadStreamBytes, ReadsEveryByteWhateverSizeIsExpected) {
 TEST(ReadStreamBytes, AnEmptyStreamGivesNoBytes) {
   for (const uintmax_t expected : {uintmax_t{0}, uintmax_t{100}}) {
     std::istringstream in("");
-    EXPECT_EQ(ReadStreamBytes(in, expected).view(), "");
+    EXPECT_EQ(ReadStreamBytes(in, expected), "");
   }
 }
 
 TEST(ReadStreamBytes, ReadsFromWhereTheStreamIs) {
   std::istringstream in("RIFF....WAVE");
   in.ignore(4);
-  EXPECT_EQ(ReadStreamBytes(in, 8).view(), "....WAVE");
+  EXPECT_EQ(ReadStreamBytes(in, 8), "....WAVE");
 }
 
 }  // namespace
