@@ -66,6 +66,19 @@ constexpr double kPeakRatio = 0.1;  // a later peak's least share of the first's
 // 30 ms: 0.328 / 3.251 / 1.187 / 1.608).
 constexpr double kMaxCopyDelay = 0.03;  // s
 constexpr double kDirectionStdDeg = 2.0;
+// The order the directions are reported in, most trusted first: the peak's
+// SRP over (1 + the pairs' spread, PairSpread)^kTrustSpreadPower, as the
+// hops order theirs (core/doa/hop_peaks.cpp) but without their fading in
+// time (here all arrivals share one window). In the search's order (before)
+// the first direction of the speech benchmark's active frames was spurious
+// in 9.2% and the direct path in 61% (`rassl doa` on 3 seeds, a script over
+// its output against truth.jsonl); with the power 1 / 2: 5.3% / 4.3%, 65% /
+// 65%. `rassl evaluate` (order 4, audio, 3 seeds; and its seeds moved by 50,
+// held out), the frames whose first direction is spurious: 11 -> 5% (11 ->
+// 3%); the position 0.354 -> 0.362 m, median 0.259 -> 0.257 m (0.526 ->
+// 0.570 m, median 0.331 -> 0.346 m): seeds move both ways, as with another
+// seed, since the localizer's particle draws follow the signals' order.
+constexpr double kTrustSpreadPower = 2.0;
 // The least window analysed, beyond the frame's period where that is
 // shorter (above 15 frames per second), as the window mode's default: a
 // frame of 1 ms (--frame-rate 1000) has no length to average over. The
@@ -103,15 +116,25 @@ std::vector<Signal> ContinuousDirectionFinder::Find(const AudioBuffer& recording
   SrpBlock block = search_.Analyse(recording, start);
   SrpBlock unremoved;
   unremoved.correlations = block.correlations;
-  std::vector<Signal> signals;
+  std::vector<std::pair<double, Signal>> found;  // (trust, signal)
   for (const SrpPeak& peak : search_.Peaks(&block, max_directions_ + kExtraPeaks)) {
-    if (static_cast<int>(signals.size()) == max_directions_) break;
+    if (static_cast<int>(found.size()) == max_directions_) break;
     Signal signal = search_.Describe(block, peak.direction);
     if (!std::isfinite(signal.energy) || !(signal.energy > 0.0)) continue;
-    if (planar_.Ratio(search_.PairValues(unremoved, peak.direction)) < kPlanarShare) continue;
+    const std::vector<double> pair_values = search_.PairValues(unremoved, peak.direction);
+    if (planar_.Ratio(pair_values) < kPlanarShare) continue;
     signal.direction_std_deg = kDirectionStdDeg;
-    signals.push_back(signal);
+    found.push_back(
+        {peak.srp / std::pow(1.0 + PairSpread(pair_values), kTrustSpreadPower), signal});
   }
+  // Most trusted first, and the first is the delays' reference: its beam is
+  // the one the others are found to be copies of (in the search's order the
+  // speech benchmark's delays within 0.2 ms were 51% and 48% held out, with
+  // the most trusted 52% and 50%).
+  std::stable_sort(found.begin(), found.end(),
+                   [](const auto& a, const auto& b) { return a.first > b.first; });
+  std::vector<Signal> signals;
+  for (const auto& [trust, signal] : found) signals.push_back(signal);
 
   // Their delays, from the beams' copies of one another.
   std::vector<Eigen::Vector3d> directions;

@@ -166,20 +166,6 @@ double RobustCoherence(std::vector<double> values) {
   return std::max(0.0, sum / kept);
 }
 
-// The pairs' correlations' coefficient of variation (their standard
-// deviation over their mean); infinite when the mean is <= 0.
-double CoefficientOfVariation(const std::vector<double>& values) {
-  double sum = 0.0, squares = 0.0;
-  for (double v : values) {
-    sum += v;
-    squares += v * v;
-  }
-  const double n = static_cast<double>(values.size());
-  const double mean = sum / n;
-  if (!(mean > 0.0)) return std::numeric_limits<double>::infinity();
-  return std::sqrt(std::max(0.0, squares / n - mean * mean)) / mean;
-}
-
 }  // namespace
 
 double HopPeakFinder::HistoryPower(const AudioBuffer& recording, int64_t start,
@@ -280,8 +266,7 @@ std::vector<HopPeak> HopPeakFinder::Find(const AudioBuffer& recording, int64_t s
       const std::vector<double> pair_values = search_.PairValues(unremoved, p.direction);
       if (planar_.Ratio(pair_values) < kPlanarShare) continue;
       const double score = power[k] * RobustCoherence(pair_values);
-      const double trust =
-          score / std::pow(1.0 + CoefficientOfVariation(pair_values), kTrustSpreadPower);
+      const double trust = score / std::pow(1.0 + PairSpread(pair_values), kTrustSpreadPower);
       hop_peaks.push_back({p.direction, p.srp, coherent, beam.frequency, k, score, trust});
       // The phantom rule compares cross-powers. With the score instead it
       // left 30% / 14% spurious on behind_partition (33% / 14% with this),

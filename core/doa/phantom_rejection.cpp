@@ -53,6 +53,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "core/doa/sphere_grid.h"
 
@@ -135,6 +136,18 @@ double PlanarSupport::Ratio(const std::vector<double>& pair_values) const {
     lowest = std::min(lowest, weighted);
   }
   return std::max(0.0, lowest) / mean;
+}
+
+double PairSpread(const std::vector<double>& pair_values) {
+  double sum = 0.0, squares = 0.0;
+  for (double v : pair_values) {
+    sum += v;
+    squares += v * v;
+  }
+  const double n = static_cast<double>(pair_values.size());
+  const double mean = sum / n;
+  if (!(mean > 0.0)) return std::numeric_limits<double>::infinity();
+  return std::sqrt(std::max(0.0, squares / n - mean * mean)) / mean;
 }
 
 }  // namespace rassl

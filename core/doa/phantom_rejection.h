@@ -53,4 +53,12 @@ class PlanarSupport {
   std::vector<std::vector<double>> weights_;
 };
 
+// The pairs' correlations at a peak's lags (as PlanarSupport::Ratio takes
+// them): their coefficient of variation, standard deviation over mean;
+// infinite when the mean is <= 0. A lone plane wave gives every pair its
+// share of the power, so little; an interference peak more. It orders the
+// reported directions, most trusted first (core/doa/hop_peaks.cpp,
+// core/doa/continuous_directions.cpp).
+double PairSpread(const std::vector<double>& pair_values);
+
 }  // namespace rassl

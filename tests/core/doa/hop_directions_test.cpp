@@ -2,7 +2,7 @@
 // arrivals that interfere in one window: two coherent plane waves at once
 // (the phantom between them), a direct sound and its reflection 1 ms later
 // (their delay), an earlier arrival reported before a louder later one, continuous sound
-// searched from its onset, the clusters' ranking by score
+// searched from its onset, the clusters' ranking by score, the pairs' spread
 // (core/doa/direction_clusters.h) and the phantom rule itself (core/doa/phantom_rejection.h).
 #include <gtest/gtest.h>
 
@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -367,6 +368,22 @@ TEST(PhantomRejection, APeakHeardOnlyByThePairsOfOnePlaneHasLittlePlanarSupport)
     }
   }
   EXPECT_NEAR(PlanarSupport(ring).Ratio(std::vector<double>(ring.size(), 0.5)), 1.0, 1e-9);
+}
+
+TEST(PhantomRejection, PairSpreadIsTheCoefficientOfVariation) {
+  // A plane wave's pairs agree: no spread, whatever their level.
+  EXPECT_EQ(PairSpread(std::vector<double>(28, 0.4)), 0.0);
+  // Four pairs at 1 and 24 at 0.1 (an interference peak): mean 0.2286,
+  // standard deviation 0.31493 (the root of 4.24 / 28 - 0.22857^2).
+  std::vector<double> uneven(28, 0.1);
+  std::fill(uneven.begin(), uneven.begin() + 4, 1.0);
+  EXPECT_NEAR(PairSpread(uneven), 1.37784, 1e-4);
+  // Scale-free.
+  for (double& v : uneven) v *= 7.0;
+  EXPECT_NEAR(PairSpread(uneven), 1.37784, 1e-4);
+  // Nothing heard on the whole: unbounded, so such a peak is trusted least.
+  EXPECT_EQ(PairSpread({0.5, -0.5}), std::numeric_limits<double>::infinity());
+  EXPECT_EQ(PairSpread({-0.1, -0.2}), std::numeric_limits<double>::infinity());
 }
 
 }  // namespace
