@@ -77,7 +77,9 @@ constexpr double kDirectionStdDeg = 2.0;
 // held out), the frames whose first direction is spurious: 11 -> 5% (11 ->
 // 3%); the position 0.354 -> 0.362 m, median 0.259 -> 0.257 m (0.526 ->
 // 0.570 m, median 0.331 -> 0.346 m): seeds move both ways, as with another
-// seed, since the localizer's particle draws follow the signals' order.
+// seed, since the localizer's particle draws follow the signals' order
+// (the audio suites, through their intermittent worlds: 0.803 -> 0.823 m
+// standard, 0.542 -> 0.531 m seed 4242).
 constexpr double kTrustSpreadPower = 2.0;
 // The least window analysed, beyond the frame's period where that is
 // shorter (above 15 frames per second), as the window mode's default: a
