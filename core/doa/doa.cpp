@@ -173,26 +173,29 @@
 // microphones' own powers, so a hop full of other sound does not lend it
 // the beam's 1/M leakage); directions whose energy is more than
 // kMinClusterShareDb below the strongest energy are dropped, and at most
-// max_directions kept, ranked by their score, the sum over
-// their hops of the hop's power times the peak's trimmed pair coherence
+// max_directions kept, ranked by their score, the sum over their hops of the
+// hop's power times the peak's trimmed pair coherence
 // (core/doa/hop_peaks.cpp: the cross-power is inflated between coherent
 // arrivals, and ranking by it put phantoms first in 12-22% of the
 // benchmarks' frames). The kept ones are reported most trusted first (their
 // trust: the score over the pairs' spread, fading with the time since the
 // frame's first peak; core/doa/hop_peaks.cpp), which put a phantom first in
-// 0-3% of the benchmarks' frames where the score had 0-15%. The cut stays on the energy: on the
-// score (whose coherence^3 variant was tried) it dropped a reflection 6 dB below its direct sound
-// in every geometry of tests/core/doa/hop_directions_test.cpp. The cap can drop the frame's first
-// arrival (on the hidden benchmark the ceiling's reflection, alone and 8 ms before louder mirror
-// pairs, ranks sixth); keeping the earliest direction in the last place made the delays right
-// (within 0.2 ms 51 -> 66%) but lost the ray it displaced, and the benchmark's position went from
-// 0.32 to 3.76 m (README, issue 10). Each direction's arrival time comes from the samples
-// (core/doa/ arrival_times.h), its delay is that time after the earliest reported, and its
-// direction_std_deg the energy-weighted RMS angle of its hop peaks about it, floored at
-// kMinDirectionStdDeg. The hop: 4, 8 and 16 ms were measured on the classroom's stationary, moving
-// and hidden benchmarks (3 seeds, random onsets): 4 ms gave the fewest strongest-direction phantoms
-// (9% / 1% / 23% of frames against 24% / 2% / 33% at 8 ms and 32% / 4% /
-// 56% at 16 ms) and the lowest position errors; shorter than 4 ms the
+// 0-3% of the benchmarks' frames where the score had 0-15%. The cut stays on
+// the energy: on the score (whose coherence^3 variant was tried) it dropped
+// a reflection 6 dB below its direct sound in every geometry of
+// tests/core/doa/hop_directions_test.cpp. The cap can drop the frame's first
+// arrival (on the hidden benchmark the ceiling's reflection, alone and 8 ms
+// before louder mirror pairs, ranks sixth); keeping the earliest direction
+// in the last place made the delays right (within 0.2 ms 51 -> 66%) but lost
+// the ray it displaced, and the benchmark's position went from 0.32 to 3.76
+// m (README, issue 10). Each direction's arrival time comes from the samples
+// (core/doa/arrival_times.h), its delay is that time after the earliest
+// reported, and its direction_std_deg the energy-weighted RMS angle of its
+// hop peaks about it, floored at kMinDirectionStdDeg. The hop: 4, 8 and 16
+// ms were measured on the classroom's stationary, moving and hidden
+// benchmarks (3 seeds, random onsets): 4 ms gave the fewest
+// strongest-direction phantoms (9% / 1% / 23% of frames against 24% / 2% /
+// 33% at 8 ms and 32% / 4% / 56% at 16 ms) and the lowest position errors; shorter than 4 ms the
 // 64-point block holds too few cycles of the band's lower half. The
 // whole-window mode stays (--mode window) and is measured beside it in
 // README.md.
