@@ -94,7 +94,10 @@ struct DoaOptions {
 
 // One frame's result: signals in the array frame (energy linear, > 0;
 // frequency the representative band centre, Hz; in kHops also delay and
-// direction_std_deg); empty for a silent frame.
+// direction_std_deg); empty for a silent frame. In kHops (continuous
+// frames included) the signals come most trusted first (an early arrival
+// that every pair hears alike; core/doa/hop_peaks.cpp), not loudest first;
+// in kWindow strongest (by energy) first.
 struct DoaFrame {
   int64_t frame = 0;
   double time = 0.0;   // s, the frame's start
