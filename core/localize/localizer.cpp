@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <sstream>
+#include <tuple>
 #include <utility>
 
 #include "core/air.h"
@@ -50,6 +51,31 @@ void AttachSignalTerms(const Observation& observation, double speed_of_sound,
     path.delay_length =
         signal.delay ? std::min(speed_of_sound * *signal.delay, kMaxDelayLength) : -1.0;
   }
+}
+
+// The frame's signals in one order, whatever order the front end wrote them
+// in: strongest first, ties by direction, then by frequency. The particle
+// draws follow the signals' order, so without it the estimate depended on
+// that order as on a seed: `rassl doa` reordering the same four directions
+// moved single seeds of the audio benchmarks by 0.3-1.5 m, both ways (behind
+// the partition seed 106 0.26 -> 1.71 m, seed 107 1.57 -> 0.66 m). Taken in
+// this order (`rassl evaluate --front-end audio`, order 4, mean; against the
+// order of 2026-12-24's morning, when `rassl doa` wrote its directions by
+// score): 10 seeds of the classroom's hidden benchmark 0.328 -> 0.381 m (two
+// seeds onto a wrong fix for a while), of behind_partition with the
+// classroom's [audio] table 0.374 -> 0.275 m, the shipped behind_partition
+// 0.717 m both; the audio suites 0.798 -> 0.792 m (standard) and 0.547 ->
+// 0.583 m (seed 4242). The `paper` model writes its signals strongest first,
+// so its results do not change.
+Observation InCanonicalOrder(const Observation& observation) {
+  Observation canonical = observation;
+  const auto key = [](const Signal& s) {
+    return std::make_tuple(-s.energy, s.direction_array.x(), s.direction_array.y(),
+                           s.direction_array.z(), s.frequency);
+  };
+  std::stable_sort(canonical.signals.begin(), canonical.signals.end(),
+                   [&](const Signal& a, const Signal& b) { return key(a) < key(b); });
+  return canonical;
 }
 
 }  // namespace
@@ -115,9 +141,10 @@ void Localizer::CheckArrayInsideMap(const Observation& observation) const {
 Estimate Localizer::ProcessFrame(const Observation& observation) {
   const double start_ms = NowMs();
   CheckArrayInsideMap(observation);
+  const Observation canonical = InCanonicalOrder(observation);
   std::vector<RayPath> paths;
-  if (!observation.signals.empty()) paths = tracer_.TraceObservation(observation);
-  return Update(observation, std::move(paths), start_ms);
+  if (!canonical.signals.empty()) paths = tracer_.TraceObservation(canonical);
+  return Update(canonical, std::move(paths), start_ms);
 }
 
 Estimate Localizer::ProcessPaths(const Observation& observation, std::vector<RayPath> paths) {

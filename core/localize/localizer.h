@@ -80,7 +80,8 @@ class Localizer {
   // earlier frames, not converged again), no_signal (nothing to localize from
   // and no earlier fix) or diverged (the filter found no consistent point).
   // latency_ms is the wall time spent here. Throws rassl::Error naming the
-  // frame if the array lies outside the map's bounds.
+  // frame if the array lies outside the map's bounds. The signals' order in
+  // the observation does not matter (they are taken strongest first).
   Estimate ProcessFrame(const Observation& observation);
 
   // The same with ray paths given instead of traced (for tests and tools that

@@ -3,6 +3,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <random>
@@ -259,6 +260,44 @@ TEST(Localizer, SameSeedGivesTheSameEstimates) {
   ASSERT_TRUE(runs[0].position && runs[1].position);
   EXPECT_EQ(std::memcmp(runs[0].position->data(), runs[1].position->data(), 3 * sizeof(double)), 0);
   EXPECT_EQ(runs[0].iterations, runs[1].iterations);
+}
+
+TEST(Localizer, TheSignalsOrderDoesNotMatter) {
+  // Three frames of the box's signals (order 2, with delays), each run as
+  // given and with its signals shuffled: the same estimates, bit for bit.
+  // The particle draws follow the signals, so before they were taken in one
+  // order a front end that wrote the same signals in another order moved
+  // the estimate as another seed would.
+  const VoxelMap map = BoxMap();
+  const Pose pose = ArrayPose({1.5, 2.0, 0.6});
+  const Eigen::Vector3d source(4.2, 5.1, 1.2);
+  const double c = SpeedOfSound(LocalizerOptions().tracer.air);
+  std::mt19937_64 rng(31);
+  std::vector<Observation> frames;
+  for (int k = 0; k < 3; ++k) {
+    Observation frame = BoxFrame(k, 0.25 * k, pose, source, 2);
+    const auto images = ShoeboxImages(kRoom, source, 2);
+    for (size_t n = 0; n < images.size(); ++n) {
+      frame.signals[n].delay =
+          ((images[n].position - pose.position).norm() - (source - pose.position).norm()) / c;
+    }
+    frames.push_back(frame);
+  }
+  for (int shuffle = 0; shuffle < 3; ++shuffle) {
+    SCOPED_TRACE(shuffle);
+    Localizer as_given(map, LocalizerOptions{}), shuffled(map, LocalizerOptions{});
+    for (const Observation& frame : frames) {
+      Observation other = frame;
+      std::shuffle(other.signals.begin(), other.signals.end(), rng);
+      const Estimate a = as_given.ProcessFrame(frame);
+      const Estimate b = shuffled.ProcessFrame(other);
+      ASSERT_EQ(a.status, b.status);
+      ASSERT_TRUE(a.position && b.position);
+      EXPECT_EQ(std::memcmp(a.position->data(), b.position->data(), 3 * sizeof(double)), 0);
+      EXPECT_EQ(a.iterations, b.iterations);
+      EXPECT_EQ(a.paths, b.paths);
+    }
+  }
 }
 
 TEST(Localizer, ArrayOutsideTheMapIsAnErrorNamingTheFrame) {
