@@ -79,7 +79,9 @@ constexpr double kDirectionStdDeg = 2.0;
 // 0.570 m, median 0.331 -> 0.346 m): seeds move both ways, as with another
 // seed, since the localizer's particle draws follow the signals' order
 // (the audio suites, through their intermittent worlds: 0.803 -> 0.823 m
-// standard, 0.542 -> 0.531 m seed 4242).
+// standard, 0.542 -> 0.531 m seed 4242). Since then the localizer takes a
+// frame's signals in an order of its own (core/localize/localizer.cpp), so
+// this order moves no position either.
 constexpr double kTrustSpreadPower = 2.0;
 // The least window analysed, beyond the frame's period where that is
 // shorter (above 15 frames per second), as the window mode's default: a

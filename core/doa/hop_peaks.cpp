@@ -135,6 +135,8 @@ constexpr double kOnsetSpan = 0.016;  // s
 // draws follow it, so positions moved as with another seed: 10 seeds of
 // hidden 0.328 -> 0.337 m, of behind_partition 0.374 -> 0.303 m, the audio
 // suites 0.798 -> 0.803 m (standard) and 0.547 -> 0.542 m (seed 4242).
+// (Since then the localizer takes a frame's signals in an order of its own,
+// core/localize/localizer.cpp, so this order moves no position either.)
 // Kept by trust instead of by score the spurious directions fell
 // too (behind_partition 41 -> 26%, around_corner 17 -> 2%), but the hidden
 // benchmark's position went from 0.32 to 1.73 m: its late reflections, the
