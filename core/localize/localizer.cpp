@@ -191,10 +191,9 @@ void Localizer::Challenge(const std::vector<RayPath>& pooled, FilterSummary& sum
     challenger_evidence_ = 0.0;
     return;
   }
-  const SegmentSet segments = MakeSegmentSet(pooled, options_.filter.near_field_radius);
-  const double lead =
-      ReferenceRobustLogLikelihood(fresh.mean, segments, kChallengeSigmaW, options_.filter) -
-      ReferenceRobustLogLikelihood(summary.mean, segments, kChallengeSigmaW, options_.filter);
+  const FrameScore score(MakeSegmentSet(pooled, options_.filter.near_field_radius),
+                         options_.filter);
+  const double lead = score(fresh.mean) - score(summary.mean);
   if ((fresh.mean - challenger_point_).norm() >= kChallengeRadius) challenger_evidence_ = 0.0;
   challenger_evidence_ = std::max(0.0, challenger_evidence_ + lead - options_.challenge_drift);
   challenger_point_ = fresh.mean;
@@ -204,11 +203,52 @@ void Localizer::Challenge(const std::vector<RayPath>& pooled, FilterSummary& sum
   challenger_evidence_ = 0.0;
 }
 
+double FrameScore::operator()(const Eigen::Vector3d& point) const {
+  return ReferenceRobustLogLikelihood(point, segments_, kChallengeSigmaW, options_);
+}
+
+Eigen::Vector3d FrameScore::Ascend(const Eigen::Vector3d& start, double radius, double first_step,
+                                   double last_step, double* value) const {
+  Eigen::Vector3d best_point = start;
+  double best = (*this)(start);
+  for (double step = first_step; step >= last_step; step /= 2.0) {
+    for (bool moved = true; moved;) {
+      moved = false;
+      for (int axis = 0; axis < 3; ++axis) {
+        for (double sign : {-1.0, 1.0}) {
+          const Eigen::Vector3d p = best_point + sign * step * Eigen::Vector3d::Unit(axis);
+          if ((p - start).norm() > radius) continue;
+          const double v = (*this)(p);
+          if (v > best) {
+            best = v;
+            best_point = p;
+            moved = true;
+          }
+        }
+      }
+    }
+  }
+  if (value != nullptr) *value = best;
+  return best_point;
+}
+
+std::optional<FrameScore> Localizer::LastFrameScore() const {
+  // The pool is as the last update left it, so its paths are the ones the
+  // filter ran on (their segments built again here: only a diagnosis pays).
+  if (!scored_update_) return std::nullopt;
+  std::vector<RayPath> pooled;
+  for (const auto& frame_paths : pool_) {
+    pooled.insert(pooled.end(), frame_paths.begin(), frame_paths.end());
+  }
+  return FrameScore(MakeSegmentSet(pooled, options_.filter.near_field_radius), options_.filter);
+}
+
 Estimate Localizer::Update(const Observation& observation, std::vector<RayPath> paths,
                            double start_ms) {
   Estimate estimate;
   estimate.frame = observation.frame;
   estimate.time = observation.time;
+  scored_update_ = false;
 
   // A silent frame leaves the particles alone and reports the last state,
   // its covariance grown by the process noise since the last update.
@@ -274,6 +314,7 @@ Estimate Localizer::Update(const Observation& observation, std::vector<RayPath> 
     Challenge(pooled, summary);
   }
   if (summary.termination == FilterTermination::kNoPaths) return report_without_update();
+  scored_update_ = true;
   last_update_time_ = observation.time;
   last_summary_ = summary;
   estimate.iterations = summary.iterations;

@@ -12,6 +12,7 @@
 #include <optional>
 #include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/estimate.h"
@@ -69,6 +70,26 @@ struct LocalizerOptions {
   std::string Validate() const;
 };
 
+// How well points explain one update's pooled ray paths: the robust
+// log-likelihood at the challenger's width (Localizer::Challenge compares a
+// fresh cloud's mean with the tracked one's by it).
+class FrameScore {
+ public:
+  FrameScore(SegmentSet segments, const ParticleFilterOptions& options)
+      : segments_(std::move(segments)), options_(options) {}
+  double operator()(const Eigen::Vector3d& point) const;
+
+  // A local maximum from `start`: a pattern search (each axis both ways,
+  // halving the step from first_step down to last_step) that stays within
+  // `radius` of `start`. Returns the point, and its score in *value.
+  Eigen::Vector3d Ascend(const Eigen::Vector3d& start, double radius, double first_step,
+                         double last_step, double* value) const;
+
+ private:
+  SegmentSet segments_;
+  ParticleFilterOptions options_;
+};
+
 class Localizer {
  public:
   // `map` must outlive the localizer. Checks (aborts) that the options are
@@ -87,6 +108,12 @@ class Localizer {
   // The same with ray paths given instead of traced (for tests and tools that
   // trace elsewhere).
   Estimate ProcessPaths(const Observation& observation, std::vector<RayPath> paths);
+
+  // The evidence of the last update, to score points by: nothing when that
+  // update ran no filter (no signals, no paths). For diagnosis: where the
+  // estimate is wrong, whether a point at the source scores higher (the
+  // search missed it) or lower (the observations point elsewhere).
+  std::optional<FrameScore> LastFrameScore() const;
 
   const ParticleFilter& filter() const { return filter_; }
   // The last filter run's summary (empty before the first update).
@@ -114,6 +141,7 @@ class Localizer {
   std::optional<double> last_update_time_;  // s
   std::optional<FilterSummary> last_fix_;   // the last converged run
   std::optional<FilterSummary> last_summary_;
+  bool scored_update_ = false;  // the last update ran the filter on paths (LastFrameScore)
 };
 
 }  // namespace rassl

@@ -85,6 +85,51 @@ TEST(SuiteReport, CategoryRowsPoolTheirWorldsFrames) {
   EXPECT_EQ(pictures.count("cdf_occluded_moving.svg"), 1u);
 }
 
+// A world's errors.csv with the truth_lead column: (error, lead) at order
+// 2, an empty lead where the filter did not run.
+WorldResult LeadWorld(int64_t index, const std::vector<std::pair<double, std::string>>& frames) {
+  WorldResult w;
+  w.world.index = index;
+  w.world.name = "world-000" + std::to_string(index);
+  w.world.placement = "around_corner";
+  w.world.motion = "static";
+  w.ok = true;
+  w.errors_csv = "order,frame,time,active,estimate,error,inside_95,truth_lead\n";
+  for (size_t k = 0; k < frames.size(); ++k) {
+    w.errors_csv += "2," + std::to_string(k) + ",0,1,1," + std::to_string(frames[k].first) + ",0," +
+                    frames[k].second + "\n";
+  }
+  return w;
+}
+
+TEST(SuiteReport, FarFramesCountThoseWhereTheSourceScoresHigher) {
+  // Far (> 1 m) with a lead: 2.0 (+1.5), 3.0 (-2), 1.5 (+0.25); 4.0 has no
+  // lead, 0.5 is near. A world of the older, 7-field files counts none.
+  const std::vector<WorldResult> worlds = {
+      LeadWorld(0, {{0.5, "3"}, {2.0, "1.5"}, {3.0, "-2"}, {4.0, ""}}),
+      LeadWorld(1, {{1.5, "0.25"}}),
+      World(2, "around_corner", "static", {5.0}, {}, 0),
+  };
+  const std::vector<CategoryRow> rows = SummarizeSuite(worlds);
+  ASSERT_EQ(rows.size(), 2u);  // the one category, then all
+  EXPECT_EQ(rows[0].far_frames, 3);
+  EXPECT_DOUBLE_EQ(rows[0].far_truth_higher, 2.0 / 3.0);
+  EXPECT_EQ(rows[1].far_frames, 3);
+  EXPECT_THAT(CategoriesCsv(rows), HasSubstr(",3,0.666667\n"));
+  EXPECT_THAT(FormatCategoryTable(rows), HasSubstr("67%"));
+}
+
+TEST(SuiteReport, ABadTruthLeadIsNamed) {
+  for (const std::string lead : {"x", "nan", "1e999", "2,"}) {
+    try {
+      SummarizeSuite({LeadWorld(0, {{2.0, lead}})});
+      ADD_FAILURE() << "accepted truth_lead " << lead;
+    } catch (const Error& e) {
+      EXPECT_THAT(std::string(e.what()), HasSubstr("world-0000.errors.csv")) << lead;
+    }
+  }
+}
+
 TEST(SuiteReport, AMalformedErrorsFileIsNamed) {
   WorldResult w = World(0, "line_of_sight", "static", {1.0}, {1.0}, 0);
   w.errors_csv += "2,3\n";

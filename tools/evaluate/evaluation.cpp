@@ -59,6 +59,44 @@ std::vector<Observation> AudioObservations(const sim::Scenario& scenario,
   });
 }
 
+// For a frame whose estimate is off by more than kFarError: whether the
+// frame's ray paths favour the source's neighbourhood over the estimate's.
+// Each side is scored by its best point within kNearSource (the cones'
+// kernels are sharp, and the directions' errors move the paths' meeting
+// point off the source, so neither point itself is the one to compare): a
+// grid of kNearStep over the ball, then a pattern search from its best point
+// down to steps of kNearStep / 8. The source's best less the estimate's.
+constexpr double kNearSource = 0.5;  // m
+constexpr double kNearStep = 0.1;    // m
+
+double BestNear(const FrameScore& score, const Eigen::Vector3d& centre) {
+  Eigen::Vector3d best_point = centre;
+  double best = score(centre);
+  const int reach = static_cast<int>(std::round(kNearSource / kNearStep));
+  for (int i = -reach; i <= reach; ++i) {
+    for (int j = -reach; j <= reach; ++j) {
+      for (int k = -reach; k <= reach; ++k) {
+        const Eigen::Vector3d offset = kNearStep * Eigen::Vector3d(i, j, k);
+        if (offset.norm() > kNearSource) continue;
+        const double value = score(centre + offset);
+        if (value > best) {
+          best = value;
+          best_point = centre + offset;
+        }
+      }
+    }
+  }
+  // From the grid's best, within the same ball.
+  score.Ascend(best_point, kNearSource - (best_point - centre).norm(), kNearStep / 2.0,
+               kNearStep / 8.0, &best);
+  return best;
+}
+
+double TruthLead(const FrameScore& score, const Eigen::Vector3d& source,
+                 const Eigen::Vector3d& estimate) {
+  return BestNear(score, source) - BestNear(score, estimate);
+}
+
 // Localizes one rendered run at one maximum order and scores each frame.
 std::vector<FrameRecord> LocalizeRun(const sim::Scenario& scenario, const Rendered& rendered,
                                      int order, const LocalizerOptions& base) {
@@ -85,6 +123,11 @@ std::vector<FrameRecord> LocalizeRun(const sim::Scenario& scenario, const Render
     }
     if (record.estimate.position) {
       record.error = (*record.estimate.position - record.truth).norm();
+      if (!truth.sources.empty() && record.error > kFarError) {
+        if (const std::optional<FrameScore> score = localizer.LastFrameScore()) {
+          record.truth_lead = TruthLead(*score, record.truth, *record.estimate.position);
+        }
+      }
       record.inside_95 =
           record.estimate.covariance &&
           InsideEllipsoid95(*record.estimate.position, *record.estimate.covariance, record.truth);
@@ -355,7 +398,7 @@ std::vector<ScoreRow> ScoreFrames(
         // Error, coverage and latency over frames with an estimate.
         std::vector<double> errors;
         std::vector<double> latencies;
-        int inside = 0;
+        int inside = 0, truth_higher = 0;
         double total_delay = 0.0;
         for (const auto& [seed, run] : runs) {
           for (const FrameRecord* record : run) {
@@ -367,6 +410,10 @@ std::vector<ScoreRow> ScoreFrames(
             }
             errors.push_back(record->error);
             inside += record->inside_95 ? 1 : 0;
+            if (record->error > kFarError && record->truth_lead) {
+              ++row.far_frames;
+              truth_higher += *record->truth_lead > 0.0;
+            }
           }
           ScoreOnsets(run, row, total_delay);
         }
@@ -379,6 +426,9 @@ std::vector<ScoreRow> ScoreFrames(
           row.latency_p99_ms = *Percentile(latencies, 99.0);
         }
         row.time_to_first_fix = row.onsets_fixed > 0 ? total_delay / row.onsets_fixed : 0.0;
+        if (row.far_frames > 0) {
+          row.far_truth_higher = static_cast<double>(truth_higher) / row.far_frames;
+        }
         rows.push_back(row);
       }
     }

@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -50,8 +51,12 @@ struct FrameRecord {
   bool active = false;  // the source sounded in this frame
   Eigen::Vector3d truth = Eigen::Vector3d::Zero();
   Estimate estimate;
-  double error = 0.0;                // m; meaningful only with an estimate
-  bool inside_95 = false;            // truth inside the 95% ellipsoid
+  double error = 0.0;      // m; meaningful only with an estimate
+  bool inside_95 = false;  // truth inside the 95% ellipsoid
+  // Where the estimate is off by more than kFarError and the filter ran this
+  // frame: the best score (FrameScore) near the truth less the estimate's;
+  // > 0, the frame's paths favour a point at the source (evaluation.cpp).
+  std::optional<double> truth_lead;
   std::vector<std::string> windows;  // the scenario windows this frame lies in
 };
 
@@ -69,7 +74,15 @@ struct ScoreRow {
   int onsets = 0;                  // times the source started sounding
   int onsets_fixed = 0;            // ... after which a converged fix came
   double time_to_first_fix = 0.0;  // s, mean over fixed onsets
+  // Frames off by more than kFarError that have a truth_lead, and the share
+  // of them in which a point at the source scores higher than the estimate:
+  // the search missed it. In the others the frame's paths (the directions,
+  // the map, the likelihood) favour the wrong place.
+  int far_frames = 0;
+  double far_truth_higher = 0.0;
 };
+
+inline constexpr double kFarError = 1.0;  // m
 
 // How well a front end's directions match the true arrival directions
 // (truth.jsonl's paths), over the frames in which the source sounds, all

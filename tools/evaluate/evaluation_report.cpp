@@ -69,6 +69,9 @@ ordered_json RowJson(const EvaluationResult& result, const ScoreRow& row, bool t
   }
   const auto gain = GainOverDirect(result, row);
   j["gain_over_direct"] = gain ? ordered_json(*gain) : ordered_json(nullptr);
+  j["far_error_m"] = kFarError;
+  j["far_frames"] = row.far_frames;
+  j["far_truth_scores_higher"] = row.far_truth_higher;
   return j;
 }
 
@@ -385,7 +388,8 @@ std::string MetricsCsvText(const EvaluationResult& result, bool timings) {
       "scenario,window,order,frames,frames_with_estimate,frames_without_estimate,error_mean,"
       "error_median,error_p90,error_std,within_0_5m,within_1m,ellipsoid_95_coverage,onsets,"
       "onsets_fixed,time_to_first_fix,";
-  csv += timings ? "latency_mean_ms,latency_p99_ms,gain_over_direct\n" : "gain_over_direct\n";
+  csv += timings ? "latency_mean_ms,latency_p99_ms,gain_over_direct," : "gain_over_direct,";
+  csv += "far_frames,far_truth_scores_higher\n";
   for (const ScoreRow& row : result.rows) {
     const auto gain = GainOverDirect(result, row);
     csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},", row.scenario, row.window,
@@ -398,7 +402,8 @@ std::string MetricsCsvText(const EvaluationResult& result, bool timings) {
     if (timings) {
       csv += fmt::format("{},{},", CsvNumber(row.latency_mean_ms), CsvNumber(row.latency_p99_ms));
     }
-    csv += (gain ? CsvNumber(*gain) : "") + "\n";
+    csv += fmt::format("{},{},{}\n", gain ? CsvNumber(*gain) : "", row.far_frames,
+                       CsvNumber(row.far_truth_higher));
   }
   return csv;
 }
@@ -406,7 +411,7 @@ std::string MetricsCsvText(const EvaluationResult& result, bool timings) {
 void WriteFramesCsv(const EvaluationResult& result, const std::filesystem::path& path) {
   WriteFileAtomically(path, [&](std::ostream& out) {
     out << "scenario,seed,order,frame,time,active,status,truth_x,truth_y,truth_z,est_x,est_y,"
-           "est_z,error,inside_95,generalized_variance,iterations,paths,latency_ms\n";
+           "est_z,error,inside_95,generalized_variance,iterations,paths,latency_ms,truth_lead\n";
     for (const FrameRecord& r : result.frames) {
       const auto& e = r.estimate;
       std::string position = ",,";
@@ -416,11 +421,12 @@ void WriteFramesCsv(const EvaluationResult& result, const std::filesystem::path&
                                CsvNumber(e.position->z()));
         error = CsvNumber(r.error);
       }
-      out << fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", r.scenario, r.seed,
-                         r.order, r.frame, CsvNumber(r.time), r.active ? 1 : 0, ToString(e.status),
-                         CsvNumber(r.truth.x()), CsvNumber(r.truth.y()), CsvNumber(r.truth.z()),
-                         position, error, r.inside_95 ? 1 : 0, CsvNumber(e.generalized_variance),
-                         e.iterations, e.paths, CsvNumber(e.latency_ms));
+      out << fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", r.scenario,
+                         r.seed, r.order, r.frame, CsvNumber(r.time), r.active ? 1 : 0,
+                         ToString(e.status), CsvNumber(r.truth.x()), CsvNumber(r.truth.y()),
+                         CsvNumber(r.truth.z()), position, error, r.inside_95 ? 1 : 0,
+                         CsvNumber(e.generalized_variance), e.iterations, e.paths,
+                         CsvNumber(e.latency_ms), r.truth_lead ? CsvNumber(*r.truth_lead) : "");
     }
   });
 }
@@ -428,18 +434,19 @@ void WriteFramesCsv(const EvaluationResult& result, const std::filesystem::path&
 std::string FormatTable(const EvaluationResult& result) {
   std::string table = fmt::format(
       "{:<24} {:<8} {:>5} {:>6} {:>7} {:>7} {:>7} {:>7} {:>6} {:>6} {:>6} {:>7} {:>8} {:>8} "
-      "{:>6}\n",
+      "{:>6} {:>5} {:>6}\n",
       "scenario", "window", "order", "n", "mean", "median", "p90", "std", "<0.5m", "<1m", "in95",
-      "ttff_s", "lat_ms", "lat99_ms", "gain");
+      "ttff_s", "lat_ms", "lat99_ms", "gain", "far", "missed");
   for (const ScoreRow& row : result.rows) {
     const auto gain = GainOverDirect(result, row);
     table += fmt::format(
         "{:<24} {:<8} {:>5} {:>6} {:>7.3f} {:>7.3f} {:>7.3f} {:>7.3f} {:>6.2f} {:>6.2f} {:>6.2f} "
-        "{:>7.2f} {:>8.2f} {:>8.2f} {:>6}\n",
+        "{:>7.2f} {:>8.2f} {:>8.2f} {:>6} {:>5} {:>6}\n",
         row.scenario, row.window, row.order, row.error.count, row.error.mean, row.error.median,
         row.error.p90, row.error.stddev, row.error.within_0_5, row.error.within_1,
         row.ellipsoid_coverage, row.time_to_first_fix, row.latency_mean_ms, row.latency_p99_ms,
-        gain ? fmt::format("{:.0f}%", 100.0 * *gain) : "");
+        gain ? fmt::format("{:.0f}%", 100.0 * *gain) : "", row.far_frames,
+        row.far_frames > 0 ? fmt::format("{:.0f}%", 100.0 * row.far_truth_higher) : "");
   }
 
   // The front ends' directions against the true arrival directions.

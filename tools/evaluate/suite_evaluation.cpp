@@ -74,12 +74,12 @@ std::vector<std::string> Lines(const std::string& text) {
 
 // The scenario's per-frame errors, one line per frame and order.
 std::string ErrorsCsv(const EvaluationResult& result) {
-  std::string csv = "order,frame,time,active,estimate,error,inside_95\n";
+  std::string csv = "order,frame,time,active,estimate,error,inside_95,truth_lead\n";
   for (const FrameRecord& r : result.frames) {
     const bool estimate = r.estimate.position.has_value();
-    csv += fmt::format("{},{},{},{},{},{},{}\n", r.order, r.frame, r.time, r.active ? 1 : 0,
+    csv += fmt::format("{},{},{},{},{},{},{},{}\n", r.order, r.frame, r.time, r.active ? 1 : 0,
                        estimate ? 1 : 0, estimate ? fmt::format("{}", r.error) : "",
-                       r.inside_95 ? 1 : 0);
+                       r.inside_95 ? 1 : 0, r.truth_lead ? fmt::format("{}", *r.truth_lead) : "");
   }
   return csv;
 }

@@ -5,7 +5,9 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cmath>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 
 #include "core/error.h"
@@ -27,6 +29,7 @@ struct FrameError {
   bool estimate = false;
   double error = 0.0;
   bool inside = false;
+  std::optional<double> truth_lead;  // written since 2026-12-24; older shards have none
 };
 
 std::vector<FrameError> ParseErrors(const WorldResult& world) {
@@ -41,7 +44,9 @@ std::vector<FrameError> ParseErrors(const WorldResult& world) {
     std::stringstream fields(line);
     for (std::string field; std::getline(fields, field, ',');) f.push_back(field);
     if (!line.empty() && line.back() == ',') f.emplace_back();
-    if (f.size() != 7) throw Error(WorldErrorsName(world.world), number, "expected 7 fields");
+    if (f.size() != 7 && f.size() != 8) {
+      throw Error(WorldErrorsName(world.world), number, "expected 7 or 8 fields");
+    }
     FrameError e;
     const auto order = std::from_chars(f[0].data(), f[0].data() + f[0].size(), e.order);
     if (order.ec != std::errc() || order.ptr != f[0].data() + f[0].size() || e.order < 0) {
@@ -55,6 +60,14 @@ std::vector<FrameError> ParseErrors(const WorldResult& world) {
       }
     }
     e.inside = f[6] == "1";
+    if (f.size() == 8 && !f[7].empty()) {
+      double lead = 0.0;
+      const auto [ptr, ec] = std::from_chars(f[7].data(), f[7].data() + f[7].size(), lead);
+      if (ec != std::errc() || ptr != f[7].data() + f[7].size() || !std::isfinite(lead)) {
+        throw Error(WorldErrorsName(world.world), number, "bad truth_lead (" + f[7] + ")");
+      }
+      e.truth_lead = lead;
+    }
     frames.push_back(e);
   }
   return frames;
@@ -74,6 +87,10 @@ void Accumulate(CategoryRow& row, const std::vector<FrameError>& frames, int ord
       if (e.estimate) {
         row.errors.push_back(e.error);
         inside += e.inside ? 1 : 0;
+        if (e.error > kFarError && e.truth_lead) {
+          ++row.far_frames;
+          row.far_truth_higher += *e.truth_lead > 0.0 ? 1.0 : 0.0;  // a count until Finish
+        }
       }
     }
     if (e.order == 0 && e.estimate) row.direct_errors.push_back(e.error);
@@ -89,6 +106,7 @@ void Finish(CategoryRow& row, int inside) {
   row.has_gain = row.order > 0 && !row.errors.empty() && !row.direct_errors.empty() &&
                  Mean(row.direct_errors) > 0.0;
   if (row.has_gain) row.gain_over_direct = 1.0 - Mean(row.errors) / Mean(row.direct_errors);
+  if (row.far_frames > 0) row.far_truth_higher /= row.far_frames;
 }
 
 std::string Num(double x) { return fmt::format("{:.6g}", x); }
@@ -139,13 +157,14 @@ std::string CategoriesCsv(const std::vector<CategoryRow>& rows) {
   std::string csv =
       "placement,motion,worlds,failed,order,frames,frames_with_estimate,error_mean,error_median,"
       "error_p90,within_0_5m,within_1m,ellipsoid_95_coverage,direct_error_median,"
-      "gain_over_direct\n";
+      "gain_over_direct,far_frames,far_truth_scores_higher\n";
   for (const CategoryRow& r : rows) {
-    csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", r.placement, r.motion,
-                       r.worlds, r.failed, r.order, r.frames, r.error.count, Num(r.error.mean),
-                       Num(r.error.median), Num(r.error.p90), Num(r.error.within_0_5),
-                       Num(r.error.within_1), Num(r.ellipsoid_coverage), Num(r.direct.median),
-                       r.has_gain ? Num(r.gain_over_direct) : "");
+    csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", r.placement,
+                       r.motion, r.worlds, r.failed, r.order, r.frames, r.error.count,
+                       Num(r.error.mean), Num(r.error.median), Num(r.error.p90),
+                       Num(r.error.within_0_5), Num(r.error.within_1), Num(r.ellipsoid_coverage),
+                       Num(r.direct.median), r.has_gain ? Num(r.gain_over_direct) : "",
+                       r.far_frames, Num(r.far_truth_higher));
   }
   return csv;
 }
@@ -172,23 +191,28 @@ std::string CategoriesJson(const std::vector<CategoryRow>& rows) {
     row["direct_error_median"] = r.direct.median;
     row["gain_over_direct"] =
         r.has_gain ? nlohmann::ordered_json(r.gain_over_direct) : nlohmann::ordered_json(nullptr);
+    row["far_error_m"] = kFarError;
+    row["far_frames"] = r.far_frames;
+    row["far_truth_scores_higher"] = r.far_truth_higher;
     j["rows"].push_back(row);
   }
   return j.dump(2) + "\n";
 }
 
 std::string FormatCategoryTable(const std::vector<CategoryRow>& rows) {
-  std::string table =
-      fmt::format("{:<14} {:<13} {:>6} {:>6} {:>7} {:>7} {:>7} {:>6} {:>6} {:>6} {:>8} {:>6}\n",
-                  "placement", "motion", "worlds", "failed", "n", "median", "p90", "<0.5m", "<1m",
-                  "in95", "dir_med", "gain");
+  std::string table = fmt::format(
+      "{:<14} {:<13} {:>6} {:>6} {:>7} {:>7} {:>7} {:>6} {:>6} {:>6} {:>8} {:>6} {:>5} "
+      "{:>6}\n",
+      "placement", "motion", "worlds", "failed", "n", "median", "p90", "<0.5m", "<1m", "in95",
+      "dir_med", "gain", "far", "missed");
   for (const CategoryRow& r : rows) {
     table += fmt::format(
         "{:<14} {:<13} {:>6} {:>6} {:>7} {:>7.3f} {:>7.3f} {:>6.2f} {:>6.2f} {:>6.2f} {:>8.3f} "
-        "{:>6}\n",
+        "{:>6} {:>5} {:>6}\n",
         r.placement, r.motion, r.worlds, r.failed, r.error.count, r.error.median, r.error.p90,
         r.error.within_0_5, r.error.within_1, r.ellipsoid_coverage, r.direct.median,
-        r.has_gain ? fmt::format("{:.0f}%", 100.0 * r.gain_over_direct) : "");
+        r.has_gain ? fmt::format("{:.0f}%", 100.0 * r.gain_over_direct) : "", r.far_frames,
+        r.far_frames > 0 ? fmt::format("{:.0f}%", 100.0 * r.far_truth_higher) : "");
   }
   return table;
 }

@@ -4,9 +4,10 @@
 // the highest evaluated order over every frame with an estimate of the
 // category's worlds (median, p90, share within 0.5 m and 1 m), the gain over
 // direct-only (1 - mean error at the highest order / mean at order 0, as in
-// the per-scenario table), the 95% ellipsoid coverage, and an error CDF
-// picture. It is computed from the worlds' errors.csv texts only, so a merge
-// of shards and an unsharded run give the same bytes.
+// the per-scenario table), the 95% ellipsoid coverage, the frames off by more
+// than 1 m with the share of them in which the search missed the source
+// (ScoreRow::far_frames), and an error CDF picture. It is computed from the worlds' errors.csv
+// texts only, so a merge of shards and an unsharded run give the same bytes.
 #pragma once
 
 #include <map>
@@ -30,6 +31,10 @@ struct CategoryRow {
   double gain_over_direct = 0.0;  // meaningful when both have estimates
   bool has_gain = false;
   double ellipsoid_coverage = 0.0;
+  // Frames off by more than kFarError with a truth_lead, and the share of
+  // them in which the truth scores higher than the estimate (ScoreRow's).
+  int far_frames = 0;
+  double far_truth_higher = 0.0;
   std::vector<double> errors;         // the sample behind `error`, for the CDF
   std::vector<double> direct_errors;  // ... and behind `direct`
 };

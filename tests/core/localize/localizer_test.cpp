@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <optional>
 #include <random>
 #include <string>
 #include <vector>
@@ -298,6 +299,33 @@ TEST(Localizer, TheSignalsOrderDoesNotMatter) {
       EXPECT_EQ(a.paths, b.paths);
     }
   }
+}
+
+TEST(Localizer, TheLastFrameScorePrefersTheSourceAndNeedsAFilterRun) {
+  const VoxelMap map = BoxMap();
+  Localizer localizer(map, LocalizerOptions{});
+  const Pose pose = ArrayPose({1.5, 2.0, 0.6});
+  const Eigen::Vector3d source(4.2, 5.1, 1.2);
+  EXPECT_FALSE(localizer.LastFrameScore());  // no update yet
+  localizer.ProcessFrame(Observation{0, 0.0, pose, {}});
+  EXPECT_FALSE(localizer.LastFrameScore());  // silent: no filter ran
+
+  localizer.ProcessFrame(BoxFrame(1, 0.25, pose, source, 2));
+  const std::optional<FrameScore> score = localizer.LastFrameScore();
+  ASSERT_TRUE(score);
+  EXPECT_GT((*score)(source), (*score)(source + Eigen::Vector3d(0.0, -2.0, 0.0)) + 1.0);
+
+  // The ascent from 0.3 m off climbs and stays within its radius.
+  const Eigen::Vector3d start = source + Eigen::Vector3d(0.3, 0.0, 0.0);
+  double top = 0.0;
+  const Eigen::Vector3d peak = score->Ascend(start, 0.4, 0.1, 0.0125, &top);
+  EXPECT_LE((peak - start).norm(), 0.4);
+  EXPECT_GT(top, (*score)(start));
+  EXPECT_DOUBLE_EQ(top, (*score)(peak));
+  EXPECT_LT((peak - source).norm(), 0.15);
+
+  localizer.ProcessFrame(Observation{2, 0.5, pose, {}});
+  EXPECT_FALSE(localizer.LastFrameScore());  // silent again
 }
 
 TEST(Localizer, ArrayOutsideTheMapIsAnErrorNamingTheFrame) {
