@@ -67,7 +67,7 @@ constexpr double kPeakRatio = 0.1;  // a later peak's least share of the first's
 constexpr double kMaxCopyDelay = 0.03;  // s
 constexpr double kDirectionStdDeg = 2.0;
 // The order the directions are reported in, most trusted first: the peak's
-// SRP over (1 + the pairs' spread, PairSpread)^kTrustSpreadPower, as the
+// SRP over (1 + the pairs' spread, PairSpread)^2 (SpreadTrust), as the
 // hops order theirs (core/doa/hop_peaks.cpp) but without their fading in
 // time (here all arrivals share one window). In the search's order (before)
 // the first direction of the speech benchmark's active frames was spurious
@@ -82,7 +82,6 @@ constexpr double kDirectionStdDeg = 2.0;
 // standard, 0.542 -> 0.531 m seed 4242). Since then the localizer takes a
 // frame's signals in an order of its own (core/localize/localizer.cpp), so
 // this order moves no position either.
-constexpr double kTrustSpreadPower = 2.0;
 // The least window analysed, beyond the frame's period where that is
 // shorter (above 15 frames per second), as the window mode's default: a
 // frame of 1 ms (--frame-rate 1000) has no length to average over. The
@@ -128,8 +127,7 @@ std::vector<Signal> ContinuousDirectionFinder::Find(const AudioBuffer& recording
     const std::vector<double> pair_values = search_.PairValues(unremoved, peak.direction);
     if (planar_.Ratio(pair_values) < kPlanarShare) continue;
     signal.direction_std_deg = kDirectionStdDeg;
-    found.push_back(
-        {peak.srp / std::pow(1.0 + PairSpread(pair_values), kTrustSpreadPower), signal});
+    found.push_back({SpreadTrust(peak.srp, pair_values), signal});
   }
   // Most trusted first, and the first is the delays' reference: its beam is
   // the one the others are found to be copies of (in the search's order the

@@ -118,7 +118,7 @@ constexpr double kOnsetSpan = 0.016;  // s
 // the hop's power, so the pairs' correlations there vary little; an
 // interference peak draws on the few pairs in which the arrivals add up
 // (above), and they vary more: the score is divided by (1 + their
-// coefficient of variation)^kTrustSpreadPower. Arrivals crowd as time goes
+// coefficient of variation)^2 (SpreadTrust). Arrivals crowd as time goes
 // on (the image sources within a radius grow as its cube), and a later peak
 // is more often several arrivals' interference than one of them: on
 // behind_partition, 93-95% of the kept directions first seen 12 ms or more
@@ -142,7 +142,6 @@ constexpr double kOnsetSpan = 0.016;  // s
 // benchmark's position went from 0.32 to 1.73 m: its late reflections, the
 // ones that reach around the wall, lost their place to early floor and
 // ceiling bounces.
-constexpr double kTrustSpreadPower = 2.0;
 constexpr double kTrustTime = 0.016;  // s
 
 // The options of one hop's search: one FFT over its 2H samples.
@@ -268,7 +267,7 @@ std::vector<HopPeak> HopPeakFinder::Find(const AudioBuffer& recording, int64_t s
       const std::vector<double> pair_values = search_.PairValues(unremoved, p.direction);
       if (planar_.Ratio(pair_values) < kPlanarShare) continue;
       const double score = power[k] * RobustCoherence(pair_values);
-      const double trust = score / std::pow(1.0 + PairSpread(pair_values), kTrustSpreadPower);
+      const double trust = SpreadTrust(score, pair_values);
       hop_peaks.push_back({p.direction, p.srp, coherent, beam.frequency, k, score, trust});
       // The phantom rule compares cross-powers. With the score instead it
       // left 30% / 14% spurious on behind_partition (33% / 14% with this),

@@ -150,4 +150,9 @@ double PairSpread(const std::vector<double>& pair_values) {
   return std::sqrt(std::max(0.0, squares / n - mean * mean)) / mean;
 }
 
+double SpreadTrust(double strength, const std::vector<double>& pair_values) {
+  constexpr double kTrustSpreadPower = 2.0;
+  return strength / std::pow(1.0 + PairSpread(pair_values), kTrustSpreadPower);
+}
+
 }  // namespace rassl

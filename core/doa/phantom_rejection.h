@@ -61,4 +61,9 @@ class PlanarSupport {
 // core/doa/continuous_directions.cpp).
 double PairSpread(const std::vector<double>& pair_values);
 
+// A peak's trust, what both modes order their directions by: its strength
+// (the hops' score, the continuous mode's SRP) over (1 + PairSpread)^2 (the
+// power measured in core/doa/hop_peaks.cpp and continuous_directions.cpp).
+double SpreadTrust(double strength, const std::vector<double>& pair_values);
+
 }  // namespace rassl

@@ -236,11 +236,15 @@ std::optional<FrameScore> Localizer::LastFrameScore() const {
   // The pool is as the last update left it, so its paths are the ones the
   // filter ran on (their segments built again here: only a diagnosis pays).
   if (!scored_update_) return std::nullopt;
+  return FrameScore(MakeSegmentSet(Pooled(), options_.filter.near_field_radius), options_.filter);
+}
+
+std::vector<RayPath> Localizer::Pooled() const {
   std::vector<RayPath> pooled;
   for (const auto& frame_paths : pool_) {
     pooled.insert(pooled.end(), frame_paths.begin(), frame_paths.end());
   }
-  return FrameScore(MakeSegmentSet(pooled, options_.filter.near_field_radius), options_.filter);
+  return pooled;
 }
 
 Estimate Localizer::Update(const Observation& observation, std::vector<RayPath> paths,
@@ -284,9 +288,7 @@ Estimate Localizer::Update(const Observation& observation, std::vector<RayPath> 
   pool_.push_back(std::move(paths));
   while (static_cast<int>(pool_.size()) > options_.pool_frames) pool_.pop_front();
   if (observation.signals.empty()) return report_without_update();
-  std::vector<RayPath> pooled;
-  for (const auto& frame_paths : pool_)
-    pooled.insert(pooled.end(), frame_paths.begin(), frame_paths.end());
+  const std::vector<RayPath> pooled = Pooled();
   estimate.paths = static_cast<int>(pooled.size());
 
   // Start the cloud (first update), or diffuse it by the process noise.

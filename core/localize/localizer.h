@@ -125,6 +125,8 @@ class Localizer {
   // tracked cloud and `summary` with a fresh cloud's.
   void Challenge(const std::vector<RayPath>& pooled, FilterSummary& summary);
   void CheckArrayInsideMap(const Observation& observation) const;
+  // The paths of the pooled frames, oldest first.
+  std::vector<RayPath> Pooled() const;
 
   LocalizerOptions options_;
   Eigen::AlignedBox3d bounds_;
