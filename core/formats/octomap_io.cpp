@@ -16,6 +16,7 @@
 // behaviour and is accepted.
 #include "core/formats/octomap_io.h"
 
+#include <fmt/format.h>
 #include <octomap/AbstractOcTree.h>
 #include <octomap/OcTree.h>
 
@@ -73,6 +74,12 @@ constexpr int32_t kKeyOffset = 32768;
 // hostile file could ask for 8^16 of them. 2^23 voxels (about 0.4 GB as a
 // hash set) is far more than the surfaces of any building at 1 cm.
 constexpr uint64_t kMaxVoxels = uint64_t{1} << 23;
+
+// "(accepted: 0.001 .. 10 m)", from the bounds themselves so the message
+// follows them.
+std::string AcceptedResolutions() {
+  return fmt::format("(accepted: {} .. {} m)", kMinMapResolution, kMaxMapResolution);
+}
 
 enum class Format { kBinary, kFull };
 
@@ -187,8 +194,8 @@ Header ParseHeader(const std::filesystem::path& path, const std::string& bytes) 
   if (header.id == "1") header.id = "OcTree";
   if (header.id != "OcTree") Fail(path, "not an OcTree: tree id is \"" + header.id + "\"");
   if (!(header.resolution >= kMinMapResolution && header.resolution <= kMaxMapResolution))
-    Fail(path, "implausible resolution " + std::to_string(header.resolution) +
-                   " m (accepted: 0.001 .. 10 m)");
+    Fail(path, "implausible resolution " + std::to_string(header.resolution) + " m " +
+                   AcceptedResolutions());
   header.data_offset = pos;
   return header;
 }
@@ -334,8 +341,8 @@ void WriteOccupancyMap(const VoxelMap& map, const std::filesystem::path& path) {
   // Refuse what ReadOccupancyMap would refuse, so every written map reads back.
   const double res = map.resolution();
   if (!(res >= kMinMapResolution && res <= kMaxMapResolution))
-    Fail(path, "cannot write a map of resolution " + std::to_string(res) +
-                   " m (accepted: 0.001 .. 10 m)");
+    Fail(path,
+         "cannot write a map of resolution " + std::to_string(res) + " m " + AcceptedResolutions());
   if (map.empty()) Fail(path, "cannot write a map with no occupied voxel");
 
   // Build the tree: every occupied key at the maximum log-odds, then pruned.

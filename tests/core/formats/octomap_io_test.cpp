@@ -303,6 +303,8 @@ TEST_F(OctomapIo, RefusesNonFiniteOrImplausibleResolution) {
     ExpectRefused(WriteBytes("res.bt", with_res(value)), "not a finite number");
   for (const std::string value : {"0", "-0.1", "1e-5", "0.0009", "10.5", "1e300"})
     ExpectRefused(WriteBytes("res.bt", with_res(value)), "implausible resolution");
+  // The message states the range from the bounds themselves.
+  ExpectRefused(WriteBytes("res.bt", with_res("20")), "(accepted: 0.001 .. 10 m)");
   // The limits themselves are accepted.
   for (const std::string value : {"0.001", "10"})
     EXPECT_FALSE(ReadOccupancyMap(WriteBytes("res.bt", with_res(value))).empty()) << value;
@@ -331,7 +333,13 @@ TEST_F(OctomapIo, WriteRefusesMapsItCouldNotReadBack) {
   EXPECT_THROW(WriteOccupancyMap(VoxelMap(0.1), Path("empty.bt")), Error);
   VoxelMap coarse(20.0);
   coarse.Insert({0, 0, 0});
-  EXPECT_THROW(WriteOccupancyMap(coarse, Path("coarse.bt")), Error);
+  try {
+    WriteOccupancyMap(coarse, Path("coarse.bt"));
+    ADD_FAILURE() << "a map of 20 m voxels was written";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("resolution 20.0"));
+    EXPECT_THAT(e.what(), HasSubstr("(accepted: 0.001 .. 10 m)"));
+  }
   VoxelMap far(0.1);
   far.Insert({40000, 0, 0});
   EXPECT_THROW(WriteOccupancyMap(far, Path("far.bt")), Error);
