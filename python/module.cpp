@@ -179,7 +179,10 @@ PYBIND11_MODULE(rassl, m) {
       "read_poses",
       [](const fs::path& path) {
         py::list out;
-        for (const TimedPose& p : ReadPoseTrack(path).poses()) {
+        // Held by name: a range-for over a temporary's member would outlive
+        // the temporary (GCC 12 warned of it as maybe-uninitialized).
+        const PoseTrack track = ReadPoseTrack(path);
+        for (const TimedPose& p : track.poses()) {
           py::dict d;
           d["time"] = p.time;
           const Eigen::Quaterniond& q = p.world_T_array.orientation;
