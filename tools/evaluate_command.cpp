@@ -42,6 +42,7 @@ struct EvaluateOptions {
   std::string front_end = "model";
   std::string doa_mode = "hops";
   double doa_hop_ms = 4.0;
+  double doa_window = DoaOptions{}.window;
   double doa_activity_rise_db = 0.0;
   LocalizerCliOptions localizer;   // max_order is set per run from --orders
   std::string suite;               // --suite DIR
@@ -95,6 +96,7 @@ EvaluationOptions ToEvaluation(const EvaluateOptions& options, std::optional<int
   evaluation.audio = options.front_end != "model";
   evaluation.doa.mode = options.doa_mode == "window" ? DoaMode::kWindow : DoaMode::kHops;
   evaluation.doa.hop = 1e-3 * options.doa_hop_ms;
+  evaluation.doa.window = options.doa_window;
   evaluation.doa.activity_rise_db = options.doa_activity_rise_db;
   return evaluation;
 }
@@ -241,6 +243,12 @@ Command AddEvaluateCommand(CLI::App& parent) {
       ->capture_default_str()
       ->check(kFiniteNumber)
       ->check(CLI::Range(1e3 * kMinDoaHop, 1e3 * kMaxDoaHop));
+  app->add_option("--doa-window", options->doa_window,
+                  "the audio chain's window with --doa-mode window, s, in (0, 10], as `rassl doa "
+                  "--window` (its default; a frame's period, 0.25 s at 4 frames per second, "
+                  "hears every clap of a frame)")
+      ->capture_default_str()
+      ->check(FiniteIn(0.0, kMaxDoaWindow, true, "--doa-window", "a duration in (0, 10] s"));
   app->add_option("--doa-activity-rise-db", options->doa_activity_rise_db,
                   "the audio chain's `rassl doa --activity-rise-db`: a frame under the activity "
                   "threshold is still heard if its sound rises by this within it, dB, in [0, 200] "

@@ -7,6 +7,7 @@
 #include <set>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "cli_test_support.h"
 
@@ -83,6 +84,30 @@ TEST(Evaluate, BothFrontEndsScoreDirectionsAndPositions) {
   std::filesystem::remove_all(dir);
 }
 
+TEST(Evaluate, TheWindowModesWindowReachesTheFinder) {
+  // --doa-window is `rassl doa --window`: the audio analysed from each
+  // frame's start. The tiny scenario's claps start at random times in their
+  // frames' first halves (random onsets), so 10 ms from a frame's start
+  // hears less than its whole 0.25 s period.
+  const auto dir = MakeTempDir("evaluate-doa-window");
+  const std::string tiny = std::string(RASSL_SOURCE_DIR) + "/scenes/classroom/tiny.toml";
+  std::vector<int> directions;
+  for (const std::string window : {"0.01", "0.25"}) {
+    const auto out = dir / ("out" + window);
+    const auto result =
+        RunRassl("evaluate '" + tiny + "' --seeds 1 --orders 4 --front-end audio --doa-mode " +
+                     "window --doa-window " + window + " --out '" + out.string() + "'",
+                 dir);
+    ASSERT_EQ(result.status, 0) << window << ": " << result.err;
+    const auto metrics = nlohmann::json::parse(ReadAll(out / "metrics.json"));
+    ASSERT_EQ(metrics.at("directions").size(), 1u) << window;
+    directions.push_back(metrics.at("directions")[0].at("directions").get<int>());
+  }
+  EXPECT_LT(directions[0], directions[1]);
+  EXPECT_GT(directions[1], 0);
+  std::filesystem::remove_all(dir);
+}
+
 TEST(Evaluate, BadDirectionFinderOptionsAreUsageErrors) {
   // NaN passed CLI11's ranges: --doa-hop-ms nan aborted in the finder's
   // option check (status 134) before it was refused here.
@@ -90,7 +115,8 @@ TEST(Evaluate, BadDirectionFinderOptionsAreUsageErrors) {
   const std::string tiny = std::string(RASSL_SOURCE_DIR) + "/scenes/classroom/tiny.toml";
   for (const std::string option :
        {"--doa-hop-ms nan", "--doa-hop-ms inf", "--doa-hop-ms 1", "--doa-activity-rise-db nan",
-        "--doa-activity-rise-db inf", "--doa-activity-rise-db -1", "--doa-activity-rise-db 201"}) {
+        "--doa-activity-rise-db inf", "--doa-activity-rise-db -1", "--doa-activity-rise-db 201",
+        "--doa-window nan", "--doa-window 0", "--doa-window -0.1", "--doa-window 11"}) {
     const auto result = RunRassl("evaluate '" + tiny + "' --front-end audio " + option +
                                      " --out '" + (dir / "out").string() + "'",
                                  dir);
