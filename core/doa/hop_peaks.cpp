@@ -211,7 +211,8 @@ HopPeakFinder::HopPeakFinder(const MicrophoneArray& array, const DoaOptions& opt
       min_separation_deg_(options.min_separation_deg),
       fs_(array.sample_rate),
       search_(array, HopOptions(options, array.sample_rate), SrpTaper::kSine),
-      planar_(search_.PairBaselines()) {}
+      planar_(search_.PairBaselines()),
+      mirror_planes_(ArrayMirrorPlanes(array.positions_array)) {}
 
 HopPeakFinder::Loudness HopPeakFinder::Measure(const AudioBuffer& recording, int64_t start,
                                                int64_t span, double threshold) const {
@@ -275,8 +276,32 @@ std::vector<HopPeak> HopPeakFinder::Find(const AudioBuffer& recording, int64_t s
       candidates.push_back({p.direction, coherent});
     }
     const std::vector<bool> phantom = FindPhantoms(candidates, 2.0 * min_separation_deg_);
+    // Mirror ghosts (FindMirrorGhosts), against every peak of the hop.
+    // Measured with `rassl evaluate` on the nine audio scenes of the
+    // README's issue-10 tables (3 seeds, order 4, audio), without -> with:
+    // delays within 0.2 ms stationary 89 -> 92%, intermittent 89 -> 93%,
+    // tiny 89 -> 94%, moving 82% both (of those 6 dB above the floor 83 ->
+    // 84%), the five scenes without a line of sight the same; the spurious
+    // shares the same; positions within 0.003 m (stationary 0.053 -> 0.051
+    // m). 10 seeds of the hidden, behind_partition and four-obstacle scenes:
+    // 0.381 / 0.275 / 0.109 m both. The audio suites: standard 0.792 ->
+    // 0.790 m (median 0.146 -> 0.145 m), seed 4242 0.583 -> 0.585 m (around
+    // the corner moving 0.659 -> 0.673 m, the other categories within 0.002
+    // m). kGhostStrength 1 (any stronger peak): stationary 93%, tiny's
+    // spurious 3 -> 0%, but four obstacles 0.091 -> 0.096 m; 1.5 as 2
+    // within a point; kGhostAngleDeg 6 as 4. The continuous mode's peaks
+    // (core/doa/continuous_directions.cpp) against their stronger ones by SRP
+    // changed nothing on the speech benchmark (8 seeds: 0.428 -> 0.429 m, the
+    // same shares), so it has no such rule.
+    std::vector<Eigen::Vector3d> directions;
+    std::vector<double> scores;
+    for (const HopPeak& p : hop_peaks) {
+      directions.push_back(p.direction);
+      scores.push_back(p.score);
+    }
+    const std::vector<bool> ghost = FindMirrorGhosts(directions, scores, mirror_planes_);
     for (size_t i = 0; i < hop_peaks.size(); ++i) {
-      if (!phantom[i]) peaks.push_back(hop_peaks[i]);
+      if (!phantom[i] && !ghost[i]) peaks.push_back(hop_peaks[i]);
     }
   }
   // The trust's fading, from the span's first peak (they come in hop order).

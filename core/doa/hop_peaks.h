@@ -76,6 +76,7 @@ class HopPeakFinder {
   double fs_ = 0.0;
   SrpSearch search_;
   PlanarSupport planar_;
+  std::vector<Eigen::Vector3d> mirror_planes_;  // the array's (ArrayMirrorPlanes)
 };
 
 }  // namespace rassl

@@ -48,6 +48,26 @@
 // had median 0.19 (96% below 0.3), peaks within 3 degrees of a true path
 // median 0.55 (6% below 0.2, 14% below 0.3). Peaks below kPlanarShare are
 // dropped (core/doa/hop_peaks.cpp gives the measurements that set it).
+//
+// Mirror ghosts (FindMirrorGhosts). The pairs whose baselines lie in a
+// mirror plane of the array hear a wave d and its mirror image d' across
+// the plane at the same lags, so a strong wave leaves all of their support
+// at d'; each other pair is read at d' at its mirrored pair's lag for d,
+// where a lone wave gives it little. So a lone wave's ghost is heard by one
+// plane of pairs and the planar rule drops it, but the cross terms of a
+// coherent arrival in the same hop can lift the other pairs there. On the classroom's stationary
+// benchmark (seed 101, `rassl doa` against truth.jsonl) 15 of the 47
+// delays off by more than 0.2 ms were one such ghost: the floor reflection's
+// mirror image across the cube's y = 0 plane, (0.60, -0.70, -0.40) against
+// (0.58, 0.70, -0.42), in the hop where the direct sound and the floor
+// reflection arrive 0.62 ms apart, within 10 degrees of a weak order-4 path
+// (so counted a match, its delay off by 21.9 ms); with the rule, 4 of 36.
+// A peak within
+// kGhostAngleDeg of the mirror image of one at least kGhostStrength times
+// its score is dropped. A real mirror image, a symmetric room's reflection
+// and its partner off the opposite wall, arrives with the partner's
+// strength, and the rule keeps it (core/doa/hop_peaks.cpp gives the
+// measurements).
 #include "core/doa/phantom_rejection.h"
 
 #include <Eigen/Geometry>
@@ -136,6 +156,61 @@ double PlanarSupport::Ratio(const std::vector<double>& pair_values) const {
     lowest = std::min(lowest, weighted);
   }
   return std::max(0.0, lowest) / mean;
+}
+
+std::vector<Eigen::Vector3d> ArrayMirrorPlanes(const std::vector<Eigen::Vector3d>& microphones) {
+  std::vector<Eigen::Vector3d> normals;
+  if (microphones.size() < 2) return normals;
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  for (const Eigen::Vector3d& m : microphones) centre += m;
+  centre /= static_cast<double>(microphones.size());
+  double radius = 0.0;
+  for (const Eigen::Vector3d& m : microphones) radius = std::max(radius, (m - centre).norm());
+  const double tolerance = 1e-3 * radius;
+  const auto has_microphone_at = [&](const Eigen::Vector3d& p) {
+    return std::any_of(microphones.begin(), microphones.end(),
+                       [&](const Eigen::Vector3d& q) { return (q - p).norm() <= tolerance; });
+  };
+  // A mirror plane maps some microphone onto another, so its normal is
+  // along their baseline: the candidates are the baselines' directions.
+  for (size_t i = 0; i < microphones.size(); ++i) {
+    for (size_t j = i + 1; j < microphones.size(); ++j) {
+      const Eigen::Vector3d b = microphones[i] - microphones[j];
+      if (!(b.norm() > tolerance)) continue;
+      const Eigen::Vector3d n = b.normalized();
+      const bool seen = std::any_of(normals.begin(), normals.end(), [&](const Eigen::Vector3d& q) {
+        return std::abs(q.dot(n)) > 1.0 - 1e-9;
+      });
+      if (seen) continue;
+      const bool mirror =
+          std::all_of(microphones.begin(), microphones.end(), [&](const Eigen::Vector3d& m) {
+            return has_microphone_at(m - 2.0 * (m - centre).dot(n) * n);
+          });
+      if (mirror) normals.push_back(n);
+    }
+  }
+  return normals;
+}
+
+std::vector<bool> FindMirrorGhosts(const std::vector<Eigen::Vector3d>& directions,
+                                   const std::vector<double>& scores,
+                                   const std::vector<Eigen::Vector3d>& mirror_normals) {
+  const double limit = kGhostAngleDeg * M_PI / 180.0;
+  const size_t n = directions.size();
+  std::vector<bool> ghost(n, false);
+  for (size_t c = 0; c < n; ++c) {
+    for (size_t a = 0; a < n && !ghost[c]; ++a) {
+      if (a == c || !(scores[a] >= kGhostStrength * scores[c])) continue;
+      for (const Eigen::Vector3d& normal : mirror_normals) {
+        const Eigen::Vector3d image = directions[a] - 2.0 * directions[a].dot(normal) * normal;
+        if (Angle(image, directions[c]) < limit) {
+          ghost[c] = true;
+          break;
+        }
+      }
+    }
+  }
+  return ghost;
 }
 
 double PairSpread(const std::vector<double>& pair_values) {

@@ -1,7 +1,8 @@
 // Phantom rejection (issue 10): coherent plane waves that arrive together
 // put steered-response peaks where no sound comes from: at the bisector of
-// two, and in the mirror plane of waves mirrored across a plane of the
-// array's symmetry (core/doa/phantom_rejection.cpp explains both rules).
+// two, in the mirror plane of waves mirrored across a plane of the array's
+// symmetry, and at a strong wave's mirror image across such a plane
+// (core/doa/phantom_rejection.cpp explains the three rules).
 #pragma once
 
 #include <Eigen/Core>
@@ -52,6 +53,23 @@ class PlanarSupport {
   // no pair sees are left out.
   std::vector<std::vector<double>> weights_;
 };
+
+// The third rule's planes: the unit normals (one of each sign pair) of the
+// planes through the microphones' centroid across which the array is its
+// own mirror image (every microphone reflects onto one within 1e-3 of the
+// array's radius). A cube has nine: its three mid-planes and six diagonal
+// planes; an array with no such plane, none.
+std::vector<Eigen::Vector3d> ArrayMirrorPlanes(const std::vector<Eigen::Vector3d>& microphones);
+
+// For each peak of one search (directions unit, scores > 0), whether it is
+// a mirror ghost: within kGhostAngleDeg of the mirror image, across one of
+// the planes (normals as ArrayMirrorPlanes gives them), of another peak of
+// the same search at least kGhostStrength times its score.
+inline constexpr double kGhostAngleDeg = 4.0;
+inline constexpr double kGhostStrength = 2.0;
+std::vector<bool> FindMirrorGhosts(const std::vector<Eigen::Vector3d>& directions,
+                                   const std::vector<double>& scores,
+                                   const std::vector<Eigen::Vector3d>& mirror_normals);
 
 // The pairs' correlations at a peak's lags (as PlanarSupport::Ratio takes
 // them): their coefficient of variation, standard deviation over mean;

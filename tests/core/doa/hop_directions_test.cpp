@@ -370,6 +370,76 @@ TEST(PhantomRejection, APeakHeardOnlyByThePairsOfOnePlaneHasLittlePlanarSupport)
   EXPECT_NEAR(PlanarSupport(ring).Ratio(std::vector<double>(ring.size(), 0.5)), 1.0, 1e-9);
 }
 
+TEST(PhantomRejection, ACubeHasNineMirrorPlanesATetrahedronSixAGenericArrayNone) {
+  // Each found plane maps the microphones onto themselves; the count is the
+  // solid's: a cube's three mid-planes and six diagonal planes, wherever
+  // it sits; a regular tetrahedron's six (each through an edge and the
+  // opposite edge's midpoint).
+  const auto maps_onto_itself = [](const std::vector<Eigen::Vector3d>& mics,
+                                   const Eigen::Vector3d& n) {
+    Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+    for (const Eigen::Vector3d& m : mics) centre += m / static_cast<double>(mics.size());
+    return std::all_of(mics.begin(), mics.end(), [&](const Eigen::Vector3d& m) {
+      const Eigen::Vector3d r = m - 2.0 * (m - centre).dot(n) * n;
+      return std::any_of(mics.begin(), mics.end(),
+                         [&](const Eigen::Vector3d& q) { return (q - r).norm() < 1e-9; });
+    });
+  };
+  std::vector<Eigen::Vector3d> cube = CubeArray(kDefaultCubeEdge, kRate).positions_array;
+  for (const Eigen::Vector3d& offset : {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(5, -2, 1)}) {
+    std::vector<Eigen::Vector3d> moved = cube;
+    for (Eigen::Vector3d& m : moved) m += offset;
+    const std::vector<Eigen::Vector3d> planes = ArrayMirrorPlanes(moved);
+    EXPECT_EQ(planes.size(), 9u) << offset.transpose();
+    for (const Eigen::Vector3d& n : planes) {
+      EXPECT_NEAR(n.norm(), 1.0, 1e-12);
+      EXPECT_TRUE(maps_onto_itself(moved, n)) << n.transpose();
+    }
+    const bool has_y = std::any_of(planes.begin(), planes.end(), [](const Eigen::Vector3d& n) {
+      return std::abs(std::abs(n.y()) - 1.0) < 1e-12;
+    });
+    EXPECT_TRUE(has_y);
+  }
+  const std::vector<Eigen::Vector3d> tetrahedron = {
+      {1, 1, 1}, {1, -1, -1}, {-1, 1, -1}, {-1, -1, 1}};
+  const std::vector<Eigen::Vector3d> tetrahedron_planes = ArrayMirrorPlanes(tetrahedron);
+  EXPECT_EQ(tetrahedron_planes.size(), 6u);
+  for (const Eigen::Vector3d& n : tetrahedron_planes) EXPECT_TRUE(maps_onto_itself(tetrahedron, n));
+  EXPECT_TRUE(
+      ArrayMirrorPlanes({{0.1, 0, 0}, {0, 0.13, 0}, {0, 0, 0.07}, {0.05, 0.02, -0.1}}).empty());
+  EXPECT_TRUE(ArrayMirrorPlanes({{0.1, 0, 0}}).empty());
+}
+
+TEST(PhantomRejection, TheMirrorImageOfAMuchStrongerPeakIsAGhostAndAnEqualPartnerIsNot) {
+  // The stationary benchmark's case: the floor reflection and its mirror
+  // image across the cube's y = 0 plane.
+  const std::vector<Eigen::Vector3d> planes =
+      ArrayMirrorPlanes(CubeArray(kDefaultCubeEdge, kRate).positions_array);
+  const Eigen::Vector3d floor = Eigen::Vector3d(0.58, 0.70, -0.42).normalized();
+  const Eigen::Vector3d image(floor.x(), -floor.y(), floor.z());
+  const Eigen::Vector3d near_image =
+      Eigen::AngleAxisd(3.0 * M_PI / 180.0, Eigen::Vector3d::UnitZ()) * image;
+  const Eigen::Vector3d off_image =
+      Eigen::AngleAxisd(6.0 * M_PI / 180.0, Eigen::Vector3d::UnitZ()) * image;
+  const Eigen::Vector3d elsewhere = Eigen::Vector3d(-0.3, 0.2, 0.9).normalized();
+  // Within 4 degrees of the image of a peak twice its score or more: a ghost.
+  EXPECT_EQ(FindMirrorGhosts({floor, near_image, elsewhere}, {1.0, 0.5, 0.1}, planes),
+            (std::vector<bool>{false, true, false}));
+  // A partner of nearly equal score (a symmetric room's other wall): kept,
+  // and neither is the other's ghost.
+  EXPECT_EQ(FindMirrorGhosts({floor, image}, {1.0, 0.6}, planes),
+            (std::vector<bool>{false, false}));
+  // Farther than 4 degrees from the image: kept.
+  EXPECT_EQ(FindMirrorGhosts({floor, off_image}, {1.0, 0.1}, planes),
+            (std::vector<bool>{false, false}));
+  // An array with no mirror plane has no ghosts.
+  EXPECT_EQ(FindMirrorGhosts({floor, image}, {1.0, 0.1}, {}), (std::vector<bool>{false, false}));
+  // Any of the planes: the image across the diagonal plane x = y.
+  const Eigen::Vector3d diagonal_image(floor.y(), floor.x(), floor.z());
+  EXPECT_EQ(FindMirrorGhosts({diagonal_image, floor}, {0.2, 1.0}, planes),
+            (std::vector<bool>{true, false}));
+}
+
 TEST(PhantomRejection, PairSpreadIsTheCoefficientOfVariation) {
   // A plane wave's pairs agree: no spread, whatever their level.
   EXPECT_EQ(PairSpread(std::vector<double>(28, 0.4)), 0.0);
