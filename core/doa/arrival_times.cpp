@@ -41,9 +41,12 @@
 // alone 63, 62, 66, 24%).
 //
 // What is left on the stationary recording (seed 101, 480 directions, 425
-// within 0.2 ms) is mostly scoring (a direction nearest a weak order-4 path,
-// 18) and one reflection whose onset and correlation peak are taken from the
-// mirror pair of wall reflections 1.9 ms before it, 48 degrees away (25).
+// within 0.2 ms) was a direction nearest a weak order-4 path (18), which
+// turned out to be a ghost, the floor reflection's mirror image across the
+// cube's y = 0 plane (since dropped, core/doa/phantom_rejection.h: 435
+// within 0.2 ms), and one reflection whose onset and correlation peak are
+// taken from the mirror pair of wall reflections 1.9 ms before it, 48
+// degrees away (25).
 // Leaving out of P(t), and of the refinement's cross-correlation, the pairs
 // that hear another of the frame's hop directions (at least 0.2 / 1 / 2x as
 // loud) within 0.07-0.2 ms of this direction's lag, at least 10 pairs kept,
