@@ -49,25 +49,23 @@
 // median 0.55 (6% below 0.2, 14% below 0.3). Peaks below kPlanarShare are
 // dropped (core/doa/hop_peaks.cpp gives the measurements that set it).
 //
-// Mirror ghosts (FindMirrorGhosts). The pairs whose baselines lie in a
-// mirror plane of the array hear a wave d and its mirror image d' across
-// the plane at the same lags, so a strong wave leaves all of their support
-// at d'; each other pair is read at d' at its mirrored pair's lag for d,
-// where a lone wave gives it little. So a lone wave's ghost is heard by one
-// plane of pairs and the planar rule drops it, but the cross terms of a
-// coherent arrival in the same hop can lift the other pairs there. On the classroom's stationary
-// benchmark (seed 101, `rassl doa` against truth.jsonl) 15 of the 47
-// delays off by more than 0.2 ms were one such ghost: the floor reflection's
-// mirror image across the cube's y = 0 plane, (0.60, -0.70, -0.40) against
-// (0.58, 0.70, -0.42), in the hop where the direct sound and the floor
-// reflection arrive 0.62 ms apart, within 10 degrees of a weak order-4 path
-// (so counted a match, its delay off by 21.9 ms); with the rule, 4 of 36.
-// A peak within
-// kGhostAngleDeg of the mirror image of one at least kGhostStrength times
-// its score is dropped. A real mirror image, a symmetric room's reflection
-// and its partner off the opposite wall, arrives with the partner's
-// strength, and the rule keeps it (core/doa/hop_peaks.cpp gives the
-// measurements).
+// Mirror ghosts (FindMirrorGhosts). The pairs whose baselines lie in a mirror
+// plane of the array hear a wave d and its mirror image d' across the plane at
+// the same lags, so a strong wave leaves all of their support at d'; each other
+// pair is read at d' at its mirrored pair's lag for d, where a lone wave gives
+// it little. So a lone wave's ghost is heard by one plane of pairs and the
+// planar rule drops it, but the cross terms of a coherent arrival in the same
+// hop can lift the other pairs there. On the classroom's stationary benchmark
+// (seed 101, `rassl doa` against truth.jsonl) 15 of the 47 delays off by more
+// than 0.2 ms were one such ghost: the floor reflection's mirror image across
+// the cube's y = 0 plane, (0.60, -0.70, -0.40) against (0.58, 0.70, -0.42), in
+// the hop where the direct sound and the floor reflection arrive 0.62 ms apart,
+// within 10 degrees of a weak order-4 path (so counted a match, its delay off
+// by 21.9 ms); with the rule 36 are off, 4 of them it. A peak within kGhostAngleDeg of the
+// mirror image of one at least kGhostStrength times its score is dropped. A
+// real mirror image, a symmetric room's reflection and its partner off the
+// opposite wall, arrives with the partner's strength, and the rule keeps it
+// (core/doa/hop_peaks.cpp gives the measurements).
 #include "core/doa/phantom_rejection.h"
 
 #include <Eigen/Geometry>
