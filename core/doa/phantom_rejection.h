@@ -58,7 +58,9 @@ class PlanarSupport {
 // planes through the microphones' centroid across which the array is its
 // own mirror image (every microphone reflects onto one within 1e-3 of the
 // array's radius). A cube has nine: its three mid-planes and six diagonal
-// planes; an array with no such plane, none.
+// planes; a ring of eight, eight through its axis; an array with no such
+// plane, none. A plane that holds every microphone (a planar array's own)
+// is not one of them: there every pair hears a wave and its image alike.
 std::vector<Eigen::Vector3d> ArrayMirrorPlanes(const std::vector<Eigen::Vector3d>& microphones);
 
 // For each peak of one search (directions unit, scores > 0), whether it is

@@ -370,9 +370,9 @@ TEST(PhantomRejection, APeakHeardOnlyByThePairsOfOnePlaneHasLittlePlanarSupport)
   EXPECT_NEAR(PlanarSupport(ring).Ratio(std::vector<double>(ring.size(), 0.5)), 1.0, 1e-9);
 }
 
-TEST(PhantomRejection, ACubeHasNineMirrorPlanesATetrahedronSixAGenericArrayNone) {
+TEST(PhantomRejection, ACubeHasNineMirrorPlanesATetrahedronSixARingEightAGenericArrayNone) {
   // Each found plane maps the microphones onto themselves; the count is the
-  // solid's: a cube's three mid-planes and six diagonal planes, wherever
+  // shape's: a cube's three mid-planes and six diagonal planes, wherever
   // it sits; a regular tetrahedron's six (each through an edge and the
   // opposite edge's midpoint).
   const auto maps_onto_itself = [](const std::vector<Eigen::Vector3d>& mics,
@@ -405,6 +405,18 @@ TEST(PhantomRejection, ACubeHasNineMirrorPlanesATetrahedronSixAGenericArrayNone)
   const std::vector<Eigen::Vector3d> tetrahedron_planes = ArrayMirrorPlanes(tetrahedron);
   EXPECT_EQ(tetrahedron_planes.size(), 6u);
   for (const Eigen::Vector3d& n : tetrahedron_planes) EXPECT_TRUE(maps_onto_itself(tetrahedron, n));
+  // A ring of eight (ODAS's arrays): the eight planes through its axis, not
+  // its own plane (every pair hears a wave and its image across that alike).
+  std::vector<Eigen::Vector3d> ring;
+  for (int i = 0; i < 8; ++i) {
+    ring.push_back(0.1 * Eigen::Vector3d(std::cos(i * M_PI / 4.0), std::sin(i * M_PI / 4.0), 0.0));
+  }
+  const std::vector<Eigen::Vector3d> ring_planes = ArrayMirrorPlanes(ring);
+  EXPECT_EQ(ring_planes.size(), 8u);
+  for (const Eigen::Vector3d& n : ring_planes) {
+    EXPECT_NEAR(n.z(), 0.0, 1e-12);
+    EXPECT_TRUE(maps_onto_itself(ring, n));
+  }
   EXPECT_TRUE(
       ArrayMirrorPlanes({{0.1, 0, 0}, {0, 0.13, 0}, {0, 0, 0.07}, {0.05, 0.02, -0.1}}).empty());
   EXPECT_TRUE(ArrayMirrorPlanes({{0.1, 0, 0}}).empty());
