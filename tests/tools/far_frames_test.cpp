@@ -1,6 +1,6 @@
 // The far frames' diagnosis in the scores (tools/evaluate/evaluation.h:
-// ScoreRow::far_frames, far_truth_higher): which frames count and how the
-// share is taken, on hand-made frame records.
+// ScoreRow::far_frames, far_truth_higher, far_carried): which frames count
+// and how the share is taken, on hand-made frame records.
 #include <gtest/gtest.h>
 
 #include <optional>
@@ -45,6 +45,8 @@ TEST(FarFrames, OnlyFramesOffByMoreThanAMetreWithADiagnosisCount) {
   ASSERT_EQ(rows.size(), 1u);
   EXPECT_EQ(rows[0].far_frames, 3);
   EXPECT_DOUBLE_EQ(rows[0].far_truth_higher, 1.0 / 3.0);
+  // Frame 3, far with no filter run, is carried: only it.
+  EXPECT_EQ(rows[0].far_carried, 1);
 }
 
 TEST(FarFrames, NoFarFrameGivesNoShare) {
@@ -54,6 +56,7 @@ TEST(FarFrames, NoFarFrameGivesNoShare) {
   ASSERT_EQ(rows.size(), 1u);
   EXPECT_EQ(rows[0].far_frames, 0);
   EXPECT_DOUBLE_EQ(rows[0].far_truth_higher, 0.0);
+  EXPECT_EQ(rows[0].far_carried, 0);
 }
 
 }  // namespace

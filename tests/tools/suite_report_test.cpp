@@ -104,7 +104,9 @@ WorldResult LeadWorld(int64_t index, const std::vector<std::pair<double, std::st
 
 TEST(SuiteReport, FarFramesCountThoseWhereTheSourceScoresHigher) {
   // Far (> 1 m) with a lead: 2.0 (+1.5), 3.0 (-2), 1.5 (+0.25); 4.0 has no
-  // lead, 0.5 is near. A world of the older, 7-field files counts none.
+  // lead (carried: no filter ran), 0.5 is near. A world of the older,
+  // 7-field files counts neither far frames nor carried ones (it cannot
+  // tell them apart).
   const std::vector<WorldResult> worlds = {
       LeadWorld(0, {{0.5, "3"}, {2.0, "1.5"}, {3.0, "-2"}, {4.0, ""}}),
       LeadWorld(1, {{1.5, "0.25"}}),
@@ -115,8 +117,11 @@ TEST(SuiteReport, FarFramesCountThoseWhereTheSourceScoresHigher) {
   EXPECT_EQ(rows[0].far_frames, 3);
   EXPECT_DOUBLE_EQ(rows[0].far_truth_higher, 2.0 / 3.0);
   EXPECT_EQ(rows[1].far_frames, 3);
-  EXPECT_THAT(CategoriesCsv(rows), HasSubstr(",3,0.666667\n"));
-  EXPECT_THAT(FormatCategoryTable(rows), HasSubstr("67%"));
+  EXPECT_EQ(rows[0].far_carried, 1);
+  EXPECT_EQ(rows[1].far_carried, 1);
+  EXPECT_THAT(CategoriesCsv(rows), HasSubstr(",3,0.666667,1\n"));
+  EXPECT_THAT(FormatCategoryTable(rows), HasSubstr("67%       1\n"));
+  EXPECT_THAT(CategoriesJson(rows), HasSubstr("\"far_frames_carried\": 1"));
 }
 
 TEST(SuiteReport, ABadTruthLeadIsNamed) {

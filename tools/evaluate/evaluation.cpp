@@ -413,6 +413,8 @@ std::vector<ScoreRow> ScoreFrames(
             if (record->error > kFarError && record->truth_lead) {
               ++row.far_frames;
               truth_higher += *record->truth_lead > 0.0;
+            } else if (record->error > kFarError) {
+              ++row.far_carried;
             }
           }
           ScoreOnsets(run, row, total_delay);

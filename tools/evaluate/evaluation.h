@@ -80,6 +80,10 @@ struct ScoreRow {
   // the map, the likelihood) favour the wrong place.
   int far_frames = 0;
   double far_truth_higher = 0.0;
+  // Frames off by more than kFarError with no truth_lead: no filter ran in
+  // them (no direction came, or none was usable), so the estimate is one
+  // carried from an earlier frame, neither search nor evidence.
+  int far_carried = 0;
 };
 
 inline constexpr double kFarError = 1.0;  // m

@@ -72,6 +72,7 @@ ordered_json RowJson(const EvaluationResult& result, const ScoreRow& row, bool t
   j["far_error_m"] = kFarError;
   j["far_frames"] = row.far_frames;
   j["far_truth_scores_higher"] = row.far_truth_higher;
+  j["far_frames_carried"] = row.far_carried;
   return j;
 }
 
@@ -389,7 +390,7 @@ std::string MetricsCsvText(const EvaluationResult& result, bool timings) {
       "error_median,error_p90,error_std,within_0_5m,within_1m,ellipsoid_95_coverage,onsets,"
       "onsets_fixed,time_to_first_fix,";
   csv += timings ? "latency_mean_ms,latency_p99_ms,gain_over_direct," : "gain_over_direct,";
-  csv += "far_frames,far_truth_scores_higher\n";
+  csv += "far_frames,far_truth_scores_higher,far_frames_carried\n";
   for (const ScoreRow& row : result.rows) {
     const auto gain = GainOverDirect(result, row);
     csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},", row.scenario, row.window,
@@ -402,8 +403,8 @@ std::string MetricsCsvText(const EvaluationResult& result, bool timings) {
     if (timings) {
       csv += fmt::format("{},{},", CsvNumber(row.latency_mean_ms), CsvNumber(row.latency_p99_ms));
     }
-    csv += fmt::format("{},{},{}\n", gain ? CsvNumber(*gain) : "", row.far_frames,
-                       CsvNumber(row.far_truth_higher));
+    csv += fmt::format("{},{},{},{}\n", gain ? CsvNumber(*gain) : "", row.far_frames,
+                       CsvNumber(row.far_truth_higher), row.far_carried);
   }
   return csv;
 }
@@ -434,19 +435,20 @@ void WriteFramesCsv(const EvaluationResult& result, const std::filesystem::path&
 std::string FormatTable(const EvaluationResult& result) {
   std::string table = fmt::format(
       "{:<24} {:<8} {:>5} {:>6} {:>7} {:>7} {:>7} {:>7} {:>6} {:>6} {:>6} {:>7} {:>8} {:>8} "
-      "{:>6} {:>5} {:>6}\n",
+      "{:>6} {:>5} {:>6} {:>7}\n",
       "scenario", "window", "order", "n", "mean", "median", "p90", "std", "<0.5m", "<1m", "in95",
-      "ttff_s", "lat_ms", "lat99_ms", "gain", "far", "missed");
+      "ttff_s", "lat_ms", "lat99_ms", "gain", "far", "missed", "carried");
   for (const ScoreRow& row : result.rows) {
     const auto gain = GainOverDirect(result, row);
     table += fmt::format(
         "{:<24} {:<8} {:>5} {:>6} {:>7.3f} {:>7.3f} {:>7.3f} {:>7.3f} {:>6.2f} {:>6.2f} {:>6.2f} "
-        "{:>7.2f} {:>8.2f} {:>8.2f} {:>6} {:>5} {:>6}\n",
+        "{:>7.2f} {:>8.2f} {:>8.2f} {:>6} {:>5} {:>6} {:>7}\n",
         row.scenario, row.window, row.order, row.error.count, row.error.mean, row.error.median,
         row.error.p90, row.error.stddev, row.error.within_0_5, row.error.within_1,
         row.ellipsoid_coverage, row.time_to_first_fix, row.latency_mean_ms, row.latency_p99_ms,
         gain ? fmt::format("{:.0f}%", 100.0 * *gain) : "", row.far_frames,
-        row.far_frames > 0 ? fmt::format("{:.0f}%", 100.0 * row.far_truth_higher) : "");
+        row.far_frames > 0 ? fmt::format("{:.0f}%", 100.0 * row.far_truth_higher) : "",
+        row.far_carried);
   }
 
   // The front ends' directions against the true arrival directions.

@@ -30,6 +30,7 @@ struct FrameError {
   double error = 0.0;
   bool inside = false;
   std::optional<double> truth_lead;  // written since 2026-12-24; older shards have none
+  bool has_lead_field = false;       // the file has the truth_lead column at all
 };
 
 std::vector<FrameError> ParseErrors(const WorldResult& world) {
@@ -60,6 +61,7 @@ std::vector<FrameError> ParseErrors(const WorldResult& world) {
       }
     }
     e.inside = f[6] == "1";
+    e.has_lead_field = f.size() == 8;
     if (f.size() == 8 && !f[7].empty()) {
       double lead = 0.0;
       const auto [ptr, ec] = std::from_chars(f[7].data(), f[7].data() + f[7].size(), lead);
@@ -90,6 +92,8 @@ void Accumulate(CategoryRow& row, const std::vector<FrameError>& frames, int ord
         if (e.error > kFarError && e.truth_lead) {
           ++row.far_frames;
           row.far_truth_higher += *e.truth_lead > 0.0 ? 1.0 : 0.0;  // a count until Finish
+        } else if (e.error > kFarError && e.has_lead_field) {
+          ++row.far_carried;
         }
       }
     }
@@ -157,14 +161,14 @@ std::string CategoriesCsv(const std::vector<CategoryRow>& rows) {
   std::string csv =
       "placement,motion,worlds,failed,order,frames,frames_with_estimate,error_mean,error_median,"
       "error_p90,within_0_5m,within_1m,ellipsoid_95_coverage,direct_error_median,"
-      "gain_over_direct,far_frames,far_truth_scores_higher\n";
+      "gain_over_direct,far_frames,far_truth_scores_higher,far_frames_carried\n";
   for (const CategoryRow& r : rows) {
-    csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", r.placement,
+    csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", r.placement,
                        r.motion, r.worlds, r.failed, r.order, r.frames, r.error.count,
                        Num(r.error.mean), Num(r.error.median), Num(r.error.p90),
                        Num(r.error.within_0_5), Num(r.error.within_1), Num(r.ellipsoid_coverage),
                        Num(r.direct.median), r.has_gain ? Num(r.gain_over_direct) : "",
-                       r.far_frames, Num(r.far_truth_higher));
+                       r.far_frames, Num(r.far_truth_higher), r.far_carried);
   }
   return csv;
 }
@@ -194,6 +198,7 @@ std::string CategoriesJson(const std::vector<CategoryRow>& rows) {
     row["far_error_m"] = kFarError;
     row["far_frames"] = r.far_frames;
     row["far_truth_scores_higher"] = r.far_truth_higher;
+    row["far_frames_carried"] = r.far_carried;
     j["rows"].push_back(row);
   }
   return j.dump(2) + "\n";
@@ -202,17 +207,17 @@ std::string CategoriesJson(const std::vector<CategoryRow>& rows) {
 std::string FormatCategoryTable(const std::vector<CategoryRow>& rows) {
   std::string table = fmt::format(
       "{:<14} {:<13} {:>6} {:>6} {:>7} {:>7} {:>7} {:>6} {:>6} {:>6} {:>8} {:>6} {:>5} "
-      "{:>6}\n",
+      "{:>6} {:>7}\n",
       "placement", "motion", "worlds", "failed", "n", "median", "p90", "<0.5m", "<1m", "in95",
-      "dir_med", "gain", "far", "missed");
+      "dir_med", "gain", "far", "missed", "carried");
   for (const CategoryRow& r : rows) {
     table += fmt::format(
         "{:<14} {:<13} {:>6} {:>6} {:>7} {:>7.3f} {:>7.3f} {:>6.2f} {:>6.2f} {:>6.2f} {:>8.3f} "
-        "{:>6} {:>5} {:>6}\n",
+        "{:>6} {:>5} {:>6} {:>7}\n",
         r.placement, r.motion, r.worlds, r.failed, r.error.count, r.error.median, r.error.p90,
         r.error.within_0_5, r.error.within_1, r.ellipsoid_coverage, r.direct.median,
         r.has_gain ? fmt::format("{:.0f}%", 100.0 * r.gain_over_direct) : "", r.far_frames,
-        r.far_frames > 0 ? fmt::format("{:.0f}%", 100.0 * r.far_truth_higher) : "");
+        r.far_frames > 0 ? fmt::format("{:.0f}%", 100.0 * r.far_truth_higher) : "", r.far_carried);
   }
   return table;
 }

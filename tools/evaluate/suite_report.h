@@ -35,6 +35,9 @@ struct CategoryRow {
   // them in which the truth scores higher than the estimate (ScoreRow's).
   int far_frames = 0;
   double far_truth_higher = 0.0;
+  // Frames off by more than kFarError in which no filter ran (ScoreRow's);
+  // the older, 7-field errors.csv files cannot tell, and count none.
+  int far_carried = 0;
   std::vector<double> errors;         // the sample behind `error`, for the CDF
   std::vector<double> direct_errors;  // ... and behind `direct`
 };
