@@ -289,7 +289,14 @@ std::vector<HopPeak> HopPeakFinder::Find(const AudioBuffer& recording, int64_t s
     // the corner moving 0.659 -> 0.673 m, the other categories within 0.002
     // m). kGhostStrength 1 (any stronger peak): stationary 93%, tiny's
     // spurious 3 -> 0%, but four obstacles 0.091 -> 0.096 m; 1.5 as 2
-    // within a point; kGhostAngleDeg 6 as 4. The continuous mode's peaks
+    // within a point. kGhostAngleDeg was 4 for all of these; 6 gave the same
+    // on the nine scenes and the 10 seeds (within 0.002 m and a point), and
+    // on a copy of the stationary benchmark with the array yawed 20 degrees
+    // (README, "The array turned against the room"), where the ghost lies
+    // about 5 degrees from the image, spurious directions 8 -> 2% (10
+    // seeds); the audio suites at 6 against 4: 0.790 -> 0.791 m (median
+    // 0.145 -> 0.148 m; around the corner static p90 1.10 -> 1.21 m) and
+    // 0.585 m both. The continuous mode's peaks
     // (core/doa/continuous_directions.cpp) against their stronger ones by SRP
     // changed nothing on the speech benchmark (8 seeds: 0.428 -> 0.429 m, the
     // same shares), so it has no such rule.

@@ -67,7 +67,7 @@ std::vector<Eigen::Vector3d> ArrayMirrorPlanes(const std::vector<Eigen::Vector3d
 // a mirror ghost: within kGhostAngleDeg of the mirror image, across one of
 // the planes (normals as ArrayMirrorPlanes gives them), of another peak of
 // the same search at least kGhostStrength times its score.
-inline constexpr double kGhostAngleDeg = 4.0;
+inline constexpr double kGhostAngleDeg = 6.0;
 inline constexpr double kGhostStrength = 2.0;
 std::vector<bool> FindMirrorGhosts(const std::vector<Eigen::Vector3d>& directions,
                                    const std::vector<double>& scores,

@@ -429,19 +429,23 @@ TEST(PhantomRejection, TheMirrorImageOfAMuchStrongerPeakIsAGhostAndAnEqualPartne
       ArrayMirrorPlanes(CubeArray(kDefaultCubeEdge, kRate).positions_array);
   const Eigen::Vector3d floor = Eigen::Vector3d(0.58, 0.70, -0.42).normalized();
   const Eigen::Vector3d image(floor.x(), -floor.y(), floor.z());
-  const Eigen::Vector3d near_image =
-      Eigen::AngleAxisd(3.0 * M_PI / 180.0, Eigen::Vector3d::UnitZ()) * image;
-  const Eigen::Vector3d off_image =
-      Eigen::AngleAxisd(6.0 * M_PI / 180.0, Eigen::Vector3d::UnitZ()) * image;
+  // Turned from the image by half and by one and a half times the rule's
+  // angle, about an axis perpendicular to it.
+  const Eigen::Vector3d axis = image.cross(Eigen::Vector3d::UnitZ()).normalized();
+  const auto turned = [&](double degrees) {
+    return Eigen::AngleAxisd(degrees * M_PI / 180.0, axis) * image;
+  };
+  const Eigen::Vector3d near_image = turned(0.5 * kGhostAngleDeg);
+  const Eigen::Vector3d off_image = turned(1.5 * kGhostAngleDeg);
   const Eigen::Vector3d elsewhere = Eigen::Vector3d(-0.3, 0.2, 0.9).normalized();
-  // Within 4 degrees of the image of a peak twice its score or more: a ghost.
+  // Within the angle of the image of a peak twice its score or more: a ghost.
   EXPECT_EQ(FindMirrorGhosts({floor, near_image, elsewhere}, {1.0, 0.5, 0.1}, planes),
             (std::vector<bool>{false, true, false}));
   // A partner of nearly equal score (a symmetric room's other wall): kept,
   // and neither is the other's ghost.
   EXPECT_EQ(FindMirrorGhosts({floor, image}, {1.0, 0.6}, planes),
             (std::vector<bool>{false, false}));
-  // Farther than 4 degrees from the image: kept.
+  // Farther from the image: kept.
   EXPECT_EQ(FindMirrorGhosts({floor, off_image}, {1.0, 0.1}, planes),
             (std::vector<bool>{false, false}));
   // An array with no mirror plane has no ghosts.
