@@ -1,7 +1,7 @@
 // The time-resolved search's first stage (core/doa/doa.cpp explains): the
 // peaks of every loud hop of a span, each with its hop's time, its beam's
 // energy and frequency, phantoms dropped (core/doa/phantom_rejection.h: the
-// bisector rule and the planar support).
+// bisector rule, the planar support and mirror ghosts).
 #pragma once
 
 #include <Eigen/Core>
