@@ -14,7 +14,11 @@
 // where the direction was loud (its first hop), and the onset is where P
 // last rises through half that maximum before it, interpolated linearly
 // between samples. The onsets' differences are the delays; their common
-// bias (half the rise of the smoothed onset) cancels.
+// bias (half the rise of the smoothed onset) cancels. (0.35 and 0.7 of the
+// maximum instead of half, 2026-12-24, `rassl evaluate` on the nine audio
+// scenes of the README's issue-10 tables: delays within 0.2 ms the same
+// within a point on all nine, positions within 0.013 m: after the
+// refinement below, the fraction hardly matters.)
 //
 // An onset is an envelope's: a reflection 5-15 ms after the direct sound
 // rises while the direct sound's decay and other arrivals' products are
