@@ -92,6 +92,7 @@ double CubicAt(const double* p, double t) {
 struct SrpSearch::Impl {
   MicrophoneArray array;
   DoaOptions options;
+  SrpEmphasis emphasis = SrpEmphasis::kNone;
   int n = 0;  // fft_size
   int window_samples = 0;
   int stft_frames = 0;  // per analysis window
@@ -126,7 +127,7 @@ struct SrpSearch::Impl {
   std::vector<int> cap_a, cap_b;
   std::vector<int> coarse_neighbours;  // kMaxNeighbours per coarse point
 
-  Impl(const MicrophoneArray& a, const DoaOptions& o, SrpTaper taper);
+  Impl(const MicrophoneArray& a, const DoaOptions& o, SrpTaper taper, SrpEmphasis e);
   void SetUpBand();
   void SetUpPairs();
   void SetUpCoarseCaps();
@@ -134,7 +135,14 @@ struct SrpSearch::Impl {
   // Per frame: the accumulated cross-spectra (pair-major, `bins` each) and
   // auto-spectra (microphone-major), and the PHAT correlations.
   using Spectra = SrpBlock;  // its cross- and auto-spectra
-  void Accumulate(const AudioBuffer& recording, int64_t start, Spectra* spectra,
+  // The STFT frame at offset samples from start, every channel's spectrum.
+  void Transform(const AudioBuffer& recording, int64_t start, int offset,
+                 std::vector<double>* scratch, std::vector<Complex>* channel_spectra) const;
+  // Over the used bins, the microphones' mean power of a Transform.
+  void MeanPower(const std::vector<Complex>& channel_spectra, std::vector<double>* power) const;
+  // The window's spectra and, with onsets (SrpEmphasis::kOnsets), the same
+  // sums with each frame's bins weighted by their new power.
+  void Accumulate(const AudioBuffer& recording, int64_t start, Spectra* spectra, Spectra* onsets,
                   std::vector<double>* scratch, std::vector<Complex>* channel_spectra) const;
   std::vector<double> WhiteningWeights(const Spectra& spectra) const;
   void Correlations(const Spectra& spectra, std::vector<double>* correlations) const;
@@ -161,9 +169,10 @@ struct SrpSearch::Impl {
   Signal Describe(const Spectra& spectra, const Eigen::Vector3d& d, double* coherent_power) const;
 };
 
-SrpSearch::Impl::Impl(const MicrophoneArray& a, const DoaOptions& o, SrpTaper taper)
+SrpSearch::Impl::Impl(const MicrophoneArray& a, const DoaOptions& o, SrpTaper taper, SrpEmphasis e)
     : array(a),
       options(o),
+      emphasis(e),
       n(o.fft_size),
       fs(a.sample_rate),
       forward(o.fft_size),
@@ -318,34 +327,73 @@ void SrpSearch::Impl::SetUpCoarseCaps() {
   }
 }
 
-void SrpSearch::Impl::Accumulate(const AudioBuffer& recording, int64_t start, Spectra* spectra,
-                                 std::vector<double>* scratch,
-                                 std::vector<Complex>* channel_spectra) const {
+void SrpSearch::Impl::Transform(const AudioBuffer& recording, int64_t start, int offset,
+                                std::vector<double>* scratch,
+                                std::vector<Complex>* channel_spectra) const {
+  // Zeros outside the window and the recording.
   const int m = array.size();
   const int64_t length = recording.FrameCount();
+  for (int c = 0; c < m; ++c) {
+    const std::vector<float>& x = recording.channels[c];
+    for (int t = 0; t < n; ++t) {
+      const int64_t at = start + offset + t;
+      const bool inside = offset + t < window_samples && at >= 0 && at < length;
+      (*scratch)[t] = inside ? hann[t] * x[at] : 0.0;
+    }
+    forward.Forward(*scratch, std::span<Complex>(
+                                  channel_spectra->data() + static_cast<size_t>(c) * forward.bins(),
+                                  forward.bins()));
+  }
+}
+
+void SrpSearch::Impl::MeanPower(const std::vector<Complex>& channel_spectra,
+                                std::vector<double>* power) const {
+  const int m = array.size();
+  power->assign(bins, 0.0);
+  for (int c = 0; c < m; ++c) {
+    const Complex* x = channel_spectra.data() + static_cast<size_t>(c) * forward.bins();
+    for (int k = 0; k < bins; ++k) (*power)[k] += std::norm(x[first_bin + k]) / m;
+  }
+}
+
+void SrpSearch::Impl::Accumulate(const AudioBuffer& recording, int64_t start, Spectra* spectra,
+                                 Spectra* onsets, std::vector<double>* scratch,
+                                 std::vector<Complex>* channel_spectra) const {
+  const int m = array.size();
   spectra->cross.assign(pairs.size() * bins, Complex(0.0, 0.0));
   spectra->autos.assign(static_cast<size_t>(m) * bins, 0.0);
   scratch->resize(n);
   channel_spectra->resize(static_cast<size_t>(m) * forward.bins());
+  // With onsets, each STFT frame's bin weighted by the share of its power
+  // that its predecessor (half a frame earlier) did not have; the first's
+  // predecessor starts before the window.
+  std::vector<double> previous, current, weight(bins, 1.0);
+  if (onsets != nullptr) {
+    onsets->cross.assign(spectra->cross.size(), Complex(0.0, 0.0));
+    onsets->autos.assign(spectra->autos.size(), 0.0);
+    Transform(recording, start, -n / 2, scratch, channel_spectra);
+    MeanPower(*channel_spectra, &previous);
+  }
   for (int s = 0; s < stft_frames; ++s) {
-    // Windowed spectra of every channel; zeros past the window and the recording.
-    const int offset = s * (n / 2);
-    for (int c = 0; c < m; ++c) {
-      const std::vector<float>& x = recording.channels[c];
-      for (int t = 0; t < n; ++t) {
-        const int64_t at = start + offset + t;
-        const bool inside = offset + t < window_samples && at < length;
-        (*scratch)[t] = inside ? hann[t] * x[at] : 0.0;
+    Transform(recording, start, s * (n / 2), scratch, channel_spectra);
+    if (onsets != nullptr) {
+      MeanPower(*channel_spectra, &current);
+      for (int k = 0; k < bins; ++k) {
+        weight[k] = current[k] > 0.0 ? std::max(0.0, 1.0 - previous[k] / current[k]) : 0.0;
       }
-      forward.Forward(*scratch, std::span<Complex>(channel_spectra->data() +
-                                                       static_cast<size_t>(c) * forward.bins(),
-                                                   forward.bins()));
+      std::swap(previous, current);
     }
     // Cross- and auto-spectra over the used bins.
     for (int c = 0; c < m; ++c) {
       const Complex* x = channel_spectra->data() + static_cast<size_t>(c) * forward.bins();
       double* a = spectra->autos.data() + static_cast<size_t>(c) * bins;
-      for (int k = 0; k < bins; ++k) a[k] += std::norm(x[first_bin + k]);
+      double* o =
+          onsets != nullptr ? onsets->autos.data() + static_cast<size_t>(c) * bins : nullptr;
+      for (int k = 0; k < bins; ++k) {
+        const double power = std::norm(x[first_bin + k]);
+        a[k] += power;
+        if (o != nullptr) o[k] += weight[k] * power;
+      }
     }
     for (size_t p = 0; p < pairs.size(); ++p) {
       const Complex* xi =
@@ -353,7 +401,12 @@ void SrpSearch::Impl::Accumulate(const AudioBuffer& recording, int64_t start, Sp
       const Complex* xj =
           channel_spectra->data() + static_cast<size_t>(pairs[p].j) * forward.bins() + first_bin;
       Complex* r = spectra->cross.data() + p * bins;
-      for (int k = 0; k < bins; ++k) r[k] += ConjugateProduct(xi[k], xj[k]);
+      Complex* o = onsets != nullptr ? onsets->cross.data() + p * bins : nullptr;
+      for (int k = 0; k < bins; ++k) {
+        const Complex product = ConjugateProduct(xi[k], xj[k]);
+        r[k] += product;
+        if (o != nullptr) o[k] += weight[k] * product;
+      }
     }
   }
 }
@@ -678,11 +731,12 @@ Signal SrpSearch::Impl::Describe(const Spectra& spectra, const Eigen::Vector3d& 
   return signal;
 }
 
-SrpSearch::SrpSearch(const MicrophoneArray& array, const DoaOptions& options, SrpTaper taper) {
+SrpSearch::SrpSearch(const MicrophoneArray& array, const DoaOptions& options, SrpTaper taper,
+                     SrpEmphasis emphasis) {
   RASSL_CHECK_MSG(options.IsValid(), "invalid DoaOptions");
   RASSL_CHECK_MSG(array.size() >= 2 && std::isfinite(array.sample_rate) && array.sample_rate > 0.0,
                   array.size() << " microphones at " << array.sample_rate << " Hz");
-  impl_ = std::make_unique<Impl>(array, options, taper);
+  impl_ = std::make_unique<Impl>(array, options, taper, emphasis);
 }
 
 SrpSearch::~SrpSearch() = default;
@@ -704,8 +758,14 @@ SrpBlock SrpSearch::Analyse(const AudioBuffer& recording, int64_t start) const {
   SrpBlock block;
   std::vector<double> scratch;
   std::vector<Complex> channel_spectra;
-  impl_->Accumulate(recording, start, &block, &scratch, &channel_spectra);
-  impl_->Correlations(block, &block.correlations);
+  if (impl_->emphasis == SrpEmphasis::kOnsets) {
+    SrpBlock onsets;
+    impl_->Accumulate(recording, start, &block, &onsets, &scratch, &channel_spectra);
+    impl_->Correlations(onsets, &block.correlations);
+  } else {
+    impl_->Accumulate(recording, start, &block, nullptr, &scratch, &channel_spectra);
+    impl_->Correlations(block, &block.correlations);
+  }
   return block;
 }
 

@@ -40,12 +40,20 @@ struct SrpBlock {
 // wherever it falls (a direction's energy is such a sum, core/doa/doa.cpp).
 enum class SrpTaper { kHann, kSine };
 
+// What the correlations are taken of: every STFT frame alike (kNone), or
+// each frame's bins weighted by the share of their power that is new since
+// the frame before, half a frame earlier (kOnsets: running sound's direct
+// part, before its reflections and reverberation catch up; the continuous
+// mode's, core/doa/continuous_directions.cpp). The energies and frequencies
+// (Describe) are the unweighted spectra's either way.
+enum class SrpEmphasis { kNone, kOnsets };
+
 class SrpSearch {
  public:
   // Analyses options.window s from a start with STFT frames of
   // options.fft_size (options valid, array of >= 2 microphones: checked).
   SrpSearch(const MicrophoneArray& array, const DoaOptions& options,
-            SrpTaper taper = SrpTaper::kHann);
+            SrpTaper taper = SrpTaper::kHann, SrpEmphasis emphasis = SrpEmphasis::kNone);
   ~SrpSearch();
   SrpSearch(SrpSearch&&) noexcept;
 

@@ -11,6 +11,7 @@
 
 #include "core/doa/arrival_times.h"
 #include "core/doa/doa.h"
+#include "core/doa/srp_search.h"
 #include "tests/core/doa/doa_signals.h"
 #include "tests/core/random_geometry.h"
 
@@ -98,6 +99,72 @@ TEST(ContinuousDirections, SoundAndItsCopyAreBothFoundWithTheirDelay) {
       ExpectBothWithDelay(frames[k], a, b, d);
     }
     for (size_t k = 8; k < frames.size(); ++k) EXPECT_TRUE(frames[k].signals.empty());
+  }
+}
+
+// Bursts of noise that start at once and die away (time constant 15 ms),
+// one every 62.5 ms, as syllables come: `length` samples.
+std::vector<double> Bursts(int64_t length, std::mt19937_64& rng) {
+  constexpr int64_t kPeriod = 1000;
+  std::vector<double> x = WhiteNoise(length, kRms, rng);
+  for (int64_t t = 0; t < length; ++t) {
+    x[t] *= std::exp(-static_cast<double>(t % kPeriod) / (0.015 * kRate));
+  }
+  return x;
+}
+
+// A held harmonic sound (f0 125 Hz, its harmonics of 375-7875 Hz at equal
+// amplitudes and random phases) of the given RMS: every STFT frame of it
+// has the same power in every bin, as a held vowel nearly has.
+std::vector<double> Held(int64_t length, double rms, std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> phase(0.0, 2.0 * M_PI);
+  std::vector<double> x(length, 0.0);
+  constexpr int kFirst = 3, kLast = 63;
+  const double amplitude = rms * std::sqrt(2.0 / (kLast - kFirst + 1));
+  for (int h = kFirst; h <= kLast; ++h) {
+    const double p = phase(rng), w = 2.0 * M_PI * 125.0 * h / kRate;
+    for (int64_t t = 0; t < length; ++t) x[t] += amplitude * std::cos(w * t + p);
+  }
+  return x;
+}
+
+TEST(ContinuousDirections, OnsetEmphasisFavoursWhatRisesOverWhatHolds) {
+  // Bursts from `a` and a held sound from `b` with 3 times their mean
+  // power: over the window the held sound has more power, so without
+  // emphasis its peak comes first; weighted by each STFT frame's new power
+  // (SrpEmphasis::kOnsets, the continuous mode's), the frames in which the
+  // bursts rise count and what holds does not, and `a` comes first. 10
+  // random geometries, 50-80 degrees apart.
+  constexpr int kTrials = 10;
+  constexpr int64_t kLength = 12000, kWindowStart = 4000;  // 0.75 s; 0.25 s from 0.25 s
+  const MicrophoneArray array = CubeArray(kDefaultCubeEdge, kRate);
+  DoaOptions options;
+  options.window = 0.25;
+  options.weighting = DoaWeighting::kWhitened;
+  const SrpSearch plain(array, options, SrpTaper::kHann, SrpEmphasis::kNone);
+  const SrpSearch onsets(array, options, SrpTaper::kHann, SrpEmphasis::kOnsets);
+  // A burst's mean power over its period is (15 ms / 2) / 62.5 ms of its peak's.
+  const double held_rms = kRms * std::sqrt(3.0 * 0.0075 / 0.0625);
+  std::mt19937_64 rng(215);
+  std::uniform_real_distribution<double> separation(50.0, 80.0);
+  for (int trial = 0; trial < kTrials; ++trial) {
+    SCOPED_TRACE(trial);
+    const Eigen::Vector3d a = RandomUnit(rng);
+    const Eigen::Vector3d b = Rotated(a, separation(rng), rng);
+    AudioBuffer recording = SilentRecording(array, kLength);
+    AddSource(array, {a, Bursts(kLength, rng)}, &recording);
+    AddSource(array, {b, Held(kLength, held_rms, rng)}, &recording);
+    AddNoise(kNoisePower, rng, &recording);
+    SrpBlock unweighted = plain.Analyse(recording, kWindowStart);
+    SrpBlock weighted = onsets.Analyse(recording, kWindowStart);
+    const std::vector<SrpPeak> first = plain.Peaks(&unweighted, 1);
+    const std::vector<SrpPeak> first_weighted = onsets.Peaks(&weighted, 1);
+    ASSERT_EQ(first.size(), 1u);
+    ASSERT_EQ(first_weighted.size(), 1u);
+    EXPECT_LT(AngleDeg(first[0].direction, b), kFoundDeg);
+    EXPECT_LT(AngleDeg(first_weighted[0].direction, a), kFoundDeg);
+    // The energies are the unweighted spectra's either way.
+    EXPECT_EQ(plain.Describe(unweighted, a).energy, onsets.Describe(weighted, a).energy);
   }
 }
 
