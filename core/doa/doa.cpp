@@ -132,8 +132,16 @@
 // times in a 64 ms window's mean, and at 20 dB SNR one rendered clap in 40
 // then fell under the 10 dB threshold (tests/tools/audio_doa_integration_test).
 // The rule's limit: a sound that never pauses for a tenth of the recording
-// raises the floor to its own level, and its frames are called silent. So
-// does a room whose reverberation never falls away: in 37 of the standard
+// raises the floor to its own level, and its frames are called silent
+// (speech: 17-20 of the benchmark's 120 frames, near the talker's mean
+// level). The 2nd percentile instead hears them, but their directions are
+// weak: `rassl evaluate`, audio, the speech benchmark, direct path found /
+// mean position, 74 -> 81% / 0.369 -> 0.470 m (2026-12-23); with the
+// continuous mode's onset weighting (core/doa/continuous_directions.cpp;
+// 2026-12-24) 78 -> 86% / 0.243 -> 0.268 m, 8 seeds 0.272 -> 0.285 m, held
+// out (seeds 151-158) 0.265 -> 0.319 m, the talker behind the partition
+// 1.17 -> 2.01 m, four obstacles' claps 0.091 -> 0.097 m; so the tenth.
+// A room whose reverberation never falls away raises the floor too: in 37 of the standard
 // suite's 216 worlds (static and moving sources clapping 4 times a second,
 // T60 up to 1.9 s) every frame came out silent, the quietest tenth being
 // the reverberation, 4-8 dB under the claps. With activity_rise_db > 0 a
