@@ -84,7 +84,9 @@ TEST(AudioChain, ContinuousSpeechWithinTheIssuesTarget) {
   // Issue 10's target for the stationary classroom with a talker: 0.5 m
   // mean. Searched in hops from the strongest onset it was 1.03 m (3 seeds,
   // 0.997 m on 8); with the continuous mode (core/doa/continuous_directions.h)
-  // 0.297 m on 3 seeds, 0.324 m on 8, 0.336 m on these 2.
+  // 0.297 m on 3 seeds, 0.324 m on 8, 0.336 m on these 2; with its frames
+  // weighted by their onsets (core/doa/continuous_directions.cpp) 0.252 m
+  // on these 2.
   ExpectAudioMeanWithin("speech", 0.5);
 }
 
