@@ -47,7 +47,11 @@
 // obstacle 2.65 -> 2.69 m (both wrong), around the L-room's corner 0.85 ->
 // 0.71 m, behind the partition 1.24 -> 1.17 m; white noise 5 s on, 5 s off
 // (the intermittent benchmark's source playing a WAV, 3 seeds) 0.547 ->
-// 0.128 m. The audio suites (`rassl evaluate --suite DIR --front-end audio
+// 0.128 m; the talker walking the moving benchmark's legs, its directions
+// better (the first the direct path in 77 -> 83% of frames) but its
+// positions 0.975 -> 1.158 m, two seeds' first fix after its silence wrong
+// for most of the leg (the README, "Onsets in running sound"). The audio suites (`rassl evaluate
+// --suite DIR --front-end audio
 // --orders 4`), through their intermittent worlds: standard 0.796 -> 0.667
 // m mean (p90 2.57 -> 1.34 m; occluded intermittent 0.83 -> 0.34 m), seed
 // 4242's 0.585 -> 0.480 m (p90 1.80 -> 1.01 m; 0.76 -> 0.29 m), the static
