@@ -22,43 +22,41 @@
 // arrivals (ArrivalTimes::CopyDelays), searched within kMaxCopyDelay.
 //
 // Within the window, what rises counts and what holds or dies away does not
-// (SrpEmphasis::kOnsets, core/doa/srp_search.h): each STFT frame's bin
-// enters the sums weighted by max(0, 1 - P_before / P), P its microphones'
-// mean power and P_before the same half a frame (16 ms) earlier. A
-// syllable's start is heard direct before its reflections and the room's
-// tail build up; a held vowel and the reverberation of the syllables
-// before are steady or falling, and in running speech they are most of the
-// window's power. Found with a script over the speech benchmark's
-// recordings (3 seeds; the whitened SRP over each frame's period, its 4
-// strongest peaks 10 degrees apart, no peak removal), the direct path was
-// among them in 83 / 79 / 70% of the 120 frames unweighted (90 / 87 / 77
-// of the 100-103 frames `rassl doa` hears) and 90 / 88 / 88% weighted so
-// (97 / 96 / 97); with a slower P_before, a running mean keeping 0.85 of
-// itself a frame, 72-80%, no better than none; keeping 0.3-0.5, or the
-// largest of the 2 or 5 frames before, 86-92%, as the frame before. Then
-// `rassl evaluate SCENE --seeds 3 --orders 4 --front-end audio`, unweighted
-// -> weighted: speech 0.356 -> 0.243 m (median 0.258 -> 0.186 m), the
-// direct path found in 74 -> 78% of frames (1.22 -> 0.97 degrees), the
-// first direction the direct path in 55 -> 67%, 22 -> 20% of the
-// directions spurious, delays within 0.2 ms 52 -> 61%; the eight clap
-// scenes of the README's issue-10 tables the same to the last digit (they
-// have next to no such frames). 8 seeds: speech 0.428 -> 0.272 m, held out
-// (seeds 151-158) 0.425 -> 0.265 m; the same talker behind the classroom's
-// obstacle 2.65 -> 2.69 m (both wrong), around the L-room's corner 0.85 ->
-// 0.71 m, behind the partition 1.24 -> 1.17 m; white noise 5 s on, 5 s off
-// (the intermittent benchmark's source playing a WAV, 3 seeds) 0.547 ->
-// 0.128 m; the talker walking the moving benchmark's legs, its directions
-// better (the first the direct path in 77 -> 83% of frames) but its
-// positions 0.975 -> 1.158 m, two seeds' first fix after its silence wrong
-// for most of the leg (the README, "Onsets in running sound"). The audio suites (`rassl evaluate
-// --suite DIR --front-end audio
-// --orders 4`), through their intermittent worlds: standard 0.796 -> 0.667
-// m mean (p90 2.57 -> 1.34 m; occluded intermittent 0.83 -> 0.34 m), seed
-// 4242's 0.585 -> 0.480 m (p90 1.80 -> 1.01 m; 0.76 -> 0.29 m), the static
-// and moving worlds the same to the last digit. The continuous mode's speed
-// (bench/doa_benchmark.cpp, BM_ContinuousSound, pinned to one core, median
-// of 3, the builds interleaved twice): 109 -> 101x and 159 -> 146x real
-// time, one more STFT frame a window and the weights.
+// (SrpEmphasis::kOnsets, core/doa/srp_search.h): each STFT frame's bin enters
+// the sums weighted by max(0, 1 - P_before / P), P its microphones' mean power
+// and P_before the same half a frame (16 ms) earlier. A syllable's start is
+// heard direct before its reflections and the room's tail build up; a held
+// vowel and the reverberation of the syllables before are steady or falling,
+// and in running speech they are most of the window's power. Found with a
+// script over the speech benchmark's recordings (3 seeds; the whitened SRP over
+// each frame's period, its 4 strongest peaks 10 degrees apart, no peak
+// removal), the direct path was among them in 83 / 79 / 70% of the 120 frames
+// unweighted (90 / 87 / 77 of the 100-103 frames `rassl doa` hears) and
+// 90 / 88 / 88% weighted so (97 / 96 / 97); with a slower P_before, a running mean
+// keeping 0.85 of itself a frame, 72-80%, no better than none; keeping 0.3-0.5,
+// or the largest of the 2 or 5 frames before, 86-92%, as the frame before. Then
+// `rassl evaluate SCENE --seeds 3 --orders 4 --front-end audio`, unweighted ->
+// weighted: speech 0.356 -> 0.243 m (median 0.258 -> 0.186 m), the direct path
+// found in 74 -> 78% of frames (1.22 -> 0.97 degrees), the first direction the
+// direct path in 55 -> 67%, 22 -> 20% of the directions spurious, delays within
+// 0.2 ms 52 -> 61%; the eight clap scenes of the README's issue-10 tables the
+// same to the last digit (they have next to no such frames). 8 seeds: speech
+// 0.428 -> 0.272 m, held out (seeds 151-158) 0.425 -> 0.265 m; the same talker
+// behind the classroom's obstacle 2.65 -> 2.69 m (both wrong), around the
+// L-room's corner 0.85 -> 0.71 m, behind the partition 1.24 -> 1.17 m; white
+// noise 5 s on, 5 s off (the intermittent benchmark's source playing a WAV, 3
+// seeds) 0.547 -> 0.128 m; the talker walking the moving benchmark's legs, its
+// directions better (the first the direct path in 77 -> 83% of frames) but its
+// positions 0.975 -> 1.158 m, two seeds' first fix after its silence wrong for
+// most of the leg (the README, "Onsets in running sound"). The audio suites
+// (`rassl evaluate --suite DIR --front-end audio --orders 4`), through their
+// intermittent worlds: standard 0.796 -> 0.667 m mean (p90 2.57 -> 1.34 m;
+// occluded intermittent 0.83 -> 0.34 m), seed 4242's 0.585 -> 0.480 m
+// (p90 1.80 -> 1.01 m; 0.76 -> 0.29 m), the static and moving worlds the same to the last
+// digit. The continuous mode's speed (bench/doa_benchmark.cpp,
+// BM_ContinuousSound, pinned to one core, median of 3, the builds interleaved
+// twice): 109 -> 101x and 159 -> 146x real time, one more STFT frame a window
+// and the weights.
 //
 // Which frames: core/doa/doa.cpp decides (a frame whose sound was already on
 // before its first loud hop, and its neighbours). Measured on the classroom's

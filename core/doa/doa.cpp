@@ -141,27 +141,27 @@
 // 2026-12-24) 78 -> 86% / 0.243 -> 0.268 m, 8 seeds 0.272 -> 0.285 m, held
 // out (seeds 151-158) 0.265 -> 0.319 m, the talker behind the partition
 // 1.17 -> 2.01 m, four obstacles' claps 0.091 -> 0.097 m; so the tenth.
-// A room whose reverberation never falls away raises the floor too: in 37 of the standard
-// suite's 216 worlds (static and moving sources clapping 4 times a second,
-// T60 up to 1.9 s) every frame came out silent, the quietest tenth being
-// the reverberation, 4-8 dB under the claps. With activity_rise_db > 0 a
-// frame under the threshold is also heard if its sound rises by that much:
-// its loudest block over the quietest at or before it, from one block
-// before the frame's start (a clap early in the frame rises from the
-// background before it); its hops are then searched down to the floor
+// A room whose reverberation never falls away raises the floor too: in 37
+// of the standard suite's 216 worlds (static and moving sources clapping 4
+// times a second, T60 up to 1.9 s) every frame came out silent, the
+// quietest tenth being the reverberation, 4-8 dB under the claps. With
+// activity_rise_db > 0 a frame under the threshold is also heard if its sound
+// rises by that much: its loudest block over the quietest at or before it,
+// from one block before the frame's start (a clap early in the frame rises
+// from the background before it); its hops are then searched down to the floor
 // itself. Measured 2026-12-23 (`rassl evaluate --front-end audio --orders 4
 // [--doa-activity-rise-db 2.5]`, off -> 2.5 dB): the standard suite's
-// estimates 7056 -> 8618 of 8640 frames, median 0.145 -> 0.139 m, p90 3.36
-// -> 2.81 m; the seed-4242 suite's 7275 -> 8617, 0.126 -> 0.124 m, 1.50 ->
-// 1.20 m (around the corner's static and moving p90 1.1-1.4 -> 5-6 m); the
-// nine audio scenes of the README's issue-10 tables unchanged but speech,
-// 0.369 -> 0.433 m (8 seeds: 0.397 -> 0.474 m; its quiet frames, near the
-// talker's mean level, are then heard, and their directions are weak). Off
-// by default: it was measured on simulated recordings only, whose background
-// is white and stationary (it rises by at most 0.5 dB in these blocks); a
-// background that is not would be heard as sound. `rassl doa` names the
-// option when most frames are silent. Counted only within the frame, the
-// rise of a clap that starts in its first block was lost (1.6-2.5x in
+// estimates 7056 -> 8618 of 8640 frames, median 0.145 -> 0.139 m, p90 3.36 ->
+// 2.81 m; the seed-4242 suite's 7275 -> 8617, 0.126 -> 0.124 m, 1.50 -> 1.20 m
+// (around the corner's static and moving p90 1.1-1.4 -> 5-6 m); the nine audio
+// scenes of the README's issue-10 tables unchanged but speech, 0.369 -> 0.433
+// m (8 seeds: 0.397 -> 0.474 m; its quiet frames, near the talker's mean
+// level, are then heard, and their directions are weak). Off by default: it
+// was measured on simulated recordings only, whose background is white and
+// stationary (it rises by at most 0.5 dB in these blocks); a background that
+// is not would be heard as sound. `rassl doa` names the option when most
+// frames are silent. Counted only within the frame, the rise of a clap that
+// starts in its first block was lost (1.6-2.5x in
 // tests/core/doa/doa_test.cpp's claps over a bed, 4.7-7.4x from the block
 // before).
 //
