@@ -168,6 +168,35 @@ TEST(ContinuousDirections, OnsetEmphasisFavoursWhatRisesOverWhatHolds) {
   }
 }
 
+TEST(ContinuousDirections, OnsetEmphasisStillFindsAHeldSoundAlone) {
+  // A held sound with nothing rising in the window but the sensor noise's
+  // fluctuations: each bin's weights are then small, but the whitening
+  // divides them out, so its direction is found as without emphasis (10
+  // random directions; and with no noise at all, where the frames' powers
+  // differ only by rounding).
+  constexpr int64_t kLength = 12000, kWindowStart = 4000;
+  const MicrophoneArray array = CubeArray(kDefaultCubeEdge, kRate);
+  DoaOptions options;
+  options.window = 0.25;
+  options.weighting = DoaWeighting::kWhitened;
+  const SrpSearch onsets(array, options, SrpTaper::kHann, SrpEmphasis::kOnsets);
+  std::mt19937_64 rng(216);
+  for (int trial = 0; trial < 10; ++trial) {
+    SCOPED_TRACE(trial);
+    const Eigen::Vector3d b = RandomUnit(rng);
+    AudioBuffer recording = SilentRecording(array, kLength);
+    AddSource(array, {b, Held(kLength, kRms, rng)}, &recording);
+    AudioBuffer noisy = recording;
+    AddNoise(kNoisePower, rng, &noisy);
+    for (const AudioBuffer* r : {&noisy, &recording}) {
+      SrpBlock block = onsets.Analyse(*r, kWindowStart);
+      const std::vector<SrpPeak> first = onsets.Peaks(&block, 1);
+      ASSERT_EQ(first.size(), 1u);
+      EXPECT_LT(AngleDeg(first[0].direction, b), kFoundDeg);
+    }
+  }
+}
+
 TEST(ContinuousDirections, ShortFramesAreSearchedOverAtLeast64Ms) {
   // At 100 frames per second a frame's period is 10 ms, too short to
   // average a running sound over; each frame inside the sound (all but the
