@@ -1,7 +1,9 @@
 // The time-resolved finder on continuous sound (core/doa/continuous_directions.h):
 // white noise from one direction and its copy (a reflection) from another,
 // sounding for two seconds but 10 ms, then quiet; the copy's delay from the beams'
-// cross-correlation (ArrivalTimes::CopyDelays); claps keep the hops.
+// cross-correlation (ArrivalTimes::CopyDelays); claps keep the hops; and the
+// mode's steered response weighted by each frame's new power
+// (SrpEmphasis::kOnsets): what rises against what holds, and a held sound alone.
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
