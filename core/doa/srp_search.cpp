@@ -367,8 +367,9 @@ void SrpSearch::Impl::Accumulate(const AudioBuffer& recording, int64_t start, Sp
   // With onsets, each STFT frame's bin weighted by the share of its power
   // that its predecessor (half a frame earlier) did not have; the first's
   // predecessor starts before the window.
-  std::vector<double> previous, current, weight(bins, 1.0);
+  std::vector<double> previous, current, weight;  // left empty without onsets (every hop)
   if (onsets != nullptr) {
+    weight.resize(bins);
     onsets->cross.assign(spectra->cross.size(), Complex(0.0, 0.0));
     onsets->autos.assign(spectra->autos.size(), 0.0);
     Transform(recording, start, -n / 2, scratch, channel_spectra);
